@@ -1,0 +1,95 @@
+"""Small validators shared by the scene model and the mesh type.
+
+Each returns the cleaned value (a tuple of Python floats, a float, ...) or raises
+:class:`SceneError` naming the field and the rule.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Iterable
+
+from .errors import SceneError
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value) if isinstance(value, str) else str(value)
+
+
+def real(field: str, value: Any) -> float:
+    """A finite real number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
+        raise SceneError(field, f"{value!r} is not a number")
+    x = float(value)
+    if math.isnan(x):
+        raise SceneError(field, "NaN is not allowed")
+    if math.isinf(x):
+        raise SceneError(field, f"{_fmt(x)} is not allowed (values must be finite)")
+    return x
+
+
+def non_negative(field: str, value: Any) -> float:
+    x = real(field, value)
+    if x < 0:
+        raise SceneError(field, f"{_fmt(x)} is negative; it must be >= 0")
+    return x
+
+
+def positive(field: str, value: Any) -> float:
+    x = real(field, value)
+    if x <= 0:
+        raise SceneError(field, f"{_fmt(x)} must be > 0")
+    return x
+
+
+def in_range(field: str, value: Any, lo: float, hi: float) -> float:
+    x = real(field, value)
+    if not lo <= x <= hi:
+        raise SceneError(field, f"{_fmt(x)} is not in [{_fmt(lo)}, {_fmt(hi)}]")
+    return x
+
+
+def vector(field: str, value: Any, n: int) -> tuple[float, ...]:
+    """A tuple of ``n`` finite floats; the message names the bad component."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise SceneError(field, f"{value!r} is not a sequence of {n} numbers")
+    items = list(value)
+    if len(items) != n:
+        raise SceneError(field, f"has {len(items)} components; it needs {n}")
+    return tuple(real(f"{field}[{i}]", v) for i, v in enumerate(items))
+
+
+def nonzero_vector(field: str, value: Any, n: int = 3) -> tuple[float, ...]:
+    v = vector(field, value, n)
+    if math.fsum(c * c for c in v) == 0.0:
+        raise SceneError(field, f"{_fmt_vec(v)} has zero length; a direction must be non-zero")
+    return v
+
+
+def matrix4(field: str, value: Any) -> tuple[tuple[float, ...], ...]:
+    """A 4x4 matrix given as four rows of four numbers (row-major, column vectors: p' = M p)."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise SceneError(field, f"{value!r} is not a 4x4 matrix")
+    rows = [list(r) if isinstance(r, Iterable) else r for r in value]
+    if len(rows) != 4:
+        raise SceneError(field, f"has {len(rows)} rows; a 4x4 matrix needs 4")
+    return tuple(vector(f"{field}[{i}]", r, 4) for i, r in enumerate(rows))
+
+
+def choice(field: str, value: Any, options: Iterable[str]) -> str:
+    options = tuple(options)
+    if value not in options:
+        raise SceneError(field, f"{value!r} is not one of {', '.join(map(repr, options))}")
+    return value
+
+
+def boolean(field: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise SceneError(field, f"{value!r} is not true or false")
+    return value
+
+
+def _fmt_vec(v: tuple[float, ...]) -> str:
+    return "(" + ", ".join(_fmt(c) for c in v) + ")"

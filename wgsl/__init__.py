@@ -1,0 +1,1 @@
+"""The WGSL sources, importable as wgpu_lighting.wgsl so an installed wheel finds them."""
