@@ -7,7 +7,7 @@ Each returns the cleaned value (a tuple of Python floats, a float, ...) or raise
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 from .errors import SceneError
 
@@ -53,12 +53,25 @@ def in_range(field: str, value: Any, lo: float, hi: float) -> float:
 
 def vector(field: str, value: Any, n: int) -> tuple[float, ...]:
     """A tuple of ``n`` finite floats; the message names the bad component."""
-    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
         raise SceneError(field, f"{value!r} is not a sequence of {n} numbers")
     items = list(value)
     if len(items) != n:
         raise SceneError(field, f"has {len(items)} components; it needs {n}")
     return tuple(real(f"{field}[{i}]", v) for i, v in enumerate(items))
+
+
+def sequence(field: str, value: Any) -> tuple:
+    """The items of a list-like value (not a string or a mapping) as a tuple."""
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        raise SceneError(field, f"{value!r} is not a sequence")
+    return tuple(value)
+
+
+def text(field: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise SceneError(field, f"{value!r} is not a string")
+    return value
 
 
 def nonzero_vector(field: str, value: Any, n: int = 3) -> tuple[float, ...]:

@@ -264,6 +264,7 @@ class SceneObject:
         if self.back_material is not None and not isinstance(self.back_material, Material):
             raise SceneError("back_material", "is not a Material")
         checks.choice("normals", self.normals, NORMAL_SOURCES)
+        checks.text("name", self.name)
 
     @property
     def back(self) -> Material:
@@ -299,11 +300,13 @@ class Lighting:
         checks.boolean("local_viewer", self.local_viewer)
         checks.boolean("two_sided", self.two_sided)
         _set(self, "global_ambient", checks.vector("global_ambient", self.global_ambient, 3))
-        thresholds = tuple(checks.real(f"toon_thresholds[{i}]", t) for i, t in enumerate(self.toon_thresholds))
+        thresholds = tuple(
+            checks.real(f"toon_thresholds[{i}]", t) for i, t in enumerate(checks.sequence("toon_thresholds", self.toon_thresholds))
+        )
         for i in range(1, len(thresholds)):
             if thresholds[i] >= thresholds[i - 1]:
                 raise SceneError(f"toon_thresholds[{i}]", f"{checks._fmt(thresholds[i])} is not below the one before; thresholds must decrease")
-        colours = tuple(checks.vector(f"toon_colours[{i}]", c, 3) for i, c in enumerate(self.toon_colours))
+        colours = tuple(checks.vector(f"toon_colours[{i}]", c, 3) for i, c in enumerate(checks.sequence("toon_colours", self.toon_colours)))
         if len(colours) != len(thresholds) + 1:
             raise SceneError("toon_colours", f"has {len(colours)} colours; {len(thresholds)} thresholds need {len(thresholds) + 1}")
         if len(colours) > self.MAX_TOON_BANDS:
@@ -329,14 +332,14 @@ class Scene:
     description: str = ""
 
     def __post_init__(self) -> None:
-        objects = tuple(self.objects) if not isinstance(self.objects, SceneObject) else (self.objects,)
+        objects = (self.objects,) if isinstance(self.objects, SceneObject) else checks.sequence("objects", self.objects)
         if not objects:
             raise SceneError("objects", "the scene has no objects to draw")
         for i, obj in enumerate(objects):
             if not isinstance(obj, SceneObject):
                 raise SceneError(f"objects[{i}]", f"{type(obj).__name__} is not a SceneObject")
             _under(f"objects[{i}]", obj.__post_init__)
-        lights = tuple(self.lights)
+        lights = checks.sequence("lights", self.lights)
         if len(lights) > MAX_LIGHTS:
             raise SceneError("lights", f"has {len(lights)} lights; at most {MAX_LIGHTS} are supported")
         for i, light in enumerate(lights):
@@ -352,6 +355,8 @@ class Scene:
             if not 0.0 <= c <= 1.0:
                 raise SceneError(f"background[{i}]", f"{checks._fmt(c)} is not in [0, 1]")
         _set(self, "background", background)
+        checks.text("name", self.name)
+        checks.text("description", self.description)
 
     def with_lighting(self, **changes: Any) -> "Scene":
         """A copy with some lighting options changed, e.g. ``scene.with_lighting(model="phong")``."""
