@@ -1,0 +1,8 @@
+"""``python -m wgpu_lighting``: the same command as ``wgpu-lighting``."""
+
+import sys
+
+from .cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())

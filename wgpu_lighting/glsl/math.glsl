@@ -1,0 +1,20 @@
+// math.glsl: the guarded versions of two built-ins whose edge cases differ on llvmpipe
+// (SPEC.md section 7), with reference.py's names and rules.
+
+// x^e with x^0 = 1 for every x >= 0, including 0: llvmpipe's pow(0, 0) is 0 and pow of a
+// negative base is NaN, so clamp the base and test the exponent.
+float safe_pow(float base, float exponent) {
+    return exponent == 0.0 ? 1.0 : pow(max(base, 0.0), exponent);
+}
+
+// v / |v|, or zero for the zero vector (normalize(0) is NaN). Dividing by the largest
+// component first keeps |v|^2 out of the denormal range, which llvmpipe flushes to zero, so
+// tiny scenes still get unit vectors.
+vec3 normalize_or_zero(vec3 v) {
+    float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
+    if (largest == 0.0) {
+        return vec3(0.0);
+    }
+    vec3 u = v / largest;
+    return u / length(u);
+}

@@ -1,0 +1,291 @@
+"""Vertex normals computed on the GPU by ``wgsl/normals.wgsl``, equal to
+:func:`wgpu_lighting.geometry.vertex_normals` within float32 rounding.
+
+Two compute passes: one invocation per triangle writes its unit face normal, area and corner
+angles; one invocation per vertex sums the weighted face normals around it and normalises. The
+triangles around each vertex come from a CSR adjacency list built here with numpy
+(:func:`vertex_adjacency`), so the gather needs no float atomics.
+
+Entry points: :func:`gpu_vertex_normals` (an array) and :func:`with_gpu_normals` (a Mesh), which a
+renderer calls when a mesh comes without normals and the ``gpu_normals`` option is on.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+import weakref
+from dataclasses import dataclass, field
+from typing import Union
+
+import numpy as np
+import wgpu
+
+from .device import Gpu, open_gpu
+from .errors import RenderError, SceneError
+from .mesh import Mesh
+
+WEIGHTINGS = ("uniform", "area", "angle")
+"""The weightings :func:`wgpu_lighting.geometry.vertex_normals` offers, in the order of the
+WGSL ``WEIGHTING`` override constant's codes."""
+
+WORKGROUP_SIZE = 64
+"""Must equal ``WORKGROUP_SIZE`` in ``wgsl/normals.wgsl``."""
+
+CANCEL_EPSILON = 0.0
+"""|sum w n| <= CANCEL_EPSILON * sum |w n| means the face normals around a vertex cancel."""
+
+MeshLike = Union[Mesh, "tuple[np.ndarray, np.ndarray]"]
+
+# NormalsParams in wgsl/normals.wgsl: a uniform struct of four u32, one f32, padding to 32 bytes.
+PARAMS_DTYPE = np.dtype(
+    {
+        "names": ["triangle_count", "vertex_count", "triangle_row", "vertex_row", "cancel_epsilon"],
+        "formats": [np.uint32, np.uint32, np.uint32, np.uint32, np.float32],
+        "offsets": [0, 4, 8, 12, 16],
+        "itemsize": 32,
+    }
+)
+
+
+def load_wgsl() -> str:
+    return (importlib.resources.files("wgpu_lighting.wgsl") / "normals.wgsl").read_text()
+
+
+# ------------------------------------------------------------------------------------------
+# CPU-side preparation: adjacency and positions.
+
+
+def vertex_adjacency(indices: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The corners around each vertex as CSR: vertex v owns ``corners[offsets[v]:offsets[v+1]]``.
+
+    A corner ``c = 3 t + k`` is corner k of triangle t, so it names both the triangle (``c // 3``)
+    and which of its angles belongs to v. Within a vertex the corners are in increasing order.
+    """
+    corner_vertex = np.ascontiguousarray(indices, dtype=np.uint32).reshape(-1)
+    counts = np.bincount(corner_vertex, minlength=vertex_count)
+    offsets = np.zeros(vertex_count + 1, dtype=np.uint32)
+    np.cumsum(counts, out=offsets[1:])
+    corners = np.argsort(corner_vertex, kind="stable").astype(np.uint32)
+    return offsets, corners
+
+
+def split_positions(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """float64 positions as a float32 pair hi + lo, after moving the bounding box's centre to the
+    origin and scaling by a power of two into [-0.5, 0.5].
+
+    Normals do not change under translation and uniform scaling (area weights all scale by the
+    same factor); the power of two is exact, keeps tiny and huge meshes clear of float32
+    denormals (flushed to zero on llvmpipe) and overflow, and hi + lo keeps each edge accurate
+    to float32 rounding of the edge itself, wherever the mesh sits.
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    low, high = p.min(axis=0), p.max(axis=0)
+    extent = float((high - low).max())
+    exponent = math.frexp(extent)[1] if extent > 0 else 0
+    local = np.ldexp(p - 0.5 * (low + high), -exponent)
+    hi = local.astype(np.float32)
+    lo = (local - hi).astype(np.float32)
+    return hi, lo
+
+
+# ------------------------------------------------------------------------------------------
+# Pipelines, one set per device.
+
+
+@dataclass
+class _Kernels:
+    bind_group_layout: "wgpu.GPUBindGroupLayout"
+    pipeline_layout: "wgpu.GPUPipelineLayout"
+    module: "wgpu.GPUShaderModule"
+    face_pass: "wgpu.GPUComputePipeline"
+    vertex_passes: dict = field(default_factory=dict)
+
+
+_KERNELS: "weakref.WeakKeyDictionary[wgpu.GPUDevice, _Kernels]" = weakref.WeakKeyDictionary()
+
+# binding: (buffer binding type, what it holds), in the order of wgsl/normals.wgsl.
+_BINDINGS = (
+    (wgpu.BufferBindingType.uniform, "params"),
+    (wgpu.BufferBindingType.read_only_storage, "position_hi"),
+    (wgpu.BufferBindingType.read_only_storage, "position_lo"),
+    (wgpu.BufferBindingType.read_only_storage, "indices"),
+    (wgpu.BufferBindingType.storage, "face_normal_area"),
+    (wgpu.BufferBindingType.storage, "corner_angle"),
+    (wgpu.BufferBindingType.read_only_storage, "adjacency_offsets"),
+    (wgpu.BufferBindingType.read_only_storage, "adjacency_corners"),
+    (wgpu.BufferBindingType.storage, "vertex_normal"),
+)
+
+
+def _kernels(device: "wgpu.GPUDevice") -> _Kernels:
+    kernels = _KERNELS.get(device)
+    if kernels is None:
+        bgl = device.create_bind_group_layout(
+            label="normals bind group layout",
+            entries=[
+                {"binding": i, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": {"type": kind}}
+                for i, (kind, _) in enumerate(_BINDINGS)
+            ],
+        )
+        layout = device.create_pipeline_layout(label="normals pipeline layout", bind_group_layouts=[bgl])
+        module = device.create_shader_module(label="normals.wgsl", code=load_wgsl())
+        face = device.create_compute_pipeline(
+            label="normals face pass", layout=layout, compute={"module": module, "entry_point": "face_pass"}
+        )
+        kernels = _KERNELS[device] = _Kernels(bgl, layout, module, face)
+    return kernels
+
+
+def _vertex_pass(kernels: _Kernels, device: "wgpu.GPUDevice", weighting: str) -> "wgpu.GPUComputePipeline":
+    pipeline = kernels.vertex_passes.get(weighting)
+    if pipeline is None:
+        pipeline = device.create_compute_pipeline(
+            label=f"normals vertex pass ({weighting})",
+            layout=kernels.pipeline_layout,
+            compute={
+                "module": kernels.module,
+                "entry_point": "vertex_pass",
+                "constants": {"WEIGHTING": WEIGHTINGS.index(weighting)},
+            },
+        )
+        kernels.vertex_passes[weighting] = pipeline
+    return pipeline
+
+
+_dispatch_cap: int | None = None
+"""Tests lower this to run the 2D dispatch path on small meshes."""
+
+
+def _grid(count: int, limit: int) -> tuple[int, int, int]:
+    """Workgroups (x, y) covering ``count`` invocations, and the invocations in one row of x."""
+    groups = -(-count // WORKGROUP_SIZE)
+    x = min(groups, limit)
+    y = -(-groups // x)
+    if y > limit:
+        raise RenderError(f"{count} elements need {groups} workgroups, beyond a {limit} x {limit} dispatch")
+    return x, y, x * WORKGROUP_SIZE
+
+
+# ------------------------------------------------------------------------------------------
+# The public functions.
+
+
+def _as_mesh(mesh_or_positions_indices: MeshLike) -> Mesh:
+    if isinstance(mesh_or_positions_indices, Mesh):
+        return mesh_or_positions_indices
+    try:
+        positions, indices = mesh_or_positions_indices
+    except (TypeError, ValueError):
+        raise SceneError("mesh", "expected a Mesh or a (positions, indices) pair") from None
+    return Mesh(positions, indices, name="mesh")
+
+
+def _check_weighting(weighting: str) -> str:
+    if weighting not in WEIGHTINGS:
+        raise SceneError("weighting", f"{weighting!r} is not one of {', '.join(WEIGHTINGS)}")
+    return weighting
+
+
+def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "uniform", gpu: Gpu | None = None) -> np.ndarray:
+    """Unit vertex normals (N, 3) float64, as :func:`geometry.vertex_normals` computes them with
+    the same ``weighting``, but on the GPU in float32.
+
+    ``mesh_or_positions_indices`` is a :class:`Mesh` (its normals are ignored) or a
+    ``(positions, indices)`` pair, validated as a Mesh. ``gpu`` defaults to :func:`open_gpu`.
+    """
+    mesh = _as_mesh(mesh_or_positions_indices)
+    weighting = _check_weighting(weighting)
+    gpu = gpu or open_gpu()
+    device = gpu.device
+    limits = device.limits
+    kernels = _kernels(device)
+
+    n_vertices, n_triangles = mesh.vertex_count, mesh.triangle_count
+    hi, lo = split_positions(mesh.positions)
+    offsets, corners = vertex_adjacency(mesh.indices, n_vertices)
+    dispatch_limit = min(limits["max-compute-workgroups-per-dimension"], _dispatch_cap or 1 << 31)
+    tri_x, tri_y, tri_row = _grid(n_triangles, dispatch_limit)
+    vert_x, vert_y, vert_row = _grid(n_vertices, dispatch_limit)
+
+    params = np.zeros((), dtype=PARAMS_DTYPE)
+    params["triangle_count"], params["vertex_count"] = n_triangles, n_vertices
+    params["triangle_row"], params["vertex_row"] = tri_row, vert_row
+    params["cancel_epsilon"] = CANCEL_EPSILON
+
+    sizes = {
+        "face_normal_area": 16 * n_triangles,
+        "corner_angle": 12 * n_triangles,
+        "vertex_normal": 16 * n_vertices,
+    }
+    data = {
+        "params": params.tobytes(),
+        "position_hi": hi,
+        "position_lo": lo,
+        "indices": mesh.indices,
+        "adjacency_offsets": offsets,
+        "adjacency_corners": corners,
+    }
+    max_binding = limits["max-storage-buffer-binding-size"]
+    for name, value in data.items():
+        sizes[name] = len(value) if isinstance(value, bytes) else value.nbytes
+    for name, size in sizes.items():
+        if name != "params" and size > max_binding:
+            raise RenderError(
+                f"{mesh.name}: {name} needs {size} bytes, beyond this device's storage binding limit "
+                f"of {max_binding} bytes ({n_vertices} vertices, {n_triangles} triangles)"
+            )
+
+    buffers = {}
+    try:
+        for kind, name in _BINDINGS:
+            if name in data:
+                usage = wgpu.BufferUsage.UNIFORM if kind == wgpu.BufferBindingType.uniform else wgpu.BufferUsage.STORAGE
+                buffers[name] = device.create_buffer_with_data(label=f"normals {name}", data=data[name], usage=usage)
+            else:
+                usage = wgpu.BufferUsage.STORAGE | (wgpu.BufferUsage.COPY_SRC if name == "vertex_normal" else 0)
+                buffers[name] = device.create_buffer(label=f"normals {name}", size=sizes[name], usage=usage)
+        readback = buffers["readback"] = device.create_buffer(
+            label="normals readback",
+            size=sizes["vertex_normal"],
+            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
+        )
+        bind_group = device.create_bind_group(
+            label="normals bind group",
+            layout=kernels.bind_group_layout,
+            entries=[
+                {"binding": i, "resource": {"buffer": buffers[name], "offset": 0, "size": sizes[name]}}
+                for i, (_, name) in enumerate(_BINDINGS)
+            ],
+        )
+
+        encoder = device.create_command_encoder(label="normals encoder")
+        compute = encoder.begin_compute_pass(label="normals compute pass")
+        compute.set_bind_group(0, bind_group)
+        # Each dispatch is its own usage scope: the vertex pass sees every face the face pass wrote.
+        compute.set_pipeline(kernels.face_pass)
+        compute.dispatch_workgroups(tri_x, tri_y)
+        compute.set_pipeline(_vertex_pass(kernels, device, weighting))
+        compute.dispatch_workgroups(vert_x, vert_y)
+        compute.end()
+        encoder.copy_buffer_to_buffer(buffers["vertex_normal"], 0, readback, 0, sizes["vertex_normal"])
+        device.queue.submit([encoder.finish()])
+
+        readback.map_sync(wgpu.MapMode.READ)
+        try:
+            result = np.frombuffer(readback.read_mapped(), dtype=np.float32).reshape(n_vertices, 4)
+        finally:
+            readback.unmap()
+    finally:
+        # Free the (possibly large) per-call buffers now rather than when Python collects them.
+        for buffer in buffers.values():
+            buffer.destroy()
+    return result[:, :3].astype(np.float64)
+
+
+def with_gpu_normals(mesh: Mesh, weighting: str = "uniform", gpu: Gpu | None = None) -> Mesh:
+    """``mesh`` with its normals computed on the GPU (replacing any it had)."""
+    return mesh.with_normals(gpu_vertex_normals(mesh, weighting, gpu))
+
+
+__all__ = ["WEIGHTINGS", "gpu_vertex_normals", "with_gpu_normals", "vertex_adjacency", "split_positions", "load_wgsl"]

@@ -1,0 +1,347 @@
+"""The named built-in scenes: the one definition the tests, the CLI, the benchmark and the
+gallery share.
+
+``get_scene("default")`` builds a fresh :class:`~wgpu_lighting.scene.Scene`; ``SCENES`` maps every
+name to its :class:`SceneEntry` (name, one-line description, factory, tags) in a fixed order.
+Tags group the scenes for callers that want a family: ``grid`` (every reflection model x
+frequency on one sphere), ``readme`` (the first picture), ``light-kind``, ``lecture`` (the
+lecture's figures), ``normals``, ``two-sided``, ``multi-object``. Any scene gives the others by
+``scene.with_lighting(model=..., frequency=...)``; :func:`grid_scene_name` names the grid's.
+
+Every camera is moved off the axes by a small odd offset (:data:`CAMERA_OFFSET`) so that no
+symmetric edge or silhouette lands exactly on pixel centres, where OpenGL and WebGPU may
+rasterize differently (SPEC.md section 6). Matrices are built here in plain Python floats so
+that they are exact and read the same in a written TOML file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, replace
+from typing import Callable
+
+from .errors import SceneError
+from .scene import (
+    FREQUENCIES,
+    IDENTITY,
+    REFLECTION_MODELS,
+    BuiltinMesh,
+    Camera,
+    DirectionalLight,
+    Lighting,
+    Material,
+    Matrix4,
+    PointLight,
+    Scene,
+    SceneObject,
+    SpotLight,
+)
+
+__all__ = ["SCENES", "SceneEntry", "get_scene", "grid_scene_name", "scene_names", "scenes_tagged"]
+
+
+@dataclass(frozen=True)
+class SceneEntry:
+    """A named scene: ``factory()`` builds it; :meth:`build` also stamps the name and description."""
+
+    name: str
+    description: str
+    factory: Callable[[], Scene]
+    tags: frozenset[str] = frozenset()
+
+    def build(self) -> Scene:
+        return replace(self.factory(), name=self.name, description=self.description)
+
+
+SCENES: dict[str, SceneEntry] = {}
+
+
+def _register(name: str, description: str, *tags: str) -> Callable[[Callable[[], Scene]], Callable[[], Scene]]:
+    def add(factory: Callable[[], Scene]) -> Callable[[], Scene]:
+        if name in SCENES:
+            raise ValueError(f"scene {name!r} is registered twice")
+        SCENES[name] = SceneEntry(name, description, factory, frozenset(tags))
+        return factory
+
+    return add
+
+
+def scene_names() -> tuple[str, ...]:
+    return tuple(SCENES)
+
+
+def scenes_tagged(tag: str) -> tuple[str, ...]:
+    return tuple(name for name, entry in SCENES.items() if tag in entry.tags)
+
+
+def get_scene(name: str) -> Scene:
+    """The built-in scene ``name``; an unknown name is a SceneError listing the close matches."""
+    entry = SCENES.get(name)
+    if entry is None:
+        close = difflib.get_close_matches(name, SCENES, n=3, cutoff=0.5)
+        hint = f"did you mean {', '.join(close)}? " if close else ""
+        raise SceneError("", f"unknown scene {name!r}; {hint}known scenes: {', '.join(SCENES)}")
+    return entry.build()
+
+
+def grid_scene_name(model: str, frequency: str) -> str:
+    """The grid scene showing ``model`` evaluated at ``frequency``."""
+    return f"sphere_{model}_{frequency}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Building blocks: matrices (rows, column vectors: p' = M p), cameras, materials, lights.
+
+
+def _clean(x: float) -> float:
+    return 0.0 if abs(x) < 1e-15 else x  # cos(90 degrees) is 6e-17; write it as the 0 it means
+
+
+def _matmul(a: Matrix4, b: Matrix4) -> Matrix4:
+    return tuple(tuple(_clean(math.fsum(a[i][k] * b[k][j] for k in range(4))) for j in range(4)) for i in range(4))
+
+
+def compose(*matrices: Matrix4) -> Matrix4:
+    """The product left to right: ``compose(T, R, S)`` scales first, then rotates, then moves."""
+    result = IDENTITY
+    for m in matrices:
+        result = _matmul(result, m)
+    return result
+
+
+def translate(x: float, y: float, z: float) -> Matrix4:
+    return ((1.0, 0.0, 0.0, x), (0.0, 1.0, 0.0, y), (0.0, 0.0, 1.0, z), (0.0, 0.0, 0.0, 1.0))
+
+
+def scale(x: float, y: float, z: float) -> Matrix4:
+    return ((x, 0.0, 0.0, 0.0), (0.0, y, 0.0, 0.0), (0.0, 0.0, z, 0.0), (0.0, 0.0, 0.0, 1.0))
+
+
+def rotate(axis: tuple[float, float, float], degrees: float) -> Matrix4:
+    """A right-handed rotation about ``axis`` (Rodrigues' formula)."""
+    n = math.sqrt(sum(c * c for c in axis))
+    x, y, z = (c / n for c in axis)
+    a = math.radians(degrees)
+    c, s, t = math.cos(a), math.sin(a), 1.0 - math.cos(a)
+    rows = (
+        (t * x * x + c, t * x * y - s * z, t * x * z + s * y, 0.0),
+        (t * x * y + s * z, t * y * y + c, t * y * z - s * x, 0.0),
+        (t * x * z - s * y, t * y * z + s * x, t * z * z + c, 0.0),
+        (0.0, 0.0, 0.0, 1.0),
+    )
+    return tuple(tuple(_clean(v) for v in row) for row in rows)
+
+
+CAMERA_OFFSET = (0.0137, 0.0093, 0.0)
+"""Added to every built-in camera's eye and target: keeps edges off exact pixel centres."""
+
+
+def _camera(eye: tuple[float, float, float], target: tuple[float, float, float] = (0.0, 0.0, 0.0), **kwargs) -> Camera:
+    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
+    return Camera(eye=shift(eye), target=shift(target), **kwargs)
+
+
+RED_PLASTIC = Material(ambient=(0.25, 0.05, 0.05), diffuse=(0.8, 0.12, 0.1), specular=(0.7, 0.7, 0.7), shininess=48.0)
+GOLD = Material(ambient=(0.25, 0.2, 0.07), diffuse=(0.75, 0.6, 0.23), specular=(0.63, 0.56, 0.37), shininess=32.0)
+BLUE_PLASTIC = Material(ambient=(0.05, 0.08, 0.25), diffuse=(0.15, 0.3, 0.8), specular=(0.6, 0.6, 0.6), shininess=32.0)
+GREEN_PLASTIC = Material(ambient=(0.05, 0.2, 0.05), diffuse=(0.2, 0.65, 0.2), specular=(0.5, 0.5, 0.5), shininess=24.0)
+WHITE_CERAMIC = Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.85, 0.85, 0.82), specular=(0.9, 0.9, 0.9), shininess=64.0)
+FLOOR = Material(ambient=(0.15, 0.15, 0.15), diffuse=(0.55, 0.55, 0.58), specular=(0.5, 0.5, 0.5), shininess=16.0)
+ORANGE_FRONT = Material(ambient=(0.25, 0.12, 0.02), diffuse=(0.9, 0.45, 0.08), specular=(0.6, 0.6, 0.6), shininess=32.0)
+TEAL_BACK = Material(ambient=(0.02, 0.18, 0.18), diffuse=(0.1, 0.6, 0.6), specular=(0.6, 0.6, 0.6), shininess=32.0)
+
+KEY_LIGHT = DirectionalLight(direction=(-0.45, 0.6, 0.66))
+"""From the upper left in front: the classic key light."""
+
+BACKGROUND = (0.05, 0.05, 0.08, 1.0)
+
+SPHERE = BuiltinMesh.of("uv_sphere", segments=64, rings=32)
+MEDIUM_SPHERE = BuiltinMesh.of("uv_sphere", segments=24, rings=12)
+COARSE_SPHERE = BuiltinMesh.of("uv_sphere", segments=10, rings=5)
+PLANE = BuiltinMesh.of("plane")
+
+
+def _floor(y: float = -1.0, size: float = 4.0) -> SceneObject:
+    """The built-in plane (the x-y square [-1, 1]^2 facing +z) laid down facing +y, half-width ``size``."""
+    model = compose(translate(0.0, y, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(size, size, 1.0))
+    return SceneObject(PLANE, model=model, material=FLOOR, name="floor")
+
+
+# ---------------------------------------------------------------------------------------------
+# The scenes, in the order the CLI and the gallery list them.
+
+
+@_register("default", "A red plastic sphere lit by one directional light, Blinn-Phong per pixel", "readme")
+def _default() -> Scene:
+    return Scene(
+        objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
+        lights=(KEY_LIGHT,),
+        camera=_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
+
+
+def _grid_factory(model: str, frequency: str) -> Callable[[], Scene]:
+    def factory() -> Scene:
+        return Scene(
+            objects=(SceneObject(MEDIUM_SPHERE, material=GOLD, name="sphere"),),
+            lights=(PointLight(position=(1.1, 1.3, 2.6), attenuation=(1.0, 0.04, 0.01)),),
+            camera=_camera((0.2, 0.35, 3.9)),
+            lighting=Lighting(model=model, frequency=frequency),
+            background=BACKGROUND,
+        )
+
+    return factory
+
+
+_MODEL_NAMES = {"lambert": "Lambert", "phong": "Phong", "blinn_phong": "Blinn-Phong", "toon": "Toon"}
+
+for _model in REFLECTION_MODELS:
+    for _frequency in FREQUENCIES:
+        _register(
+            grid_scene_name(_model, _frequency),
+            f"{_MODEL_NAMES[_model]} {_frequency.replace('_', ' ')} on a 24-segment gold sphere under a point light",
+            "grid",
+        )(_grid_factory(_model, _frequency))
+del _model, _frequency
+
+
+@_register("light_directional", "A sphere on a floor under one directional light: no attenuation, one direction", "light-kind")
+def _light_directional() -> Scene:
+    return Scene(
+        objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
+        lights=(DirectionalLight(direction=(0.5, 0.8, 0.4)),),
+        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("light_point", "A sphere on a floor under a nearby point light with linear and quadratic attenuation", "light-kind")
+def _light_point() -> Scene:
+    return Scene(
+        objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
+        lights=(PointLight(position=(1.0, 1.0, 2.0), attenuation=(1.0, 0.1, 0.08)),),
+        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("light_spot", "A sphere on a floor under a spot light (cutoff 25 degrees, exponent 8) from above", "light-kind")
+def _light_spot() -> Scene:
+    return Scene(
+        objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
+        lights=(
+            SpotLight(position=(0.9, 3.2, 1.6), spot_direction=(-0.3, -1.0, -0.55), spot_cutoff=25.0, spot_exponent=8.0),
+        ),
+        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("lights_all_kinds", "A sphere on a floor under a dim blue directional, a warm point and a white spot light", "light-kind")
+def _lights_all_kinds() -> Scene:
+    return Scene(
+        objects=(SceneObject(SPHERE, material=WHITE_CERAMIC, name="sphere"), _floor()),
+        lights=(
+            DirectionalLight(direction=(-0.6, 0.7, 0.3), diffuse=(0.2, 0.25, 0.45), specular=(0.2, 0.25, 0.45)),
+            PointLight(position=(-1.5, 0.0, 1.4), attenuation=(1.0, 0.3, 0.15), diffuse=(1.0, 0.6, 0.3), specular=(1.0, 0.7, 0.4)),
+            SpotLight(position=(1.2, 3.0, 1.0), spot_direction=(-0.4, -1.0, -0.3), spot_cutoff=20.0, spot_exponent=12.0),
+        ),
+        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("two_sided", "Two planes with orange fronts and teal backs, the right one turned away; two-sided lighting", "two-sided")
+def _two_sided() -> Scene:
+    # The plane faces +z, the camera: the left one stays turned towards it, the right one is
+    # turned away (its back towards the viewer); both are tilted so that no light grazes them.
+    facing = compose(translate(-1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 25.0), rotate((1.0, 0.0, 0.0), -15.0), scale(0.8, 0.8, 1.0))
+    turned = compose(translate(1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 155.0), rotate((1.0, 0.0, 0.0), 15.0), scale(0.8, 0.8, 1.0))
+    return Scene(
+        objects=(
+            SceneObject(PLANE, model=facing, material=ORANGE_FRONT, back_material=TEAL_BACK, name="front"),
+            SceneObject(PLANE, model=turned, material=ORANGE_FRONT, back_material=TEAL_BACK, name="back"),
+        ),
+        lights=(
+            DirectionalLight(direction=(0.2, 0.3, 1.0), diffuse=(0.6, 0.6, 0.6), specular=(0.6, 0.6, 0.6)),
+            PointLight(position=(0.0, 0.8, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(0.4, 0.4, 0.4)),
+        ),
+        camera=_camera((0.0, 0.4, 5.2)),
+        lighting=Lighting(two_sided=True),
+        background=BACKGROUND,
+    )
+
+
+@_register("teapot_toon", "The lecture's toon teapot: intensity per vertex, four bands per fragment", "lecture")
+def _teapot_toon() -> Scene:
+    return Scene(
+        objects=(SceneObject(BuiltinMesh.of("teapot"), model=rotate((0.0, 1.0, 0.0), -30.0), material=RED_PLASTIC, name="teapot"),),
+        lights=(DirectionalLight(direction=(0.4, 0.7, 0.6)),),
+        camera=_camera((0.0, 1.0, 2.7)),
+        lighting=Lighting(model="toon", frequency="per_vertex"),
+        background=(0.9, 0.9, 0.92, 1.0),
+    )
+
+
+def _coarse_sphere(frequency: str) -> Scene:
+    return Scene(
+        objects=(SceneObject(COARSE_SPHERE, material=WHITE_CERAMIC, name="sphere"),),
+        lights=(PointLight(position=(0.45, 0.55, 1.35), attenuation=(1.0, 0.0, 0.6)),),
+        camera=_camera((0.1, 0.2, 3.6)),
+        lighting=Lighting(frequency=frequency),
+        background=BACKGROUND,
+    )
+
+
+@_register("coarse_sphere_per_vertex", "The lecture's figure: a 10-segment sphere, a close point light, lit per vertex (Gouraud)", "lecture")
+def _coarse_sphere_per_vertex() -> Scene:
+    return _coarse_sphere("per_vertex")
+
+
+@_register("coarse_sphere_per_pixel", "The same coarse sphere and close point light lit per pixel: the highlight survives", "lecture")
+def _coarse_sphere_per_pixel() -> Scene:
+    return _coarse_sphere("per_pixel")
+
+
+@_register("nonuniform_scale", "A sphere squashed to an ellipsoid (scale 1.7, 0.6, 1) and tilted: needs the normal matrix", "normals")
+def _nonuniform_scale() -> Scene:
+    model = compose(rotate((0.0, 0.0, 1.0), 30.0), rotate((1.0, 0.0, 0.0), 20.0), scale(1.7, 0.6, 1.0))
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="ellipsoid"),),
+        lights=(KEY_LIGHT, PointLight(position=(1.8, -0.6, 2.0), attenuation=(1.0, 0.1, 0.05))),
+        camera=_camera((0.2, 0.3, 4.6)),
+        background=BACKGROUND,
+    )
+
+
+@_register("multi_object", "A cube, a torus, an icosphere and a sphere on a floor under a key light and a point light", "multi-object")
+def _multi_object() -> Scene:
+    return Scene(
+        objects=(
+            _floor(y=-0.6, size=4.0),
+            SceneObject(
+                BuiltinMesh.of("cube"),
+                model=compose(translate(-1.5, -0.15, -0.4), rotate((0.0, 1.0, 0.0), 35.0), scale(0.45, 0.45, 0.45)),
+                material=RED_PLASTIC,
+                name="cube",
+            ),
+            SceneObject(
+                BuiltinMesh.of("torus"),
+                model=compose(translate(0.0, -0.1, 0.6), rotate((1.0, 0.0, 0.0), 60.0), scale(0.5, 0.5, 0.5)),
+                material=GOLD,
+                name="torus",
+            ),
+            SceneObject(
+                BuiltinMesh.of("icosphere", subdivisions=3),
+                model=compose(translate(1.45, -0.1, -0.3), scale(0.5, 0.5, 0.5)),
+                material=GREEN_PLASTIC,
+                name="icosphere",
+            ),
+            SceneObject(SPHERE, model=compose(translate(0.3, 0.0, -1.6), scale(0.6, 0.6, 0.6)), material=BLUE_PLASTIC, name="sphere"),
+        ),
+        lights=(KEY_LIGHT, PointLight(position=(1.0, 1.2, 1.8), attenuation=(1.0, 0.1, 0.05), diffuse=(0.6, 0.6, 0.6))),
+        camera=_camera((0.4, 1.7, 5.2), (0.0, -0.3, -0.4)),
+        background=BACKGROUND,
+    )
