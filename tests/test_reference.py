@@ -12,7 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from wgpu_lighting import reference as ref
@@ -228,7 +228,7 @@ def test_spot_cutoff_180_is_a_point_light_everywhere():
 def test_spot_cutoff_0_lights_only_its_axis():
     light = spot_above(spot_cutoff=0.0)
     on_axis = colour_at(ORIGIN_AHEAD, UP, [light], DIFFUSE_ONLY)
-    np.testing.assert_allclose(rgb(on_axis), [0.8 * 1.0 / (1.0 * 1.0)] * 3)
+    np.testing.assert_allclose(rgb(on_axis), [0.8 * 1.0] * 3)  # cos 0 deg, k = (1, 0, 0)
     off_axis = colour_at((1e-3, 0.0, -3.0), UP, [light], DIFFUSE_ONLY)
     np.testing.assert_array_equal(rgb(off_axis), BLACK)
 

@@ -98,7 +98,8 @@ class _Faces(NamedTuple):
 
     @property
     def area(self) -> np.ndarray:
-        return 0.5 * self.cross_scaled * self.scale * self.scale
+        with np.errstate(over="ignore"):  # beyond 1e308 the true area is inf, and that is the answer
+            return 0.5 * self.cross_scaled * self.scale * self.scale
 
     @property
     def relative_area(self) -> np.ndarray:
@@ -660,29 +661,64 @@ def teapot(tessellation: int = 8) -> Mesh:
 # --- Resolving a scene object's mesh ----------------------------------------------------------
 
 
+def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """(positions, indices, normals or None) of every triangle mesh placed in a trimesh Scene,
+    moved by its node transform; normals by the normal matrix, and the winding reversed under a
+    mirroring transform so that counter-clockwise still faces outwards."""
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        world_from_node, geometry_name = scene.graph[node]
+        tm = scene.geometry[geometry_name]
+        if not hasattr(tm, "faces") or len(tm.faces) == 0:
+            continue  # point clouds and paths have nothing to draw
+        m = np.asarray(world_from_node, dtype=np.float64)
+        positions = np.asarray(tm.vertices, dtype=np.float64) @ m[:3, :3].T + m[:3, 3]
+        indices = np.asarray(tm.faces, dtype=np.int64)
+        normals = None
+        # trimesh keeps normals read from the file in its cache, and would compute them otherwise
+        if "vertex_normals" in tm._cache:
+            normals = np.asarray(tm.vertex_normals, dtype=np.float64) @ normal_matrix(m).T
+        if is_mirrored(m):
+            indices = indices[:, ::-1]
+        parts.append((positions, indices, normals))
+    return parts
+
+
+def _concatenate(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:
+    """One Mesh from several parts; normals are kept only when every part has them."""
+    offsets = np.cumsum([0] + [len(p) for p, _, _ in parts[:-1]])
+    positions = np.vstack([p for p, _, _ in parts])
+    indices = np.vstack([i + offset for (_, i, _), offset in zip(parts, offsets)])
+    has_normals = all(n is not None for _, _, n in parts)
+    normals = np.vstack([n for _, _, n in parts]) if has_normals else None
+    return Mesh(positions, indices, normals, name)
+
+
 def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
-    """Read a file with trimesh; a glTF (or any multi-mesh) scene is concatenated into one mesh
-    with its node transforms applied. Vertices are merged by position (and normal, when the file
-    has them), so an STL triangle soup becomes a connected mesh that smooth normals can use."""
+    """Read a file with trimesh (OBJ, PLY, STL, OFF, glTF, ...). A scene of several meshes
+    (glTF) is concatenated into one, each moved by its node transform. trimesh merges vertices
+    by position (and normal, when the file has normals), so an STL triangle soup becomes a
+    connected mesh that smooth normals can use. Errors are under ``path``."""
     path = Path(source.path).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
+    shown = repr(str(path))
+    if not path.exists():
+        raise SceneError("path", f"{shown} does not exist")
     if not path.is_file():
-        raise SceneError("path", f"{str(path)!r} does not exist")
-    import trimesh  # imported here: it takes a while and only file meshes need it
+        raise SceneError("path", f"{shown} is not a file")
+    import trimesh  # imported here: it takes a while, and only file meshes need it
 
     try:
-        loaded = trimesh.load_mesh(str(path))
-    except Exception as error:  # trimesh raises many kinds; all mean the same to a user
-        raise SceneError("path", f"{str(path)!r} cannot be read: {error}") from None
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise SceneError("path", f"{str(path)!r} cannot be read: it holds no triangles")
-    # trimesh keeps normals it read from the file in its cache; it computes them otherwise
-    normals = np.asarray(loaded.vertex_normals) if "vertex_normals" in loaded._cache else None
+        parts = _scene_parts(trimesh.load_scene(str(path)))
+    except Exception as error:  # trimesh raises many kinds; to a user they all mean the same
+        raise SceneError("path", f"{shown} cannot be read: {error}") from None
+    if not parts:
+        raise SceneError("path", f"{shown} cannot be read: it holds no triangles")
     try:
-        return Mesh(loaded.vertices, loaded.faces, normals, path.stem or "mesh")
+        return _concatenate(parts, path.stem or "mesh")
     except SceneError as error:
-        raise SceneError("path", f"{str(path)!r} cannot be read: {error}") from None
+        raise SceneError("path", f"{shown} cannot be read: {error}") from None
 
 
 def _given_normals(mesh: Mesh) -> Mesh:

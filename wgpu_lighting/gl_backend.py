@@ -24,6 +24,7 @@ moderngl and EGL are loaded lazily; without them :class:`GLRenderer` raises
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib.resources import files
@@ -245,12 +246,14 @@ class GLRenderer:
         self._toon = self.ctx.buffer(reserve=u.TOON.size)
         self._objects = self.ctx.buffer(reserve=u.OBJECT_STRIDE * 4)
         self.programs_built = 0
+        self._entered = False
 
     # --- life cycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
         if getattr(self, "ctx", None) is not None:
-            self.ctx.release()
+            with self.ctx:
+                self.ctx.release()
             self.ctx = None
 
     def __enter__(self) -> "GLRenderer":
@@ -264,23 +267,41 @@ class GLRenderer:
             raise RenderError("this GLRenderer is closed")
         return self.ctx
 
+    @contextmanager
+    def _current(self):
+        """Make the context current for the outermost call (moderngl's enter and exit do not nest)."""
+        ctx = self._live()
+        if self._entered:
+            yield ctx
+            return
+        self._entered = True
+        try:
+            with ctx:
+                yield ctx
+        finally:
+            self._entered = False
+
     # --- caches -------------------------------------------------------------------------------
 
     def program(self, key: ShaderKey):
         """The linked program of a variant, built once per renderer."""
         program = self._programs.get(key)
         if program is None:
-            ctx = self._live()
-            vs, fs = stage_source(key, "vertex", self.overrides), stage_source(key, "fragment", self.overrides)
-            try:
-                program = ctx.program(vertex_shader=vs, fragment_shader=fs)
-            except Exception as error:
-                raise RenderError(f"GLSL of {key.label} does not compile: {error}") from error
-            for block, point in BLOCK_BINDINGS.items():
-                if block in program:
-                    program[block].binding = point
+            with self._current():
+                program = self._build_program(key)
             self._programs[key] = program
             self.programs_built += 1
+        return program
+
+    def _build_program(self, key: ShaderKey):
+        vs, fs = stage_source(key, "vertex", self.overrides), stage_source(key, "fragment", self.overrides)
+        try:
+            program = self.ctx.program(vertex_shader=vs, fragment_shader=fs)
+        except Exception as error:
+            raise RenderError(f"GLSL of {key.label} does not compile: {error}") from error
+        for block, point in BLOCK_BINDINGS.items():
+            if block in program:
+                program[block].binding = point
         return program
 
     def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, Any, Any]:
@@ -350,6 +371,13 @@ class GLRenderer:
 
     def _draw(self, scene: Scene, size, key: ShaderKey, dtypes: tuple[str, ...], msaa: int,
               clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
+        # Make the context current first: anything else in the process that touches EGL (wgpu
+        # enumerating its OpenGL adapter, for one) leaves its own context current on this thread.
+        with self._current():
+            return self._draw_current(scene, size, key, dtypes, msaa, clear, base_dir)
+
+    def _draw_current(self, scene: Scene, size, key: ShaderKey, dtypes: tuple[str, ...], msaa: int,
+                      clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
         if not isinstance(scene, Scene):
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:

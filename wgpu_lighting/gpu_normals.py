@@ -21,29 +21,38 @@ from typing import Union
 import numpy as np
 import wgpu
 
+from . import checks, geometry
 from .device import Gpu, open_gpu
 from .errors import RenderError, SceneError
 from .mesh import Mesh
 
-WEIGHTINGS = ("uniform", "area", "angle")
-"""The weightings :func:`wgpu_lighting.geometry.vertex_normals` offers, in the order of the
-WGSL ``WEIGHTING`` override constant's codes."""
+WEIGHTINGS = geometry.WEIGHTINGS
+WEIGHTING_CODES = {"uniform": 0, "area": 1, "angle": 2}
+"""The WGSL ``WEIGHTING`` override constant's value for each weighting."""
 
 WORKGROUP_SIZE = 64
 """Must equal ``WORKGROUP_SIZE`` in ``wgsl/normals.wgsl``."""
 
-CANCEL_EPSILON = 0.0
-"""|sum w n| <= CANCEL_EPSILON * sum |w n| means the face normals around a vertex cancel."""
+FLATNESS_NOISE = 2.0**-20
+"""The flatness (doubled area over longest edge squared) float32 cannot tell from zero. Exactly
+collinear points keep some after the edges and the cross product are rounded: at most 2 u
+(u = 2^-24) over 200 000 random collinear triangles far from the origin; this is 16 u. The GPU
+calls a triangle degenerate at or below max(this, geometry.DEGENERATE_FLATNESS), so triangles
+flatter than 1e-6 count as degenerate there and not on the CPU: float32 cannot give them a
+normal (its error would be about u / flatness)."""
 
 MeshLike = Union[Mesh, "tuple[np.ndarray, np.ndarray]"]
 
-# NormalsParams in wgsl/normals.wgsl: a uniform struct of four u32, one f32, padding to 32 bytes.
+# NormalsParams in wgsl/normals.wgsl (uniform layout: a vec4, then 4-byte scalars, 48 bytes).
 PARAMS_DTYPE = np.dtype(
     {
-        "names": ["triangle_count", "vertex_count", "triangle_row", "vertex_row", "cancel_epsilon"],
-        "formats": [np.uint32, np.uint32, np.uint32, np.uint32, np.float32],
-        "offsets": [0, 4, 8, 12, 16],
-        "itemsize": 32,
+        "names": [
+            "fallback_normal", "triangle_count", "vertex_count", "triangle_row", "vertex_row",
+            "degenerate_flatness", "cancelled",
+        ],
+        "formats": [(np.float32, 4), np.uint32, np.uint32, np.uint32, np.uint32, np.float32, np.float32],
+        "offsets": [0, 16, 20, 24, 28, 32, 36],
+        "itemsize": 48,
     }
 )
 
@@ -146,7 +155,7 @@ def _vertex_pass(kernels: _Kernels, device: "wgpu.GPUDevice", weighting: str) ->
             compute={
                 "module": kernels.module,
                 "entry_point": "vertex_pass",
-                "constants": {"WEIGHTING": WEIGHTINGS.index(weighting)},
+                "constants": {"WEIGHTING": WEIGHTING_CODES[weighting]},
             },
         )
         kernels.vertex_passes[weighting] = pipeline
@@ -181,12 +190,6 @@ def _as_mesh(mesh_or_positions_indices: MeshLike) -> Mesh:
     return Mesh(positions, indices, name="mesh")
 
 
-def _check_weighting(weighting: str) -> str:
-    if weighting not in WEIGHTINGS:
-        raise SceneError("weighting", f"{weighting!r} is not one of {', '.join(WEIGHTINGS)}")
-    return weighting
-
-
 def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "uniform", gpu: Gpu | None = None) -> np.ndarray:
     """Unit vertex normals (N, 3) float64, as :func:`geometry.vertex_normals` computes them with
     the same ``weighting``, but on the GPU in float32.
@@ -195,7 +198,7 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
     ``(positions, indices)`` pair, validated as a Mesh. ``gpu`` defaults to :func:`open_gpu`.
     """
     mesh = _as_mesh(mesh_or_positions_indices)
-    weighting = _check_weighting(weighting)
+    checks.choice("weighting", weighting, WEIGHTINGS)
     gpu = gpu or open_gpu()
     device = gpu.device
     limits = device.limits
@@ -211,7 +214,9 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
     params = np.zeros((), dtype=PARAMS_DTYPE)
     params["triangle_count"], params["vertex_count"] = n_triangles, n_vertices
     params["triangle_row"], params["vertex_row"] = tri_row, vert_row
-    params["cancel_epsilon"] = CANCEL_EPSILON
+    params["fallback_normal"][:3] = geometry.FALLBACK_NORMAL
+    params["degenerate_flatness"] = max(geometry.DEGENERATE_FLATNESS, FLATNESS_NOISE)
+    params["cancelled"] = geometry.CANCELLED
 
     sizes = {
         "face_normal_area": 16 * n_triangles,

@@ -42,6 +42,9 @@ do the same with one ``select``:
 - **Powers**: x^0 = 1 for every x >= 0, including 0 (:func:`safe_pow`); GPU pow(0, 0) is 0 on
   llvmpipe (SPEC.md section 7), so the shaders must do the same test.
 - **Spot cone edge**: cos = cos(cutoff) counts as inside (the rule is ``< cos(cutoff) -> 0``).
+  ``EyeLight.cos_cutoff`` is math.cos of the cutoff, and cos(90 deg) is 6.1e-17 there, so a
+  point exactly 90 deg off the axis of a 90-degree spot falls just outside.
+- **NaN or Inf** in ``p_view`` or ``n_view`` raises :class:`SceneError` naming the index.
 
 Evaluation frequency (SPEC.md section 3): :func:`shade` is the per-pixel evaluation (also the
 value at any single point); :func:`shade_vertices` evaluates at vertices and clamps as OpenGL did
@@ -136,7 +139,7 @@ def specular_gate(n_dot_l: Any) -> np.ndarray:
 
 def half_vector(l: np.ndarray, v: np.ndarray) -> np.ndarray:
     """H = normalize(L + V); the zero vector when V = -L."""
-    return (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+    return normalize_or_zero(l + v)
 
 
 def reflect_vector(n: np.ndarray, l: np.ndarray) -> np.ndarray:

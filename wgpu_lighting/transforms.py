@@ -67,6 +67,12 @@ def model_matrix(obj: SceneObject) -> np.ndarray:
     return np.array(obj.model, dtype=np.float64)
 
 
+def cos_degrees(angle: float) -> float:
+    """cos of an angle in degrees, exact at 90 (math.cos gives 6e-17 there, which would put a
+    point exactly 90 degrees off a spot's axis outside a 90-degree cone)."""
+    return 0.0 if angle == 90.0 else math.cos(math.radians(angle))
+
+
 @dataclass(frozen=True, eq=False)
 class EyeLight:
     """A light moved into view space, in the form the shaders and the reference use.
@@ -100,7 +106,7 @@ def eye_light(light: Light, view_from_world_: np.ndarray) -> EyeLight:
     attenuation = np.array(light.attenuation, dtype=np.float64)
     if isinstance(light, SpotLight) and light.spot_cutoff != 180.0:
         axis = _unit(rot @ _unit(np.array(light.spot_direction, dtype=np.float64)))
-        return EyeLight("spot", position, axis, math.cos(math.radians(light.spot_cutoff)), light.spot_exponent,
+        return EyeLight("spot", position, axis, cos_degrees(light.spot_cutoff), light.spot_exponent,
                         attenuation, **colours)
     assert isinstance(light, (PointLight, SpotLight))
     return EyeLight("point", position, np.array([0.0, 0.0, -1.0]), -1.0, 0.0, attenuation, **colours)
