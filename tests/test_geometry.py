@@ -573,9 +573,9 @@ def test_transformed_normal_stays_perpendicular_to_transformed_tangents(m, n_loc
     bound = np.linalg.norm(n_matrix) * np.linalg.norm(m_unit) * np.linalg.norm(n_local) * np.linalg.norm(t_local)
     assert abs(np.dot(n_world, t_world)) <= 1e-12 * bound
     assert np.isfinite(n_matrix).all()
-    relative_det = np.linalg.det(m / max(np.abs(m).max(), 1e-300))
+    relative_det = np.dot(m_unit[:, 0], np.cross(m_unit[:, 1], m_unit[:, 2]))
     if abs(relative_det) > 1e-6:  # well conditioned: the same direction as the inverse transpose
-        assert parallel(n_matrix, inverse_transpose(m)) == pytest.approx(1.0, abs=1e-9)
+        assert parallel(n_matrix, inverse_transpose(m_unit)) == pytest.approx(1.0, abs=1e-9)
         assert is_mirrored(m) == (relative_det < 0)
 
 

@@ -152,7 +152,134 @@ def run_scene(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_scenes, add_scene]
+# ---------------------------------------------------------------------------------------------
+# render
+
+
+def _size(text: str) -> tuple[int, int]:
+    """``WxH`` as two positive integers, or an argparse error that says so."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.strip().isdigit() or not height.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT, e.g. 512x512")
+    size = int(width), int(height)
+    if min(size) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: width and height must be at least 1")
+    return size
+
+
+def add_render(subparsers: argparse._SubParsersAction) -> None:
+    from .scene import FREQUENCIES, REFLECTION_MODELS
+
+    parser = subparsers.add_parser(
+        "render",
+        help="render a scene to a PNG with the WebGPU renderer",
+        description="Render a scene with wgpu (lavapipe unless --adapter or WGPU_LIGHTING_ADAPTER says "
+        "otherwise) and write an RGBA PNG; the options override the scene's own.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("-o", "--output", metavar="OUT.png", required=True, help="the PNG to write (atomically)")
+    parser.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="image size (default 512x512)")
+    parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
+    parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
+    parser.add_argument("--msaa", type=int, choices=(1, 4), default=1, help="samples per pixel (1 or 4)")
+    parser.add_argument("--float", metavar="OUT.npy", dest="float_output",
+                        help="also write the unclamped rgba32float image as a .npy (H x W x 4, top row first)")
+    parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
+    parser.add_argument("--backend", choices=("wgpu", "moderngl"), default="wgpu",
+                        help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
+    parser.set_defaults(run=run_render)
+
+
+def _write_atomically(path: str, write) -> None:
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, temp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.splitext(path)[1], dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(temp, path)
+    except BaseException:
+        if os.path.exists(temp):
+            os.unlink(temp)
+        raise
+
+
+def run_render(args: argparse.Namespace) -> int:
+    import numpy as np
+    from PIL import Image
+
+    from .renderer import Renderer
+
+    scene = scene_from_argument(args.scene)
+    changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
+    if changes:
+        scene = scene.with_lighting(**changes)
+    base_dir = os.path.dirname(os.path.abspath(args.scene)) if os.path.exists(args.scene) else None
+    if args.backend == "moderngl":
+        from .gl_backend import GLRenderer
+
+        renderer = GLRenderer()
+    else:
+        renderer = Renderer(args.adapter)
+    image = renderer.render(scene, args.size, msaa=args.msaa, base_dir=base_dir)
+    _write_atomically(args.output, lambda f: Image.fromarray(image, "RGBA").save(f, format="PNG"))
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {renderer.description}, "
+          f"{renderer.last_timing.wall_ms:.1f} ms)")
+    if args.float_output:
+        floats = renderer.render_float(scene, args.size, base_dir=base_dir,
+                                       **({"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}))
+        _write_atomically(args.float_output, lambda f: np.save(f, floats))
+        print(f"wrote {args.float_output}")
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# compare
+
+
+def add_compare(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "compare",
+        help="render a scene with several backends and compare them and the float64 reference",
+        description="Render a scene with wgpu (Vulkan), moderngl (OpenGL) and wgpu on its OpenGL adapter; "
+        "compare every pair on the pixels both cover, and each against the float64 reference on its own "
+        "G-buffer. Prints a table; exits 1 when a comparison fails.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("--backends", default="wgpu,moderngl,wgpu-gl", metavar="B,B",
+                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: all three)")
+    parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
+    parser.add_argument("--out", metavar="DIR", help="write each image, the references and magnified diffs to DIR")
+    parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
+    parser.set_defaults(run=run_compare)
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    from . import crosscheck
+    from .errors import SceneError
+
+    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
+    unknown = [b for b in backends if b not in crosscheck.BACKENDS]
+    if unknown or not backends:
+        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(crosscheck.BACKENDS)}")
+    scene = scene_from_argument(args.scene)
+    base_dir = os.path.dirname(os.path.abspath(args.scene)) if os.path.exists(args.scene) else None
+    report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
+    print(report.table())
+    if args.out:
+        written = crosscheck.write_report(report, args.out, json_path=args.json_output)
+        print(f"wrote {len(written)} files to {args.out}")
+    elif args.json_output:
+        from .compare import write_text
+
+        write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+    if args.json_output:
+        print(f"wrote {args.json_output}")
+    return 0 if report.passed else 1
+
+
+COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_scenes, add_scene, add_render, add_compare]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 
 

@@ -287,7 +287,7 @@ def normal_matrix(m: Any) -> np.ndarray:
     [-sqrt(3), sqrt(3)], the largest at least 1/sqrt(3)) is chosen so that a rotation times
     any uniform scale gives back exactly that rotation. A matrix of rank 1 or 0 gives zeros."""
     m3 = _unit_scaled(_upper_3x3(m))
-    cof = _cofactor_of(m3)
+    cof = _unit_scaled(_cofactor_of(m3))  # first to the largest entry: a norm of 1e-200 entries underflows
     if _determinant(m3) < 0.0:
         cof = -cof
     norm = np.linalg.norm(cof)

@@ -24,6 +24,7 @@ moderngl and EGL are loaded lazily; without them :class:`GLRenderer` raises
 
 from __future__ import annotations
 
+import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
@@ -46,6 +47,17 @@ BLOCK_BINDINGS = {f"{struct.name}Block": point for point, (_, _, struct, _) in e
 """Uniform block -> binding point, in layout.BINDINGS order (GLSL 330 cannot say it in the shader)."""
 SAMPLE_COUNTS = (1, 4)
 MESH_CACHE_SIZE = 64
+FLOAT_FORMATS = {"rgba32float": "f4", "rgba16float": "f2"}
+"""The wgpu renderer's float formats and the moderngl texture dtypes that match them."""
+
+
+@dataclass
+class Timing:
+    """The last frame's wall time in milliseconds (call to returned array), as the wgpu
+    renderer's ``last_timing``; OpenGL timer queries are not used, so ``gpu_ms`` is None."""
+
+    wall_ms: float
+    gpu_ms: float | None = None
 
 # The GLSL names of the WGSL bindings: ``object`` became ``object_`` (layout.glsl_std140).
 _INSTANCE = {"frame": "frame", "lights": "lights", "toon": "toon", "object": "object_"}
@@ -105,27 +117,7 @@ def dispatch_glsl(key: ShaderKey) -> str:
     models = key.models
     lit = [m for m in models if m in LIT_MODELS]
     if key.model == ALL:
-        lines += [
-            _CONTRIBUTION + " {",
-            "    switch (frame.model) {",
-            "        case MODEL_LAMBERT: return contribution_lambert(light, incident, s, m);",
-            "        case MODEL_PHONG: return contribution_phong(light, incident, s, m);",
-            "        default: return contribution_blinn_phong(light, incident, s, m);",
-            "    }",
-            "}",
-            "vec4 shade_surface(Surface s, Material m) {",
-            "    if (frame.model == MODEL_TOON) { return shade_toon(s, m); }",
-            "    return shade_lit(s, m);",
-            "}",
-            "vec4 vertex_value(Surface s, Material m) {",
-            "    if (frame.model == MODEL_TOON) { return vertex_value_toon(s, m); }",
-            "    return vertex_value_lit(s, m);",
-            "}",
-            "vec4 colour_from_vertex_value(vec4 value) {",
-            "    if (frame.model == MODEL_TOON) { return colour_from_toon_value(value); }",
-            "    return value;",
-            "}",
-        ]
+        pass  # glsl/all_features.glsl picks the model at run time
     elif lit:
         (model,) = lit
         lines += [
@@ -146,9 +138,8 @@ def dispatch_glsl(key: ShaderKey) -> str:
         lines += [f"    total = total + sum_{kind}_lights(s, m);" for kind in key.light_kinds]
         lines.append("    return total;")
         lines.append("}")
-    if key.two_sided or key.output == "vertices":
-        enabled = "frame.two_sided != 0u" if key.model == ALL else ("true" if key.two_sided else "false")
-        lines.append(f"bool two_sided_enabled() {{ return {enabled}; }}")
+    if key.model != ALL and (key.two_sided or key.output == "vertices"):
+        lines.append(f"bool two_sided_enabled() {{ return {'true' if key.two_sided else 'false'}; }}")
     return "\n".join(lines) + "\n"
 
 
@@ -207,6 +198,11 @@ def _check_size(size: Sequence[int]) -> tuple[int, int]:
     return width, height
 
 
+def _check_scene(scene: Any) -> None:
+    if not isinstance(scene, Scene):
+        raise RenderError(f"{type(scene).__name__} is not a Scene")
+
+
 def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
     where = base_dir if not isinstance(obj.mesh, Mesh) else None
     return (obj.mesh, obj.normals, where)
@@ -220,6 +216,7 @@ class GLRenderer:
     passes none."""
 
     name = "moderngl"
+    DEPTH_RANGE = "negative_one_to_one"  # OpenGL's clip depth; a test subclass feeds WebGPU's to show why
 
     def __init__(self, *, overrides: Mapping[str, str] | None = None):
         moderngl = _import_moderngl()
@@ -246,15 +243,16 @@ class GLRenderer:
         self._toon = self.ctx.buffer(reserve=u.TOON.size)
         self._objects = self.ctx.buffer(reserve=u.OBJECT_STRIDE * 4)
         self.programs_built = 0
-        self._entered = False
+        self.last_timing: Timing | None = None
 
     # --- life cycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
-        if getattr(self, "ctx", None) is not None:
-            with self.ctx:
-                self.ctx.release()
+        ctx = getattr(self, "ctx", None)
+        if ctx is not None:
             self.ctx = None
+            ctx.__enter__()  # release this context's objects, not those of whichever is current
+            ctx.release()
 
     def __enter__(self) -> "GLRenderer":
         return self
@@ -269,17 +267,14 @@ class GLRenderer:
 
     @contextmanager
     def _current(self):
-        """Make the context current for the outermost call (moderngl's enter and exit do not nest)."""
+        """Make this context current on the calling thread, and leave it so.
+
+        moderngl's ``with ctx:`` restores on exit whatever was current before, which may be a
+        context since destroyed (another GLRenderer closed, or wgpu's OpenGL adapter); restoring
+        that crashes. So the context is only ever made current, never "un-made"."""
         ctx = self._live()
-        if self._entered:
-            yield ctx
-            return
-        self._entered = True
-        try:
-            with ctx:
-                yield ctx
-        finally:
-            self._entered = False
+        ctx.__enter__()
+        yield ctx
 
     # --- caches -------------------------------------------------------------------------------
 
@@ -358,7 +353,7 @@ class GLRenderer:
         return fbos
 
     def _upload(self, scene: Scene, aspect: float) -> None:
-        self._frame.write(layout.pack_frame(scene, aspect, "negative_one_to_one"))
+        self._frame.write(layout.pack_frame(scene, aspect, self.DEPTH_RANGE))
         self._lights.write(layout.pack_lights(scene))
         self._toon.write(layout.pack_toon(scene.lighting))
         objects = layout.pack_objects(scene)
@@ -373,13 +368,14 @@ class GLRenderer:
               clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
         # Make the context current first: anything else in the process that touches EGL (wgpu
         # enumerating its OpenGL adapter, for one) leaves its own context current on this thread.
+        start = time.perf_counter()
         with self._current():
-            return self._draw_current(scene, size, key, dtypes, msaa, clear, base_dir)
+            images = self._draw_current(scene, size, key, dtypes, msaa, clear, base_dir)
+        self.last_timing = Timing((time.perf_counter() - start) * 1e3)
+        return images
 
     def _draw_current(self, scene: Scene, size, key: ShaderKey, dtypes: tuple[str, ...], msaa: int,
                       clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
-        if not isinstance(scene, Scene):
-            raise RenderError(f"{type(scene).__name__} is not a Scene")
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
         width, height = _check_size(size)
@@ -407,9 +403,9 @@ class GLRenderer:
         images = []
         for i, dtype in enumerate(dtypes):
             data = read.read(components=4, dtype=dtype, attachment=i)
-            channel = np.uint8 if dtype == "f1" else np.float32
-            image = np.frombuffer(data, dtype=channel).reshape(height, width, 4)
-            images.append(np.ascontiguousarray(image[::-1]))  # OpenGL reads the bottom row first
+            channel = {"f1": np.uint8, "f2": np.float16, "f4": np.float32}[dtype]
+            image = np.frombuffer(data, dtype=channel).reshape(height, width, 4)[::-1]  # OpenGL: bottom row first
+            images.append(np.ascontiguousarray(image, dtype=np.float32 if dtype == "f2" else channel))
         err = ctx.error
         if err != "GL_NO_ERROR":
             raise RenderError(f"OpenGL reported {err} while drawing {key.label}")
@@ -418,21 +414,27 @@ class GLRenderer:
     def render(self, scene: Scene, size: Sequence[int] = (256, 256), *, msaa: int = 1,
                base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
+        _check_scene(scene)
         key = ShaderKey.for_scene(scene, all_features=all_features)
         (image,) = self._draw(scene, size, key, ("f1",), msaa, tuple(scene.background), base_dir)
         return image
 
-    def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, msaa: int = 1,
-                     base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
-        """The scene as (H, W, 4) float32 from an RGBA32F target, unclamped like the wgpu one."""
+    def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, format: str = "rgba32float",
+                     msaa: int = 1, base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
+        """The scene as (H, W, 4) float32 from an RGBA32F (or RGBA16F) target, unclamped like the
+        wgpu one."""
+        _check_scene(scene)
+        if format not in FLOAT_FORMATS:
+            raise RenderError(f"format {format!r} is not one of {tuple(FLOAT_FORMATS)}")
         key = ShaderKey.for_scene(scene, all_features=all_features)
-        (image,) = self._draw(scene, size, key, ("f4",), msaa, tuple(scene.background), base_dir)
+        (image,) = self._draw(scene, size, key, (FLOAT_FORMATS[format],), msaa, tuple(scene.background), base_dir)
         return image
 
     def render_gbuffer(self, scene: Scene, size: Sequence[int] = (256, 256), *,
                        base_dir: str | Path | None = None) -> GLGBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades, plus the
         triangle index (see :class:`GLGBuffer`)."""
+        _check_scene(scene)
         key = ShaderKey.gbuffer()
         position_object, normal_facing, triangle = self._draw(scene, size, key, ("f4", "f4", "f4"), 1,
                                                               (0.0, 0.0, 0.0, 0.0), base_dir)

@@ -75,8 +75,12 @@ def vertex_adjacency(indices: np.ndarray, vertex_count: int) -> tuple[np.ndarray
     counts = np.bincount(corner_vertex, minlength=vertex_count)
     offsets = np.zeros(vertex_count + 1, dtype=np.uint32)
     np.cumsum(counts, out=offsets[1:])
-    corners = np.argsort(corner_vertex, kind="stable").astype(np.uint32)
-    return offsets, corners
+    # One sort of the keys (vertex << 32 | corner) is a stable sort by vertex, and costs the same
+    # whatever the triangle order: argsort(kind="stable") is 2x faster on a mesh that is already
+    # in order but 5x slower on shuffled triangles.
+    keys = (corner_vertex.astype(np.uint64) << np.uint64(32)) | np.arange(len(corner_vertex), dtype=np.uint64)
+    keys.sort()
+    return offsets, keys.astype(np.uint32)  # the low 32 bits: the corner
 
 
 def split_positions(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -162,14 +166,15 @@ def _vertex_pass(kernels: _Kernels, device: "wgpu.GPUDevice", weighting: str) ->
     return pipeline
 
 
-_dispatch_cap: int | None = None
-"""Tests lower this to run the 2D dispatch path on small meshes."""
+_row_cap: int | None = None
+"""Tests narrow the dispatch rows with this, to run the 2D path on small meshes."""
 
 
 def _grid(count: int, limit: int) -> tuple[int, int, int]:
-    """Workgroups (x, y) covering ``count`` invocations, and the invocations in one row of x."""
+    """Workgroups (x, y) covering ``count`` invocations, at most ``limit`` per dimension, and the
+    invocations in one row of x (the shader's ``*_row``)."""
     groups = -(-count // WORKGROUP_SIZE)
-    x = min(groups, limit)
+    x = min(groups, limit, _row_cap or limit)
     y = -(-groups // x)
     if y > limit:
         raise RenderError(f"{count} elements need {groups} workgroups, beyond a {limit} x {limit} dispatch")
@@ -190,40 +195,59 @@ def _as_mesh(mesh_or_positions_indices: MeshLike) -> Mesh:
     return Mesh(positions, indices, name="mesh")
 
 
+def _buffer_sizes(n_vertices: int, n_triangles: int) -> dict[str, int]:
+    """Bytes of each storage buffer, by binding name."""
+    return {
+        "position_hi": 12 * n_vertices,
+        "position_lo": 12 * n_vertices,
+        "indices": 12 * n_triangles,
+        "face_normal_area": 16 * n_triangles,
+        "corner_angle": 12 * n_triangles,
+        "adjacency_offsets": 4 * (n_vertices + 1),
+        "adjacency_corners": 12 * n_triangles,
+        "vertex_normal": 16 * n_vertices,
+    }
+
+
+def _check_sizes(mesh: Mesh, sizes: dict[str, int], limits: dict) -> None:
+    largest = min(limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
+    for name, size in sizes.items():
+        if size > largest:
+            raise RenderError(
+                f"{mesh.name}: {name} needs {size} bytes, beyond this device's storage binding limit of "
+                f"{largest} bytes ({mesh.vertex_count} vertices, {mesh.triangle_count} triangles)"
+            )
+
+
 def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "uniform", gpu: Gpu | None = None) -> np.ndarray:
     """Unit vertex normals (N, 3) float64, as :func:`geometry.vertex_normals` computes them with
-    the same ``weighting``, but on the GPU in float32.
+    the same ``weighting`` (same degenerate triangles, same fallback), but on the GPU in float32.
 
     ``mesh_or_positions_indices`` is a :class:`Mesh` (its normals are ignored) or a
     ``(positions, indices)`` pair, validated as a Mesh. ``gpu`` defaults to :func:`open_gpu`.
+    Raises RenderError when a buffer would pass the device's storage binding limit (128 MiB on
+    lavapipe: about 8 million triangles or vertices).
     """
     mesh = _as_mesh(mesh_or_positions_indices)
     checks.choice("weighting", weighting, WEIGHTINGS)
     gpu = gpu or open_gpu()
     device = gpu.device
-    limits = device.limits
-    kernels = _kernels(device)
-
     n_vertices, n_triangles = mesh.vertex_count, mesh.triangle_count
-    hi, lo = split_positions(mesh.positions)
-    offsets, corners = vertex_adjacency(mesh.indices, n_vertices)
-    dispatch_limit = min(limits["max-compute-workgroups-per-dimension"], _dispatch_cap or 1 << 31)
+    sizes = _buffer_sizes(n_vertices, n_triangles)
+    _check_sizes(mesh, sizes, device.limits)
+    dispatch_limit = device.limits["max-compute-workgroups-per-dimension"]
     tri_x, tri_y, tri_row = _grid(n_triangles, dispatch_limit)
     vert_x, vert_y, vert_row = _grid(n_vertices, dispatch_limit)
 
     params = np.zeros((), dtype=PARAMS_DTYPE)
+    params["fallback_normal"][:3] = geometry.FALLBACK_NORMAL
     params["triangle_count"], params["vertex_count"] = n_triangles, n_vertices
     params["triangle_row"], params["vertex_row"] = tri_row, vert_row
-    params["fallback_normal"][:3] = geometry.FALLBACK_NORMAL
     params["degenerate_flatness"] = max(geometry.DEGENERATE_FLATNESS, FLATNESS_NOISE)
     params["cancelled"] = geometry.CANCELLED
-
-    sizes = {
-        "face_normal_area": 16 * n_triangles,
-        "corner_angle": 12 * n_triangles,
-        "vertex_normal": 16 * n_vertices,
-    }
-    data = {
+    hi, lo = split_positions(mesh.positions)
+    offsets, corners = vertex_adjacency(mesh.indices, n_vertices)
+    uploads = {
         "params": params.tobytes(),
         "position_hi": hi,
         "position_lo": lo,
@@ -231,66 +255,54 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
         "adjacency_offsets": offsets,
         "adjacency_corners": corners,
     }
-    max_binding = limits["max-storage-buffer-binding-size"]
-    for name, value in data.items():
-        sizes[name] = len(value) if isinstance(value, bytes) else value.nbytes
-    for name, size in sizes.items():
-        if name != "params" and size > max_binding:
-            raise RenderError(
-                f"{mesh.name}: {name} needs {size} bytes, beyond this device's storage binding limit "
-                f"of {max_binding} bytes ({n_vertices} vertices, {n_triangles} triangles)"
-            )
+    sizes["params"] = PARAMS_DTYPE.itemsize
 
-    buffers = {}
+    kernels = _kernels(device)
+    vertex_pass = _vertex_pass(kernels, device, weighting)
+    buffers: dict[str, "wgpu.GPUBuffer"] = {}
     try:
         for kind, name in _BINDINGS:
-            if name in data:
+            if name in uploads:
                 usage = wgpu.BufferUsage.UNIFORM if kind == wgpu.BufferBindingType.uniform else wgpu.BufferUsage.STORAGE
-                buffers[name] = device.create_buffer_with_data(label=f"normals {name}", data=data[name], usage=usage)
+                buffers[name] = device.create_buffer_with_data(label=f"normals {name}", data=uploads[name], usage=usage)
             else:
                 usage = wgpu.BufferUsage.STORAGE | (wgpu.BufferUsage.COPY_SRC if name == "vertex_normal" else 0)
                 buffers[name] = device.create_buffer(label=f"normals {name}", size=sizes[name], usage=usage)
         readback = buffers["readback"] = device.create_buffer(
-            label="normals readback",
-            size=sizes["vertex_normal"],
-            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
+            label="normals readback", size=sizes["vertex_normal"], usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
         )
         bind_group = device.create_bind_group(
             label="normals bind group",
             layout=kernels.bind_group_layout,
-            entries=[
-                {"binding": i, "resource": {"buffer": buffers[name], "offset": 0, "size": sizes[name]}}
-                for i, (_, name) in enumerate(_BINDINGS)
-            ],
+            entries=[{"binding": i, "resource": {"buffer": buffers[name]}} for i, (_, name) in enumerate(_BINDINGS)],
         )
-
         encoder = device.create_command_encoder(label="normals encoder")
         compute = encoder.begin_compute_pass(label="normals compute pass")
         compute.set_bind_group(0, bind_group)
         # Each dispatch is its own usage scope: the vertex pass sees every face the face pass wrote.
         compute.set_pipeline(kernels.face_pass)
         compute.dispatch_workgroups(tri_x, tri_y)
-        compute.set_pipeline(_vertex_pass(kernels, device, weighting))
+        compute.set_pipeline(vertex_pass)
         compute.dispatch_workgroups(vert_x, vert_y)
         compute.end()
         encoder.copy_buffer_to_buffer(buffers["vertex_normal"], 0, readback, 0, sizes["vertex_normal"])
         device.queue.submit([encoder.finish()])
-
         readback.map_sync(wgpu.MapMode.READ)
         try:
-            result = np.frombuffer(readback.read_mapped(), dtype=np.float32).reshape(n_vertices, 4)
+            n_local = np.frombuffer(readback.read_mapped(), dtype=np.float32).reshape(n_vertices, 4)
         finally:
             readback.unmap()
     finally:
-        # Free the (possibly large) per-call buffers now rather than when Python collects them.
+        # The buffers are per call and can be large: free them now, not when Python collects them.
         for buffer in buffers.values():
             buffer.destroy()
-    return result[:, :3].astype(np.float64)
+    return n_local[:, :3].astype(np.float64)
 
 
 def with_gpu_normals(mesh: Mesh, weighting: str = "uniform", gpu: Gpu | None = None) -> Mesh:
-    """``mesh`` with its normals computed on the GPU (replacing any it had)."""
+    """``mesh`` with its normals computed on the GPU (replacing any it had): what a renderer
+    uses in place of ``geometry.vertex_normals`` when asked to compute normals on the GPU."""
     return mesh.with_normals(gpu_vertex_normals(mesh, weighting, gpu))
 
 
-__all__ = ["WEIGHTINGS", "gpu_vertex_normals", "with_gpu_normals", "vertex_adjacency", "split_positions", "load_wgsl"]
+__all__ = ["WEIGHTINGS", "gpu_vertex_normals", "load_wgsl", "split_positions", "vertex_adjacency", "with_gpu_normals"]

@@ -345,3 +345,138 @@ def _multi_object() -> Scene:
         camera=_camera((0.4, 1.7, 5.2), (0.0, -0.3, -0.4)),
         background=BACKGROUND,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# The lecture gallery's base scenes (tag ``gallery``): one per figure that no scene above shows.
+# wgpu_lighting.gallery derives each figure's series from its base (a term zeroed, a light
+# turned, an exponent changed), so every panel starts from a scene defined here.
+
+TEAPOT = BuiltinMesh.of("teapot")
+COARSE_TEAPOT = BuiltinMesh.of("teapot", tessellation=3)
+FACETED_SPHERE = BuiltinMesh.of("uv_sphere", segments=16, rings=8)
+COARSE_FLOOR = BuiltinMesh.of("plane", divisions=4)
+FINE_FLOOR = BuiltinMesh.of("plane", divisions=64)
+# Ambient as bright as diffuse ("in the real world diffuse and ambient are equivalent"), so
+# the ambient-only panels of the components figure are not black.
+TERRACOTTA = Material(ambient=(0.7, 0.22, 0.12), diffuse=(0.7, 0.22, 0.12), specular=(0.8, 0.8, 0.8), shininess=40.0)
+MATTE_WHITE = Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.9, 0.9, 0.9))
+SPOT_FROM_ABOVE = SpotLight(position=(0.3, 3.0, 0.9), spot_direction=(-0.1, -1.0, -0.3), spot_cutoff=25.0, spot_exponent=0.0,
+                            attenuation=(1.0, 0.0, 0.02))
+
+
+def _spot_target(light: SpotLight, y: float = -1.0) -> tuple[float, float, float]:
+    """Where the spot's axis meets the floor plane at height ``y``."""
+    t = (y - light.position[1]) / light.spot_direction[1]
+    return tuple(p + t * d for p, d in zip(light.position, light.spot_direction))
+
+
+def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting()) -> Scene:
+    """A blue sphere on a floor, seen from the front and above: the light-kind family's framing."""
+    model = compose(translate(0.0, -1.0, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(4.0, 4.0, 1.0))
+    return Scene(
+        objects=(SceneObject(sphere, material=BLUE_PLASTIC, name="sphere"), SceneObject(floor, model=model, material=FLOOR, name="floor")),
+        lights=tuple(lights),
+        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        lighting=lighting,
+        background=BACKGROUND,
+    )
+
+
+@_register("components", "The components figure: a teapot with ambient, diffuse and specular terms all on", "gallery", "lecture")
+def _components() -> Scene:
+    return Scene(
+        objects=(SceneObject(TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=TERRACOTTA, name="teapot"),),
+        lights=(DirectionalLight(direction=(-0.4, 0.75, 0.6), ambient=(0.25, 0.25, 0.25)),),
+        camera=_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("lambert_wall", "Lambert's law: a wall facing the camera and a ball, light 60 degrees off the wall's normal", "gallery", "lecture")
+def _lambert_wall() -> Scene:
+    wall = scale(1.45, 1.45, 1.0)
+    ball = compose(translate(0.0, 0.0, 0.55), scale(0.5, 0.5, 0.5))
+    return Scene(
+        objects=(SceneObject(PLANE, model=wall, material=MATTE_WHITE, name="wall"),
+                 SceneObject(SPHERE, model=ball, material=MATTE_WHITE, name="ball")),
+        lights=(DirectionalLight(direction=(math.sin(math.radians(60.0)), 0.0, math.cos(math.radians(60.0)))),),
+        camera=_camera((0.0, 0.0, 4.3)),
+        lighting=Lighting(model="lambert", global_ambient=(0.0, 0.0, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("flattened_sphere", "A sphere flattened to a lens (scale 1.5, 0.35, 1.5) and tilted: the normal matrix's test", "gallery", "normals")
+def _flattened_sphere() -> Scene:
+    model = compose(rotate((0.0, 0.0, 1.0), 20.0), rotate((1.0, 0.0, 0.0), 25.0), scale(1.5, 0.35, 1.5))
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="lens"),),
+        lights=(DirectionalLight(direction=(-0.3, 1.0, 0.45)),),
+        camera=_camera((0.0, 0.6, 4.4)),
+        background=BACKGROUND,
+    )
+
+
+@_register("faceted_sphere", "A 16-segment sphere with a normal per face (flat shading)", "gallery", "normals")
+def _faceted_sphere() -> Scene:
+    return Scene(
+        objects=(SceneObject(FACETED_SPHERE, material=GOLD, normals="face", name="sphere"),),
+        lights=(KEY_LIGHT,),
+        camera=_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
+
+
+@_register("faceted_teapot", "A coarse teapot (tessellation 3) with a normal per face (flat shading)", "gallery", "normals")
+def _faceted_teapot() -> Scene:
+    return Scene(
+        objects=(SceneObject(COARSE_TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=GOLD, normals="face", name="teapot"),),
+        lights=(KEY_LIGHT,),
+        camera=_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
+        background=BACKGROUND,
+    )
+
+
+@_register("attenuation_floor", "A point light low over a floor, attenuation (1, 0.2, 0.2): the pool of light shrinks", "gallery")
+def _attenuation_floor() -> Scene:
+    return _floor_scene([PointLight(position=(-0.9, -0.3, 1.2), attenuation=(1.0, 0.2, 0.2), diffuse=(1.3, 1.3, 1.3))])
+
+
+@_register("spot_floor", "A spot light from above on a floor and a sphere, cutoff 25 degrees, exponent 0", "gallery")
+def _spot_floor() -> Scene:
+    return _floor_scene([SPOT_FROM_ABOVE], lighting=Lighting(global_ambient=(0.1, 0.1, 0.1)))
+
+
+@_register("shininess_sphere", "A red plastic sphere under a directional light, Phong, shininess 32", "gallery", "lecture")
+def _shininess_sphere() -> Scene:
+    material = replace(RED_PLASTIC, shininess=32.0, specular=(0.8, 0.8, 0.8))
+    return Scene(
+        objects=(SceneObject(SPHERE, material=material, name="sphere"),),
+        lights=(DirectionalLight(direction=(-0.7, 0.55, 0.45)),),
+        camera=_camera((0.3, 0.45, 3.9)),
+        lighting=Lighting(model="phong"),
+        background=BACKGROUND,
+    )
+
+
+def _coarse_spot(sphere: BuiltinMesh, floor: BuiltinMesh) -> Scene:
+    spot = SpotLight(position=(0.6, 2.6, 1.2), spot_direction=(-0.25, -1.0, -0.2), spot_cutoff=22.0, spot_exponent=2.0,
+                     attenuation=(1.0, 0.0, 0.02))
+    return _floor_scene([spot], sphere=sphere, floor=floor,
+                        lighting=Lighting(frequency="per_vertex", global_ambient=(0.1, 0.1, 0.1)))
+
+
+@_register("coarse_spot_per_vertex", "The lecture's figure: a spot light on a coarse floor and sphere, lit per vertex", "gallery", "lecture")
+def _coarse_spot_per_vertex() -> Scene:
+    return _coarse_spot(COARSE_SPHERE, COARSE_FLOOR)
+
+
+@_register("fine_point_per_vertex", "The coarse sphere's point light on a 64-segment sphere, lit per vertex", "gallery")
+def _fine_point_per_vertex() -> Scene:
+    return replace(_coarse_sphere("per_vertex"), objects=(SceneObject(SPHERE, material=WHITE_CERAMIC, name="sphere"),))
+
+
+@_register("fine_spot_per_vertex", "The coarse spot light scene on a 64x64 floor and a 64-segment sphere, lit per vertex", "gallery")
+def _fine_spot_per_vertex() -> Scene:
+    return _coarse_spot(SPHERE, FINE_FLOOR)
