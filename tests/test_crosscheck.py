@@ -148,8 +148,10 @@ def test_the_cli_compare_command(tmp_path, capsys):
 def test_the_cli_compare_command_fails_on_a_difference(tmp_path, capsys, monkeypatch):
     from wgpu_lighting import cli
 
+    real = cc.crosscheck
+
     def failing(*args, **kwargs):
-        report = cc.crosscheck(*args, **kwargs)
+        report = real(*args, **kwargs)
         report.tolerance = Tolerance.exact()
         report.pairs = {k: replace(v, tolerance=Tolerance.exact(), max_abs=1.0) for k, v in report.pairs.items()}
         return report
@@ -158,4 +160,6 @@ def test_the_cli_compare_command_fails_on_a_difference(tmp_path, capsys, monkeyp
     assert cli.main(["compare", "default", "--backends", "wgpu,moderngl", "--size", "32x32"]) == 1
     assert "FAIL" in capsys.readouterr().out
     assert cli.main(["compare", "default", "--backends", "vulkan"]) == 2
-    assert cli.main(["compare", "default", "--size", "abc"]) == 2
+    with pytest.raises(SystemExit) as usage:
+        cli.main(["compare", "default", "--size", "abc"])
+    assert usage.value.code == 2

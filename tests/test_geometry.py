@@ -370,7 +370,8 @@ def test_degenerate_triangles_do_not_change_vertex_normals():
     extra = np.array([[0, 0, 0], [0, 0, 1], [1, 1, 2]])  # repeated and zero-area triangles
     with_junk = np.vstack([mesh.indices, extra])
     for weighting in geometry.WEIGHTINGS:
-        assert np.allclose(vertex_normals(mesh.positions, with_junk, weighting), vertex_normals(mesh.positions, mesh.indices, weighting))
+        clean = vertex_normals(mesh.positions, mesh.indices, weighting)
+        assert np.allclose(vertex_normals(mesh.positions, with_junk, weighting), clean)
 
 
 def irregular_mesh(seed: int = 7) -> Mesh:
@@ -643,7 +644,10 @@ def test_resolve_missing_file(tmp_path):
     assert caught.value.path == "mesh.path"
 
 
-@pytest.mark.parametrize("name, content", [("bad.ply", b"ply\nformat nonsense\n\x00\x01"), ("notes.txt", b"hello"), ("empty.obj", b"# nothing\n")])
+UNREADABLE = [("bad.ply", b"ply\nformat nonsense\n\x00\x01"), ("notes.txt", b"hello"), ("empty.obj", b"# nothing\n")]
+
+
+@pytest.mark.parametrize("name, content", UNREADABLE)
 def test_resolve_unreadable_file(tmp_path, name, content):
     (tmp_path / name).write_bytes(content)
     with pytest.raises(SceneError, match="cannot be read") as caught:

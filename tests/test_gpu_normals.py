@@ -58,6 +58,7 @@ def condition(positions: np.ndarray, indices: np.ndarray, weighting: str):
     """Per vertex: kappa_v (see the module docstring), k_v (the live faces around it) and
     whether the float64 sum cancels (geometry.CANCELLED), which sends it to the fallback."""
     p = np.asarray(positions, dtype=np.float64)
+    p = p / np.abs(p).max()  # kappa does not change with scale; this keeps its products finite
     tris = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
     v0, v1, v2 = p[tris[:, 0]], p[tris[:, 1]], p[tris[:, 2]]
     e1, e2, e3 = v1 - v0, v2 - v0, v2 - v1
@@ -157,10 +158,11 @@ def test_matches_numpy_on_smooth_meshes(gpu, name, weighting):
 
 
 @pytest.mark.parametrize("weighting", geometry.WEIGHTINGS)
-@pytest.mark.parametrize("offset, scale", [(1e6, 1.0), (0.0, 1e-30), (0.0, 1e30), (-3e4, 1e-3)])
+@pytest.mark.parametrize("offset, scale", [(1e6, 1.0), (-3e4, 1e-3), (0.0, 1e-30), (0.0, 1e30), (0.0, 1e-300), (0.0, 1.5e308)])
 def test_far_tiny_and_huge_meshes(gpu, weighting, offset, scale):
-    # float32 alone would lose the edges of a sphere 1e6 from the origin (ULP 0.06) and flush a
-    # 1e-30 one to zero; recentring, a power-of-two scale and hi + lo positions keep them exact.
+    # float32 alone would lose the edges of a sphere 1e6 from the origin (ULP 0.06), flush a
+    # 1e-30 one to zero and overflow a 1e30 one; recentring, a power-of-two scale and hi + lo
+    # positions keep them all exact. A 1.5e308 sphere is 3e308 wide, beyond float64 itself.
     mesh = geometry.icosphere(1.0, 3)
     positions = mesh.positions * scale + offset
     error = assert_matches_cpu(positions, mesh.indices, weighting, gpu)

@@ -279,7 +279,92 @@ def run_compare(args: argparse.Namespace) -> int:
     return 0 if report.passed else 1
 
 
-COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_scenes, add_scene, add_render, add_compare]
+# ---------------------------------------------------------------------------------------------
+# bench
+
+
+def add_bench(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bench",
+        help="measure what each lighting choice costs and how wrong it is",
+        description="Sweep evaluation frequency x tessellation on an analytic sphere and torus and on the teapot, "
+        "and every other axis (lights, reflection model, resolution, MSAA, shader variant) one at a time; time "
+        "each point on the GPU and judge it against a truth no tessellation made. Writes results.csv, "
+        "results.json, results.md and error-against-time plots into --out (see docs/benchmark.md).",
+    )
+    parser.add_argument("--quick", action="store_true", help="a tiny subset that finishes in well under a minute")
+    parser.add_argument("--out", metavar="DIR", default="bench-results", help="the folder to write into (default: bench-results)")
+    parser.add_argument("--doc", metavar="FILE", help="also rewrite the generated section of this Markdown file "
+                        "(docs/benchmark.md)")
+    parser.add_argument("--no-side-by-side", dest="side_by_side", action="store_false",
+                        help="skip the wgpu against moderngl timing")
+    parser.add_argument("--no-progress", dest="progress", action="store_false", default=None,
+                        help="no progress bar (it is shown on a terminal by default)")
+    parser.set_defaults(run=run_bench)
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    from . import bench
+
+    command = " ".join([PROG, "bench"] + (["--quick"] if args.quick else []) + ["--out", args.out]
+                       + (["--doc", args.doc] if args.doc else []) + ([] if args.side_by_side else ["--no-side-by-side"]))
+    report = bench.run(args.out, quick=args.quick, progress=args.progress, side=args.side_by_side, doc=args.doc,
+                       command=command)
+    for line in bench.summary_lines(report):
+        print(line)
+    print(f"wrote {', '.join(bench.RESULT_FILES)} and {len(report['pareto'])} plots to {args.out}"
+          + (f"; updated {args.doc}" if args.doc else ""))
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# gallery
+
+
+def add_gallery(subparsers: argparse._SubParsersAction) -> None:
+    from .gallery import DEFAULT_SIZE, FIGURE_IDS
+
+    parser = subparsers.add_parser(
+        "gallery",
+        help="render every figure of the lecture with WebGPU and OpenGL side by side",
+        description="Render every figure of the lecture through wgpu and moderngl with the cross-check, and write "
+        "DIR/index.html (opens from disk), DIR/report.json and the PNGs. Exit status 1 if a figure fails.",
+    )
+    parser.add_argument("--out", metavar="DIR", default="out/gallery", help="output folder (default: out/gallery)")
+    parser.add_argument("--size", metavar="N", type=int, default=DEFAULT_SIZE, help=f"image side in pixels (default: {DEFAULT_SIZE})")
+    parser.add_argument("--figure", metavar="ID", action="append", choices=FIGURE_IDS, dest="figures",
+                        help="render only this figure (repeatable); one of: " + ", ".join(FIGURE_IDS))
+    parser.add_argument("--readme-images", metavar="DIR", help="instead, write the README's composite PNGs into DIR")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(run=run_gallery)
+
+
+def run_gallery(args: argparse.Namespace) -> int:
+    from . import gallery
+
+    if args.size < 16 or args.size > 2048:
+        raise LightingError(f"--size {args.size}: choose between 16 and 2048 pixels")
+    if args.readme_images:
+        written, failures = gallery.write_readme_images(args.readme_images, size=min(args.size, 192))
+        for path in written:
+            print(f"wrote {path}")
+        for failure in failures:
+            print(f"FAIL {failure}", file=sys.stderr)
+        return 1 if failures else 0
+    report = gallery.run_gallery(args.out, args.size, figures=args.figures, progress=not args.no_progress)
+    width = max(len(f["id"]) for f in report["figures"])
+    for fig in report["figures"]:
+        worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)
+        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {'PASS' if fig['passed'] else 'FAIL'}")
+        for panel in fig["panels"]:
+            for failure in panel["failures"]:
+                print(f"  {panel['id']}: {failure}")
+    verdict = "PASS" if report["passed"] else "FAIL"
+    print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}")
+    return 0 if report["passed"] else 1
+
+
+COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_scenes, add_scene, add_render, add_compare, add_bench, add_gallery]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import itertools
 import math
 from pathlib import Path
 from typing import Any, Callable, NamedTuple
@@ -32,6 +33,7 @@ from . import checks
 from .errors import SceneError
 from .mesh import Mesh
 from .scene import NORMAL_SOURCES, BuiltinMesh, MeshFile, SceneObject
+from .teapot_data import PATCH_PARTS, PATCHES, POINTS
 
 __all__ = [
     "BUILTIN_MESHES",
@@ -303,7 +305,7 @@ def is_mirrored(m: Any) -> bool:
 # --- Built-in meshes: registry and parameter checks -------------------------------------------
 
 _INTEGER_PARAMS = {
-    # name: (minimum, maximum); the maxima (about 8-30M triangles) keep a typo from allocating gigabytes
+    # name: (minimum, maximum); the maxima (5M to 33M triangles) keep a typo from allocating gigabytes
     "segments": (3, 4096),
     "rings": (2, 4096),
     "sides": (3, 4096),
@@ -407,8 +409,9 @@ def uv_sphere(radius: float = 1.0, segments: int = 32, rings: int = 16) -> Mesh:
     theta = np.pi * np.arange(1, rings) / rings  # polar angle of each inner ring, from +y
     phi = 2.0 * np.pi * np.arange(segments) / segments
     sin_t, cos_t = np.sin(theta)[:, None], np.cos(theta)[:, None]
-    ring = np.stack([sin_t * np.sin(phi), np.broadcast_to(cos_t, (rings - 1, segments)), sin_t * np.cos(phi)], -1)
-    n_local = np.vstack([[0.0, 1.0, 0.0], ring.reshape(-1, 3), [0.0, -1.0, 0.0]])
+    y = np.broadcast_to(cos_t, (rings - 1, segments))
+    rings_local = np.stack([sin_t * np.sin(phi), y, sin_t * np.cos(phi)], axis=-1).reshape(-1, 3)
+    n_local = np.vstack([[0.0, 1.0, 0.0], rings_local, [0.0, -1.0, 0.0]])
     south = len(n_local) - 1
     j = np.arange(segments)
     j1 = (j + 1) % segments
@@ -426,13 +429,15 @@ def _icosahedron() -> tuple[np.ndarray, np.ndarray]:
     The vertices are the cyclic permutations of (0, +-1, +-golden); the faces are the 20
     triples of mutually adjacent vertices (edge length 2), each turned to face outwards."""
     g = (1.0 + math.sqrt(5.0)) / 2.0
-    corners = [(0.0, s1, s2 * g) for s1 in (-1.0, 1.0) for s2 in (-1.0, 1.0)]
-    points = np.array([p[k:] + p[:k] for k in range(3) for p in corners])
-    near = np.isclose(np.linalg.norm(points[:, None] - points[None], axis=-1), 2.0)
-    faces = [(i, j, k) for i in range(12) for j in range(i + 1, 12) for k in range(j + 1, 12) if near[i, j] and near[j, k] and near[i, k]]
-    faces = np.array(faces)
-    outward = np.einsum("ij,ij->i", np.cross(points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]]), points[faces].sum(1)) > 0
-    faces[~outward] = faces[~outward][:, ::-1]
+    seeds = [(0.0, s1, s2 * g) for s1 in (-1.0, 1.0) for s2 in (-1.0, 1.0)]
+    points = np.array([p[k:] + p[:k] for k in range(3) for p in seeds])
+    adjacent = np.isclose(np.linalg.norm(points[:, None] - points[None], axis=-1), 2.0)
+    triples = itertools.combinations(range(12), 3)
+    faces = np.array([(i, j, k) for i, j, k in triples if adjacent[i, j] and adjacent[j, k] and adjacent[i, k]])
+    corners = points[faces]
+    n_face = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    inward = np.einsum("ij,ij->i", n_face, corners.sum(axis=1)) < 0
+    faces[inward] = faces[inward][:, ::-1]
     return points / np.linalg.norm(points, axis=1, keepdims=True), faces
 
 
@@ -449,8 +454,9 @@ def _subdivide_on_sphere(n_local: np.ndarray, faces: np.ndarray) -> tuple[np.nda
     midpoints /= np.linalg.norm(midpoints, axis=1, keepdims=True)
     a, b, c = faces.T
     ab, bc, ca = (count + inverse.reshape(-1, 3)).T
-    children = np.stack([np.stack([a, ab, ca], -1), np.stack([ab, b, bc], -1), np.stack([ca, bc, c], -1), np.stack([ab, bc, ca], -1)], axis=1)
-    return np.vstack([n_local, midpoints]), children.reshape(-1, 3)
+    children = [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]  # three corners, one middle
+    faces = np.stack([np.stack(child, axis=-1) for child in children], axis=1)
+    return np.vstack([n_local, midpoints]), faces.reshape(-1, 3)
 
 
 @_builtin("subdivided icosahedron, evenly sized triangles; 20 * 4^subdivisions triangles")
@@ -494,7 +500,8 @@ def torus(major_radius: float = 1.0, minor_radius: float = 0.4, segments: int = 
     ``segments`` steps around the axis, ``sides`` around the tube. The tube must be thinner than
     the ring (minor < major): a thicker one passes through the axis and the surface crosses itself."""
     if minor_radius >= major_radius:
-        raise SceneError("params.minor_radius", f"{checks._fmt(minor_radius)} must be less than major_radius ({checks._fmt(major_radius)})")
+        rule = f"{checks._fmt(minor_radius)} must be less than major_radius ({checks._fmt(major_radius)})"
+        raise SceneError("params.minor_radius", rule)
     phi = 2.0 * np.pi * np.arange(segments) / segments  # around the y axis
     psi = 2.0 * np.pi * np.arange(sides) / sides  # around the tube
     radial = np.stack([np.sin(phi), np.zeros_like(phi), np.cos(phi)], -1)[:, None, :]
@@ -576,7 +583,7 @@ def _patch_normals(p_u: np.ndarray, p_v: np.ndarray, p_uv: np.ndarray) -> np.nda
 
     On an edge collapsed to a point one derivative is zero, e.g. dP/dv = 0 at u = 0. Near it
     dP/dv ~ (u - u0) d2P/dudv, so the normal tends to sign(u - u0) cross(d2P/dudv, dP/du):
-    the exact limit, +-y at the knob top and the bottom centre. What is still zero after that
+    the exact limit, straight up at the knob top and down at the bottom centre. What is still zero after that
     stays zero here and is filled from the mesh's faces after welding."""
     n_patch = np.cross(p_v, p_u)
     len_u, len_v = np.linalg.norm(p_u, axis=-1), np.linalg.norm(p_v, axis=-1)
@@ -596,21 +603,21 @@ def _patch_normals(p_u: np.ndarray, p_v: np.ndarray, p_uv: np.ndarray) -> np.nda
 def _teapot_patches(tessellation: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every patch evaluated on a (t + 1) x (t + 1) grid in the data's z-up frame:
     points and unit normals (32, t + 1, t + 1, 3), and the (32, 4, 4, 3) control points."""
-    from .teapot_data import PATCHES, POINTS
-
     control = np.array(POINTS)[np.array(PATCHES) - 1].reshape(-1, 4, 4, 3)
     weights, slopes = _bernstein(tessellation)
     p_patch = _surface(control, weights, weights)
     _snap_collapsed_edges(p_patch, control)
-    n_patch = _patch_normals(_surface(control, slopes, weights), _surface(control, weights, slopes), _surface(control, slopes, slopes))
-    return p_patch, n_patch, control
+    p_u = _surface(control, slopes, weights)  # dP/du
+    p_v = _surface(control, weights, slopes)  # dP/dv
+    p_uv = _surface(control, slopes, slopes)  # d2P/dudv
+    return p_patch, _patch_normals(p_u, p_v, p_uv), control
 
 
 def _weld(keys: np.ndarray, n_corner: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Merge rows of ``keys`` that are exactly equal: returns the index of one original row per
     merged vertex, the normalised sum of the merged normals, and the triangles re-indexed with
     those that collapsed (a repeated vertex) dropped."""
-    unique_rows, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     inverse = inverse.ravel()
     sums = np.stack([np.bincount(inverse, n_corner[:, k], minlength=len(first)) for k in range(3)], axis=1)
     length = np.linalg.norm(sums, axis=1, keepdims=True)
@@ -637,8 +644,6 @@ def teapot(tessellation: int = 8) -> Mesh:
       2, so the teapot fits in [-1, 1]^3 like the unit sphere. The z-up data is turned y-up by
       (x, y, z) -> (x, z, -y): the lid is at +y, the spout points towards +x."""
     p_patch, n_patch, control = _teapot_patches(tessellation)
-    from .teapot_data import PATCH_PARTS
-
     side = tessellation + 1
     count = len(p_patch)
     tris = (side * side * np.arange(count))[:, None, None] + _grid_quads(side, side)[None]

@@ -3,8 +3,16 @@
 
 Two compute passes: one invocation per triangle writes its unit face normal, area and corner
 angles; one invocation per vertex sums the weighted face normals around it and normalises. The
-triangles around each vertex come from a CSR adjacency list built here with numpy
+corners around each vertex come from a CSR adjacency list built here with numpy
 (:func:`vertex_adjacency`), so the gather needs no float atomics.
+
+Same rules as the CPU (weightings, degenerate triangles, the largest-adjacent-face fallback),
+with thresholds float32 can honour: a triangle is degenerate at a flatness of
+max(geometry.DEGENERATE_FLATNESS, FLATNESS_NOISE), a sum has cancelled below
+max(geometry.CANCELLED, (k + 4) u) of its weights (k faces, u = 2^-24), and ties between
+adjacent faces' areas are decided on float32 areas. Accuracy: an angle error of at most about
+2 u times the vertex's condition number, 1e-7 to 5e-7 rad on smooth meshes
+(``tests/test_gpu_normals.py`` has the error model).
 
 Entry points: :func:`gpu_vertex_normals` (an array) and :func:`with_gpu_normals` (a Mesh), which a
 renderer calls when a mesh comes without normals and the ``gpu_normals`` option is on.
@@ -93,6 +101,9 @@ def split_positions(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     to float32 rounding of the edge itself, wherever the mesh sits.
     """
     p = np.asarray(positions, dtype=np.float64)
+    # First into (-1, 1), so that neither the centre nor the extent can overflow (1e308 is legal).
+    biggest = float(np.abs(p).max())
+    p = np.ldexp(p, -math.frexp(biggest)[1]) if biggest > 0 else p
     low, high = p.min(axis=0), p.max(axis=0)
     extent = float((high - low).max())
     exponent = math.frexp(extent)[1] if extent > 0 else 0

@@ -361,21 +361,24 @@ FINE_FLOOR = BuiltinMesh.of("plane", divisions=64)
 # the ambient-only panels of the components figure are not black.
 TERRACOTTA = Material(ambient=(0.7, 0.22, 0.12), diffuse=(0.7, 0.22, 0.12), specular=(0.8, 0.8, 0.8), shininess=40.0)
 MATTE_WHITE = Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.9, 0.9, 0.9))
-SPOT_FROM_ABOVE = SpotLight(position=(0.3, 3.0, 0.9), spot_direction=(-0.1, -1.0, -0.3), spot_cutoff=25.0, spot_exponent=0.0,
-                            attenuation=(1.0, 0.0, 0.02))
+SMALL_SPHERE_ASIDE = compose(translate(-0.5, -0.45, -0.15), scale(0.55, 0.55, 0.55))
+"""A small sphere resting on the floor left of where the lights below fall, so the pool of light stays in view."""
 
 
-def _spot_target(light: SpotLight, y: float = -1.0) -> tuple[float, float, float]:
-    """Where the spot's axis meets the floor plane at height ``y``."""
-    t = (y - light.position[1]) / light.spot_direction[1]
-    return tuple(p + t * d for p, d in zip(light.position, light.spot_direction))
+def _aimed_spot(position, target, **kwargs) -> SpotLight:
+    """A spot light at ``position`` whose axis passes through ``target``."""
+    return SpotLight(position=position, spot_direction=tuple(round(t - p, 10) for t, p in zip(target, position)), **kwargs)
 
 
-def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting()) -> Scene:
-    """A blue sphere on a floor, seen from the front and above: the light-kind family's framing."""
+SPOT_FROM_ABOVE = _aimed_spot((0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=25.0, spot_exponent=0.0, attenuation=(1.0, 0.0, 0.01))
+
+
+def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting(), sphere_model=SMALL_SPHERE_ASIDE) -> Scene:
+    """A blue sphere on a floor, seen from the front and above: the light-kind family's camera."""
     model = compose(translate(0.0, -1.0, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(4.0, 4.0, 1.0))
     return Scene(
-        objects=(SceneObject(sphere, material=BLUE_PLASTIC, name="sphere"), SceneObject(floor, model=model, material=FLOOR, name="floor")),
+        objects=(SceneObject(sphere, model=sphere_model, material=BLUE_PLASTIC, name="sphere"),
+                 SceneObject(floor, model=model, material=FLOOR, name="floor")),
         lights=tuple(lights),
         camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         lighting=lighting,
@@ -388,7 +391,7 @@ def _components() -> Scene:
     return Scene(
         objects=(SceneObject(TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=TERRACOTTA, name="teapot"),),
         lights=(DirectionalLight(direction=(-0.4, 0.75, 0.6), ambient=(0.25, 0.25, 0.25)),),
-        camera=_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
+        camera=_camera((0.0, 0.8, 2.55), (0.0, 0.02, 0.0)),
         background=BACKGROUND,
     )
 
@@ -440,7 +443,7 @@ def _faceted_teapot() -> Scene:
 
 @_register("attenuation_floor", "A point light low over a floor, attenuation (1, 0.2, 0.2): the pool of light shrinks", "gallery")
 def _attenuation_floor() -> Scene:
-    return _floor_scene([PointLight(position=(-0.9, -0.3, 1.2), attenuation=(1.0, 0.2, 0.2), diffuse=(1.3, 1.3, 1.3))])
+    return _floor_scene([PointLight(position=(0.35, -0.25, 0.55), attenuation=(1.0, 0.2, 0.2), diffuse=(1.3, 1.3, 1.3))])
 
 
 @_register("spot_floor", "A spot light from above on a floor and a sphere, cutoff 25 degrees, exponent 0", "gallery")
@@ -461,8 +464,7 @@ def _shininess_sphere() -> Scene:
 
 
 def _coarse_spot(sphere: BuiltinMesh, floor: BuiltinMesh) -> Scene:
-    spot = SpotLight(position=(0.6, 2.6, 1.2), spot_direction=(-0.25, -1.0, -0.2), spot_cutoff=22.0, spot_exponent=2.0,
-                     attenuation=(1.0, 0.0, 0.02))
+    spot = _aimed_spot((0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=22.0, spot_exponent=2.0, attenuation=(1.0, 0.0, 0.01))
     return _floor_scene([spot], sphere=sphere, floor=floor,
                         lighting=Lighting(frequency="per_vertex", global_ambient=(0.1, 0.1, 0.1)))
 
@@ -480,3 +482,8 @@ def _fine_point_per_vertex() -> Scene:
 @_register("fine_spot_per_vertex", "The coarse spot light scene on a 64x64 floor and a 64-segment sphere, lit per vertex", "gallery")
 def _fine_spot_per_vertex() -> Scene:
     return _coarse_spot(SPHERE, FINE_FLOOR)
+
+
+@_register("toon_bands_teapot", "The toon teapot lit from the upper left so all four bands show; intensity per vertex", "gallery", "lecture")
+def _toon_bands_teapot() -> Scene:
+    return replace(_teapot_toon(), lights=(DirectionalLight(direction=(-0.6, 0.6, 0.5)),))

@@ -28,9 +28,11 @@ The teapot has no closed form: its truth is the per-pixel reference on a very fi
 tessellation (:func:`fine_mesh_truth`): the renderer's G-buffer of that mesh (view-space
 position and interpolated normal per pixel) shaded by the reference in float64.
 
-Multisampling: ``samples`` places several rays in a pixel (:data:`MSAA4_SAMPLES` is the
-standard 4x pattern of Vulkan and D3D); the truth colour of a pixel is then the mean over its
-samples of the lit colour or the background, which is what an ideal 4x resolve would hold.
+Silhouettes: a pixel is shaded once at its centre, as the rasterizer shades it, and blended
+with the background by the share of :data:`MSAA4_SAMPLES` (the standard 4x pattern of Vulkan
+and D3D) that hit the surface: the anti-aliased ideal that a 4x MSAA resolve approximates and
+a single-sampled image misses along the edge. Away from the silhouette it is the exact
+centre-sampled colour.
 """
 
 from __future__ import annotations
@@ -368,12 +370,43 @@ def _shade_hits(scene: Scene, position: np.ndarray, normal: np.ndarray, object_i
     return colour
 
 
-def analytic_truth(scene: Scene, size: Sequence[int], samples: Sequence[tuple[float, float]] = CENTRE_SAMPLE) -> Truth:
-    """The exact picture of a scene of spheres and tori, lit per point by the reference."""
-    hits = cast(scene, size, samples)
-    colour = _shade_hits(scene, hits.position, hits.normal, hits.object_index)
-    return Truth(colour.mean(axis=0), hits.covered.any(axis=0), hits.covered.all(axis=0),
-                 "analytic ray casting, float64", len(samples))
+def analytic_truth(scene: Scene, size: Sequence[int],
+                   coverage_samples: Sequence[tuple[float, float]] | None = MSAA4_SAMPLES) -> Truth:
+    """The exact picture of a scene of spheres and tori, lit per point by the reference.
+
+    Each pixel is shaded once, at its centre, as a rasterizer shades it (where the centre
+    misses, the mean of the samples that hit stands in). With ``coverage_samples`` the colour
+    is then blended with the background by the share of those samples that hit: the ideal
+    anti-aliased pixel, which an MSAA resolve approximates and a single-sampled image misses
+    along the silhouette. ``coverage_samples=None`` gives the plain centre-sampled picture."""
+    samples = CENTRE_SAMPLE + tuple(coverage_samples or ())
+    height, width = int(size[1]), int(size[0])
+    background = np.asarray(scene.background, dtype=np.float64)
+    centre = np.broadcast_to(background, (height, width, 4)).copy()
+    centre_hit = np.zeros((height, width), dtype=bool)
+    hit_sum = np.zeros((height, width, 4))
+    hit_count = np.zeros((height, width))
+    for i, sample in enumerate(samples):  # one sample at a time: a 2048^2 cast is 100 MB per array
+        hits = cast(scene, size, (sample,))
+        colour = _shade_hits(scene, hits.position[0], hits.normal[0], hits.object_index[0])
+        covered = hits.covered[0]
+        if i == 0:
+            centre, centre_hit = colour, covered
+        else:
+            hit_sum[covered] += colour[covered]
+            hit_count += covered
+    covered_any = centre_hit | (hit_count > 0)
+    shaded = np.where(centre_hit[..., None], centre,
+                      np.where(hit_count[..., None] > 0, hit_sum / np.maximum(hit_count, 1.0)[..., None], centre))
+    if len(samples) > 1:
+        share = (hit_count / (len(samples) - 1))[..., None]
+        image = share * shaded + (1.0 - share) * background
+        full = hit_count == len(samples) - 1
+        method = f"analytic ray casting in float64, shaded at the pixel centre, coverage from {len(samples) - 1} samples"
+    else:
+        image, full = shaded, centre_hit
+        method = "analytic ray casting in float64 at the pixel centre"
+    return Truth(image, covered_any, full & centre_hit, method, len(samples))
 
 
 def fine_mesh_truth(scene: Scene, size: Sequence[int], renderer, fine_object: SceneObject | None = None) -> Truth:

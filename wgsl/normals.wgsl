@@ -13,8 +13,8 @@
 // A_t area, alpha_c the angle of t at corner c, w the weight (1, A_t or alpha_c).
 //
 // Buffers are flat array<f32> or vec4<f32>: array<vec3<f32>> would have a 16-byte stride.
-// Positions arrive as a float32 pair hi + lo equal to the float64 position (recentred and scaled
-// by a power of two on the CPU), so an edge (hi1 - hi0) + (lo1 - lo0) is accurate to float32
+// Positions arrive as a float32 pair hi + lo, the float64 position (recentred and scaled by a
+// power of two on the CPU) to about 2^-48 of the mesh's size, so an edge is accurate to float32
 // rounding of the edge itself, wherever the mesh sits.
 
 struct NormalsParams {
@@ -55,8 +55,8 @@ const TAN_PI_8: f32 = 0.414213562373095;
 
 // --- math ---------------------------------------------------------------------------------
 
-// atan(x) for x in [0, 1] to about one float32 rounding. WGSL lets atan and atan2 be 4096 ULP
-// off, and llvmpipe's are (3.4e-6 rad; its acos 3e-4). Range reduction
+// atan(x) for x in [0, 1] to about one float32 rounding. WGSL allows atan and atan2 an error of
+// 4096 ULP; llvmpipe's atan2 is 3.4e-6 rad off (about 30 ULP), its acos 3e-4. Range reduction
 // atan(x) = pi/4 + atan((x - 1) / (x + 1)) leaves |y| <= tan(pi/8), where atan(y) = y + y z Q(z),
 // z = y^2, and Q is a degree-4 fit made for this file (relative error 6.7e-10 in float64,
 // about 1 ULP evaluated in float32).
@@ -85,7 +85,8 @@ fn angle_of(s: f32, c: f32) -> f32 {
 
 // --- face pass ----------------------------------------------------------------------------
 
-// The edge from vertex i to vertex j.
+// The edge from vertex i to vertex j, rounded once to float32. Subtracting the hi parts alone
+// would lose the low bits of positions far from the origin; the lo parts put them back.
 fn edge(i: u32, j: u32) -> vec3<f32> {
     let hi = vec3<f32>(position_hi[3u * j] - position_hi[3u * i],
                        position_hi[3u * j + 1u] - position_hi[3u * i + 1u],
