@@ -25,7 +25,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from wgpu_lighting import geometry, gpu_normals
@@ -161,7 +161,7 @@ def test_matches_numpy_on_smooth_meshes(gpu, name, weighting):
 @pytest.mark.parametrize("offset, scale", [(1e6, 1.0), (-3e4, 1e-3), (0.0, 1e-30), (0.0, 1e30), (0.0, 1e-300), (0.0, 1.5e308)])
 def test_far_tiny_and_huge_meshes(gpu, weighting, offset, scale):
     # float32 alone would lose the edges of a sphere 1e6 from the origin (ULP 0.06), flush a
-    # 1e-30 one to zero and overflow a 1e30 one; recentring, a power-of-two scale and hi + lo
+    # 1e-30 one to zero and overflow the cross products of a 1e30 one; recentring, a power-of-two scale and hi + lo
     # positions keep them all exact. A 1.5e308 sphere is 3e308 wide, beyond float64 itself.
     mesh = geometry.icosphere(1.0, 3)
     positions = mesh.positions * scale + offset
@@ -169,7 +169,7 @@ def test_far_tiny_and_huge_meshes(gpu, weighting, offset, scale):
     assert error.max() < MAX_SMOOTH_ERROR
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=40, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
     n_vertices=st.integers(3, 200),
