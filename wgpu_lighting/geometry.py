@@ -741,32 +741,40 @@ def _given_normals(mesh: Mesh) -> Mesh:
     return mesh.with_normals(normals)
 
 
-def _with_normals(mesh: Mesh, source: str) -> Mesh:
-    """Apply a SceneObject.normals choice (see scene.SceneObject) to a mesh."""
-    if source == "given":
+def _with_normals(mesh: Mesh, source: str, gpu=None) -> Mesh:
+    """Apply a SceneObject.normals choice (see scene.SceneObject) to a mesh; with a ``gpu``,
+    averaged vertex normals are computed there (gpu_normals) instead of in numpy."""
+    if source == "given" and (mesh.normals is not None or gpu is None):
         return _given_normals(mesh)
     if source == "face":
         return flat_shaded(mesh)
-    return mesh.with_normals(vertex_normals(mesh.positions, mesh.indices, source))
+    weighting = "uniform" if source == "given" else source  # a mesh without normals: the lecture's
+    if gpu is not None:
+        from .gpu_normals import with_gpu_normals  # imported here: geometry stays free of the GPU
+
+        return with_gpu_normals(mesh, weighting, gpu=gpu)
+    return mesh.with_normals(vertex_normals(mesh.positions, mesh.indices, weighting))
 
 
 @functools.lru_cache(maxsize=16)
-def _builtin_with_normals(spec: BuiltinMesh, source: str) -> Mesh:
-    return _with_normals(build_builtin(spec), source)
+def _builtin_with_normals(spec: BuiltinMesh, source: str, gpu=None) -> Mesh:
+    return _with_normals(build_builtin(spec), source, gpu)
 
 
-def resolve_mesh(obj: SceneObject, base_dir: str | Path | None = None) -> Mesh:
+def resolve_mesh(obj: SceneObject, base_dir: str | Path | None = None, *, normals_gpu=None) -> Mesh:
     """The mesh a SceneObject draws, with the normals its ``normals`` field asks for.
 
     A BuiltinMesh is built (and cached with its normals), a MeshFile is read (a relative path
     against ``base_dir``, else the working directory), a Mesh is taken as is. Errors are
-    SceneErrors under ``mesh`` (``mesh.params.segmnts``, ``mesh.path``)."""
+    SceneErrors under ``mesh`` (``mesh.params.segmnts``, ``mesh.path``). ``normals_gpu`` (a
+    device.Gpu) computes averaged vertex normals on that GPU, for a mesh that came without
+    normals or an object that asks for ``uniform``, ``area`` or ``angle``."""
     checks.choice("normals", obj.normals, NORMAL_SOURCES)
     source = obj.mesh
     try:
         if isinstance(source, BuiltinMesh):
-            return _builtin_with_normals(source, obj.normals)
+            return _builtin_with_normals(source, obj.normals, normals_gpu)
         mesh = _load_mesh_file(source, base_dir) if isinstance(source, MeshFile) else source
     except SceneError as error:
         raise error.under("mesh") from None
-    return _with_normals(mesh, obj.normals)
+    return _with_normals(mesh, obj.normals, normals_gpu)
