@@ -12,7 +12,7 @@ import pytest
 from wgpu_lighting import crosscheck as cc
 from wgpu_lighting.compare import Tolerance
 from wgpu_lighting.errors import BackendUnavailable
-from wgpu_lighting.scene import FREQUENCIES, REFLECTION_MODELS, DirectionalLight, PointLight, SpotLight
+from wgpu_lighting.scene import FREQUENCIES, REFLECTION_MODELS, PointLight, SpotLight
 from wgpu_lighting.scenes import get_scene
 
 SIZE = (128, 128)
@@ -123,6 +123,21 @@ def test_toon_ambiguity_is_counted_not_hidden():
     run = report.runs["moderngl"]
     assert run.ambiguous < 0.01 * run.covered.sum()
     assert report.to_dict()["backends"]["moderngl"]["ambiguous_pixels"] == run.ambiguous
+
+
+def test_toon_pixels_on_a_threshold_are_left_out_of_every_comparison():
+    # At 512x512 one pixel of this scene has an intensity within 1e-7 of the 0.5 threshold, and
+    # the two compilers' float32 roundings put it in different bands (51/255 apart).
+    from wgpu_lighting.compare import compare
+
+    report = cc.crosscheck(get_scene("sphere_toon_per_vertex"), backends=("wgpu", "moderngl"), size=(512, 512))
+    assert report.passed and report.excluded > 0, report.table()
+    wgpu_run, gl_run = report.runs["wgpu"], report.runs["moderngl"]
+    raw = compare(wgpu_run.image, gl_run.image, mask_a=wgpu_run.covered, mask_b=gl_run.covered)
+    assert raw.above_max <= 3, raw.summary()  # measured: 1 pixel
+    if raw.above_max:
+        row, column = raw.worst_pixel
+        assert not wgpu_run.reference_mask[row, column] and not gl_run.reference_mask[row, column]
 
 
 def test_barycentric_weights():

@@ -224,8 +224,10 @@ def test_the_page_agrees_with_report_json(run):
 
 def test_the_metrics_are_numbers_json_can_hold(run):
     _, out, report, _ = run
-    text = (out / "report.json").read_text(encoding="utf-8")
-    assert "NaN" not in text and "Infinity" not in text
+    def refuse(constant):
+        raise AssertionError(f"report.json holds {constant}, which is not JSON")
+
+    json.loads((out / "report.json").read_text(encoding="utf-8"), parse_constant=refuse)
     for fig in report["figures"]:
         for panel in fig["panels"]:
             for values in panel["metrics"].values():

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import gl_backend, layout
-from wgpu_lighting.compare import Tolerance, assert_images_match, compare
+from wgpu_lighting.compare import assert_images_match, compare
 from wgpu_lighting.crosscheck import get_renderer
 from wgpu_lighting.errors import BackendUnavailable, RenderError
 from wgpu_lighting.mesh import Mesh

@@ -11,7 +11,7 @@ import pytest
 
 from wgpu_lighting import crosscheck as cc
 from wgpu_lighting.gl_backend import GLRenderer, module_text
-from wgpu_lighting.scene import DirectionalLight, Material
+from wgpu_lighting.scene import DirectionalLight
 from wgpu_lighting.scenes import get_scene
 
 SIZE = (128, 128)

@@ -43,9 +43,9 @@ class Tolerance:
 
     The defaults are for backend against backend on the same machine: two compilers (naga + SPIR-V
     versus Mesa's GLSL front end) round float32 arithmetic differently, which moves a value across
-    a unorm8 rounding boundary in a few pixels; they pass the built-in scenes with room (see
-    docs/api-differences.md for the measured figures). :meth:`reference` is the looser preset for a
-    GPU image against the float64 reference, which adds float32 error and the 8-bit rounding.
+    a unorm8 rounding boundary in a few pixels. Measured on every built-in scene and the 48-variant
+    matrix: at most 1/255 and no pixel above 1/255 (docs/api-differences.md); the defaults allow one
+    level more, and every planted bug in tests/test_mutations.py exceeds them by far.
     """
 
     max_abs: float = 2 / 255
@@ -56,8 +56,10 @@ class Tolerance:
 
     @classmethod
     def reference(cls) -> "Tolerance":
-        """GPU (float32, unorm8) against the float64 reference on the GPU's own G-buffer pixels."""
-        return cls(max_abs=3 / 255, small=1 / 255, max_share_above_small=0.01, max_share_coverage_mismatch=0.0)
+        """GPU (float32, unorm8) against the float64 reference on the GPU's own G-buffer pixels:
+        the same bounds, and no one-sided pixels, since both sides use one G-buffer's coverage.
+        Measured on the built-in scenes: at most 0.5/255, the unorm8 rounding itself."""
+        return cls(max_share_coverage_mismatch=0.0)
 
     @classmethod
     def exact(cls) -> "Tolerance":

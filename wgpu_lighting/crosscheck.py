@@ -126,6 +126,7 @@ class CrossCheckReport:
     pairs: dict[tuple[str, str], Comparison] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
+    excluded: int = 0  # toon pixels on a threshold, left out of every comparison
 
     @property
     def available(self) -> list[str]:
@@ -159,6 +160,7 @@ class CrossCheckReport:
             "failures": self.failures,
             "backends": {name: run.to_dict() for name, run in self.runs.items()},
             "pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.pairs.items()},
+            "excluded_ambiguous_pixels": self.excluded,
             "tolerance": self.tolerance.to_dict(),
             "reference_tolerance": self.reference_tolerance.to_dict(),
         }
@@ -188,6 +190,8 @@ class CrossCheckReport:
                 lines.append(f"{name:<44} FAILED: {run.error}")
             elif run.gbuffer_note:
                 lines.append(f"{name:<44} note: {run.gbuffer_note}")
+        if self.excluded:
+            lines.append(f"{self.excluded} toon pixels within {TOON_AMBIGUITY:g} of a band threshold were left out")
         lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
 
@@ -349,11 +353,6 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
     report = CrossCheckReport(scene.name or "scene", size, scene.lighting.frequency, scene.lighting.model, runs,
                               tolerance=tolerance, reference_tolerance=reference_tolerance)
     images = [(name, run) for name, run in runs.items() if run.image is not None]
-    for i, (a, run_a) in enumerate(images):
-        for b, run_b in images[i + 1:]:
-            kwargs = ({"mask_a": run_a.covered, "mask_b": run_b.covered} if run_a.covered is not None and run_b.covered is not None
-                      else {"background": scene.background})
-            report.pairs[(a, b)] = metrics.compare(run_a.image, run_b.image, tolerance=tolerance, **kwargs)
     if with_reference:
         triangles_from = next((n for n, g in gbuffers.items() if hasattr(g, "triangle")), None)
         for name, run in images:
@@ -370,6 +369,20 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
             run.reference, run.reference_mask = ref, judged
             run.vs_reference = metrics.compare(ref, run.image, mask_a=judged, mask_b=judged & run.covered,
                                                tolerance=reference_tolerance)
+    # Toon pixels on a band threshold may fall either way in float32 in either backend: leave
+    # the ones the reference flagged out of the pair comparisons too (report.excluded counts them).
+    ambiguous = np.zeros((height, width), dtype=bool)
+    for _, run in images:
+        if run.reference_mask is not None:
+            ambiguous |= run.covered & ~run.reference_mask
+    report.excluded = int(ambiguous.sum())
+    for i, (a, run_a) in enumerate(images):
+        for b, run_b in images[i + 1:]:
+            if run_a.covered is not None and run_b.covered is not None:
+                kwargs = {"mask_a": run_a.covered & ~ambiguous, "mask_b": run_b.covered & ~ambiguous}
+            else:
+                kwargs = {"background": scene.background}
+            report.pairs[(a, b)] = metrics.compare(run_a.image, run_b.image, tolerance=tolerance, **kwargs)
     return report
 
 

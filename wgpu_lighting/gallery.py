@@ -34,7 +34,6 @@ import numpy as np
 from . import __version__
 from . import compare as metrics
 from .scene import Scene
-from .scenes import COARSE_TEAPOT
 
 BACKENDS = ("wgpu", "moderngl")
 """The two APIs the gallery shows side by side (the cross-check's wgpu-gl adds nothing here)."""
@@ -106,11 +105,6 @@ def lighting(**changes: Any) -> Derive:
 def normals(source: str) -> Derive:
     """Where every object's normals come from (SceneObject.normals)."""
     return lambda s: _objects(s, lambda o: replace(o, normals=source))
-
-
-def mesh(source: Any) -> Derive:
-    """Draw every object with another mesh (a BuiltinMesh of the registry, say a coarser one)."""
-    return lambda s: _objects(s, lambda o: replace(o, mesh=source))
 
 
 def chain(*steps: Derive) -> Derive:
@@ -306,14 +300,11 @@ FIGURES: tuple[Figure, ...] = (
         "toon", "Toon shading",
         "The simplest non-photorealistic shader: intensity = dot(L, n) picks one of four tones of one colour. "
         "As in the lecture the intensity is computed per vertex and interpolated, and the band is picked per "
-        "fragment. Per pixel the band edges follow the true normals, which shows on a coarse teapot.",
+        "fragment; computed per pixel instead, the band edges follow the interpolated normals.",
         ("toon_band", "toon_intensity", "vertex_value_toon"),
         (
             Panel("per-vertex", "intensity per vertex (the lecture's)", "toon_bands_teapot"),
             Panel("per-pixel", "intensity per pixel", "toon_bands_teapot", lighting(frequency="per_pixel")),
-            Panel("coarse-per-vertex", "coarse teapot, per vertex", "toon_bands_teapot", mesh(COARSE_TEAPOT)),
-            Panel("coarse-per-pixel", "coarse teapot, per pixel", "toon_bands_teapot",
-                  chain(mesh(COARSE_TEAPOT), lighting(frequency="per_pixel"))),
         ),
     ),
 )

@@ -237,11 +237,10 @@ class GLRenderer:
         self._meshes: dict[tuple, tuple[Mesh, Any, Any]] = {}
         self._vaos: dict[tuple, Any] = {}
         self._targets: dict[tuple, Any] = {}
-        u = layout
-        self._frame = self.ctx.buffer(reserve=u.FRAME.size)
-        self._lights = self.ctx.buffer(reserve=u.LIGHTS.size)
-        self._toon = self.ctx.buffer(reserve=u.TOON.size)
-        self._objects = self.ctx.buffer(reserve=u.OBJECT_STRIDE * 4)
+        self._frame = self.ctx.buffer(reserve=layout.FRAME.size)
+        self._lights = self.ctx.buffer(reserve=layout.LIGHTS.size)
+        self._toon = self.ctx.buffer(reserve=layout.TOON.size)
+        self._objects = self.ctx.buffer(reserve=layout.OBJECT_STRIDE * 4)
         self.programs_built = 0
         self.last_timing: Timing | None = None
 
@@ -443,13 +442,6 @@ class GLRenderer:
                          facing=normal_facing[..., 3] > 0.0, covered=covered,
                          object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
                          triangle=np.where(covered, triangle[..., 0].astype(np.int64) - 1, -1))
-
-
-def resolved_mesh(obj: SceneObject, base_dir: str | Path | None = None) -> Mesh:
-    """The mesh both renderers draw for an object (geometry.resolve_mesh), for reference code."""
-    from .geometry import resolve_mesh
-
-    return resolve_mesh(obj, str(base_dir) if base_dir is not None else None)
 
 
 if __name__ == "__main__":  # pragma: no cover - regenerate the generated GLSL after a layout change

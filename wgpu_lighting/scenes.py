@@ -487,3 +487,197 @@ def _fine_spot_per_vertex() -> Scene:
 @_register("toon_bands_teapot", "The toon teapot lit from the upper left so all four bands show; intensity per vertex", "gallery", "lecture")
 def _toon_bands_teapot() -> Scene:
     return replace(_teapot_toon(), lights=(DirectionalLight(direction=(-0.6, 0.6, 0.5)),))
+
+
+# ---------------------------------------------------------------------------------------------
+# The hard cases (tag ``hard-case``, SPEC.md section 8): inputs where the naive formula gives
+# NaN, Inf or a wrong colour. wgpu_lighting.hardcases states, per case, what goes wrong naively,
+# what guards it and the error bound every backend is held to; some cases derive a value the
+# registry's rules keep out of a stored scene (shininess 0 or 10000) from the scene here.
+#
+# Cameras marked "exact" look straight down -z from a point whose coordinates float32 holds
+# exactly, so view space is world space shifted by exact amounts and a value meant to be
+# exact (L + V = 0, dot(N, L) = 1) stays exact on the GPU.
+
+def _exact_camera(z: float = 4.0, **kwargs) -> Camera:
+    return Camera(eye=(0.25, 0.125, z), target=(0.25, 0.125, 0.0), **kwargs)
+
+
+def _tilted_plane(material: Material = GOLD, size: float = 1.6) -> SceneObject:
+    """The built-in plane (facing +z) turned a little away, so light and view are not along its normal."""
+    model = compose(rotate((1.0, 0.0, 0.0), -35.0), rotate((0.0, 1.0, 0.0), 20.0), scale(size, size, 1.0))
+    return SceneObject(BuiltinMesh.of("plane", divisions=8), model=model, material=material, name="plane")
+
+
+@_register("hard_sliver_triangles", "A sphere of 1024 x 3 sliver triangles with a normal per face (flat shading)", "hard-case")
+def _hard_sliver_triangles() -> Scene:
+    mesh = BuiltinMesh.of("uv_sphere", segments=1024, rings=3)
+    return Scene(objects=(SceneObject(mesh, material=GOLD, normals="face", name="slivers"),),
+                 lights=(KEY_LIGHT,), camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+
+
+@_register("hard_nonuniform_scale", "A sphere scaled (1, 0.01, 100) into a long blade: the normal matrix's extreme", "hard-case")
+def _hard_nonuniform_scale() -> Scene:
+    model = compose(rotate((0.0, 1.0, 0.0), 70.0), rotate((1.0, 0.0, 0.0), 50.0), scale(1.0, 0.01, 100.0))
+    return Scene(objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="blade"),),
+                 lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05))),
+                 camera=_camera((0.2, 0.3, 4.6)), background=BACKGROUND)
+
+
+@_register("hard_mirror", "A sphere mirrored by scale (-1, 1, 1), two-sided with a teal back: winding must flip", "hard-case")
+def _hard_mirror() -> Scene:
+    model = compose(rotate((0.0, 1.0, 0.0), 30.0), scale(-1.0, 1.0, 1.0))
+    return Scene(objects=(SceneObject(SPHERE, model=model, material=ORANGE_FRONT, back_material=TEAL_BACK, name="mirrored"),),
+                 lights=(KEY_LIGHT,), camera=_camera((0.3, 0.45, 3.9)), lighting=Lighting(two_sided=True),
+                 background=BACKGROUND)
+
+
+@_register("hard_singular_matrix", "A sphere scaled by 0 on y (a disc): a model matrix with no inverse", "hard-case")
+def _hard_singular_matrix() -> Scene:
+    model = compose(rotate((0.0, 0.0, 1.0), 10.0), scale(1.0, 0.0, 1.0))
+    return Scene(objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc"),),
+                 lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),), camera=_camera((0.2, 2.6, 2.9)),
+                 background=BACKGROUND)
+
+
+@_register("hard_shininess", "Blinn-Phong under a low side light: the base of the shininess 0 and 10000 cases", "hard-case")
+def _hard_shininess() -> Scene:
+    material = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.5, 0.5, 0.5), specular=(0.6, 0.6, 0.6), shininess=32.0)
+    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),),
+                 lights=(DirectionalLight(direction=(1.0, 0.15, -0.35)),), camera=_camera((0.3, 0.45, 3.9)),
+                 background=BACKGROUND)
+
+
+@_register("hard_light_behind", "Phong, light from behind the sphere: R.V > 0 where N.L < 0, yet no highlight", "hard-case")
+def _hard_light_behind() -> Scene:
+    return Scene(objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
+                 lights=(DirectionalLight(direction=(0.35, 0.25, -1.0)),), camera=_camera((0.3, 0.45, 3.9)),
+                 lighting=Lighting(model="phong"), background=BACKGROUND)
+
+
+@_register("hard_v_minus_l", "Light straight from behind, eye at infinity: V = -L everywhere, L + V = 0", "hard-case")
+def _hard_v_minus_l() -> Scene:
+    return Scene(objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
+                 lights=(DirectionalLight(direction=(0.0, 0.0, -1.0)),), camera=_exact_camera(),
+                 lighting=Lighting(local_viewer=False), background=BACKGROUND)
+
+
+@_register("hard_light_on_surface", "A point light lying on a plane (d = 0 at its vertex), lit per vertex", "hard-case")
+def _hard_light_on_surface() -> Scene:
+    # exact camera, identity model: the plane's centre vertex and the light are the same float32 point
+    plane = SceneObject(BuiltinMesh.of("plane", size=3.0, divisions=8), material=GOLD, name="plane")
+    return Scene(objects=(plane,), lights=(PointLight(position=(0.0, 0.0, 0.0), attenuation=(1.0, 0.5, 0.5)),),
+                 camera=_exact_camera(3.0), lighting=Lighting(frequency="per_vertex"), background=BACKGROUND)
+
+
+@_register("hard_attenuation_tiny", "Point light with attenuation (0, 0, 1e-12): the factor is capped at 1e6", "hard-case")
+def _hard_attenuation_tiny() -> Scene:
+    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12))
+    return Scene(objects=(SceneObject(SPHERE, material=GOLD, name="sphere"),), lights=(light,),
+                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+
+
+@_register("hard_attenuation_huge", "Point light with attenuation (1e6, 0, 0): only emission and ambient remain", "hard-case")
+def _hard_attenuation_huge() -> Scene:
+    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1e6, 0.0, 0.0), ambient=(1.0, 1.0, 1.0))
+    material = replace(GOLD, emission=(0.05, 0.02, 0.0))
+    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
+                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+
+
+def _spot_scene(cutoff: float, exponent: float, position=(0.4, 1.5, 0.9), target=(0.0, -1.0, 0.0)) -> Scene:
+    spot = _aimed_spot(position, target, spot_cutoff=cutoff, spot_exponent=exponent, attenuation=(1.0, 0.0, 0.01),
+                       ambient=(0.2, 0.2, 0.2))
+    return _floor_scene([spot], lighting=Lighting(global_ambient=(0.1, 0.1, 0.1)))
+
+
+@_register("hard_spot_cutoff_0", "A spot light with cutoff 0: only its axis is inside the cone", "hard-case")
+def _hard_spot_cutoff_0() -> Scene:
+    return _spot_scene(0.0, 0.0)
+
+
+@_register("hard_spot_cutoff_90", "A spot light with cutoff 90 degrees: a half-space, cos(cutoff) exactly 0", "hard-case")
+def _hard_spot_cutoff_90() -> Scene:
+    return _spot_scene(90.0, 2.0, position=(0.4, -0.2, 0.9), target=(-0.6, -0.2, 0.9))
+
+
+@_register("hard_spot_cutoff_180", "A spot light with cutoff 180: OpenGL's point light, no cone at all", "hard-case")
+def _hard_spot_cutoff_180() -> Scene:
+    return _spot_scene(180.0, 10.0)
+
+
+@_register("hard_spot_exponent_0", "Spot cutoff 90, exponent 0 from inside the floor: cos = 0 at the edge, 0^0 = 1", "hard-case")
+def _hard_spot_exponent_0() -> Scene:
+    # the spot sits on the floor with its axis along the floor's normal: every floor point is
+    # 90 degrees off the axis (cos = 0, on the cone's edge, inside), the sphere above is inside
+    return _spot_scene(90.0, 0.0, position=(0.3, -1.0, 0.5), target=(0.3, 1.0, 0.5))
+
+
+@_register("hard_spot_exponent_128", "A spot light with exponent 128: a tight falloff inside a 40-degree cone", "hard-case")
+def _hard_spot_exponent_128() -> Scene:
+    return _spot_scene(40.0, 128.0)
+
+
+@_register("hard_spot_cone_edge", "A spot whose cone edge crosses floor and sphere: points on the edge are inside", "hard-case")
+def _hard_spot_cone_edge() -> Scene:
+    return _spot_scene(30.0, 0.0)
+
+
+@_register("hard_grazing", "A directional light in the plane of a tilted floor: dot(N, L) = 0 up to rounding", "hard-case")
+def _hard_grazing() -> Scene:
+    plane = _tilted_plane()
+    # the plane's normal in world space; the light lies in the plane (perpendicular to it)
+    m = plane.model
+    normal = (m[0][2], m[1][2], m[2][2])
+    in_plane = (m[0][0], m[1][0], m[2][0])
+    return Scene(objects=(plane,), lights=(DirectionalLight(direction=in_plane),
+                                           DirectionalLight(direction=normal, diffuse=(0.3, 0.3, 0.3), specular=(0.0, 0.0, 0.0))),
+                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+
+
+FAR_AWAY = 1.0e5
+"""How far the far-from-the-origin case sits: float32 spacing there is 0.0078 world units."""
+
+
+@_register("hard_far_from_origin", "A sphere 1e5 units from the origin, camera and light beside it", "hard-case")
+def _hard_far_from_origin() -> Scene:
+    far = FAR_AWAY
+    obj = SceneObject(SPHERE, model=translate(far, far, 0.0), material=WHITE_CERAMIC, name="sphere")
+    return Scene(objects=(obj,), lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
+                 camera=Camera(eye=(far + 0.0137, far + 0.0093 + 0.45, 3.9), target=(far + 0.0137, far + 0.0093, 0.0)),
+                 background=BACKGROUND)
+
+
+def _scaled_scene(s: float) -> Scene:
+    """light_point with every length multiplied by ``s`` (attenuation rescaled to match)."""
+    obj = SceneObject(SPHERE, model=scale(s, s, s), material=BLUE_PLASTIC, name="sphere")
+    light = PointLight(position=(1.0 * s, 1.0 * s, 2.0 * s), attenuation=(1.0, 0.1 / s, 0.08 / (s * s)))
+    camera = Camera(eye=(0.3137 * s, 0.4593 * s, 3.9 * s), target=(0.0137 * s, 0.0093 * s, 0.0),
+                    near=0.1 * s, far=100.0 * s)
+    return Scene(objects=(obj,), lights=(light, KEY_LIGHT), camera=camera, background=BACKGROUND)
+
+
+@_register("hard_scale_tiny", "The point-lit sphere with every length times 1e-4", "hard-case")
+def _hard_scale_tiny() -> Scene:
+    return _scaled_scene(1e-4)
+
+
+@_register("hard_scale_huge", "The point-lit sphere with every length times 1e4", "hard-case")
+def _hard_scale_huge() -> Scene:
+    return _scaled_scene(1e4)
+
+
+@_register("hard_toon_threshold", "Toon on a plane facing the light: intensity exactly 1.0, the first threshold", "hard-case")
+def _hard_toon_threshold() -> Scene:
+    # exact camera, identity model, light along +z: n = L = (0, 0, 1) exactly, dot = 1 = threshold
+    plane = SceneObject(BuiltinMesh.of("plane", size=2.5), material=RED_PLASTIC, name="plane")
+    return Scene(objects=(plane,), lights=(DirectionalLight(direction=(0.0, 0.0, 1.0)),), camera=_exact_camera(),
+                 lighting=Lighting(model="toon", toon_thresholds=(1.0, 0.5, 0.25)), background=BACKGROUND)
+
+
+@_register("hard_bright_colours", "Light colours of 3 and emission 0.6: sums above 1, clamped in rgba8 only", "hard-case")
+def _hard_bright_colours() -> Scene:
+    material = replace(GOLD, emission=(0.6, 0.3, 0.1))
+    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(3.0, 3.0, 3.0), specular=(2.0, 2.0, 2.0))
+    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
+                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
