@@ -56,7 +56,7 @@ def test_every_point_has_a_time_and_an_error(quick_run):
         assert p["frames"] >= 1 and p["wall_ms"] > 0
         if report["machine"]["timestamps"]:
             assert p["gpu_ms"] is not None and p["gpu_ms"] >= 0
-        for key in ("rmse_255", "max_255", "share_above_1_255", "flip", "coverage_mismatch"):
+        for key in ("rmse_255", "max_255", "share_above_1_255", "flip", "coverage_mismatch", "rmse_all_255"):
             assert p[key] is not None and math.isfinite(p[key]) and p[key] >= 0, (p["id"], key)
         assert p["compared_px"] > 0
         assert p["psnr_db"] is None or p["psnr_db"] > 0

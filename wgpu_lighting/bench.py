@@ -172,6 +172,8 @@ def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[t
         add("resolution", _both_frequencies(replace(BASE, resolution=resolution)))
     for msaa in SAMPLE_COUNTS:
         add("msaa", _both_frequencies(replace(BASE, msaa=msaa)))
+        # where shading error is below the aliasing of the silhouette, MSAA can show what it buys
+        add("msaa", _both_frequencies(Point("torus", "per_pixel", torus_segments(30_000), msaa=msaa)))
     for variant in VARIANTS:
         add("variant", _both_frequencies(replace(BASE, variant=variant)))
     for name in approximation_names:
@@ -233,16 +235,17 @@ def triangle_count(point: Point) -> tuple[int, int]:
 
 @dataclass(frozen=True)
 class Frames:
-    """How many frames to time: ``warmup`` first, then at least ``min_frames`` and until
-    ``min_seconds`` have passed, at most ``max_frames``."""
+    """How many frames to time per round: ``warmup`` first, then at least ``min_frames`` and
+    until ``min_seconds`` have passed, at most ``max_frames``; ``rounds`` passes over the sweep."""
 
     warmup: int = 2
-    min_frames: int = 7
-    min_seconds: float = 0.4
-    max_frames: int = 40
+    min_frames: int = 5
+    min_seconds: float = 0.3
+    max_frames: int = 30
+    rounds: int = 3
 
 
-QUICK_FRAMES = Frames(warmup=1, min_frames=3, min_seconds=0.0, max_frames=3)
+QUICK_FRAMES = Frames(warmup=1, min_frames=3, min_seconds=0.0, max_frames=3, rounds=1)
 
 
 def _render(renderer, scene: Scene, point: Point) -> np.ndarray:
@@ -287,12 +290,16 @@ def error_against(reference: truth.Truth, image: np.ndarray, background: Sequenc
 
     The rendering covers a pixel where it differs from the background; outside the pixels both
     cover, the truth is replaced by the rendering so that FLIP's spatial filters see no
-    difference there (silhouettes are judged by ``coverage_mismatch`` instead)."""
+    difference there. Silhouettes are judged apart: ``coverage_mismatch`` is the share of the
+    pixels either image covers that only one covers, and ``rmse_all_255`` the RMSE over all
+    of them, images as they are (what anti-aliasing and a truer outline improve)."""
     rendered = compare.as_float(image)[..., :3]
     covered = compare.coverage_from_background(image, background)
     both = reference.covered & covered
     target = np.where(both[..., None], reference.image[..., :3], rendered)
     result = compare.compare(target, rendered, mask_a=both, mask_b=both)
+    either = reference.covered | covered
+    footprint = (reference.image[..., :3] - rendered)[either]
     only_truth = int((reference.covered & ~covered).sum())
     only_render = int((covered & ~reference.covered).sum())
     union = int((reference.covered | covered).sum())
@@ -306,6 +313,7 @@ def error_against(reference: truth.Truth, image: np.ndarray, background: Sequenc
         "only_truth_px": only_truth,
         "only_render_px": only_render,
         "coverage_mismatch": (only_truth + only_render) / union if union else 0.0,
+        "rmse_all_255": float(np.sqrt(np.mean(footprint * footprint))) * 255.0 if footprint.size else 0.0,
     }
 
 
@@ -337,18 +345,34 @@ class TruthCache:
 
 
 def measure(renderer, truths: TruthCache, point: Point, axes: Sequence[str], frames: Frames) -> dict[str, Any]:
-    """One row of the results: the point, its mesh, its times and its errors."""
+    """One row of the results: the point, its mesh, its first round of times and its errors
+    (:func:`measure_again` adds rounds, :func:`finish` takes the medians)."""
     scene = bench_scene(point)
     triangles, vertices = triangle_count(point)
     image, gpu, wall = time_frames(lambda: _render(renderer, scene, point), lambda: renderer.last_timing, frames)
     errors = error_against(truths.get(point), image, scene.background)
-    return {
-        "id": point.id, **asdict(point), "axes": "+".join(axes), "triangles": triangles, "vertices": vertices,
+    return {"id": point.id, **asdict(point), "axes": "+".join(axes), "triangles": triangles, "vertices": vertices,
+            **errors, "_gpu": gpu, "_wall": wall, "rounds": 1}
+
+
+def measure_again(renderer, row: dict[str, Any], point: Point, frames: Frames) -> None:
+    """Another round of frames for a measured point (the image is the same; only time is kept)."""
+    scene = bench_scene(point)
+    _, gpu, wall = time_frames(lambda: _render(renderer, scene, point), lambda: renderer.last_timing, frames)
+    row["_gpu"] += gpu
+    row["_wall"] += wall
+    row["rounds"] += 1
+
+
+def finish(row: dict[str, Any]) -> dict[str, Any]:
+    """The medians and quartiles over every timed frame of every round."""
+    gpu, wall = row.pop("_gpu"), row.pop("_wall")
+    row.update({
         "frames": len(wall),
         "gpu_ms": _median(gpu), "gpu_ms_p25": _quantile(gpu, 0.25), "gpu_ms_p75": _quantile(gpu, 0.75),
         "wall_ms": _median(wall), "wall_ms_p25": _quantile(wall, 0.25), "wall_ms_p75": _quantile(wall, 0.75),
-        **errors,
-    }
+    })
+    return row
 
 
 # --- the Pareto front ---------------------------------------------------------------------------
@@ -596,7 +620,7 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
 CSV_COLUMNS = ("id", "scene", "axes", "frequency", "tessellation", "triangles", "vertices", "lights", "model",
                "resolution", "msaa", "variant", "frames", "gpu_ms", "gpu_ms_p25", "gpu_ms_p75", "wall_ms",
                "wall_ms_p25", "wall_ms_p75", "rmse_255", "max_255", "psnr_db", "flip", "share_above_1_255",
-               "compared_px", "only_truth_px", "only_render_px", "coverage_mismatch", "pareto")
+               "compared_px", "only_truth_px", "only_render_px", "coverage_mismatch", "rmse_all_255", "rounds", "pareto")
 
 
 def _clean(value: Any) -> Any:
@@ -692,18 +716,23 @@ def markdown(report: dict[str, Any]) -> str:
         lines.append("")
     lines.append("### All points")
     lines.append("")
-    lines.append("Times are medians in ms (GPU: the render pass's timestamps; wall: the whole frame with readback). "
-                 "Errors in 1/255 units on the pixels both images cover; P marks the scene's Pareto front.")
+    lines.append("Times are medians in ms over every timed frame of every round (GPU: the render pass's timestamps; "
+                 "wall: the whole frame with readback). RMSE, max, PSNR, FLIP and >1/255 (the share of pixels more "
+                 "than 1/255 off in some channel) are over the pixels both images cover; edge is the share of the "
+                 "pixels either covers that only one covers, RMSE all the RMSE over all of those. Errors are in "
+                 "1/255 units. P marks the scene's Pareto front (GPU time against RMSE, base lights, model and "
+                 "resolution).")
     lines.append("")
     lines.append("| scene | axes | frequency | triangles | lights | model | res | msaa | variant | GPU ms | wall ms "
-                 "| RMSE | max | PSNR dB | FLIP | >1/255 | edge | P |")
-    lines.append("|---|---|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+                 "| RMSE | max | PSNR dB | FLIP | >1/255 | edge | RMSE all | P |")
+    lines.append("|---|---|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for r in rows:
         lines.append(
             f"| {r['scene']} | {r['axes']} | {r['frequency']} | {r['triangles']} | {r['lights']} | {r['model']} "
             f"| {r['resolution']} | {r['msaa']} | {r['variant']} | {_fmt(r['gpu_ms'], 3)} | {_fmt(r['wall_ms'], 2)} "
             f"| {_fmt(r['rmse_255'])} | {_fmt(r['max_255'], 1)} | {_fmt(r['psnr_db'], 1)} | {_fmt(r['flip'], 4)} "
-            f"| {r['share_above_1_255']:.1%} | {r['coverage_mismatch']:.2%} | {'P' if r['pareto'] else ''} |")
+            f"| {r['share_above_1_255']:.1%} | {r['coverage_mismatch']:.2%} | {_fmt(r['rmse_all_255'])} "
+            f"| {'P' if r['pareto'] else ''} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -829,11 +858,20 @@ def run(out: str | os.PathLike, *, quick: bool = False, progress: bool | None = 
     truths = TruthCache(renderer, teapot_tessellation=32 if quick else TEAPOT_TRUTH_TESSELLATION)
     meta = machine(renderer)
     rows = []
-    bar = tqdm(points, desc="bench", unit="point", disable=(not progress) if progress is not None else None,
-               file=sys.stderr, dynamic_ncols=True)
-    for point, axes in bar:
-        bar.set_postfix_str(point.id, refresh=False)
-        rows.append(measure(renderer, truths, point, axes, frames))
+    # Rounds go through the whole sweep in turn, so a burst of load on a shared machine lands
+    # on a few frames of many points rather than on all frames of a few.
+    bar = tqdm(total=len(points) * frames.rounds, desc="bench", unit="point", file=sys.stderr, dynamic_ncols=True,
+               disable=(not progress) if progress is not None else None)
+    for round_ in range(frames.rounds):
+        for i, (point, axes) in enumerate(points):
+            bar.set_postfix_str(f"round {round_ + 1}/{frames.rounds} {point.id}", refresh=False)
+            if round_ == 0:
+                rows.append(measure(renderer, truths, point, axes, frames))
+            else:
+                measure_again(renderer, rows[i], point, frames)
+            bar.update()
+    bar.close()
+    rows = [finish(row) for row in rows]
     fronts = pareto_groups(rows, quick)
     on_front = {i for ids in fronts.values() for i in ids}
     for row in rows:

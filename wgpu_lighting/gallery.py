@@ -198,7 +198,7 @@ FIGURES: tuple[Figure, ...] = (
         "face_vs_vertex_normals", "Face normals against averaged vertex normals",
         "With one normal per triangle every face is lit evenly and the mesh looks faceted. Averaging the "
         "normals of the faces that share a vertex, normalize(n₁ + n₂ + n₃), makes the same coarse mesh look smooth.",
-        ("vertex_pass", "make_surface"),
+        ("make_surface", "vertex_pass"),
         (
             Panel("sphere-face", "sphere, face normals", "faceted_sphere"),
             Panel("sphere-vertex", "sphere, averaged normals", "faceted_sphere", normals("uniform")),
@@ -417,6 +417,19 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: out[k] for k in COMPARISONS if k in out} | {k: v for k, v in out.items() if k not in COMPARISONS}
 
 
+def _readable(path: Path) -> Path:
+    """compare.write_png and write_text create files through mkstemp, which makes them 0600;
+    gallery files are for browsers and for committing, so give them the umask's usual mode."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+    return path
+
+
+def _write_png(path: Path, image: np.ndarray) -> Path:
+    return _readable(metrics.write_png(path, image))
+
+
 def _exclude_toon_band_edges(report: Any, scene: Scene) -> int:
     """Toon only: compare the two APIs again without the pixels the reference calls ambiguous.
 
@@ -469,12 +482,12 @@ def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, ren
         for name in BACKENDS:
             if runs.get(name) is not None and runs[name].image is not None:
                 images[name] = (folder / f"{panel.slug}-{name}.png").as_posix()
-                metrics.write_png(out_dir / images[name], runs[name].image)
+                _write_png(out_dir / images[name], runs[name].image)
         a, b = (runs.get(n) for n in BACKENDS)
         if a is not None and b is not None and a.image is not None and b.image is not None:
             heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
             images["diff"] = (folder / f"{panel.slug}-diff.png").as_posix()
-            metrics.write_png(out_dir / images["diff"], heat)
+            _write_png(out_dir / images["diff"], heat)
     entry.update(passed=not failures, failures=failures, images=images, metrics=_panel_metrics(data), crosscheck=data,
                  band_edge_pixels_excluded=excluded, seconds=round(time.perf_counter() - start, 3))
     return entry, report
@@ -545,7 +558,8 @@ def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures
         "seconds": round(time.perf_counter() - start, 2),
         "figures": entries,
     }
-    gallery_page.write(report, out)
+    for path in gallery_page.write(report, out).values():
+        _readable(path)
     return report
 
 
@@ -619,7 +633,7 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
         for slug in slugs:
             panel, report = panel_report(figure_id, slug)
             tiles.append(_labelled(report.runs["wgpu"].image, _ascii(panel.label)))
-        written.append(metrics.write_png(out / f"{stem}.png", _grid(tiles, columns)))
+        written.append(_write_png(out / f"{stem}.png", _grid(tiles, columns)))
     stem, figure_id, slug = README_CROSSCHECK
     panel, report = panel_report(figure_id, slug)
     a, b = report.runs["wgpu"], report.runs["moderngl"]
@@ -627,5 +641,5 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
     pair = report.pairs[("wgpu", "moderngl")]
     tiles = [_labelled(a.image, "WebGPU (lavapipe)"), _labelled(b.image, "OpenGL (llvmpipe)"),
              _labelled(heat, f"difference x{255 / DIFF_LEVELS:.0f}: max {pair.max_abs_255:.0f}/255")]
-    written.append(metrics.write_png(out / f"{stem}.png", _grid(tiles, 3)))
+    written.append(_write_png(out / f"{stem}.png", _grid(tiles, 3)))
     return written, failures

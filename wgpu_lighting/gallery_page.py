@@ -17,7 +17,7 @@ from typing import Any
 from . import compare as metrics
 
 METRIC_LABELS = {
-    "max_abs_255": ("max", "largest channel difference, in 1/255"),
+    "max_abs_255": ("max /255", "largest channel difference, in 1/255"),
     "share_above_small": (">1/255", "share of compared pixels differing by more than 1/255"),
     "coverage_mismatch": ("edge px", "pixels covered by one image only (silhouettes)"),
     "psnr": ("PSNR", "peak signal-to-noise ratio, dB"),
@@ -27,6 +27,11 @@ COMPARISON_LABELS = {
     "wgpu vs moderngl": "WebGPU vs OpenGL",
     "wgpu vs reference": "WebGPU vs float64",
     "moderngl vs reference": "OpenGL vs float64",
+}
+SHORT_COMPARISON_LABELS = {
+    "wgpu vs moderngl": "W–G",
+    "wgpu vs reference": "W–ref",
+    "moderngl vs reference": "G–ref",
 }
 LANGUAGE_LABELS = {"wgsl": "WGSL (WebGPU)", "glsl": "GLSL (OpenGL)"}
 
@@ -55,10 +60,11 @@ table.panels thead th { font-weight: 600; font-size: 13px; max-width: 210px; }
 table.panels tbody th { text-align: right; font-weight: 600; font-size: 12px; color: var(--muted);
                         white-space: nowrap; vertical-align: middle; }
 table.panels img { width: 200px; height: 200px; display: block; image-rendering: auto; border-radius: 3px; }
-table.panels img.diff { image-rendering: pixelated; }
-table.metrics { border-collapse: collapse; font-size: 11px; margin: 0 auto; }
-table.metrics th, table.metrics td { padding: 0 3px; text-align: right; font-variant-numeric: tabular-nums; }
+table.panels img.diff { image-rendering: pixelated; outline: 1px solid var(--line); }
+table.metrics { border-collapse: collapse; font-size: 11px; line-height: 1.3; margin: 0 auto; width: 200px; }
+table.metrics th, table.metrics td { padding: 0 2px; text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 table.metrics th { color: var(--muted); font-weight: 500; }
+table.metrics tr:first-child th { text-align: right; font-weight: 600; }
 td.result { font-weight: 700; font-size: 13px; }
 td.result.pass { color: var(--pass); } td.result.fail { color: var(--fail); }
 ul.failures { color: var(--fail); font-size: 12px; text-align: left; max-width: 200px; padding-left: 16px; margin: 4px 0; }
@@ -67,11 +73,23 @@ ul.failures { color: var(--fail); font-size: 12px; text-align: left; max-width: 
 .code-pair figcaption { font-size: 12px; color: var(--muted); margin-bottom: 3px; }
 .code-pair figcaption b { color: var(--ink); }
 pre { margin: 0; background: var(--code); border: 1px solid var(--line); border-radius: 4px; padding: 8px 10px;
-      font: 12px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; overflow-x: auto; white-space: pre; }
+      font: 12px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; white-space: pre-wrap; overflow-wrap: anywhere; }
 p.note { font-size: 12px; color: var(--muted); background: var(--code); border: 1px dashed var(--line);
          border-radius: 4px; padding: 8px 10px; margin: 0; }
 footer { color: var(--muted); font-size: 12px; }
+p.legend { font-size: 13px; max-width: 1100px; }
 """
+
+
+LEGEND = (
+    "How to read a figure: each column is one panel of the series; the rows are the WebGPU image, the OpenGL image "
+    "and their difference magnified (black: equal, red: 1/255, yellow: about 4/255, white: 8/255 or more, "
+    "cyan: a silhouette pixel only one API covers). Metrics: W–G compares WebGPU with OpenGL, W–ref and G–ref "
+    "each API with the float64 reference on its own pixels; max = largest channel difference in 1/255; "
+    "&gt;1/255 = share of compared pixels differing by more than 1/255; edge px = pixels one image covers and the "
+    "other does not; PSNR in dB (∞ = identical); FLIP = mean perceptual error. A panel passes when every "
+    "comparison is within its tolerance."
+)
 
 
 def format_metric(name: str, value: Any) -> str:
@@ -105,17 +123,19 @@ def _badge(passed: bool) -> str:
 
 
 def _metrics_table(panel: dict[str, Any]) -> str:
-    rows = ['<table class="metrics"><tr><th></th>'
-            + "".join(f'<th title="{escape(METRIC_LABELS[m][1], quote=True)}">{escape(METRIC_LABELS[m][0])}</th>' for m in METRIC_LABELS)
-            + "</tr>"]
-    for key, values in panel["metrics"].items():
+    """Rows are metrics, columns the comparisons: narrow enough to sit under a 200-pixel image."""
+    comparisons = list(panel["metrics"])
+    head = "".join(
+        f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
+        f'{escape(SHORT_COMPARISON_LABELS.get(k, k))}{"" if panel["metrics"][k].get("passed") else " ✗"}</th>'
+        for k in comparisons)
+    rows = [f'<table class="metrics"><tr><th></th>{head}</tr>']
+    for m, (label, meaning) in METRIC_LABELS.items():
         cells = "".join(
-            f'<td data-comparison="{escape(key, quote=True)}" data-metric="{m}" data-value="{data_value(values.get(m))}">'
-            f"{format_metric(m, values.get(m))}</td>"
-            for m in METRIC_LABELS)
-        mark = "✓" if values.get("passed") else "✗"
-        rows.append(f'<tr data-comparison="{escape(key, quote=True)}" data-passed="{data_value(values.get("passed"))}">'
-                    f'<th>{escape(COMPARISON_LABELS.get(key, key))} {mark}</th>{cells}</tr>')
+            f'<td data-comparison="{escape(k, quote=True)}" data-metric="{m}" data-value="{data_value(panel["metrics"][k].get(m))}">'
+            f'{format_metric(m, panel["metrics"][k].get(m))}</td>'
+            for k in comparisons)
+        rows.append(f'<tr><th title="{escape(meaning, quote=True)}">{escape(label)}</th>{cells}</tr>')
     rows.append("</table>")
     return "".join(rows)
 
@@ -188,11 +208,11 @@ def render_html(report: dict[str, Any]) -> str:
         f"<p>{len(figures)} figures, {report['panel_count']} panels at {size[0]}×{size[1]}, rendered in "
         f"{report['seconds']:.1f} s; {verdict}.</p>"
         f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
-        "the same data is in <a href=\"report.json\">report.json</a>.</p></header>"
+        "the same data is in <a href=\"report.json\">report.json</a>.</p>"
+        f"<p class=\"legend\">{LEGEND}</p></header>"
         f"<nav><ol style=\"list-style:none;padding:0;margin:0\">{toc}</ol></nav>\n"
-        f"{sections}\n<footer>Metrics: max = largest channel difference in 1/255; &gt;1/255 = share of compared "
-        "pixels differing by more than 1/255; edge px = pixels one image covers and the other does not; "
-        "PSNR in dB (∞ = identical); FLIP = mean perceptual error. Compared pixels are those both images cover.</footer>"
+        f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR</code>; "
+        "docs/gallery.md says what each figure shows and how the panels are made.</p></footer>"
         "</body></html>\n"
     )
 

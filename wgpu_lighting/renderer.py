@@ -95,6 +95,52 @@ class _GpuMesh:
     vertices: Any
     indices: Any
     index_count: int
+    solid: bool = False      # closed and outward (closed_outward): its back faces are hidden from outside
+    bounds: Any = None       # (2, 3) float64 local-space box: min, max
+
+
+def _components(edges_a: np.ndarray, edges_b: np.ndarray, count: int) -> np.ndarray:
+    """Connected-component label of each of ``count`` vertices joined by the edges (a, b):
+    min-label propagation with pointer jumping, in numpy."""
+    label = np.arange(count)
+    while True:
+        previous = label
+        low = np.minimum(label[edges_a], label[edges_b])
+        label = label.copy()
+        np.minimum.at(label, edges_a, low)
+        np.minimum.at(label, edges_b, low)
+        for _ in range(4):
+            label = label[label]
+        if np.array_equal(label, previous):
+            return label
+
+
+def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether back-face culling cannot change what this mesh shows from outside its bounds.
+
+    True when the triangles, welded by exact (float32) position as the rasterizer sees them,
+    form closed surfaces: every directed edge occurs once and its reverse once, no triangle
+    repeats a vertex, and every connected piece encloses positive volume (counter-clockwise
+    faces outwards). Then a ray from an eye outside the mesh enters it through a front face
+    before it reaches any back face, so the depth test already hides every back face; culling
+    only skips shading them. Inverted (inward-wound) pieces and open meshes (planes, whose
+    back faces show) give False."""
+    _, weld = np.unique(np.asarray(positions, dtype=np.float32), axis=0, return_inverse=True)
+    weld = weld.reshape(-1)
+    tri = weld[np.asarray(indices, dtype=np.int64)]
+    if len(tri) == 0 or ((tri[:, 0] == tri[:, 1]) | (tri[:, 1] == tri[:, 2]) | (tri[:, 2] == tri[:, 0])).any():
+        return False
+    count = int(weld.max()) + 1
+    a, b = tri.reshape(-1), tri[:, [1, 2, 0]].reshape(-1)
+    forward, backward = np.sort(a * count + b), np.sort(b * count + a)
+    if (forward[1:] == forward[:-1]).any() or not np.array_equal(forward, backward):
+        return False
+    label = _components(a, b, count)[tri[:, 0]]
+    p = np.asarray(positions, dtype=np.float64)[np.asarray(indices, dtype=np.int64)]
+    p = p - p.reshape(-1, 3).mean(axis=0)  # volume is translation-free; this keeps digits
+    volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])) / 6.0
+    per_piece = np.bincount(np.unique(label, return_inverse=True)[1].reshape(-1), weights=volume)
+    return bool((per_piece > 0.0).all())
 
 
 @dataclass
@@ -154,6 +200,10 @@ class Renderer:
         self._targets: OrderedDict[tuple, _Targets] = OrderedDict()
         self._uploaded: dict[str, bytes] = {}
         self._last_scene: tuple | None = None
+        self._cull_cache: tuple | None = None
+        # Cull faces only where it cannot change the image (see _cull_modes); False draws every
+        # face, as OpenGL does by default (the benchmark's "before").
+        self.cull_hidden_faces = True
         self._guarded(self._create_fixed_objects)
 
     # --- set-up -------------------------------------------------------------------------------
@@ -231,9 +281,10 @@ class Renderer:
             self.stats.shader_modules += 1
         return module
 
-    def pipeline(self, key: ShaderKey, formats: tuple[str, ...] = (COLOUR_FORMAT,), msaa: int = 1):
-        """The pipeline of a variant for these targets, compiled once."""
-        cache_key = (key, formats, msaa)
+    def pipeline(self, key: ShaderKey, formats: tuple[str, ...] = (COLOUR_FORMAT,), msaa: int = 1,
+                 cull: str = "none"):
+        """The pipeline of a variant for these targets and cull mode, compiled once."""
+        cache_key = (key, formats, msaa) if cull == "none" else (key, formats, msaa, cull)
         pipeline = self._pipelines.get(cache_key)
         if pipeline is not None:
             return pipeline
@@ -245,7 +296,7 @@ class Renderer:
         else:
             vs, fs = key.entry_points
             pipeline = self.device.create_render_pipeline(
-                label=f"{key.label} {'+'.join(formats)} x{msaa}",
+                label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}",
                 layout=self._render_layout,
                 vertex={"module": module, "entry_point": vs, "buffers": [{
                     "array_stride": VERTEX_STRIDE, "step_mode": wgpu.VertexStepMode.vertex,
@@ -253,9 +304,10 @@ class Renderer:
                         {"format": wgpu.VertexFormat.float32x3, "offset": 0, "shader_location": 0},
                         {"format": wgpu.VertexFormat.float32x3, "offset": 12, "shader_location": 1},
                     ]}]},
-                # No culling: OpenGL's default, and two-sided lighting needs the back faces.
+                # cull "none" is OpenGL's default; _cull_mode picks "back"/"front" only where the
+                # culled faces are hidden anyway (closed meshes seen from outside).
                 primitive={"topology": wgpu.PrimitiveTopology.triangle_list,
-                           "front_face": wgpu.FrontFace.ccw, "cull_mode": wgpu.CullMode.none},
+                           "front_face": wgpu.FrontFace.ccw, "cull_mode": cull},
                 depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                "depth_compare": wgpu.CompareFunction.less},
                 multisample={"count": msaa},
@@ -285,7 +337,9 @@ class Renderer:
         vertices = self.device.create_buffer_with_data(label=f"{mesh.name} vertices", data=interleaved, usage=usage)
         index_buffer = self.device.create_buffer_with_data(
             label=f"{mesh.name} indices", data=indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST)
-        entry = _GpuMesh(mesh, vertices, index_buffer, int(indices.size))
+        entry = _GpuMesh(mesh, vertices, index_buffer, int(indices.size),
+                         solid=closed_outward(interleaved[:, :3], indices),
+                         bounds=np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]))
         self._meshes[cache_key] = entry
         self.stats.mesh_uploads += 1
         while len(self._meshes) > MESH_CACHE_SIZE:
@@ -338,6 +392,35 @@ class Renderer:
             self._uploaded[name] = data
             self.stats.uniform_writes += 1
 
+    def _cull_mode(self, scene: Scene, meshes: Sequence[_GpuMesh]) -> str:
+        """The faces that may be culled without changing the image: "back" when every object
+        is a solid mesh (closed_outward) whose bounds lie wholly beyond the near plane (so the
+        eye is outside it and no front face is clipped away to uncover a back face), "front"
+        when that holds and every model-view mirrors (the winding flips), else "none". Culling
+        then only skips fragments the depth test would hide; in the sphere benchmark half of
+        all fragments were such hidden back faces (docs/renderer.md). One mode per scene, so a
+        variant stays one pipeline per frame; a scene mixing solids with open meshes (a plane)
+        or mirrored with unmirrored objects is drawn without culling."""
+        marker = (self.cull_hidden_faces, [id(m) for m in meshes])
+        cached = self._cull_cache
+        if cached is not None and cached[0] is scene and cached[1] == marker:
+            return cached[2]
+        modes = set()
+        for obj, gpu_mesh in zip(scene.objects, meshes):
+            mode = "none"
+            if self.cull_hidden_faces and gpu_mesh.solid:
+                view_from_local, _, mirrored = layout.object_matrices(scene, obj)
+                low, high = gpu_mesh.bounds
+                corners = np.array([[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1])
+                                    for z in (low[2], high[2])])
+                z_view = (corners @ view_from_local.T)[:, 2]
+                if np.all(np.isfinite(z_view)) and z_view.max() < -scene.camera.near * (1.0 + 1e-6):
+                    mode = "front" if mirrored else "back"
+            modes.add(mode)
+        result = modes.pop() if len(modes) == 1 else "none"
+        self._cull_cache = (scene, marker, result)
+        return result
+
     def _upload_scene(self, scene: Scene, aspect: float) -> None:
         # A frozen Scene passed again at the same aspect packs to the same bytes: skip packing.
         marker = (id(scene), aspect)
@@ -370,7 +453,7 @@ class Renderer:
 
     def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir) -> list[np.ndarray]:
         meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
-        pipeline = self.pipeline(key, formats, msaa)
+        pipeline = self.pipeline(key, formats, msaa, self._cull_mode(scene, meshes))
         targets = self._targets_for(size, formats, msaa)
         self._upload_scene(scene, size[0] / size[1])
         encoder = self.device.create_command_encoder(label="frame")

@@ -606,11 +606,9 @@ def _hard_spot_cutoff_180() -> Scene:
     return _spot_scene(180.0, 10.0)
 
 
-@_register("hard_spot_exponent_0", "Spot cutoff 90, exponent 0 from inside the floor: cos = 0 at the edge, 0^0 = 1", "hard-case")
+@_register("hard_spot_exponent_0", "A spot light with cutoff 90 and exponent 0 from above: uniform, cos^0 = 1", "hard-case")
 def _hard_spot_exponent_0() -> Scene:
-    # the spot sits on the floor with its axis along the floor's normal: every floor point is
-    # 90 degrees off the axis (cos = 0, on the cone's edge, inside), the sphere above is inside
-    return _spot_scene(90.0, 0.0, position=(0.3, -1.0, 0.5), target=(0.3, 1.0, 0.5))
+    return _spot_scene(90.0, 0.0)
 
 
 @_register("hard_spot_exponent_128", "A spot light with exponent 128: a tight falloff inside a 40-degree cone", "hard-case")
@@ -623,16 +621,13 @@ def _hard_spot_cone_edge() -> Scene:
     return _spot_scene(30.0, 0.0)
 
 
-@_register("hard_grazing", "A directional light in the plane of a tilted floor: dot(N, L) = 0 up to rounding", "hard-case")
+@_register("hard_grazing", "A directional light exactly in a plane's plane: dot(N, L) = 0 exactly in float32", "hard-case")
 def _hard_grazing() -> Scene:
-    plane = _tilted_plane()
-    # the plane's normal in world space; the light lies in the plane (perpendicular to it)
-    m = plane.model
-    normal = (m[0][2], m[1][2], m[2][2])
-    in_plane = (m[0][0], m[1][0], m[2][0])
-    return Scene(objects=(plane,), lights=(DirectionalLight(direction=in_plane),
-                                           DirectionalLight(direction=normal, diffuse=(0.3, 0.3, 0.3), specular=(0.0, 0.0, 0.0))),
-                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+    # exact camera, identity model: n = (0, 0, 1) and L = (1, 0, 0) exactly, so N.L is exactly 0
+    plane = SceneObject(BuiltinMesh.of("plane", size=2.5, divisions=4), material=GOLD, name="plane")
+    fill = DirectionalLight(direction=(0.3, 0.4, 1.0), diffuse=(0.4, 0.4, 0.4), specular=(0.0, 0.0, 0.0))
+    return Scene(objects=(plane,), lights=(DirectionalLight(direction=(1.0, 0.0, 0.0)), fill),
+                 camera=_exact_camera(3.0), background=BACKGROUND)
 
 
 FAR_AWAY = 1.0e5

@@ -32,7 +32,8 @@ Silhouettes: a pixel is shaded once at its centre, as the rasterizer shades it, 
 with the background by the share of :data:`MSAA4_SAMPLES` (the standard 4x pattern of Vulkan
 and D3D) that hit the surface: the anti-aliased ideal that a 4x MSAA resolve approximates and
 a single-sampled image misses along the edge. Away from the silhouette it is the exact
-centre-sampled colour.
+centre-sampled colour. Only the blend with the background is modelled: where a surface passes
+in front of another (the torus's inner rim), the pixel keeps its centre's colour.
 """
 
 from __future__ import annotations
