@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
-# The README's main command: set up (idempotently), then render the default scene into out/.
+# The README's main command: set up (idempotently), then render the lecture gallery into
+# out/gallery: every figure through WebGPU and OpenGL, cross-checked. Open out/gallery/index.html.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash ci/setup.sh
-mkdir -p out
-.venv/bin/wgpu-lighting render default -o out/default.png "$@"
-echo "ci/demo.sh: wrote out/default.png"
+exec .venv/bin/wgpu-lighting gallery --out out/gallery "$@"

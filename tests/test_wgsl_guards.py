@@ -244,16 +244,21 @@ def test_mirrored_normal_matrix_points_outwards():
     assert np.allclose(reference.normalize_or_zero(geometry.cofactor(m) @ n_local), -want), "the unsigned cofactor points inwards"
 
 
-@pytest.mark.parametrize("s", [1e-4, 1e4])
+@pytest.mark.parametrize("s", [1e-10, 1e10])
 def test_normal_matrix_scale_stays_in_float32(s):
+    """The unscaled cofactor's entries grow as s^2; at the hard cases' 1e-4 and 1e4 float32 still
+    copes (|n|^2 ~ 1e-12, 1e20), at 1e-10 and 1e10 it does not, and the rescaled matrix does."""
     m = np.diag([s, 0.01 * s, 100.0 * s])
     naive = geometry.cofactor(m).astype(np.float32)  # entries s^2: squared again by |n|^2 in the shader
     ours = geometry.normal_matrix(m).astype(np.float32)
-    n = np.float32([0.0, 1.0, 0.0])
+    n = np.float32([1.0, 0.0, 0.0])
     assert np.isfinite(ours).all() and 1.0 / np.sqrt(3) <= np.abs(ours).max() <= np.sqrt(3)
     naive_n = naive @ n
     squared = np.float32((naive_n * naive_n).sum())
-    assert squared == 0.0 or not np.isfinite(squared) or s == 1.0, "naive |n|^2 under- or overflows float32"
+    denormal = squared < np.finfo(np.float32).tiny  # llvmpipe flushes these to 0 (SPEC.md section 7)
+    assert denormal or not np.isfinite(squared), "naive |n|^2 under- or overflows float32"
+    ours_n = ours @ n
+    assert 1e-6 < np.float32((ours_n * ours_n).sum()) < 10.0  # far from both ends of float32
 
 
 def test_model_view_in_float64_beats_float32():

@@ -368,5 +368,54 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_sc
 """The subcommands in help order; each adds its parser and sets ``run``."""
 
 
+# ---------------------------------------------------------------------------------------------
+# hardcases
+
+
+def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "hardcases",
+        help="run the numerical hard cases on every backend and print what each survives",
+        description="Run SPEC.md section 8's hard cases (degenerate triangles, pow(0, 0), d = 0, V = -L, far from "
+        "the origin, NaN inputs, ...) on each backend: no NaN or Inf in the float output, the error against the "
+        "float64 reference within each case's bound. Prints a table; exits 1 when a case fails.",
+    )
+    parser.add_argument("--backends", default="wgpu,moderngl", metavar="B,B",
+                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: wgpu,moderngl)")
+    parser.add_argument("--size", type=_size, default=None, metavar="WxH", help="image size (default 96x96)")
+    parser.add_argument("--case", action="append", dest="cases", metavar="NAME", help="run only this case (repeatable)")
+    parser.add_argument("--json", metavar="FILE", dest="json_output", help="also write the report as JSON to FILE")
+    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown to FILE (docs/hard-cases.md)")
+    parser.set_defaults(run=run_hardcases)
+
+
+def run_hardcases(args: argparse.Namespace) -> int:
+    from . import hardcases
+    from .compare import write_text
+    from .crosscheck import BACKENDS
+    from .errors import SceneError
+
+    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
+    unknown = [b for b in backends if b not in BACKENDS]
+    if unknown or not backends:
+        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(BACKENDS)}")
+    size = args.size or hardcases.SIZE
+    report = hardcases.run_all(backends, size, cases=args.cases)
+    print(hardcases.table(report))
+    if args.json_output:
+        write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+        print(f"wrote {args.json_output}")
+    if args.markdown:
+        command = " ".join([PROG, "hardcases", "--backends", ",".join(backends)]
+                           + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
+                           + [f"--case {c}" for c in args.cases or []] + ["--markdown", args.markdown])
+        write_text(args.markdown, hardcases.markdown(report, command))
+        print(f"wrote {args.markdown}")
+    return 0 if report.passed else 1
+
+
+COMMANDS.append(add_hardcases)
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
