@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from . import atomic
 
 # Differences of uint8 images are multiples of 1/255 computed in float64; "above 1/255" must not
 # catch 1/255 itself because of the last bit.
@@ -319,39 +320,13 @@ def side_by_side(*images: np.ndarray, gap: int = 4, gap_colour: tuple[int, int, 
 
 
 def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
-    """Write an image (top row first) as PNG atomically: a reader never sees half a file."""
-    from PIL import Image
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    pixels = as_uint8(np.asarray(image))
-    mode = "RGBA" if pixels.ndim == 3 and pixels.shape[2] == 4 else ("RGB" if pixels.ndim == 3 else "L")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            Image.fromarray(np.ascontiguousarray(pixels), mode).save(f, format="PNG")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    """Write an image (top row first, uint8 or float in [0, 1]) as PNG atomically."""
+    return atomic.write_png(path, as_uint8(np.asarray(image)))
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:
     """Write a text file atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return atomic.write_text(path, text)
 
 
 def write_failure_images(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | os.PathLike, *,

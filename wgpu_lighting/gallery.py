@@ -417,17 +417,8 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: out[k] for k in COMPARISONS if k in out} | {k: v for k, v in out.items() if k not in COMPARISONS}
 
 
-def _readable(path: Path) -> Path:
-    """compare.write_png and write_text create files through mkstemp, which makes them 0600;
-    gallery files are for browsers and for committing, so give them the umask's usual mode."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-    return path
-
-
 def _write_png(path: Path, image: np.ndarray) -> Path:
-    return _readable(metrics.write_png(path, image))
+    return metrics.write_png(path, image)
 
 
 def _exclude_toon_band_edges(report: Any, scene: Scene) -> int:
@@ -558,8 +549,7 @@ def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures
         "seconds": round(time.perf_counter() - start, 2),
         "figures": entries,
     }
-    for path in gallery_page.write(report, out).values():
-        _readable(path)
+    gallery_page.write(report, out)
     return report
 
 

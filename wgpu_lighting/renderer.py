@@ -395,7 +395,8 @@ class Renderer:
     def _cull_mode(self, scene: Scene, meshes: Sequence[_GpuMesh]) -> str:
         """The faces that may be culled without changing the image: "back" when every object
         is a solid mesh (closed_outward) whose bounds lie wholly beyond the near plane (so the
-        eye is outside it and no front face is clipped away to uncover a back face), "front"
+        eye is outside it and no front face is clipped away to uncover a back face) through a
+        model-view that does not flatten it (singular values within 1e3), "front"
         when that holds and every model-view mirrors (the winding flips), else "none". Culling
         then only skips fragments the depth test would hide; in the sphere benchmark half of
         all fragments were such hidden back faces (docs/renderer.md). One mode per scene, so a
@@ -410,6 +411,10 @@ class Renderer:
             mode = "none"
             if self.cull_hidden_faces and gpu_mesh.solid:
                 view_from_local, _, mirrored = layout.object_matrices(scene, obj)
+                singular = np.linalg.svd(view_from_local[:3, :3], compute_uv=False)
+                if not singular[-1] > 1e-3 * singular[0]:  # flattened: front and back tie in depth
+                    modes.add(mode)
+                    continue
                 low, high = gpu_mesh.bounds
                 corners = np.array([[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1])
                                     for z in (low[2], high[2])])

@@ -50,13 +50,13 @@ from __future__ import annotations
 import difflib
 import inspect
 import os
-import secrets
 import tomllib
 from dataclasses import fields
 from typing import Any
 
 import tomli_w
 
+from . import atomic
 from .errors import SceneError
 from .mesh import Mesh
 from .scene import (
@@ -263,26 +263,8 @@ def save_scene(scene: Scene, path: PathLike) -> None:
     """Write ``scene`` to ``path`` atomically: a temporary file in the same folder, then
     os.replace, so a reader sees the old file or the new one and a failure leaves the old one."""
     file = os.path.abspath(os.fspath(path))
-    folder = os.path.dirname(file)
-    data = dumps_scene(scene, base_dir=folder).encode("utf-8")  # every error is raised before any file exists
-    temp = os.path.join(folder, f".{os.path.basename(file)}.{secrets.token_hex(6)}.tmp")
-    fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # 0o666 so the umask applies as for open()
-    try:
-        with os.fdopen(fd, "wb") as fp:
-            fp.write(data)
-            fp.flush()
-            os.fsync(fp.fileno())
-        try:
-            os.chmod(temp, os.stat(file).st_mode & 0o7777)  # keep the permissions of the file replaced
-        except FileNotFoundError:
-            pass
-        os.replace(temp, file)
-    except BaseException:
-        try:
-            os.unlink(temp)
-        except FileNotFoundError:
-            pass
-        raise
+    data = dumps_scene(scene, base_dir=os.path.dirname(file)).encode("utf-8")  # every error before any file exists
+    atomic.write_bytes(file, data)
 
 
 def scene_to_dict(scene: Scene, base_dir: PathLike | None = None) -> dict[str, Any]:
