@@ -309,10 +309,13 @@ def expect_grazing(ctx: Context):
 
 
 def expect_attenuation_capped(ctx: Context):
+    light = eye_lights(ctx.scene)[0]
     top = float(ctx.image[ctx.gbuffer.covered][:, :3].max())
     cap = 1.0 / reference.ATTENUATION_MIN_DENOMINATOR
-    failures = [] if top <= 2.0 * cap else [f"float output reaches {top:.3g}, above the cap's {2 * cap:.3g}"]
-    return {"float_max": top}, failures
+    d = np.linalg.norm(ctx.gbuffer.position[ctx.gbuffer.covered].astype(np.float64) - light.position[:3], axis=1)
+    uncapped = float((1.0 / (light.attenuation[2] * d * d)).max() * max(light.diffuse))  # naive factor x colour
+    failures = [] if top <= 2.0 * cap * max(light.diffuse) + 1.0 else [f"float output reaches {top:.3g}: not capped"]
+    return {"float_max": top, "naive_uncapped": uncapped}, failures
 
 
 def expect_only_emission_and_ambient(ctx: Context):
@@ -357,7 +360,7 @@ def expect_on_surface(ctx: Context):
 def expect_toon_band(band: int):
     def check(ctx: Context):
         colour = np.asarray(ctx.scene.lighting.toon_colours[band], dtype=np.float32)
-        got = ctx.image[ctx.gbuffer.covered][:, :3]
+        got = ctx.image[ctx.gbuffer.covered & (ctx.gbuffer.object_index == 0)][:, :3]
         share = float((got == colour).all(axis=1).mean())
         return {"exact_band_share": share}, ([] if share == 1.0 else [f"only {share:.2%} of pixels in band {band}"])
     return check
@@ -596,8 +599,7 @@ CASES: tuple[HardCase, ...] = (
     HardCase("attenuation_tiny", "hard_attenuation_tiny",
              "k = (0, 0, 1e-12): 1 / (1e-12 d^2) is 1e11 here and Inf as d -> 0",
              "attenuation: denominator floored at 1e-6 (factor <= 1e6)",
-             "Huge but finite float output (<= 1e6 x colour); rgba8 saturates.",
-             error_scale=1e6, bound_note="the cap multiplies float32's error of N.L by 1e6",
+             "Factor exactly 1e6 (light colour 1e-6 brings it back to ~1); uncapped it would be 1e5 bright.",
              expect=expect_attenuation_capped),
     HardCase("attenuation_huge", "hard_attenuation_huge",
              "none numerically; the check is that the light really vanishes (factor 1e-6)",
@@ -650,7 +652,7 @@ CASES: tuple[HardCase, ...] = (
     HardCase("toon_threshold", "hard_toon_threshold",
              "intensity exactly 1.0 = threshold: `>=` picks the top band",
              "toon_band uses strict > (the lecture's if chain); n = L exact in float32",
-             "Every pixel gets the second band exactly.",
+             "Every pixel of the plane gets the second band exactly; the ball its bands.",
              expect=expect_toon_band(1), ambiguous=toon_threshold_pixels),
     HardCase("colours_above_1", "hard_bright_colours",
              "clamping in the shader loses HDR values; NaN would show as 0 in rgba8",

@@ -570,9 +570,12 @@ def _hard_light_on_surface() -> Scene:
                  camera=_exact_camera(3.0), lighting=Lighting(frequency="per_vertex"), background=BACKGROUND)
 
 
-@_register("hard_attenuation_tiny", "Point light with attenuation (0, 0, 1e-12): the factor is capped at 1e6", "hard-case")
+@_register("hard_attenuation_tiny", "Point light with attenuation (0, 0, 1e-12) and colour 1e-6: the factor is capped at 1e6", "hard-case")
 def _hard_attenuation_tiny() -> Scene:
-    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12))
+    # light colours of 1e-6 bring the capped factor 1e6 back to a visible 1: without the cap the
+    # sphere would be 1e5 bright, and float32's error of N.L is not multiplied by 1e6
+    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12), diffuse=(1e-6, 1e-6, 1e-6),
+                       specular=(1e-6, 1e-6, 1e-6))
     return Scene(objects=(SceneObject(SPHERE, material=GOLD, name="sphere"),), lights=(light,),
                  camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
 
@@ -647,7 +650,7 @@ def _scaled_scene(s: float) -> Scene:
     """light_point with every length multiplied by ``s`` (attenuation rescaled to match)."""
     obj = SceneObject(SPHERE, model=scale(s, s, s), material=BLUE_PLASTIC, name="sphere")
     light = PointLight(position=(1.0 * s, 1.0 * s, 2.0 * s), attenuation=(1.0, 0.1 / s, 0.08 / (s * s)))
-    camera = Camera(eye=(0.3137 * s, 0.4593 * s, 3.9 * s), target=(0.0137 * s, 0.0093 * s, 0.0),
+    camera = Camera(eye=(0.313713 * s, 0.4593 * s, 3.9 * s), target=(0.013713 * s, 0.0093 * s, 0.0),
                     near=0.1 * s, far=100.0 * s)
     return Scene(objects=(obj,), lights=(light, KEY_LIGHT), camera=camera, background=BACKGROUND)
 
@@ -662,11 +665,14 @@ def _hard_scale_huge() -> Scene:
     return _scaled_scene(1e4)
 
 
-@_register("hard_toon_threshold", "Toon on a plane facing the light: intensity exactly 1.0, the first threshold", "hard-case")
+@_register("hard_toon_threshold", "Toon on a plane facing the light (intensity exactly 1.0, the first threshold) and a ball", "hard-case")
 def _hard_toon_threshold() -> Scene:
     # exact camera, identity model, light along +z: n = L = (0, 0, 1) exactly, dot = 1 = threshold
+    # (a sphere beside it gives intensities off the thresholds too)
     plane = SceneObject(BuiltinMesh.of("plane", size=2.5), material=RED_PLASTIC, name="plane")
-    return Scene(objects=(plane,), lights=(DirectionalLight(direction=(0.0, 0.0, 1.0)),), camera=_exact_camera(),
+    ball = SceneObject(MEDIUM_SPHERE, model=compose(translate(0.7, 0.55, 0.6), scale(0.45, 0.45, 0.45)),
+                       material=RED_PLASTIC, name="ball")
+    return Scene(objects=(plane, ball), lights=(DirectionalLight(direction=(0.0, 0.0, 1.0)),), camera=_exact_camera(),
                  lighting=Lighting(model="toon", toon_thresholds=(1.0, 0.5, 0.25)), background=BACKGROUND)
 
 
