@@ -421,29 +421,6 @@ def _write_png(path: Path, image: np.ndarray) -> Path:
     return metrics.write_png(path, image)
 
 
-def _exclude_toon_band_edges(report: Any, scene: Scene) -> int:
-    """Toon only: compare the two APIs again without the pixels the reference calls ambiguous.
-
-    A toon pixel whose intensity lies within crosscheck.TOON_AMBIGUITY of a threshold may pick
-    either band in float32 (each API interpolates in its own rounding), and two neighbouring
-    bands differ by up to 102/255. The cross-check already leaves such pixels out of each API's
-    comparison with the reference; its API-against-API pair keeps them, so this applies the same
-    rule to the pair. Returns how many pixels were left out."""
-    if scene.lighting.model != "toon":
-        return 0
-    runs = [report.runs.get(name) for name in BACKENDS]
-    if any(r is None or r.image is None or r.covered is None or r.reference_mask is None for r in runs):
-        return 0
-    a, b = runs
-    ambiguous = (a.covered & ~a.reference_mask) | (b.covered & ~b.reference_mask)
-    if not ambiguous.any():
-        return 0
-    pair = report.pairs[BACKENDS]
-    report.pairs[BACKENDS] = metrics.compare(a.image, b.image, mask_a=a.covered & ~ambiguous, mask_b=b.covered & ~ambiguous,
-                                             tolerance=pair.tolerance)
-    return int(ambiguous.sum())
-
-
 def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]) -> tuple[dict[str, Any], Any]:
     """Cross-check one panel; write its three PNGs under ``out_dir`` (when given). Returns the
     panel's report entry and the cross-check report (for the README composites)."""
@@ -460,7 +437,7 @@ def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, ren
         entry.update(passed=False, failures=[f"{type(error).__name__}: {error}"], images={}, metrics={}, crosscheck=None,
                      seconds=round(time.perf_counter() - start, 3))
         return entry, None
-    excluded = _exclude_toon_band_edges(report, scene)
+    excluded = report.excluded  # toon pixels on a band threshold, left out of every comparison
     data = report.to_dict()
     failures = list(report.failures)
     images: dict[str, str] = {}

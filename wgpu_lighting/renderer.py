@@ -2,10 +2,10 @@
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
 shader modules and pipelines (keyed by :class:`~wgpu_lighting.variants.ShaderKey`, target
-format and sample count), the uniform buffers, the meshes' vertex and index buffers (keyed by
-the mesh source, so a scene rebuilt with the same meshes re-uploads nothing), render targets
-and the readback buffer (keyed by size, formats and sample count). A steady frame creates only
-its command encoder; uniforms are re-written only when their bytes change.
+format, sample count and cull mode: see :meth:`Renderer._cull_mode`), the uniform buffers,
+the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
+same meshes re-uploads nothing), render targets and the readback buffer (keyed by size,
+formats and sample count). A steady frame creates only its command encoder; uniforms are re-written only when their bytes change.
 
 Images come back as numpy arrays, top row first (WebGPU's framebuffer origin, SPEC.md
 section 6): :meth:`Renderer.render` gives HxWx4 uint8 (rgba8unorm, linear, no sRGB);

@@ -28,12 +28,11 @@ The teapot has no closed form: its truth is the per-pixel reference on a very fi
 tessellation (:func:`fine_mesh_truth`): the renderer's G-buffer of that mesh (view-space
 position and interpolated normal per pixel) shaded by the reference in float64.
 
-Silhouettes: a pixel is shaded once at its centre, as the rasterizer shades it, and blended
-with the background by the share of :data:`MSAA4_SAMPLES` (the standard 4x pattern of Vulkan
-and D3D) that hit the surface: the anti-aliased ideal that a 4x MSAA resolve approximates and
-a single-sampled image misses along the edge. Away from the silhouette it is the exact
-centre-sampled colour. Only the blend with the background is modelled: where a surface passes
-in front of another (the torus's inner rim), the pixel keeps its centre's colour.
+Edges: a pixel is shaded once at its centre, as the rasterizer shades it, except on an edge -
+where the rays of :data:`MSAA4_SAMPLES` (the standard 4x pattern of Vulkan and D3D) do not all
+meet the centre's surface: a silhouette against the background, or the torus's inner rim in
+front of its far side. There the truth is the mean of the four samples' colours, the
+anti-aliased ideal that a 4x MSAA resolve approximates and a single-sampled image misses.
 """
 
 from __future__ import annotations
@@ -350,7 +349,7 @@ def cast(scene: Scene, size: Sequence[int], samples: Sequence[tuple[float, float
 class Truth:
     """The image a rendering is judged against: ``image`` (H, W, 4) float64 in [0, 1] on the
     scene's background; ``covered`` (H, W) where any sample saw an object; ``full`` where every
-    sample did (pixels away from the silhouette); ``method`` says how it was made."""
+    sample saw the centre's surface (pixels off every edge); ``method`` says how it was made."""
 
     image: np.ndarray
     covered: np.ndarray
@@ -371,43 +370,47 @@ def _shade_hits(scene: Scene, position: np.ndarray, normal: np.ndarray, object_i
     return colour
 
 
+DEPTH_BREAK = 0.05
+"""Samples of one pixel whose distances along their rays differ from the centre's by more than
+this share of it see different surfaces (one tube of the torus in front of another)."""
+
+
 def analytic_truth(scene: Scene, size: Sequence[int],
                    coverage_samples: Sequence[tuple[float, float]] | None = MSAA4_SAMPLES) -> Truth:
     """The exact picture of a scene of spheres and tori, lit per point by the reference.
 
-    Each pixel is shaded once, at its centre, as a rasterizer shades it (where the centre
-    misses, the mean of the samples that hit stands in). With ``coverage_samples`` the colour
-    is then blended with the background by the share of those samples that hit: the ideal
-    anti-aliased pixel, which an MSAA resolve approximates and a single-sampled image misses
-    along the silhouette. ``coverage_samples=None`` gives the plain centre-sampled picture."""
+    Each pixel is shaded once, at its centre, as a rasterizer shades it. With
+    ``coverage_samples``, a pixel on an edge - one whose samples do not all hit, or hit another
+    object or a surface at another depth (:data:`DEPTH_BREAK`) - is instead the mean over the
+    samples of their lit colour or the background: the ideal anti-aliased pixel that an MSAA
+    resolve approximates and a single-sampled image misses. ``coverage_samples=None`` gives the
+    plain centre-sampled picture."""
     samples = CENTRE_SAMPLE + tuple(coverage_samples or ())
     height, width = int(size[1]), int(size[0])
     background = np.asarray(scene.background, dtype=np.float64)
-    centre = np.broadcast_to(background, (height, width, 4)).copy()
-    centre_hit = np.zeros((height, width), dtype=bool)
-    hit_sum = np.zeros((height, width, 4))
-    hit_count = np.zeros((height, width))
+    box_sum = np.zeros((height, width, 4))
+    smooth = np.ones((height, width), dtype=bool)
+    covered_any = np.zeros((height, width), dtype=bool)
     for i, sample in enumerate(samples):  # one sample at a time: a 2048^2 cast is 100 MB per array
         hits = cast(scene, size, (sample,))
         colour = _shade_hits(scene, hits.position[0], hits.normal[0], hits.object_index[0])
-        covered = hits.covered[0]
+        covered_any |= hits.covered[0]
         if i == 0:
-            centre, centre_hit = colour, covered
-        else:
-            hit_sum[covered] += colour[covered]
-            hit_count += covered
-    covered_any = centre_hit | (hit_count > 0)
-    shaded = np.where(centre_hit[..., None], centre,
-                      np.where(hit_count[..., None] > 0, hit_sum / np.maximum(hit_count, 1.0)[..., None], centre))
+            centre, centre_hit, centre_t, centre_object = colour, hits.covered[0], hits.t[0], hits.object_index[0]
+            smooth &= centre_hit
+            continue
+        box_sum += colour
+        with np.errstate(invalid="ignore"):
+            same_surface = np.abs(hits.t[0] - centre_t) <= DEPTH_BREAK * centre_t
+        smooth &= hits.covered[0] & (hits.object_index[0] == centre_object) & same_surface
     if len(samples) > 1:
-        share = (hit_count / (len(samples) - 1))[..., None]
-        image = share * shaded + (1.0 - share) * background
-        full = hit_count == len(samples) - 1
-        method = f"analytic ray casting in float64, shaded at the pixel centre, coverage from {len(samples) - 1} samples"
+        image = np.where(smooth[..., None], centre, box_sum / (len(samples) - 1))
+        method = (f"analytic ray casting in float64, shaded at the pixel centre; edge pixels the mean of "
+                  f"{len(samples) - 1} samples")
     else:
-        image, full = shaded, centre_hit
+        image = centre
         method = "analytic ray casting in float64 at the pixel centre"
-    return Truth(image, covered_any, full & centre_hit, method, len(samples))
+    return Truth(image, covered_any, smooth, method, len(samples))
 
 
 def fine_mesh_truth(scene: Scene, size: Sequence[int], renderer, fine_object: SceneObject | None = None) -> Truth:
