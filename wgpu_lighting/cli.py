@@ -187,28 +187,13 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
     parser.add_argument("--backend", choices=("wgpu", "moderngl"), default="wgpu",
                         help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
+    parser.add_argument("--gpu-normals", action="store_true",
+                        help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
     parser.set_defaults(run=run_render)
 
 
-def _write_atomically(path: str, write) -> None:
-    import tempfile
-
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, temp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.splitext(path)[1], dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(temp, path)
-    except BaseException:
-        if os.path.exists(temp):
-            os.unlink(temp)
-        raise
-
-
 def run_render(args: argparse.Namespace) -> int:
-    import numpy as np
-    from PIL import Image
-
+    from . import atomic
     from .renderer import Renderer
 
     scene = scene_from_argument(args.scene)
@@ -221,15 +206,15 @@ def run_render(args: argparse.Namespace) -> int:
 
         renderer = GLRenderer()
     else:
-        renderer = Renderer(args.adapter)
+        renderer = Renderer(args.adapter, gpu_normals=args.gpu_normals)
     image = renderer.render(scene, args.size, msaa=args.msaa, base_dir=base_dir)
-    _write_atomically(args.output, lambda f: Image.fromarray(image, "RGBA").save(f, format="PNG"))
+    atomic.write_png(args.output, image)
     print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {renderer.description}, "
           f"{renderer.last_timing.wall_ms:.1f} ms)")
     if args.float_output:
         floats = renderer.render_float(scene, args.size, base_dir=base_dir,
                                        **({"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}))
-        _write_atomically(args.float_output, lambda f: np.save(f, floats))
+        atomic.write_npy(args.float_output, floats)
         print(f"wrote {args.float_output}")
     return 0
 

@@ -185,10 +185,13 @@ class Renderer:
 
     ``adapter`` is a preference for :func:`wgpu_lighting.device.open_gpu` (None: the
     WGPU_LIGHTING_ADAPTER variable, else lavapipe); ``gpu`` an already open Gpu to use instead
-    (tests that break a device pass their own)."""
+    (tests that break a device pass their own). ``gpu_normals`` computes averaged vertex normals
+    in a compute shader (:mod:`wgpu_lighting.gpu_normals`) instead of numpy, for meshes that come
+    without normals and objects that ask for ``uniform``, ``area`` or ``angle`` normals."""
 
-    def __init__(self, adapter: str | None = None, *, gpu: Gpu | None = None):
+    def __init__(self, adapter: str | None = None, *, gpu: Gpu | None = None, gpu_normals: bool = False):
         self.gpu = gpu if gpu is not None else open_gpu(adapter)
+        self.gpu_normals = gpu_normals
         self.device = self.gpu.device
         self.max_texture_dimension = int(self.device.limits["max-texture-dimension-2d"])
         self.stats = CacheStats()
@@ -325,7 +328,7 @@ class Renderer:
             return entry
         from .geometry import resolve_mesh
 
-        mesh = resolve_mesh(obj, base_dir)
+        mesh = resolve_mesh(obj, base_dir, normals_gpu=self.gpu if self.gpu_normals else None)
         for other in self._meshes.values():  # the same resolved Mesh under another source
             if other.mesh is mesh:
                 self._meshes[cache_key] = other
