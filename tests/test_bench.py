@@ -9,7 +9,6 @@ import csv
 import json
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 from PIL import Image

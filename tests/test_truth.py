@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import bench, geometry, reference, truth
-from wgpu_lighting.scene import BuiltinMesh, Camera, Lighting, Material, PointLight, Scene, SceneObject
+from wgpu_lighting.scene import BuiltinMesh, Camera, Material, PointLight, Scene, SceneObject
 from wgpu_lighting.scenes import compose, rotate, scale, translate
 from wgpu_lighting.transforms import eye_lights, model_matrix, view_from_world
 

@@ -47,7 +47,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from . import __version__, compare, truth
-from .scene import BuiltinMesh, Camera, DirectionalLight, Lighting, PointLight, Scene, SceneObject, SpotLight
+from .scene import BuiltinMesh, Camera, Lighting, Scene, SceneObject
 from .scenes import CAMERA_OFFSET, GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, rotate
 
 SCENES = ("sphere", "torus", "teapot")

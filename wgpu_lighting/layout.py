@@ -259,6 +259,20 @@ OBJECT = Struct("Object", (
     Field("_pad1", "u32"),
 ), doc="Per object: where it is and what it is made of.")
 
+DEFERRED = Struct("Deferred", (
+    Field("background", "vec4<f32>", "written where the G-buffer holds no object"),
+    Field("width", "u32", "the image size in pixels"),
+    Field("height", "u32"),
+    Field("light_count", "u32", "lights in light_list (the many-light storage buffer)"),
+    Field("tiles_x", "u32", "tiles per row (tiled path)"),
+    Field("tile_capacity", "u32", "entries reserved per tile in tile_lights (= light_count)"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+    Field("_pad2", "u32"),
+), doc="Per frame, the compute passes of the deferred and tiled paths (wgpu_lighting/many_lights.py).")
+"""Not in STRUCTS (the OpenGL port has no compute path): its WGSL lives in wgsl/deferred.wgsl,
+which tests/test_deferred.py checks against this declaration."""
+
 STRUCTS: tuple[Struct, ...] = (MATERIAL, LIGHT, LIGHTS, FRAME, TOON_BAND, TOON, OBJECT)
 """In dependency order: the order of the WGSL and GLSL text."""
 
@@ -353,17 +367,40 @@ def lights_record(scene: Scene) -> np.ndarray:
     r["toon_light"] = toon_light
     items = r["items"]
     for i, light in enumerate(lights):
-        item = items[i]
-        item["position"] = light.position
-        item["spot_direction"] = light.spot_direction
-        item["cos_cutoff"] = light.cos_cutoff
-        item["attenuation"] = light.attenuation
-        item["spot_exponent"] = light.spot_exponent
-        item["ambient"] = light.ambient
-        item["kind"] = LIGHT_KINDS.index(light.kind)
-        item["diffuse"] = light.diffuse
-        item["specular"] = light.specular
+        _pack_light(items[i], light)
     return r
+
+
+def _pack_light(item: np.ndarray, light: EyeLight) -> None:
+    item["position"] = light.position
+    item["spot_direction"] = light.spot_direction
+    item["cos_cutoff"] = light.cos_cutoff
+    item["attenuation"] = light.attenuation
+    item["spot_exponent"] = light.spot_exponent
+    item["ambient"] = light.ambient
+    item["kind"] = LIGHT_KINDS.index(light.kind)
+    item["diffuse"] = light.diffuse
+    item["specular"] = light.specular
+
+
+def pack_light_list(lights: Sequence[EyeLight]) -> bytes:
+    """Any number of view-space lights as a storage ``array<Light>`` (the many-light paths;
+    the storage layout of Light is its uniform layout). At least one element, so the buffer
+    is never empty."""
+    records = np.zeros(max(1, len(lights)), dtype=LIGHT.dtype)
+    for i, light in enumerate(lights):
+        _pack_light(records[i], light)
+    return records.tobytes()
+
+
+def pack_materials(scene: Scene) -> bytes:
+    """Every object's materials as a storage ``array<Material>``: [2 i] front, [2 i + 1] back
+    of scene.objects[i] (the deferred pass picks them by the G-buffer's object index)."""
+    records = np.zeros(2 * len(scene.objects), dtype=MATERIAL.dtype)
+    for i, obj in enumerate(scene.objects):
+        pack_material(records[2 * i], obj.material)
+        pack_material(records[2 * i + 1], obj.back)
+    return records.tobytes()
 
 
 def pack_lights(scene: Scene) -> bytes:
@@ -429,7 +466,7 @@ __all__ = [
     "STRUCTS", "BINDINGS", "OBJECT_STRIDE", "LIGHT_KINDS", "MODEL_CODES", "MAX_TOON_BANDS",
     "wgsl_types", "glsl_std140", "pack_frame", "pack_lights", "pack_toon", "pack_object", "pack_objects",
     "frame_record", "lights_record", "toon_record", "object_record", "object_matrices", "sorted_lights",
-    "read_record",
+    "read_record", "DEFERRED", "pack_light_list", "pack_materials",
 ]
 
 

@@ -358,7 +358,8 @@ class Renderer:
         d = self.device
         width, height = size
         extent = (width, height, 1)
-        copy_src = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC
+        # TEXTURE_BINDING: the deferred and tiled paths (many_lights.py) read the G-buffer in compute
+        copy_src = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC | wgpu.TextureUsage.TEXTURE_BINDING
         resolved = [d.create_texture(label=f"{f} target {width}x{height}", size=extent, format=f, usage=copy_src)
                     for f in formats]
         if msaa > 1:
@@ -444,7 +445,13 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def _draw(self, scene: Scene, size, key: ShaderKey, formats: tuple[str, ...], msaa: int,
-              clear: Sequence[tuple[float, float, float, float]], base_dir) -> list[np.ndarray]:
+              clear: Sequence[tuple[float, float, float, float]], base_dir, then=None) -> list[np.ndarray]:
+        """One frame: the render pass of ``key`` into ``formats`` targets, read back.
+
+        ``then(encoder, targets, end_timestamp)`` (the deferred and tiled paths) encodes passes
+        after the render pass, writes the end timestamp with ``end_timestamp`` (a
+        ``timestamp_writes`` dict, or None) and returns what to read back instead of the
+        targets: ``[(texture, format, offset in targets.readback)]``."""
         start = time.perf_counter()
         if msaa not in SAMPLE_COUNTS:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
@@ -454,12 +461,12 @@ class Renderer:
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         width, height = _check_size(size, self.max_texture_dimension)
         base = str(base_dir) if base_dir is not None else None
-        images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base)
+        images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then)
         self.stats.frames += 1
         self.last_timing = Timing((time.perf_counter() - start) * 1e3, self._gpu_ms)
         return images
 
-    def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir) -> list[np.ndarray]:
+    def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None) -> list[np.ndarray]:
         meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
         pipeline = self.pipeline(key, formats, msaa, self._cull_mode(scene, meshes))
         targets = self._targets_for(size, formats, msaa)
@@ -476,8 +483,9 @@ class Renderer:
             attachments.append(attachment)
         pass_args: dict[str, Any] = {}
         if self._timestamps is not None:
-            pass_args["timestamp_writes"] = {"query_set": self._timestamps, "beginning_of_pass_write_index": 0,
-                                             "end_of_pass_write_index": 1}
+            pass_args["timestamp_writes"] = {"query_set": self._timestamps, "beginning_of_pass_write_index": 0}
+            if then is None:
+                pass_args["timestamp_writes"]["end_of_pass_write_index"] = 1
         render_pass = encoder.begin_render_pass(
             label="lighting pass", color_attachments=attachments,
             depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 1.0,
@@ -492,7 +500,11 @@ class Renderer:
             render_pass.draw_indexed(gpu_mesh.index_count)
         render_pass.end()
         width, height = size
-        for texture, fmt, offset in zip(targets.resolved, formats, targets.offsets):
+        copies = list(zip(targets.resolved, formats, targets.offsets))
+        if then is not None:
+            end = {"query_set": self._timestamps, "end_of_pass_write_index": 1} if self._timestamps else None
+            copies = then(encoder, targets, end)
+        for texture, fmt, offset in copies:
             pitch = readback.padded_row_bytes(width, readback.TEXEL[fmt][0])
             encoder.copy_texture_to_buffer(
                 {"texture": texture, "mip_level": 0, "origin": (0, 0, 0)},
@@ -506,8 +518,7 @@ class Renderer:
         targets.readback.map_sync(wgpu.MapMode.READ)
         try:
             data = targets.readback.read_mapped(copy=False)
-            images = [readback.strip_rows(data, width, height, fmt, offset)
-                      for fmt, offset in zip(formats, targets.offsets)]
+            images = [readback.strip_rows(data, width, height, fmt, offset) for _, fmt, offset in copies]
             self._gpu_ms = None
             if self._timestamps is not None:
                 begin, end = np.frombuffer(data, dtype=np.uint64, count=2, offset=targets.timestamp_offset)
