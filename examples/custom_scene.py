@@ -51,10 +51,6 @@ for frequency in ("per_pixel", "per_vertex"):
 # Accuracy, the project's way: shade the G-buffer's own pixels with the float64 reference.
 gbuffer = renderer.render_gbuffer(scene, size)
 image = renderer.render(scene, size).astype(np.float64) / 255
-worst = 0.0
-for index in range(len(scene.objects)):
-    mask = gbuffer.covered & (gbuffer.object_index == index)
-    expected = reference.shade_scene_object(scene, index, gbuffer.position[mask], gbuffer.normal[mask],
-                                            facing=gbuffer.facing[mask])
-    worst = max(worst, float(np.abs(image[mask] - expected).max()))
+expected = reference.shade_gbuffer(scene, gbuffer)
+worst = float(np.abs(image - expected)[gbuffer.covered].max())
 print(f"per_pixel against the float64 reference: max error {worst * 255:.2f}/255 over {int(gbuffer.covered.sum())} pixels")

@@ -31,14 +31,7 @@ VERTEX_ABSOLUTE = 1e-5
 
 
 def reference_image(scene, gbuffer, clamp=True):
-    out = np.zeros(gbuffer.position.shape[:2] + (4,))
-    for i in range(len(scene.objects)):
-        mask = gbuffer.covered & (gbuffer.object_index == i)
-        if mask.any():
-            out[mask] = reference.shade_scene_object(
-                scene, i, gbuffer.position[mask].astype(np.float64), gbuffer.normal[mask].astype(np.float64),
-                facing=gbuffer.facing[mask], clamp=clamp)
-    return out
+    return reference.shade_gbuffer(scene, gbuffer, clamp=clamp)
 
 
 def near_toon_threshold(scene, gbuffer):

@@ -148,16 +148,7 @@ def _fmt(value: float) -> str:
 
 def reference_on(scene: Scene, gbuffer: Any) -> np.ndarray:
     """Unclamped float64 reference (per pixel) on a G-buffer; background where nothing is drawn."""
-    height, width = gbuffer.covered.shape
-    out = np.empty((height, width, 4))
-    out[...] = scene.background
-    for i in range(len(scene.objects)):
-        mask = gbuffer.covered & (gbuffer.object_index == i)
-        if mask.any():
-            out[mask] = reference.shade_scene_object(
-                scene, i, gbuffer.position[mask].astype(np.float64), gbuffer.normal[mask].astype(np.float64),
-                facing=gbuffer.facing[mask], clamp=False)
-    return out
+    return reference.shade_gbuffer(scene, gbuffer, clamp=False)
 
 
 def lit_normals(scene: Scene, gbuffer: Any) -> np.ndarray:

@@ -409,3 +409,20 @@ def shade_scene_object(scene: Scene, obj_index: int, p_view: Any, n_view: Any, *
                        clamp: bool = True) -> np.ndarray:
     """:func:`shade` for ``scene.objects[obj_index]``, with the scene's lights moved into view space."""
     return shade(p_view, n_view, **scene_parts(scene, obj_index), facing=facing, clamp=clamp)
+
+
+def shade_gbuffer(scene: Scene, gbuffer: Any, *, clamp: bool = True) -> np.ndarray:
+    """The per-pixel reference on exactly the pixels a backend shaded: its G-buffer's view-space
+    positions, normals, facing and object index. Returns (H, W, 4); background where nothing
+    is covered. Any object with those fields serves (wgpu's and moderngl's G-buffers both do)."""
+    covered = np.asarray(gbuffer.covered, dtype=bool)
+    out = np.empty(covered.shape + (4,))
+    out[...] = scene.background
+    for index in range(len(scene.objects)):
+        pixels = covered & (np.asarray(gbuffer.object_index) == index)
+        if pixels.any():
+            out[pixels] = shade_scene_object(
+                scene, index, np.asarray(gbuffer.position, dtype=np.float64)[pixels],
+                np.asarray(gbuffer.normal, dtype=np.float64)[pixels], facing=np.asarray(gbuffer.facing)[pixels],
+                clamp=clamp)
+    return out

@@ -4,7 +4,9 @@ A :class:`ShaderKey` names a variant: reflection ``model``, evaluation ``frequen
 effective ``light_kinds`` present, ``two_sided`` and the ``output`` (``colour`` for rgba8 and
 float targets alike, ``gbuffer``, or ``vertices``, the compute pass that reads per-vertex
 values back). It is frozen and hashable and is the renderer's pipeline cache key (together
-with the target format and the sample count).
+with the target format and the sample count). The ``deferred`` and ``tiled`` outputs are compute
+passes over the G-buffer (:mod:`wgpu_lighting.many_lights`): per_pixel by nature, and their lit
+variants read lights from a storage list (any number, every kind: light kinds are data there).
 
 The source of a variant is the WGSL files of ``wgsl/`` joined in one fixed order
 (:data:`FILE_ORDER`), skipping those it does not need, plus a short generated *dispatch*
@@ -34,7 +36,9 @@ from .scene import FREQUENCIES, REFLECTION_MODELS, Scene
 from .transforms import effective_light_kinds
 
 LIT_MODELS = ("lambert", "phong", "blinn_phong")
-OUTPUTS = ("colour", "gbuffer", "vertices")
+OUTPUTS = ("colour", "gbuffer", "vertices", "deferred", "tiled")
+LIST_OUTPUTS = ("deferred", "tiled")
+"""Outputs computed from the G-buffer, whose lit variants loop over a storage list of lights."""
 ALL = "all"
 NONE = "none"
 
@@ -44,7 +48,7 @@ FILE_ORDER = (
     "reflection", "lambert", "specular", "phong", "blinn_phong", "lit", "toon",
     "<dispatch>", "all_features",
     "pixel_varying", "per_pixel", "per_pixel_two_sided", "per_vertex", "per_vertex_two_sided",
-    "gbuffer", "vertex_check",
+    "gbuffer", "vertex_check", "light_list", "deferred", "tiled",
 )
 """Every WGSL module in the order a variant joins them; ``<dispatch>`` is the generated part."""
 
@@ -74,6 +78,13 @@ class ShaderKey:
             object.__setattr__(self, "frequency", "per_pixel")
             object.__setattr__(self, "two_sided", False)
             kinds = ()
+        elif self.output in LIST_OUTPUTS:
+            if self.model not in REFLECTION_MODELS:
+                raise ValueError(f"the {self.output} output takes one of {REFLECTION_MODELS}, not {self.model!r}")
+            if self.output == "tiled" and self.model == "toon":
+                raise ValueError("toon lights with one light: it has no light list to tile; use deferred")
+            object.__setattr__(self, "frequency", "per_pixel")
+            kinds = () if self.model == "toon" else LIGHT_KINDS
         elif self.model == ALL:
             kinds, two = LIGHT_KINDS, True
             object.__setattr__(self, "two_sided", two)
@@ -93,6 +104,8 @@ class ShaderKey:
         lighting = scene.lighting
         if output == "gbuffer":
             return cls.gbuffer()
+        if output in LIST_OUTPUTS:
+            return cls(lighting.model, "per_pixel", (), lighting.two_sided, output)
         if all_features:
             return cls.all_features(lighting.frequency, output)
         frequency = "per_vertex" if output == "vertices" else lighting.frequency
@@ -122,6 +135,10 @@ class ShaderKey:
             return ("vs_per_pixel", "fs_gbuffer")
         if self.output == "vertices":
             return ("cs_vertex_values",)
+        if self.output == "deferred":
+            return ("cs_deferred", "cs_deferred_float")
+        if self.output == "tiled":
+            return ("cs_tile_cull", "cs_tiled", "cs_tiled_float")
         suffix = "_two_sided" if self.two_sided else ""
         if self.frequency == "per_pixel":
             return ("vs_per_pixel", "fs_per_pixel" + suffix)
@@ -151,6 +168,10 @@ class ShaderKey:
             wanted |= {"pixel_varying", "gbuffer"}
         elif self.output == "vertices":
             wanted.add("vertex_check")
+        elif self.output in LIST_OUTPUTS:
+            wanted |= {"deferred", "tiled"} if self.output == "tiled" else {"deferred"}
+            if lit:
+                wanted.add("light_list")
         elif self.frequency == "per_pixel":
             wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
         else:
@@ -179,6 +200,11 @@ def all_keys() -> tuple[ShaderKey, ...]:
                     keys[ShaderKey(model, frequency, kinds, two_sided, "colour")] = None
                     if frequency == "per_vertex":
                         keys[ShaderKey(model, frequency, kinds, two_sided, "vertices")] = None
+    for model in REFLECTION_MODELS:
+        for two_sided in (False, True):
+            for output in LIST_OUTPUTS:
+                if not (output == "tiled" and model == "toon"):
+                    keys[ShaderKey(model, "per_pixel", (), two_sided, output)] = None
     for frequency in FREQUENCIES:
         keys[ShaderKey.all_features(frequency)] = None
     keys[ShaderKey.all_features("per_vertex", "vertices")] = None
@@ -218,13 +244,15 @@ def dispatch_wgsl(key: ShaderKey) -> str:
             "fn vertex_value(s: Surface, m: Material) -> vec4<f32> { return vertex_value_toon(s, m); }",
             "fn colour_from_vertex_value(value: vec4<f32>) -> vec4<f32> { return colour_from_toon_value(value); }",
         ]
-    if lit:
+    if lit and key.output in LIST_OUTPUTS:
+        lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> { return sum_listed_lights(s, m); }")
+    elif lit:
         lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> {")
         lines.append("    var total = vec3<f32>(0.0);")
         lines += [f"    total = total + sum_{kind}_lights(s, m);" for kind in key.light_kinds]
         lines.append("    return total;")
         lines.append("}")
-    if key.model != ALL and (key.two_sided or key.output == "vertices"):
+    if key.model != ALL and (key.two_sided or key.output in ("vertices",) + LIST_OUTPUTS):
         lines.append(f"fn two_sided_enabled() -> bool {{ return {'true' if key.two_sided else 'false'}; }}")
     return "\n".join(lines) + "\n"
 
