@@ -41,7 +41,10 @@ def _glsl_functions(text: str) -> list[str]:
     return [n for n in names if n != "main"]
 
 
-MIRRORED = [name for name in FILE_ORDER if name not in ("<dispatch>", "vertex_check")]
+# The benchmark's shader approximations (approx_*.wgsl) and their dispatch forwarders are wgpu
+# only: the GLSL port is the exact cross-check and calls safe_pow / normalize_or_zero directly.
+MIRRORED = [name for name in FILE_ORDER if name not in ("<dispatch>", "vertex_check") and not name.startswith("approx_")]
+WGPU_ONLY_FORWARDERS = ("specular_power", "normalize_per_light")
 
 
 def test_generated_glsl_matches_layout():
@@ -65,12 +68,13 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
     for key in all_keys():
         if key.output == "vertices":
             continue
-        assert _glsl_functions(gl_backend.dispatch_glsl(key)) == list(iter_functions(dispatch_wgsl(key))), key.label
+        wgsl = [f for f in iter_functions(dispatch_wgsl(key)) if f not in WGPU_ONLY_FORWARDERS]
+        assert _glsl_functions(gl_backend.dispatch_glsl(key)) == wgsl, key.label
 
 
 def test_every_variant_compiles_and_links():
     renderer = gl_backend.GLRenderer()  # its own: counts programs from zero
-    keys = [k for k in all_keys() if k.output != "vertices"]
+    keys = [k for k in all_keys() if k.output != "vertices" and k.approximation == "exact"]  # approximations: wgpu only
     try:
         for key in keys:
             renderer.program(key)

@@ -13,19 +13,29 @@ from wgpu_lighting import scenes, variants
 from wgpu_lighting.scene import MAX_LIGHTS, DirectionalLight, PointLight, SpotLight
 from wgpu_lighting.variants import ShaderKey, all_keys, iter_functions
 
-VARIANT_COUNT = 154
+VARIANT_COUNT = 168
 """4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
-colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer. Change it
-only together with a test of the new variants."""
+colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer; and 14
+compute variants over the G-buffer (wgpu_lighting/many_lights.py): deferred for 4 models x 2
+sidednesses, tiled for the 3 lit models x 2 (toon has no light list to tile). Their light
+kinds are data in a storage list, so they do not multiply by the kind sets; tested in
+tests/test_deferred.py and tests/test_tiled.py. Change it only together with a test of the
+new variants."""
+
+APPROXIMATION_VARIANTS = 224
+"""The benchmark's shader approximations (variants.APPROXIMATIONS), lit colour variants only:
+schlick_specular and f16 for phong and blinn_phong (2 x 32 each), inverse_sqrt for the 3 lit
+models (96). Tested in tests/test_approximations.py; they are why compile_all builds 392."""
 
 
 def test_variant_space_is_pinned():
     keys = all_keys()
-    assert len(keys) == len(set(keys)) == VARIANT_COUNT
+    assert len(keys) == len(set(keys)) == VARIANT_COUNT + APPROXIMATION_VARIANTS
+    assert sum(k.approximation != "exact" for k in keys) == APPROXIMATION_VARIANTS
 
 
 def test_every_variant_builds(renderer):
-    assert renderer.compile_all() == VARIANT_COUNT
+    assert renderer.compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS
 
 
 def test_keys_are_frozen_and_hashable():
@@ -93,7 +103,7 @@ def test_all_features_holds_everything():
 def test_generated_part_is_small():
     # the only WGSL not on disk: a few one-line functions (documented in wgsl/README.md)
     for key in all_keys():
-        assert len(variants.dispatch_wgsl(key).splitlines()) <= 13
+        assert len(variants.dispatch_wgsl(key).splitlines()) <= 15
 
 
 def test_light_values_and_counts_do_not_recompile(renderer):

@@ -23,6 +23,9 @@ MODULES = ("types", "bindings", "math", "surface", "lights", "attenuation", "lig
 PRELUDE = """
 // light_spot's loop calls the dispatch's light_contribution; the tests only call spot_effect
 fn light_contribution(light: Light, incident: Incident, s: Surface, m: Material) -> vec3<f32> { return vec3<f32>(0.0); }
+// and phong, blinn_phong and lights call the dispatch's forwarders; these are the exact variant's
+fn specular_power(x: f32, n: f32) -> f32 { return safe_pow(x, n); }
+fn normalize_per_light(v: vec3<f32>) -> vec3<f32> { return normalize_or_zero(v); }
 
 @group(0) @binding(8) var<storage, read> guard_in: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read_write> guard_out: array<vec4<f32>>;

@@ -14,6 +14,7 @@ does for usage errors; no traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -189,6 +190,12 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
                         help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
     parser.add_argument("--gpu-normals", action="store_true",
                         help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
+    parser.add_argument("--path", choices=("forward", "deferred", "tiled", "auto"), default="auto",
+                        help="forward (lights in a uniform, at most 8), deferred (G-buffer + compute), tiled "
+                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, then deferred, tiled from "
+                        "64 lights; see docs/many-lights.md). SCENE may be many_lights:COUNT[:SEED]")
+    parser.add_argument("--epsilon", type=float, default=1 / 255,
+                        help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
     parser.set_defaults(run=run_render)
 
 
@@ -196,11 +203,21 @@ def run_render(args: argparse.Namespace) -> int:
     from . import atomic
     from .renderer import Renderer
 
-    scene = scene_from_argument(args.scene)
+    lit = _many_lights_argument(args.scene)
+    scene = lit.scene if lit else scene_from_argument(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
     if changes:
         scene = scene.with_lighting(**changes)
     base_dir = os.path.dirname(os.path.abspath(args.scene)) if os.path.exists(args.scene) else None
+    if lit or args.path != "forward":
+        from .many_lights import choose_path
+
+        lights = lit.lights if lit else scene.lights
+        path = choose_path(scene, len(lights), args.epsilon) if args.path == "auto" else args.path
+        if path != "forward":
+            return _render_light_path(args, scene, lights, path, base_dir)
+        if lit:  # at most 8 lights, else a RenderError: the forward path's uniform holds no more
+            scene = dataclasses.replace(lit, scene=scene).forward_scene()
     if args.backend == "moderngl":
         from .gl_backend import GLRenderer
 
@@ -214,6 +231,40 @@ def run_render(args: argparse.Namespace) -> int:
     if args.float_output:
         floats = renderer.render_float(scene, args.size, base_dir=base_dir,
                                        **({"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}))
+        atomic.write_npy(args.float_output, floats)
+        print(f"wrote {args.float_output}")
+    return 0
+
+
+def _many_lights_argument(text: str):
+    """``many_lights:COUNT[:SEED]`` as a many_lights.LightScene, else None."""
+    if not text.startswith("many_lights:"):
+        return None
+    from .many_lights import many_lights
+
+    try:
+        numbers = [int(v) for v in text.split(":")[1:]]
+        return many_lights(*numbers[:2])
+    except (TypeError, ValueError):
+        raise LightingError(f"{text!r} is not many_lights:COUNT[:SEED] with whole numbers, COUNT >= 1") from None
+
+
+def _render_light_path(args: argparse.Namespace, scene: Scene, lights, path: str, base_dir) -> int:
+    from . import atomic
+    from .errors import RenderError
+    from .many_lights import LightPaths
+    from .renderer import Renderer
+
+    if args.backend != "wgpu" or args.msaa != 1:
+        raise RenderError(f"the {path} path is wgpu only and draws msaa 1 (its G-buffer is single-sampled)")
+    paths = LightPaths(Renderer(args.adapter, gpu_normals=args.gpu_normals))
+    image = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir)
+    atomic.write_png(args.output, image)
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {path} path, {len(lights)} lights, "
+          f"{paths.renderer.description}, {paths.last_timing.wall_ms:.1f} ms)")
+    if args.float_output:
+        floats = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir,
+                              float_output=True)
         atomic.write_npy(args.float_output, floats)
         print(f"wrote {args.float_output}")
     return 0
@@ -400,6 +451,69 @@ def run_hardcases(args: argparse.Namespace) -> int:
 
 
 COMMANDS.append(add_hardcases)
+
+
+# ---------------------------------------------------------------------------------------------
+# bench-lights
+
+
+def _numbers(kind):
+    def parse(text: str):
+        try:
+            return tuple(kind(v) for v in text.split(",") if v.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+    return parse
+
+
+def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
+    from . import lights_bench
+
+    parser = subparsers.add_parser(
+        "bench-lights",
+        help="time forward, deferred and tiled lighting against the light count, with tiled's error",
+        description="Draw many_lights(COUNT, SEED) for each count with the forward (<= 8 lights), deferred "
+        "(every light at every pixel: the exact result) and tiled paths (at each epsilon), alternating rounds; "
+        "print median GPU and wall times and tiled's error against deferred. See docs/many-lights.md.",
+    )
+    parser.add_argument("--counts", type=_numbers(int), default=lights_bench.COUNTS, metavar="N,N,...",
+                        help=f"light counts (default {','.join(map(str, lights_bench.COUNTS))})")
+    parser.add_argument("--epsilons", type=_numbers(float), metavar="E,E,...",
+                        default=tuple(e * 255 for e in lights_bench.EPSILONS),
+                        help="tiled epsilons in 1/255 steps (default 0,1,4,16)")
+    parser.add_argument("--paths", type=lambda t: tuple(t.split(",")), default=("forward", "deferred", "tiled"),
+                        metavar="P,P,...", help="which of forward,deferred,tiled to time (deferred is always drawn: "
+                        "it is the exact reference)")
+    parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3); medians are reported")
+    parser.add_argument("--seed", type=int, default=0, help="many_lights seed (default 0)")
+    parser.add_argument("--json", metavar="OUT.json", help="also write the rows as JSON")
+    parser.add_argument("--plot", metavar="OUT.png", help="also plot time and error against count (needs matplotlib)")
+    parser.set_defaults(run=run_bench_lights)
+
+
+def run_bench_lights(args: argparse.Namespace) -> int:
+    from . import atomic, lights_bench
+
+    unknown = set(args.paths) - {"forward", "deferred", "tiled"}
+    if unknown or args.rounds < 1 or not args.counts or min(args.counts) < 1 or min(args.epsilons, default=0) < 0:
+        raise LightingError(f"bad options: paths {sorted(unknown)}, rounds >= 1, counts >= 1, epsilons >= 0")
+    rows = lights_bench.run(args.counts, tuple(e / 255 for e in args.epsilons), size=args.size, rounds=args.rounds,
+                            paths=args.paths, seed=args.seed,
+                            progress=lambda r: print(f"  {r.count} {r.path} {r.epsilon} ...", file=sys.stderr))
+    print(lights_bench.report(rows, args.size, args.rounds))
+    if args.json:
+        atomic.write_text(args.json, json.dumps(lights_bench.rows_as_dicts(rows), indent=1))
+        print(f"wrote {args.json}")
+    if args.plot:
+        if lights_bench.plot(rows, args.plot, title=lights_bench.machine()):
+            print(f"wrote {args.plot}")
+        else:
+            print("matplotlib is not installed: no plot (the table above has the figures)", file=sys.stderr)
+    return 0
+
+
+COMMANDS.append(add_bench_lights)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -533,21 +533,38 @@ class Renderer:
 
     # --- public API ---------------------------------------------------------------------------
 
+    def _colour_key(self, scene: Scene, all_features: bool, approximation: str) -> ShaderKey:
+        """The colour variant of a scene; approximations are checked here (benchmark only)."""
+        if approximation == "exact":
+            return ShaderKey.for_scene(scene, all_features=all_features)
+        if all_features:
+            raise RenderError("approximations are for the specialised variants, not all_features")
+        try:
+            key = ShaderKey.for_scene(scene, approximation=approximation)
+        except ValueError as error:
+            raise RenderError(str(error)) from None
+        if key.approximation == "f16" and "shader-f16" not in self.device.features:
+            raise RenderError("the f16 approximation needs the shader-f16 feature, which this device lacks")
+        return key
+
     def render(self, scene: Scene, size: Sequence[int] = (256, 256), *, msaa: int = 1,
-               base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
+               base_dir: str | Path | None = None, all_features: bool = False,
+               approximation: str = "exact") -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``.
-        ``all_features`` draws with the all-features variant (the benchmark's baseline)."""
-        key = ShaderKey.for_scene(scene, all_features=all_features)
+        ``all_features`` draws with the all-features variant (the benchmark's baseline);
+        ``approximation`` with one of variants.APPROXIMATIONS (the benchmark's)."""
+        key = self._colour_key(scene, all_features, approximation)
         (image,) = self._draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
         return image
 
     def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, format: str = "rgba32float",
-                     msaa: int = 1, base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
+                     msaa: int = 1, base_dir: str | Path | None = None, all_features: bool = False,
+                     approximation: str = "exact") -> np.ndarray:
         """The scene as (H, W, 4) float32, unclamped (per-pixel colours may exceed 1; per-vertex
         colours are clamped at the vertex, as SPEC.md section 3 says)."""
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
-        key = ShaderKey.for_scene(scene, all_features=all_features)
+        key = self._colour_key(scene, all_features, approximation)
         (image,) = self._draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
         return image
 
@@ -611,7 +628,14 @@ class Renderer:
         from .variants import all_keys
 
         keys = all_keys() if keys is None else keys
+        paths = None
         for key in keys:
+            if key.output in ("deferred", "tiled"):  # compute passes over the G-buffer: many_lights.py
+                from .many_lights import LightPaths
+
+                paths = paths or LightPaths(self)
+                paths.compile(key)
+                continue
             formats = (GBUFFER_FORMAT, GBUFFER_FORMAT) if key.output == "gbuffer" else (COLOUR_FORMAT,)
             self._guarded(self.pipeline, key, formats)
         return len(keys)

@@ -21,6 +21,13 @@ kinds the scene has and two-sidedness. What does not: light values, the number o
 The all-features variant (``ShaderKey.all_features(frequency)``, model ``all``) holds every
 light kind and every model and picks model and sidedness at run time from ``Frame.model`` and
 ``Frame.two_sided``: the benchmark's baseline for what specialising saves.
+
+``approximation`` (:data:`APPROXIMATIONS`, ``exact`` first) swaps a cheaper named WGSL
+function in behind one of the dispatch's forwarders, ``specular_power`` or
+``normalize_per_light`` (Filament's shape: one file per approximation, its first comment
+citing its source, and a one-line dispatch picking it). They are for the speed-versus-error
+benchmark, in lit colour variants only, and wgpu only: the GLSL port stays exact. The exact
+variant holds no approximation code.
 """
 
 from __future__ import annotations
@@ -42,8 +49,19 @@ LIST_OUTPUTS = ("deferred", "tiled")
 ALL = "all"
 NONE = "none"
 
+APPROXIMATIONS = ("exact", "schlick_specular", "f16", "inverse_sqrt")
+"""Shader approximations, the exact one first (benchmark only; wgpu only, see the module doc)."""
+_APPROXIMATION_FILE = {"schlick_specular": "approx_schlick", "f16": "approx_f16", "inverse_sqrt": "approx_inverse_sqrt"}
+# What the dispatch's specular_power(x, n) and normalize_per_light(v) forward to.
+_SPECULAR_POWER = {"schlick_specular": "schlick_power", "f16": "power_f16"}
+_NORMALIZE_PER_LIGHT = {"inverse_sqrt": "normalize_inverse_sqrt"}
+_APPROXIMATED_MODELS = {"schlick_specular": ("phong", "blinn_phong"), "f16": ("phong", "blinn_phong"),
+                        "inverse_sqrt": LIT_MODELS}
+F16_DIRECTIVE = "enable f16;"
+"""The first line of the variants that evaluate in half precision (needs the shader-f16 feature)."""
+
 FILE_ORDER = (
-    "types", "bindings", "spaces", "math", "surface",
+    "types", "bindings", "spaces", "math", "approx_schlick", "approx_f16", "approx_inverse_sqrt", "surface",
     "lights", "attenuation", "light_directional", "light_point", "light_spot",
     "reflection", "lambert", "specular", "phong", "blinn_phong", "lit", "toon",
     "<dispatch>", "all_features",
@@ -64,6 +82,7 @@ class ShaderKey:
     light_kinds: tuple[str, ...]
     two_sided: bool
     output: str = "colour"
+    approximation: str = "exact"
 
     def __post_init__(self) -> None:
         if self.output not in OUTPUTS:
@@ -96,11 +115,30 @@ class ShaderKey:
             raise ValueError("the vertices output reads the per_vertex stage: frequency must be per_vertex")
         object.__setattr__(self, "light_kinds", kinds)
         object.__setattr__(self, "two_sided", bool(self.two_sided))
+        self._check_approximation()
+
+    def _check_approximation(self) -> None:
+        # Lit colour variants only. A model the approximation has nothing to act on (lambert has
+        # no highlight, toon no light loop) draws exact, as toon drops its light kinds.
+        if self.approximation not in APPROXIMATIONS:
+            raise ValueError(f"approximation {self.approximation!r} is not one of {APPROXIMATIONS}")
+        if self.approximation == "exact" or self.output == "gbuffer":
+            object.__setattr__(self, "approximation", "exact")
+            return
+        if self.output != "colour" or self.model == ALL:
+            raise ValueError(f"approximation {self.approximation!r} is for specialised colour variants, "
+                             f"not {self.output}:{self.model}")
+        if self.model not in _APPROXIMATED_MODELS[self.approximation]:
+            object.__setattr__(self, "approximation", "exact")
 
     # --- construction -----------------------------------------------------------------------
 
     @classmethod
-    def for_scene(cls, scene: Scene, output: str = "colour", *, all_features: bool = False) -> "ShaderKey":
+    def for_scene(cls, scene: Scene, output: str = "colour", *, all_features: bool = False,
+                  approximation: str = "exact") -> "ShaderKey":
+        if approximation != "exact" and output == "colour" and not all_features:
+            key = cls.for_scene(scene, output)
+            return cls(key.model, key.frequency, key.light_kinds, key.two_sided, output, approximation)
         lighting = scene.lighting
         if output == "gbuffer":
             return cls.gbuffer()
@@ -176,13 +214,16 @@ class ShaderKey:
             wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
         else:
             wanted.add("per_vertex_two_sided" if self.two_sided else "per_vertex")
+        if self.approximation != "exact":
+            wanted.add(_APPROXIMATION_FILE[self.approximation])
         return tuple(name for name in FILE_ORDER if name in wanted)
 
     @property
     def label(self) -> str:
         kinds = "+".join(self.light_kinds) or "no-lights"
         sides = "two-sided" if self.two_sided else "one-sided"
-        return f"{self.output}:{self.model}/{self.frequency}/{kinds}/{sides}"
+        approximation = "" if self.approximation == "exact" else f"/{self.approximation}"
+        return f"{self.output}:{self.model}/{self.frequency}/{kinds}/{sides}{approximation}"
 
     def source(self) -> str:
         return shader_source(self)
@@ -209,6 +250,12 @@ def all_keys() -> tuple[ShaderKey, ...]:
         keys[ShaderKey.all_features(frequency)] = None
     keys[ShaderKey.all_features("per_vertex", "vertices")] = None
     keys[ShaderKey.gbuffer()] = None
+    for approximation in APPROXIMATIONS[1:]:  # the benchmark's: lit colour variants only
+        for model in _APPROXIMATED_MODELS[approximation]:
+            for frequency in FREQUENCIES:
+                for kinds in kind_sets:
+                    for two_sided in (False, True):
+                        keys[ShaderKey(model, frequency, kinds, two_sided, "colour", approximation)] = None
     return tuple(keys)
 
 
@@ -254,13 +301,19 @@ def dispatch_wgsl(key: ShaderKey) -> str:
         lines.append("}")
     if key.model != ALL and (key.two_sided or key.output in ("vertices",) + LIST_OUTPUTS):
         lines.append(f"fn two_sided_enabled() -> bool {{ return {'true' if key.two_sided else 'false'}; }}")
+    if "specular" in key.modules:
+        power = _SPECULAR_POWER.get(key.approximation, "safe_pow")
+        lines.append(f"fn specular_power(x: f32, n: f32) -> f32 {{ return {power}(x, n); }}")
+    if "lights" in key.modules:
+        normalize = _NORMALIZE_PER_LIGHT.get(key.approximation, "normalize_or_zero")
+        lines.append(f"fn normalize_per_light(v: vec3<f32>) -> vec3<f32> {{ return {normalize}(v); }}")
     return "\n".join(lines) + "\n"
 
 
 @lru_cache(maxsize=None)
 def shader_source(key: ShaderKey) -> str:
     """The full WGSL of a variant: its modules in FILE_ORDER, each headed by its file name."""
-    parts = []
+    parts = [F16_DIRECTIVE] if key.approximation == "f16" else []  # a directive precedes every declaration
     for name in key.modules:
         if name == "<dispatch>":
             parts.append(dispatch_wgsl(key))

@@ -1,8 +1,9 @@
 // light_directional.wgsl: a light at infinity (position.w = 0), lights[0, directional_end).
 
-// L = normalize(position.xyz), the same everywhere; nothing attenuates it.
+// L = normalize(position.xyz), the same everywhere; nothing attenuates it. normalize_per_light
+// is the dispatch's (normalize_or_zero when exact).
 fn directional_light(light: Light, s: Surface) -> Incident {
-    return Incident(normalize_or_zero(light.position.xyz), 1.0);
+    return Incident(normalize_per_light(light.position.xyz), 1.0);
 }
 
 fn sum_directional_lights(s: Surface, m: Material) -> vec3<f32> {

@@ -12,7 +12,8 @@ struct Incident {
 }
 
 // L and d for a positional light. At d = 0 the direction is undefined; reference.py takes
-// L = N (the light touches the lit side), and so does this.
+// L = N (the light touches the lit side), and so does this. normalize_per_light is the
+// dispatch's (normalize_or_zero when exact).
 struct TowardsLight {
     l_view: vec3<f32>,
     distance: f32,
@@ -21,5 +22,5 @@ struct TowardsLight {
 fn towards_light(position_view: vec3<f32>, s: Surface) -> TowardsLight {
     let to_light = position_view - s.p_view;
     let d = length(to_light);
-    return TowardsLight(select(s.n_view, normalize_or_zero(to_light), d > 0.0), d);
+    return TowardsLight(select(s.n_view, normalize_per_light(to_light), d > 0.0), d);
 }

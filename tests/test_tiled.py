@@ -1,0 +1,127 @@
+"""Tiled light culling: exact with epsilon 0, conservative reach, bounded error otherwise."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wgpu_lighting import reference, scenes
+from wgpu_lighting.many_lights import (AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, light_bounds, light_reach,
+                                       many_lights, material_bound, sorted_eye_lights)
+from wgpu_lighting.scene import Camera, Material, PointLight, SpotLight
+
+SIZE = (80, 56)  # not a multiple of the 16-pixel tile
+
+
+@pytest.fixture(scope="module")
+def paths(renderer):
+    return LightPaths(renderer)
+
+
+@pytest.mark.parametrize("count", [1, 37, 300])
+def test_epsilon_zero_equals_all_lights(paths, count):
+    lit = many_lights(count, seed=count)
+    every = paths.render(lit, SIZE, path="deferred", float_output=True)
+    tiled = paths.render(lit, SIZE, path="tiled", epsilon=0.0, float_output=True)
+    # the tile lists keep the lights' order, so the sums are the same operations
+    np.testing.assert_allclose(tiled, every, rtol=1e-6, atol=1e-7)
+    assert (paths.tile_counts()[paths.tile_counts() > 0] == count).all()
+
+
+@pytest.mark.parametrize("name", ["lights_all_kinds", "two_sided", "multi_object", "hard_mirror"])
+def test_epsilon_zero_on_built_in_scenes(paths, name):
+    scene = scenes.get_scene(name).with_lighting(frequency="per_pixel")
+    np.testing.assert_array_equal(paths.render(scene, SIZE, path="tiled"), paths.render(scene, SIZE, path="deferred"))
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+def test_culling_error_is_bounded_by_epsilon(paths, projection):
+    lit = many_lights(500, seed=7)
+    if projection == "orthographic":
+        camera = replace(lit.scene.camera, projection="orthographic", ortho_height=6.0)
+        lit = replace(lit, scene=replace(lit.scene, camera=camera))
+    every = paths.render(lit, SIZE, path="deferred", float_output=True)
+    for epsilon in (1 / 255, 8 / 255):
+        tiled = paths.render(lit, SIZE, path="tiled", epsilon=epsilon, float_output=True)
+        counts = paths.tile_counts()
+        culled = np.kron(500 - counts, np.ones((16, 16)))[:SIZE[1], :SIZE[0]]
+        error = np.abs(tiled - every)[..., :3].max(-1)
+        assert (error <= culled * epsilon + 1e-5).all()
+        assert counts.max() < 500  # culling did something
+
+
+def _random_lights(rng, count):
+    lights = []
+    for i in range(count):
+        k = rng.uniform(0, 1, 3) * rng.integers(0, 2, 3)
+        k[rng.integers(0, 3)] += rng.uniform(0.01, 2.0)
+        common = dict(position=tuple(rng.uniform(-2, 2, 3)), attenuation=tuple(k),
+                      ambient=tuple(rng.uniform(-0.2, 0.5, 3)), diffuse=tuple(rng.uniform(0, 3, 3)),
+                      specular=tuple(rng.uniform(0, 2, 3)))
+        if i % 2:
+            lights.append(SpotLight(spot_direction=tuple(rng.normal(size=3)), spot_cutoff=float(rng.uniform(0, 90)),
+                                    spot_exponent=float(rng.uniform(0, 10)), **common))
+        else:
+            lights.append(PointLight(**common))
+    return lights
+
+
+def test_reach_is_conservative_against_brute_force():
+    """No light adding more than epsilon to any channel at any point is outside its sphere."""
+    rng = np.random.default_rng(11)
+    material = Material(ambient=(0.3, 0.1, 0.2), diffuse=(0.9, 0.5, 0.1), specular=(1.0, 1.0, 1.0), shininess=8.0)
+    scene = replace(scenes.get_scene("default"), objects=tuple(replace(o, material=material) for o in scenes.get_scene("default").objects))
+    lights = sorted_eye_lights(_random_lights(rng, 60), scene.camera)
+    p = rng.uniform(-3, 3, (20000, 3))
+    n = reference.normalize_or_zero(rng.normal(size=(20000, 3)))
+    v = reference.normalize_or_zero(-p)
+    checked = 0
+    for epsilon in (1e-3, 1 / 255, 0.05):
+        bounds = light_bounds(lights, scene, epsilon).astype(np.float64)
+        for light, sphere in zip(lights, bounds):
+            added = np.abs(reference.light_contribution(p, n, v, light, material, "blinn_phong")).max(-1)
+            hot = added > epsilon
+            checked += hot.sum()
+            if sphere[3] >= 0:
+                assert (np.linalg.norm(p[hot] - sphere[:3], axis=-1) <= sphere[3]).all()
+    assert checked > 1000
+
+
+def test_reach_cases():
+    assert light_reach((1, 0, 0), 1.0, 0.0) == math.inf      # epsilon 0: exact
+    assert light_reach((0.5, 0, 0), 1.0, 0.01) == math.inf   # constant attenuation never falls
+    assert light_reach((200, 0, 0), 1.0, 0.01) == 0.0        # never above epsilon
+    assert light_reach((1, 2, 0), 1.0, 0.01) == pytest.approx(49.5)
+    d = light_reach((1, 0.5, 3), 2.0, 0.01)
+    assert 1 + 0.5 * d + 3 * d * d == pytest.approx(200)
+    assert light_reach((1, 0, 1), 0.0, 0.01) == 0.0          # a black light
+
+
+def test_colour_bound_covers_every_material():
+    scene = scenes.get_scene("two_sided")
+    bound = material_bound(scene)
+    (light,) = sorted_eye_lights([PointLight(diffuse=(2, 0, 0), specular=(0, 0, 0))], scene.camera)
+    assert colour_bound(light, bound) == pytest.approx(2 * bound[1, 0])
+
+
+def test_auto_picks_forward_then_deferred_then_tiled():
+    scene = many_lights(4).scene
+    assert choose_path(scene, 1) == choose_path(scene, 8) == "forward"
+    assert choose_path(scene, 9) == choose_path(scene, AUTO_TILED_FROM - 1) == "deferred"
+    assert choose_path(scene, AUTO_TILED_FROM) == choose_path(scene, 4096) == "tiled"
+    assert choose_path(scene, 4096, epsilon=0.0) == "deferred"  # tiled lists every light: no gain
+    assert choose_path(scene.with_lighting(frequency="per_vertex"), 100) == "forward"
+    assert choose_path(scene.with_lighting(model="toon"), 100) == "deferred"
+
+
+def test_cli_render_paths(tmp_path):
+    from wgpu_lighting import cli
+
+    out = tmp_path / "a.png"
+    assert cli.main(["render", "many_lights:70:1", "-o", str(out), "--size", "40x30"]) == 0  # auto: tiled
+    assert out.stat().st_size > 0
+    assert cli.main(["render", "default", "-o", str(out), "--size", "40x30", "--path", "deferred"]) == 0
+    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 2
