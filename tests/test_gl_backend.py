@@ -43,7 +43,10 @@ def _glsl_functions(text: str) -> list[str]:
 
 # The benchmark's shader approximations (approx_*.wgsl) and their dispatch forwarders are wgpu
 # only: the GLSL port is the exact cross-check and calls safe_pow / normalize_or_zero directly.
-MIRRORED = [name for name in FILE_ORDER if name not in ("<dispatch>", "vertex_check") and not name.startswith("approx_")]
+# The deferred and tiled paths (light_list, deferred, tiled: compute passes over the G-buffer,
+# wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path.
+WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_list", "deferred", "tiled")
+MIRRORED = [name for name in FILE_ORDER if name not in WGPU_ONLY_FILES and not name.startswith("approx_")]
 WGPU_ONLY_FORWARDERS = ("specular_power", "normalize_per_light")
 
 
@@ -66,7 +69,7 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
     from wgpu_lighting.variants import dispatch_wgsl
 
     for key in all_keys():
-        if key.output == "vertices":
+        if key.output in ("vertices", "deferred", "tiled"):
             continue
         wgsl = [f for f in iter_functions(dispatch_wgsl(key)) if f not in WGPU_ONLY_FORWARDERS]
         assert _glsl_functions(gl_backend.dispatch_glsl(key)) == wgsl, key.label
@@ -74,7 +77,8 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
 
 def test_every_variant_compiles_and_links():
     renderer = gl_backend.GLRenderer()  # its own: counts programs from zero
-    keys = [k for k in all_keys() if k.output != "vertices" and k.approximation == "exact"]  # approximations: wgpu only
+    keys = [k for k in all_keys() if k.output not in ("vertices", "deferred", "tiled")
+            and k.approximation == "exact"]  # approximations and compute paths: wgpu only
     try:
         for key in keys:
             renderer.program(key)

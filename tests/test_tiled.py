@@ -11,7 +11,7 @@ import pytest
 from wgpu_lighting import reference, scenes
 from wgpu_lighting.many_lights import (AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, light_bounds, light_reach,
                                        many_lights, material_bound, sorted_eye_lights)
-from wgpu_lighting.scene import Camera, Material, PointLight, SpotLight
+from wgpu_lighting.scene import Material, PointLight, SpotLight
 
 SIZE = (80, 56)  # not a multiple of the 16-pixel tile
 

@@ -141,11 +141,13 @@ def plot(rows: Sequence[Row], path: str, title: str = "") -> bool:
         label = r.path if r.epsilon is None else f"tiled, eps {r.epsilon * 255:g}/255"
         series.setdefault(label, []).append(r)
     fig, (ax_t, ax_e) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for label, rs in series.items():
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for n, (label, rs) in enumerate(series.items()):
         rs = sorted(rs, key=lambda r: r.count)
-        ax_t.plot([r.count for r in rs], [_ms(r) for r in rs], marker="o", label=label)
-        if not label.startswith("deferred"):
-            ax_e.plot([r.count for r in rs], [max(r.max_error, 0.1) for r in rs], marker="o", label=label)
+        style = {"marker": "o", "label": label, "color": colours[n % len(colours)]}
+        ax_t.plot([r.count for r in rs], [_ms(r) for r in rs], **style)
+        if not label.startswith("deferred"):  # the reference itself
+            ax_e.plot([r.count for r in rs], [max(r.max_error, 0.1) for r in rs], **style)
     for ax in (ax_t, ax_e):
         ax.set_xscale("log", base=2)
         ax.set_xlabel("lights")
