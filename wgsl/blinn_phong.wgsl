@@ -1,12 +1,13 @@
 // blinn_phong.wgsl: Blinn's half-vector highlight (Blinn 1977), OpenGL's fixed-function one.
 
-// H = normalize(L + V); zero when V = -L (normalize would give NaN). normalize_per_light is
-// the dispatch's (normalize_or_zero when exact).
+// H = normalize(L + V); zero when V = -L (normalize would give NaN).
+// normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).
 fn half_vector(l: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     return normalize_per_light(l + v);
 }
 
-// f max(dot(N, H), 0)^shininess; specular_power is the dispatch's (safe_pow when exact).
+// f max(dot(N, H), 0)^shininess.
+// specular_power is safe_pow (a benchmark variant may approximate it).
 fn specular_blinn_phong(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shininess: f32) -> f32 {
     return specular_gate(dot(n, l)) * specular_power(dot(n, half_vector(l, v)), shininess);
 }

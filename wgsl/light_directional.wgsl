@@ -1,7 +1,7 @@
 // light_directional.wgsl: a light at infinity (position.w = 0), lights[0, directional_end).
 
-// L = normalize(position.xyz), the same everywhere; nothing attenuates it. normalize_per_light
-// is the dispatch's (normalize_or_zero when exact).
+// L = normalize(position.xyz), the same everywhere; nothing attenuates it.
+// normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).
 fn directional_light(light: Light, s: Surface) -> Incident {
     return Incident(normalize_per_light(light.position.xyz), 1.0);
 }

@@ -12,8 +12,8 @@ struct Incident {
 }
 
 // L and d for a positional light. At d = 0 the direction is undefined; reference.py takes
-// L = N (the light touches the lit side), and so does this. normalize_per_light is the
-// dispatch's (normalize_or_zero when exact).
+// L = N (the light touches the lit side), and so does this.
+// normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).
 struct TowardsLight {
     l_view: vec3<f32>,
     distance: f32,

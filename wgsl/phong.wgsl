@@ -5,7 +5,8 @@ fn reflect_vector(n: vec3<f32>, l: vec3<f32>) -> vec3<f32> {
     return 2.0 * dot(n, l) * n - l;
 }
 
-// f max(dot(R, V), 0)^shininess; specular_power is the dispatch's (safe_pow when exact).
+// f max(dot(R, V), 0)^shininess.
+// specular_power is safe_pow (a benchmark variant may approximate it).
 fn specular_phong(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, shininess: f32) -> f32 {
     return specular_gate(dot(n, l)) * specular_power(dot(reflect_vector(n, l), v), shininess);
 }
