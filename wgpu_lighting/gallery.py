@@ -554,7 +554,8 @@ def _labelled(image: np.ndarray, label: str) -> np.ndarray:
     draw = ImageDraw.Draw(canvas)
     text = label
     while draw.textlength(text) > tile.width - 8 and len(text) > 4:
-        text = text[:-2] + "…"
+        # "..." rather than an ellipsis: Pillow 10.0's default bitmap font is latin-1 only.
+        text = text[:-4].rstrip() + "..."
     draw.text(((tile.width - draw.textlength(text)) / 2, tile.height + 3), text, fill=(235, 235, 235))
     return np.asarray(canvas.convert("RGBA"))
 
