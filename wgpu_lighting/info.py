@@ -15,7 +15,7 @@ from typing import Any
 
 from . import __version__
 
-PACKAGES = ("wgpu", "numpy", "PyGLM", "trimesh", "Pillow", "moderngl", "tomli-w")
+PACKAGES = ("wgpu", "numpy", "PyGLM", "trimesh", "Pillow", "moderngl", "tomli-w", "flip-evaluator", "matplotlib", "tqdm")
 """Distribution names, as pip knows them."""
 
 VULKAN_HINT = "install Mesa's lavapipe software Vulkan driver: apt-get install mesa-vulkan-drivers"
