@@ -18,7 +18,7 @@ from wgpu_lighting.errors import BackendUnavailable, RenderError
 from wgpu_lighting.mesh import Mesh
 from wgpu_lighting.scene import Camera, DirectionalLight, Material, Scene, SceneObject
 from wgpu_lighting.scenes import get_scene
-from wgpu_lighting.variants import FILE_ORDER, ShaderKey, all_keys, iter_functions
+from wgpu_lighting.variants import FILE_ORDER, all_keys, iter_functions
 from wgpu_lighting.variants import module_text as wgsl_text
 
 SIZE = (96, 80)  # not square and not a power of two: catches swapped axes and row pitch

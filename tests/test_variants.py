@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import scenes, variants
-from wgpu_lighting.scene import MAX_LIGHTS, DirectionalLight, PointLight, SpotLight
+from wgpu_lighting.scene import MAX_LIGHTS, PointLight, SpotLight
 from wgpu_lighting.variants import ShaderKey, all_keys, iter_functions
 
 VARIANT_COUNT = 168

@@ -38,3 +38,19 @@ class BackendUnavailable(LightingError, RuntimeError):
 
 class RenderError(LightingError, RuntimeError):
     """A backend failed while rendering (device lost, size beyond the adapter's limits, ...)."""
+
+
+def image_size(size, limit: int, limit_name: str) -> tuple[int, int]:
+    """(width, height) from ``size``, or a RenderError before anything is allocated: sizes must
+    be whole numbers from 1 to the backend's ``limit`` (named ``limit_name`` in the message)."""
+    try:
+        width, height = (int(v) for v in size)
+        if (width, height) != tuple(size):
+            raise ValueError
+    except (TypeError, ValueError):
+        raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
+    if width < 1 or height < 1:
+        raise RenderError(f"size {width}x{height}: width and height must be at least 1")
+    if width > limit or height > limit:
+        raise RenderError(f"size {width}x{height} exceeds this adapter's {limit_name} ({limit})")
+    return width, height

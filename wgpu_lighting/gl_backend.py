@@ -35,7 +35,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import layout
-from .errors import BackendUnavailable, RenderError
+from .errors import BackendUnavailable, RenderError, image_size
 from .mesh import Mesh
 from .scene import Scene, SceneObject
 from .variants import ALL, LIT_MODELS, ShaderKey
@@ -184,18 +184,6 @@ def _import_moderngl():
     except ImportError as error:
         raise BackendUnavailable(f"moderngl is not installed ({error}); {INSTALL_MODERNGL}") from None
     return moderngl
-
-
-def _check_size(size: Sequence[int]) -> tuple[int, int]:
-    try:
-        width, height = (int(v) for v in size)
-        if (width, height) != tuple(size):
-            raise ValueError
-    except (TypeError, ValueError):
-        raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
-    if width < 1 or height < 1:
-        raise RenderError(f"size {width}x{height}: width and height must be at least 1")
-    return width, height
 
 
 def _check_scene(scene: Any) -> None:
@@ -377,7 +365,7 @@ class GLRenderer:
                       clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
-        width, height = _check_size(size)
+        width, height = image_size(size, int(self._live().info["GL_MAX_TEXTURE_SIZE"]), "GL_MAX_TEXTURE_SIZE")
         ctx = self._live()
         base = str(base_dir) if base_dir is not None else None
         program = self.program(key)

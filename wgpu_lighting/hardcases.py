@@ -37,7 +37,7 @@ import numpy as np
 from . import geometry, layout, reference
 from .errors import LightingError, SceneError
 from .mesh import Mesh
-from .scene import DirectionalLight, Lighting, Material, Scene, SceneObject
+from .scene import Lighting, Scene, SceneObject
 from .transforms import eye_lights, view_from_world
 
 SIZE = (96, 96)

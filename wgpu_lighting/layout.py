@@ -34,7 +34,7 @@ where the scene's first light went (toon's intensity comes from it).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, Sequence, Union
+from typing import Sequence, Union
 
 import numpy as np
 

@@ -34,7 +34,7 @@ import wgpu
 
 from . import layout, readback
 from .device import Gpu, open_gpu
-from .errors import RenderError
+from .errors import RenderError, image_size
 from .mesh import Mesh
 from .scene import Scene, SceneObject
 from .variants import ShaderKey
@@ -157,20 +157,6 @@ class _Targets:
     readback: Any = None  # one MAP_READ buffer: every target's padded rows, then the timestamps
     offsets: tuple[int, ...] = ()
     timestamp_offset: int = 0
-
-
-def _check_size(size: Sequence[int], limit: int) -> tuple[int, int]:
-    try:
-        width, height = (int(v) for v in size)
-        if (width, height) != tuple(size):
-            raise ValueError
-    except (TypeError, ValueError):
-        raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
-    if width < 1 or height < 1:
-        raise RenderError(f"size {width}x{height}: width and height must be at least 1")
-    if width > limit or height > limit:
-        raise RenderError(f"size {width}x{height} exceeds this adapter's max-texture-dimension-2d ({limit})")
-    return width, height
 
 
 def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
@@ -459,7 +445,7 @@ class Renderer:
             raise RenderError("rgba32float cannot be multisampled in WebGPU; use rgba16float or msaa=1")
         if not isinstance(scene, Scene):
             raise RenderError(f"{type(scene).__name__} is not a Scene")
-        width, height = _check_size(size, self.max_texture_dimension)
+        width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
         base = str(base_dir) if base_dir is not None else None
         images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then)
         self.stats.frames += 1

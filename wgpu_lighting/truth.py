@@ -387,7 +387,6 @@ def analytic_truth(scene: Scene, size: Sequence[int],
     plain centre-sampled picture."""
     samples = CENTRE_SAMPLE + tuple(coverage_samples or ())
     height, width = int(size[1]), int(size[0])
-    background = np.asarray(scene.background, dtype=np.float64)
     box_sum = np.zeros((height, width, 4))
     smooth = np.ones((height, width), dtype=bool)
     covered_any = np.zeros((height, width), dtype=bool)
