@@ -44,8 +44,10 @@ def _glsl_functions(text: str) -> list[str]:
 # The benchmark's shader approximations (approx_*.wgsl) and their dispatch forwarders are wgpu
 # only: the GLSL port is the exact cross-check and calls safe_pow / normalize_or_zero directly.
 # The deferred and tiled paths (light_list, deferred, tiled: compute passes over the G-buffer,
-# wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path.
-WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_list", "deferred", "tiled")
+# wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path. So is
+# forward_list (light_span, light_list, forward_list: the forward pass reading that storage
+# list; the OpenGL port keeps the uniform, at most MAX_LIGHTS).
+WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "forward_list", "deferred", "tiled")
 MIRRORED = [name for name in FILE_ORDER if name not in WGPU_ONLY_FILES and not name.startswith("approx_")]
 WGPU_ONLY_FORWARDERS = ("specular_power", "normalize_per_light")
 
@@ -69,7 +71,7 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
     from wgpu_lighting.variants import dispatch_wgsl
 
     for key in all_keys():
-        if key.output in ("vertices", "deferred", "tiled"):
+        if key.output in ("vertices", "deferred", "tiled", "forward_list"):
             continue
         wgsl = [f for f in iter_functions(dispatch_wgsl(key)) if f not in WGPU_ONLY_FORWARDERS]
         assert _glsl_functions(gl_backend.dispatch_glsl(key)) == wgsl, key.label
@@ -77,7 +79,7 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
 
 def test_every_variant_compiles_and_links():
     renderer = gl_backend.GLRenderer()  # its own: counts programs from zero
-    keys = [k for k in all_keys() if k.output not in ("vertices", "deferred", "tiled")
+    keys = [k for k in all_keys() if k.output not in ("vertices", "deferred", "tiled", "forward_list")
             and k.approximation == "exact"]  # approximations and compute paths: wgpu only
     try:
         for key in keys:

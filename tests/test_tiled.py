@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import reference, scenes
-from wgpu_lighting.many_lights import (AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, light_bounds, light_reach,
+from wgpu_lighting.many_lights import (AUTO_DEFERRED_FROM, AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, light_bounds, light_reach,
                                        many_lights, material_bound, sorted_eye_lights)
 from wgpu_lighting.scene import Material, PointLight, SpotLight
 
@@ -107,12 +107,17 @@ def test_colour_bound_covers_every_material():
     assert colour_bound(light, bound) == pytest.approx(2 * bound[1, 0])
 
 
-def test_auto_picks_forward_then_deferred_then_tiled():
+def test_auto_picks_forward_then_forward_list_then_deferred_then_tiled():
+    # forward_list (the forward pass over the storage list) between the uniform's 8 lights and
+    # AUTO_DEFERRED_FROM: the crossover measured in docs/many-lights.md
     scene = many_lights(4).scene
     assert choose_path(scene, 1) == choose_path(scene, 8) == "forward"
-    assert choose_path(scene, 9) == choose_path(scene, AUTO_TILED_FROM - 1) == "deferred"
+    assert choose_path(scene, 9) == choose_path(scene, AUTO_DEFERRED_FROM - 1) == "forward_list"
+    assert choose_path(scene, 9, epsilon=0.0) == "forward_list"
+    assert choose_path(scene, AUTO_DEFERRED_FROM) == choose_path(scene, AUTO_TILED_FROM - 1) == "deferred"
     assert choose_path(scene, AUTO_TILED_FROM) == choose_path(scene, 4096) == "tiled"
     assert choose_path(scene, 4096, epsilon=0.0) == "deferred"  # tiled lists every light: no gain
+    assert choose_path(scene.with_lighting(model="toon"), 20) == "deferred"
     assert choose_path(scene.with_lighting(frequency="per_vertex"), 100) == "forward"
     assert choose_path(scene.with_lighting(model="toon"), 100) == "deferred"
 
@@ -124,4 +129,7 @@ def test_cli_render_paths(tmp_path):
     assert cli.main(["render", "many_lights:70:1", "-o", str(out), "--size", "40x30"]) == 0  # auto: tiled
     assert out.stat().st_size > 0
     assert cli.main(["render", "default", "-o", str(out), "--size", "40x30", "--path", "deferred"]) == 0
-    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 2
+    # forward beyond 8 lights draws from the storage list (per_pixel); per_vertex still holds 8
+    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 0
+    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward",
+                     "--frequency", "per_vertex"]) == 2

@@ -22,7 +22,7 @@ from typing import Any, Callable
 
 from . import __version__
 from .errors import LightingError
-from .scene import Scene
+from .scene import MAX_LIGHTS, Scene
 
 PROG = "wgpu-lighting"
 ERROR_STATUS = 2
@@ -190,10 +190,11 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
                         help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
     parser.add_argument("--gpu-normals", action="store_true",
                         help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
-    parser.add_argument("--path", choices=("forward", "deferred", "tiled", "auto"), default="auto",
-                        help="forward (lights in a uniform, at most 8), deferred (G-buffer + compute), tiled "
-                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, then deferred, tiled from "
-                        "64 lights; see docs/many-lights.md). SCENE may be many_lights:COUNT[:SEED]")
+    parser.add_argument("--path", choices=("forward", "forward_list", "deferred", "tiled", "auto"), default="auto",
+                        help="forward (lights in a uniform up to 8, more from a storage list: per_pixel), forward_list "
+                        "(always the storage list), deferred (G-buffer + compute), tiled "
+                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31, then "
+                        "deferred, tiled from 64 lights; see docs/many-lights.md). SCENE may be many_lights:COUNT[:SEED]")
     parser.add_argument("--epsilon", type=float, default=1 / 255,
                         help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
     parser.set_defaults(run=run_render)
@@ -214,9 +215,9 @@ def run_render(args: argparse.Namespace) -> int:
 
         lights = lit.lights if lit else scene.lights
         path = choose_path(scene, len(lights), args.epsilon) if args.path == "auto" else args.path
-        if path != "forward":
+        if path != "forward" or len(lights) > MAX_LIGHTS:  # more than the uniform: the light list
             return _render_light_path(args, scene, lights, path, base_dir)
-        if lit:  # at most 8 lights, else a RenderError: the forward path's uniform holds no more
+        if lit:
             scene = dataclasses.replace(lit, scene=scene).forward_scene()
     if args.backend == "moderngl":
         from .gl_backend import GLRenderer
@@ -472,7 +473,8 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "bench-lights",
         help="time forward, deferred and tiled lighting against the light count, with tiled's error",
-        description="Draw many_lights(COUNT, SEED) for each count with the forward (<= 8 lights), deferred "
+        description="Draw many_lights(COUNT, SEED) for each count with the forward (<= 8 lights), forward_list "
+        "(the forward pass with the storage light list, any count), deferred "
         "(every light at every pixel: the exact result) and tiled paths (at each epsilon), alternating rounds; "
         "print median GPU and wall times and tiled's error against deferred. See docs/many-lights.md.",
     )
@@ -481,9 +483,10 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--epsilons", type=_numbers(float), metavar="E,E,...",
                         default=tuple(e * 255 for e in lights_bench.EPSILONS),
                         help="tiled epsilons in 1/255 steps (default 0,1,4,16)")
-    parser.add_argument("--paths", type=lambda t: tuple(t.split(",")), default=("forward", "deferred", "tiled"),
-                        metavar="P,P,...", help="which of forward,deferred,tiled to time (deferred is always drawn: "
-                        "it is the exact reference)")
+    parser.add_argument("--paths", type=lambda t: tuple(t.split(",")),
+                        default=("forward", "forward_list", "deferred", "tiled"), metavar="P,P,...",
+                        help="which of forward,forward_list,deferred,tiled to time (forward: the uniform, <= 8 lights; "
+                        "forward_list: the storage list, any count; deferred is always drawn: it is the exact reference)")
     parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3); medians are reported")
     parser.add_argument("--seed", type=int, default=0, help="many_lights seed (default 0)")
@@ -495,7 +498,7 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
 def run_bench_lights(args: argparse.Namespace) -> int:
     from . import atomic, lights_bench
 
-    unknown = set(args.paths) - {"forward", "deferred", "tiled"}
+    unknown = set(args.paths) - {"forward", "forward_list", "deferred", "tiled"}
     if unknown or args.rounds < 1 or not args.counts or min(args.counts) < 1 or min(args.epsilons, default=0) < 0:
         raise LightingError(f"bad options: paths {sorted(unknown)}, rounds >= 1, counts >= 1, epsilons >= 0")
     rows = lights_bench.run(args.counts, tuple(e / 255 for e in args.epsilons), size=args.size, rounds=args.rounds,

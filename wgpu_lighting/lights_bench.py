@@ -2,8 +2,9 @@
 (``wgpu-lighting bench-lights``).
 
 For each light count, :func:`~wgpu_lighting.many_lights.many_lights` (seeded) is drawn by the
-forward path (counts up to MAX_LIGHTS: its uniform holds no more), the deferred path (every
-light at every pixel: the exact all-lights result) and the tiled path at several epsilons.
+forward path (counts up to MAX_LIGHTS: the Lights uniform holds no more), the forward_list path
+(the same render pass with the lights from the storage list: every count), the deferred path
+(every light at every pixel: the exact all-lights result) and the tiled path at several epsilons.
 Rounds alternate every configuration, so a shared machine's load falls on all of them alike;
 the figures are medians. Error is against the deferred image: the largest difference in 1/255
 steps on any pixel, and the share of pixels that differ by more than one step.
@@ -42,6 +43,8 @@ def _config_names(count: int, paths: Sequence[str], epsilons: Sequence[float]) -
     out: list[tuple[str, float | None]] = []
     if "forward" in paths and count <= MAX_LIGHTS:
         out.append(("forward", None))
+    if "forward" in paths or "forward_list" in paths:
+        out.append(("forward_list", None))
     if "deferred" in paths:
         out.append(("deferred", None))
     if "tiled" in paths:
@@ -50,7 +53,7 @@ def _config_names(count: int, paths: Sequence[str], epsilons: Sequence[float]) -
 
 
 def run(counts: Sequence[int] = COUNTS, epsilons: Sequence[float] = EPSILONS, *, size=(256, 256), rounds: int = 3,
-        paths: Sequence[str] = ("forward", "deferred", "tiled"), seed: int = 0, progress=None) -> list[Row]:
+        paths: Sequence[str] = ("forward", "forward_list", "deferred", "tiled"), seed: int = 0, progress=None) -> list[Row]:
     lighting = LightPaths()
     rows = []
     for count in counts:
@@ -89,6 +92,19 @@ def crossover(rows: Sequence[Row], epsilon: float) -> int | None:
     counts = sorted({r.count for r in rows})
     faster = [c for c in counts if (c, "tiled", epsilon) in by and (c, "deferred", None) in by
               and _ms(by[(c, "tiled", epsilon)]) < _ms(by[(c, "deferred", None)])]
+    for c in counts:
+        if all(k in faster for k in counts if k >= c):
+            return c
+    return None
+
+
+def faster_from(rows: Sequence[Row], path: str, than: str, epsilon: float | None = None,
+                than_epsilon: float | None = None) -> int | None:
+    """The smallest light count from which ``path`` (at ``epsilon``) is faster (GPU time) than
+    ``than`` at every measured count where both were drawn."""
+    by = {(r.count, r.path, r.epsilon): r for r in rows}
+    counts = sorted(c for c in {r.count for r in rows} if (c, path, epsilon) in by and (c, than, than_epsilon) in by)
+    faster = {c for c in counts if _ms(by[(c, path, epsilon)]) < _ms(by[(c, than, than_epsilon)])}
     for c in counts:
         if all(k in faster for k in counts if k >= c):
             return c
@@ -179,6 +195,12 @@ def report(rows: Sequence[Row], size, rounds: int) -> str:
         c = crossover(rows, eps)
         text.append(f"tiled (eps {eps * 255:g}/255) faster than deferred from {c} lights" if c else
                     f"tiled (eps {eps * 255:g}/255) never consistently faster than deferred")
+        c = faster_from(rows, "tiled", "forward_list", eps)
+        text.append(f"tiled (eps {eps * 255:g}/255) faster than forward_list from {c} lights" if c else
+                    f"tiled (eps {eps * 255:g}/255) never consistently faster than forward_list")
+    c = faster_from(rows, "forward_list", "deferred")
+    text.append(f"forward_list faster than deferred from {c} lights" if c else
+                "forward_list never consistently faster than deferred")
     return "\n".join(text)
 
 

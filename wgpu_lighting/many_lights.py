@@ -3,7 +3,9 @@
 Three paths draw the same per-pixel image (SPEC.md section 2, evaluated where the per-pixel
 vertex stage rasterizes):
 
-- ``forward``: :meth:`Renderer.render`, lights in a uniform, at most MAX_LIGHTS;
+- ``forward``: :meth:`Renderer.render`, lights in a uniform, at most MAX_LIGHTS; beyond that
+  (per_pixel lit models) ``forward_list``: the same render pass and entry points, summing the
+  storage list below (``wgsl/forward_list.wgsl``), any number of lights;
 - ``deferred``: the G-buffer pass (``fs_gbuffer``), then ``cs_deferred`` lights every pixel with
   every light of a storage list (``wgsl/deferred.wgsl``, ``wgsl/light_list.wgsl``);
 - ``tiled``: the G-buffer pass, ``cs_tile_cull`` lists for each 16x16 tile the lights whose
@@ -39,22 +41,28 @@ import wgpu
 
 from . import layout
 from .errors import RenderError
-from .renderer import GBUFFER_FORMAT, Renderer, Timing
+from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, Renderer, Timing
 from .scene import MAX_LIGHTS, BuiltinMesh, Camera, Light, Lighting, PointLight, Scene, SceneObject, SpotLight
 from .transforms import EyeLight, eye_light, view_from_world
 from .variants import ShaderKey
 
-PATHS = ("forward", "deferred", "tiled", "auto")
+PATHS = ("forward", "forward_list", "deferred", "tiled", "auto")
 TILE_SIZE = 16
 """Pixels per tile side: the workgroup size of wgsl/tiled.wgsl (TILE_SIZE there)."""
+AUTO_DEFERRED_FROM = 32
+"""``auto`` draws forward up to MAX_LIGHTS lights (the Lights uniform: the fastest path wherever
+it can draw), then forward_list (the same pass summing the storage list) below this many lights,
+then deferred: forward_list saves the G-buffer pass (1-3 ms at 256x256) but shades the floor
+behind the spheres too, so from about 32 lights the two tie and from 128 deferred is 2-9 %
+faster (docs/many-lights.md). Per_pixel lit models only; toon goes to deferred."""
 AUTO_TILED_FROM = 64
-"""``auto`` draws forward up to MAX_LIGHTS lights (the fastest path wherever it can draw), then
-deferred, and tiled from this many lights when epsilon > 0: the crossover measured at epsilon
+"""... and tiled from this many lights when epsilon > 0: the crossover measured at epsilon
 1/255, 256x256, in docs/many-lights.md (with epsilon 0 tiled lists every light and is never
-faster than deferred)."""
+faster than deferred or forward_list)."""
 REACH_MARGIN = 1e-4
 """Relative widening of every reach: the GPU evaluates attenuation in float32."""
 _COMPUTE = wgpu.ShaderStage.COMPUTE
+_FRAGMENT = wgpu.ShaderStage.FRAGMENT
 
 
 # --- scenes with many lights -----------------------------------------------------------------
@@ -218,8 +226,9 @@ class _Prepared:
 
 
 class LightPaths:
-    """The deferred and tiled paths on a :class:`Renderer`'s device, reusing its G-buffer
-    pass, shader module cache, targets, readback buffer and timing.
+    """The deferred, tiled and forward_list paths on a :class:`Renderer`'s device, reusing its
+    G-buffer pass (forward_list: its colour pass), shader module cache, targets, readback buffer
+    and timing.
 
     ``render(scene, size, path=..., lights=..., epsilon=..., float_output=...)`` returns
     (H, W, 4) uint8 (or float32 with ``float_output``), like Renderer.render/render_float.
@@ -264,8 +273,11 @@ class LightPaths:
         }
         read_only = {"type": wgpu.BufferBindingType.read_only_storage}
         writable = {"type": wgpu.BufferBindingType.storage}
+        # the compute passes and the forward_list fragment stages bind the same list (never a
+        # vertex stage: tile_lights is read_write)
         self._list_layout = d.create_bind_group_layout(label="light list bindings", entries=[
-            {"binding": i, "visibility": _COMPUTE, "buffer": t} for i, t in enumerate((read_only, read_only, writable, writable))])
+            {"binding": i, "visibility": _COMPUTE | _FRAGMENT, "buffer": t}
+            for i, t in enumerate((read_only, read_only, writable, writable))])
         r = self.renderer
         self._pipeline_layouts = {fmt: d.create_pipeline_layout(
             label=f"deferred pipeline layout ({fmt})",
@@ -273,6 +285,14 @@ class LightPaths:
             for fmt, group in self._gbuffer_layouts.items()}
         self._buffers["deferred"] = d.create_buffer(label="Deferred uniform", size=layout.DEFERRED.size,
                                                     usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        # forward_list: group 2 is the light count (forward_list.wgsl), group 3 the same list
+        self._count_layout = d.create_bind_group_layout(label="forward list count", entries=[
+            {"binding": 0, "visibility": _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}])
+        r._render_layouts["forward_list"] = d.create_pipeline_layout(
+            label="forward list pipeline layout",
+            bind_group_layouts=[r._frame_layout, r._object_layout, self._count_layout, self._list_layout])
+        self._buffers["forward_count"] = d.create_buffer(label="forward list count uniform", size=16,
+                                                         usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
 
     # --- caches -------------------------------------------------------------------------------
 
@@ -288,7 +308,11 @@ class LightPaths:
         return pipeline
 
     def compile(self, key: ShaderKey) -> None:
-        """Build every compute pipeline of a deferred or tiled variant, for both outputs."""
+        """Build every compute pipeline of a deferred or tiled variant, for both outputs (a
+        forward_list variant: its render pipeline for rgba8)."""
+        if key.output == "forward_list":
+            self.renderer._guarded(self.renderer.pipeline, key, (COLOUR_FORMAT,))
+            return
         for fmt in self._pipeline_layouts:
             suffix = "" if fmt == "rgba8unorm" else "_float"
             for entry in key.entry_points:
@@ -308,7 +332,8 @@ class LightPaths:
 
     def _write(self, name: str, data: bytes) -> None:
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-        buffer = self._buffers["deferred"] if name == "deferred" else self._buffer(name, len(data), usage)
+        uniform = name in ("deferred", "forward_count")
+        buffer = self._buffers[name] if uniform else self._buffer(name, len(data), usage)
         if self._uploaded.get(name) != data:
             self.device.queue.write_buffer(buffer, 0, data)
             self._uploaded[name] = data
@@ -343,9 +368,11 @@ class LightPaths:
     def render(self, scene: Scene | LightScene, size: Sequence[int] = (256, 256), *, path: str = "auto",
                lights: Sequence[Light] | None = None, epsilon: float = 0.0, float_output: bool = False,
                base_dir=None) -> np.ndarray:
-        """The scene drawn by ``path`` (forward, deferred, tiled or auto: :func:`choose_path`).
-        ``lights`` (default: the LightScene's or the scene's) may be any number for deferred
-        and tiled. ``epsilon`` is tiled culling's threshold (0: exact)."""
+        """The scene drawn by ``path`` (forward, forward_list, deferred, tiled or auto:
+        :func:`choose_path`). ``lights`` (default: the LightScene's or the scene's) may be any
+        number. ``forward`` draws up to MAX_LIGHTS from the Lights uniform (Renderer.render) and
+        more with ``forward_list``: the same render pass with the lights from the storage list
+        (per_pixel lit models only). ``epsilon`` is tiled culling's threshold (0: exact)."""
         if isinstance(scene, LightScene):
             lights = scene.lights if lights is None else lights
             scene = scene.scene
@@ -358,7 +385,15 @@ class LightPaths:
             raise RenderError(f"epsilon {epsilon!r} must be finite and >= 0")
         if path == "auto":
             path = choose_path(scene, len(lights), epsilon)
+        if path == "forward" and len(lights) > MAX_LIGHTS and scene.lighting.frequency == "per_pixel" \
+                and scene.lighting.model != "toon":
+            path = "forward_list"
+        if path == "forward_list":
+            return self._render_forward_list(scene, lights, size, float(epsilon), float_output, base_dir)
         if path == "forward":
+            if len(lights) > MAX_LIGHTS and scene.lighting.frequency == "per_vertex":
+                raise RenderError(f"{len(lights)} lights: per_vertex lighting holds at most {MAX_LIGHTS} (the Lights "
+                                  "uniform); the light list is per_pixel only")
             forward = LightScene(scene, lights).forward_scene()
             if float_output:
                 return self.renderer.render_float(forward, size, base_dir=base_dir)
@@ -382,6 +417,43 @@ class LightPaths:
         (image,) = self.renderer._draw(scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
                                         [zero, zero], base_dir, then=then)
         return image
+
+    def _render_forward_list(self, scene: Scene, lights: tuple[Light, ...], size, epsilon: float,
+                             float_output: bool, base_dir) -> np.ndarray:
+        """The forward render pass (vs_per_pixel, fs_per_pixel[_two_sided]) summing the storage
+        list: the forward_list variant; the renderer's draw, readback and timing."""
+        try:
+            key = ShaderKey.for_scene(scene, "forward_list")
+        except ValueError as error:
+            raise RenderError(f"the forward_list path: {error}") from None
+        prepared = self._prepare(scene, lights, epsilon)
+        groups = self.renderer._guarded(self._forward_groups, prepared)
+        fmt = "rgba32float" if float_output else COLOUR_FORMAT
+        (image,) = self.renderer._draw(scene, size, key, (fmt,), 1, [scene.background], base_dir,
+                                        groups=[(2, groups[0]), (3, groups[1])])
+        return image
+
+    def _forward_groups(self, prepared: _Prepared) -> tuple:
+        self._write("forward_count", np.array([prepared.count, 0, 0, 0], dtype=np.uint32).tobytes())
+        self._write("lights", prepared.lights)
+        self._write("bounds", prepared.bounds)
+        storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+        self._buffer("tile_lights", 4, storage)  # bound, never read: light_span.indexed is false
+        self._buffer("tile_counts", 4, storage)
+        groups = self._groups.get(("forward",))
+        if groups is None:
+            count = self._buffers["forward_count"]
+            count_group = self.device.create_bind_group(label="forward list count bind group", layout=self._count_layout,
+                                                        entries=[{"binding": 0, "resource": _whole(count)}])
+            groups = (count_group, self._light_list_group())
+            self._groups[("forward",)] = groups
+        return groups
+
+    def _light_list_group(self):
+        return self.device.create_bind_group(
+            label="light list bind group", layout=self._list_layout, entries=[
+                {"binding": i, "resource": _whole(self._buffers[name])}
+                for i, name in enumerate(("lights", "bounds", "tile_lights", "tile_counts"))])
 
     def _encode(self, encoder, targets, end_timestamp, scene: Scene, key: ShaderKey, fmt: str,
                 prepared: _Prepared) -> list:
@@ -408,20 +480,14 @@ class LightPaths:
         if groups is None:
             buffers = self._buffers
             views = [t.create_view() for t in targets.resolved]
-
-            def whole(buffer) -> dict:
-                return {"buffer": buffer, "offset": 0, "size": buffer.size}
-
+            whole = _whole
             gbuffer_group = self.device.create_bind_group(
                 label="deferred bind group", layout=self._gbuffer_layouts[fmt], entries=[
                     {"binding": 0, "resource": views[0]}, {"binding": 1, "resource": views[1]},
                     {"binding": 2, "resource": whole(buffers["materials"])},
                     {"binding": 3, "resource": whole(buffers["deferred"])},
                     {"binding": 4 if fmt == "rgba8unorm" else 5, "resource": output.create_view()}])
-            list_group = self.device.create_bind_group(
-                label="light list bind group", layout=self._list_layout, entries=[
-                    {"binding": i, "resource": whole(buffers[name])}
-                    for i, name in enumerate(("lights", "bounds", "tile_lights", "tile_counts"))])
+            list_group = self._light_list_group()
             groups = (gbuffer_group, list_group, targets)  # targets kept: its id must not be reused
             self._groups[group_key] = groups
         r = self.renderer
@@ -450,13 +516,21 @@ class LightPaths:
         return np.frombuffer(data, dtype=np.uint32).reshape(ty, tx).copy()
 
 
+def _whole(buffer) -> dict:
+    return {"buffer": buffer, "offset": 0, "size": buffer.size}
+
+
 def choose_path(scene: Scene, light_count: int, epsilon: float = 1 / 255) -> str:
-    """``auto``: forward when it can draw the scene (per_vertex always; at most MAX_LIGHTS
-    lights), tiled from AUTO_TILED_FROM lights when epsilon > 0 and the model has a light list
-    (not toon), else deferred."""
+    """``auto``: forward when the Lights uniform holds the scene (per_vertex always; at most
+    MAX_LIGHTS lights); for lit models forward_list below AUTO_DEFERRED_FROM lights, tiled from
+    AUTO_TILED_FROM lights when epsilon > 0; else deferred (toon, epsilon 0 or in between)."""
     if scene.lighting.frequency == "per_vertex" or light_count <= MAX_LIGHTS:
         return "forward"
-    if light_count >= AUTO_TILED_FROM and epsilon > 0.0 and scene.lighting.model != "toon":
+    if scene.lighting.model == "toon":
+        return "deferred"
+    if light_count < AUTO_DEFERRED_FROM:
+        return "forward_list"
+    if light_count >= AUTO_TILED_FROM and epsilon > 0.0:
         return "tiled"
     return "deferred"
 

@@ -190,6 +190,9 @@ class Renderer:
         self._uploaded: dict[str, bytes] = {}
         self._last_scene: tuple | None = None
         self._cull_cache: tuple | None = None
+        # Pipeline layouts of render outputs that bind more groups than frame and object
+        # (many_lights.LightPaths registers forward_list's: its count and light list).
+        self._render_layouts: dict[str, Any] = {}
         # Cull faces only where it cannot change the image (see _cull_modes); False draws every
         # face, as OpenGL does by default (the benchmark's "before").
         self.cull_hidden_faces = True
@@ -286,7 +289,7 @@ class Renderer:
             vs, fs = key.entry_points
             pipeline = self.device.create_render_pipeline(
                 label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}",
-                layout=self._render_layout,
+                layout=self._render_layouts.get(key.output, self._render_layout),
                 vertex={"module": module, "entry_point": vs, "buffers": [{
                     "array_stride": VERTEX_STRIDE, "step_mode": wgpu.VertexStepMode.vertex,
                     "attributes": [
@@ -431,8 +434,12 @@ class Renderer:
     # --- drawing ----------------------------------------------------------------------------
 
     def _draw(self, scene: Scene, size, key: ShaderKey, formats: tuple[str, ...], msaa: int,
-              clear: Sequence[tuple[float, float, float, float]], base_dir, then=None) -> list[np.ndarray]:
+              clear: Sequence[tuple[float, float, float, float]], base_dir, then=None,
+              groups: Sequence[tuple[int, Any]] = ()) -> list[np.ndarray]:
         """One frame: the render pass of ``key`` into ``formats`` targets, read back.
+
+        ``groups`` are more ``(index, bind group)`` pairs for the render pass (the forward_list
+        variant's light list, many_lights.py), set after the frame's group 0.
 
         ``then(encoder, targets, end_timestamp)`` (the deferred and tiled paths) encodes passes
         after the render pass, writes the end timestamp with ``end_timestamp`` (a
@@ -447,12 +454,13 @@ class Renderer:
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
         base = str(base_dir) if base_dir is not None else None
-        images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then)
+        images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then,
+                               groups)
         self.stats.frames += 1
         self.last_timing = Timing((time.perf_counter() - start) * 1e3, self._gpu_ms)
         return images
 
-    def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None) -> list[np.ndarray]:
+    def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None, groups=()) -> list[np.ndarray]:
         meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
         pipeline = self.pipeline(key, formats, msaa, self._cull_mode(scene, meshes))
         targets = self._targets_for(size, formats, msaa)
@@ -479,6 +487,8 @@ class Renderer:
             **pass_args)
         render_pass.set_pipeline(pipeline)
         render_pass.set_bind_group(0, self._frame_group)
+        for index, group in groups:
+            render_pass.set_bind_group(index, group)
         for i, gpu_mesh in enumerate(meshes):
             render_pass.set_bind_group(1, self._object_group, [i * layout.OBJECT_STRIDE])
             render_pass.set_vertex_buffer(0, gpu_mesh.vertices)
@@ -616,7 +626,7 @@ class Renderer:
         keys = all_keys() if keys is None else keys
         paths = None
         for key in keys:
-            if key.output in ("deferred", "tiled"):  # compute passes over the G-buffer: many_lights.py
+            if key.output in ("deferred", "tiled", "forward_list"):  # the light lists: many_lights.py
                 from .many_lights import LightPaths
 
                 paths = paths or LightPaths(self)

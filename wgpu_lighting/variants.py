@@ -7,6 +7,8 @@ values back). It is frozen and hashable and is the renderer's pipeline cache key
 with the target format and the sample count). The ``deferred`` and ``tiled`` outputs are compute
 passes over the G-buffer (:mod:`wgpu_lighting.many_lights`): per_pixel by nature, and their lit
 variants read lights from a storage list (any number, every kind: light kinds are data there).
+The ``forward_list`` output is the per_pixel colour pass (the same entry points) summing that
+same list: the forward path beyond MAX_LIGHTS, lit models only.
 
 The source of a variant is the WGSL files of ``wgsl/`` joined in one fixed order
 (:data:`FILE_ORDER`), skipping those it does not need, plus a short generated *dispatch*
@@ -43,9 +45,13 @@ from .scene import FREQUENCIES, REFLECTION_MODELS, Scene
 from .transforms import effective_light_kinds
 
 LIT_MODELS = ("lambert", "phong", "blinn_phong")
-OUTPUTS = ("colour", "gbuffer", "vertices", "deferred", "tiled")
+OUTPUTS = ("colour", "gbuffer", "vertices", "deferred", "tiled", "forward_list")
 LIST_OUTPUTS = ("deferred", "tiled")
 """Outputs computed from the G-buffer, whose lit variants loop over a storage list of lights."""
+FORWARD_LIST = "forward_list"
+"""The forward render pass (per_pixel(_two_sided).wgsl's entry points) with its lights from the
+same storage list (light_list.wgsl, forward_list.wgsl): any number of lights, lit models,
+per_pixel only (wgpu_lighting/many_lights.py)."""
 ALL = "all"
 NONE = "none"
 
@@ -66,7 +72,7 @@ FILE_ORDER = (
     "reflection", "lambert", "specular", "phong", "blinn_phong", "lit", "toon",
     "<dispatch>", "all_features",
     "pixel_varying", "per_pixel", "per_pixel_two_sided", "per_vertex", "per_vertex_two_sided",
-    "gbuffer", "vertex_check", "light_list", "deferred", "tiled",
+    "gbuffer", "vertex_check", "light_span", "light_list", "forward_list", "deferred", "tiled",
 )
 """Every WGSL module in the order a variant joins them; ``<dispatch>`` is the generated part."""
 
@@ -104,6 +110,12 @@ class ShaderKey:
                 raise ValueError("toon lights with one light: it has no light list to tile; use deferred")
             object.__setattr__(self, "frequency", "per_pixel")
             kinds = () if self.model == "toon" else LIGHT_KINDS
+        elif self.output == FORWARD_LIST:
+            if self.model not in LIT_MODELS:
+                raise ValueError(f"the {FORWARD_LIST} output takes one of {LIT_MODELS}, not {self.model!r}")
+            if self.frequency != "per_pixel":
+                raise ValueError(f"the {FORWARD_LIST} output is per_pixel only (its list binds a read_write buffer)")
+            kinds = LIGHT_KINDS
         elif self.model == ALL:
             kinds, two = LIGHT_KINDS, True
             object.__setattr__(self, "two_sided", two)
@@ -144,6 +156,8 @@ class ShaderKey:
             return cls.gbuffer()
         if output in LIST_OUTPUTS:
             return cls(lighting.model, "per_pixel", (), lighting.two_sided, output)
+        if output == FORWARD_LIST:
+            return cls(lighting.model, lighting.frequency, (), lighting.two_sided, output)
         if all_features:
             return cls.all_features(lighting.frequency, output)
         frequency = "per_vertex" if output == "vertices" else lighting.frequency
@@ -208,10 +222,13 @@ class ShaderKey:
             wanted.add("vertex_check")
         elif self.output in LIST_OUTPUTS:
             wanted |= {"deferred", "tiled"} if self.output == "tiled" else {"deferred"}
+            wanted.add("light_span")
             if lit:
                 wanted.add("light_list")
         elif self.frequency == "per_pixel":
             wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
+            if self.output == FORWARD_LIST:
+                wanted |= {"light_span", "light_list", "forward_list"}
         else:
             wanted.add("per_vertex_two_sided" if self.two_sided else "per_vertex")
         if self.approximation != "exact":
@@ -246,6 +263,9 @@ def all_keys() -> tuple[ShaderKey, ...]:
             for output in LIST_OUTPUTS:
                 if not (output == "tiled" and model == "toon"):
                     keys[ShaderKey(model, "per_pixel", (), two_sided, output)] = None
+    for model in LIT_MODELS:
+        for two_sided in (False, True):
+            keys[ShaderKey(model, "per_pixel", (), two_sided, FORWARD_LIST)] = None
     for frequency in FREQUENCIES:
         keys[ShaderKey.all_features(frequency)] = None
     keys[ShaderKey.all_features("per_vertex", "vertices")] = None
@@ -293,6 +313,8 @@ def dispatch_wgsl(key: ShaderKey) -> str:
         ]
     if lit and key.output in LIST_OUTPUTS:
         lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> { return sum_listed_lights(s, m); }")
+    elif lit and key.output == FORWARD_LIST:
+        lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> { return sum_forward_listed_lights(s, m); }")
     elif lit:
         lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> {")
         lines.append("    var total = vec3<f32>(0.0);")

@@ -23,14 +23,7 @@ struct Deferred {
 @group(2) @binding(4) var output_unorm: texture_storage_2d<rgba8unorm, write>;  // clamps on write, as rgba8 targets do
 @group(2) @binding(5) var output_float: texture_storage_2d<rgba32float, write>;  // the raw sum
 
-// The part of light_list a pixel visits (light_list.wgsl): [first, first + count), through
-// tile_lights when indexed.
-struct LightSpan {
-    first: u32,
-    count: u32,
-    indexed: bool,
-}
-var<private> light_span: LightSpan;
+// light_span (light_span.wgsl) is set by each entry point below before it shades.
 
 // fs_per_pixel(_two_sided) on the G-buffer's P and N: the back material and -N on back faces
 // when lighting is two-sided.

@@ -1,7 +1,8 @@
-// light_list.wgsl: lights from a storage list, any number of them (the deferred and tiled
-// paths; the forward path's uniform holds MAX_LIGHTS). The list is sorted by kind, as the
+// light_list.wgsl: lights from a storage list, any number of them (the deferred, tiled and
+// forward_list paths; the forward path's uniform holds MAX_LIGHTS). The list is sorted by kind, as the
 // uniform is, so visiting it in order sums in the forward path's order. Which part of it a
-// pixel visits is light_span (deferred.wgsl): every light, or its tile's list (tiled.wgsl).
+// pixel visits is light_span (light_span.wgsl): every light (deferred.wgsl, forward_list.wgsl),
+// or its tile's list (tiled.wgsl).
 
 // group 3: the many-light lists (wgpu_lighting/many_lights.py)
 @group(3) @binding(0) var<storage, read> light_list: array<Light>;
