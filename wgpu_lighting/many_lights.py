@@ -472,7 +472,7 @@ class LightPaths:
         self._write("bounds", prepared.bounds)
         self._write("materials", prepared.materials)
         storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        tile_lights = self._buffer("tile_lights", 4 * max(1, tiles[0] * tiles[1] * capacity), storage)
+        self._buffer("tile_lights", 4 * max(1, tiles[0] * tiles[1] * capacity), storage)  # bound by _light_list_group
         tile_counts = self._buffer("tile_counts", 4 * tiles[0] * tiles[1], storage)
         output = self._output((width, height), fmt)
         group_key = (id(targets), fmt, id(output))
