@@ -261,6 +261,13 @@ def test_background_out_of_range(background, message):
         Scene(objects=(SPHERE,), background=background)
 
 
+def test_camera_and_lighting_must_be_their_types():
+    with rejects("camera: dict is not a Camera"):
+        Scene(objects=(SPHERE,), camera={"eye": (0, 0, 4)})
+    with rejects("lighting: str is not a Lighting"):
+        Scene(objects=(SPHERE,), lighting="toon")
+
+
 def test_no_objects():
     with rejects("objects: the scene has no objects to draw"):
         Scene(objects=())

@@ -257,7 +257,8 @@ def test_normal_matrix_scale_stays_in_float32(s):
     n = np.float32([1.0, 0.0, 0.0])
     assert np.isfinite(ours).all() and 1.0 / np.sqrt(3) <= np.abs(ours).max() <= np.sqrt(3)
     naive_n = naive @ n
-    squared = np.float32((naive_n * naive_n).sum())
+    with np.errstate(over="ignore", under="ignore"):  # the naive square is meant to leave float32
+        squared = np.float32((naive_n * naive_n).sum())
     denormal = squared < np.finfo(np.float32).tiny  # llvmpipe flushes these to 0 (SPEC.md section 7)
     assert denormal or not np.isfinite(squared), "naive |n|^2 under- or overflows float32"
     ours_n = ours @ n

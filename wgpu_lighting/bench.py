@@ -12,8 +12,8 @@ and measures two things:
 
 The axes (:data:`AXES`): evaluation frequency, tessellation (about 100 to 1M triangles),
 reflection model, lights (directional, point, spot, all three), resolution (256 to 2048),
-MSAA (1, 4) and shader variant (specialised or the all-features baseline, and the shader
-approximations when the renderer offers them). The full product is far too large for two
+MSAA (1, 4), shader variant (specialised or the all-features baseline) and shader
+approximation (:data:`wgpu_lighting.variants.APPROXIMATIONS`). The full product is far too large for two
 CPU cores, so :func:`plan` sweeps frequency x tessellation on every scene (the grid that
 matters) and every other axis one at a time around a base point (:data:`BASE`), always under
 both frequencies. ``quick`` is a tiny subset for tests and smoke runs.
@@ -37,16 +37,15 @@ import os
 import platform
 import subprocess
 import sys
-import tempfile
 import time
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import __version__, compare, truth
+from . import __version__, atomic, compare, truth
 from .scene import BuiltinMesh, Camera, Lighting, Scene, SceneObject
 from .scenes import CAMERA_OFFSET, GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, rotate
 
@@ -125,20 +124,15 @@ def _both_frequencies(point: Point) -> list[Point]:
 
 
 def approximations(renderer=None) -> tuple[str, ...]:
-    """The shader approximations the renderer can draw, () when it has no such hook.
-
-    The hook looked for: ``variants.APPROXIMATIONS`` (names, the exact one first), a
-    ``ShaderKey.approximation`` field, and an ``approximation=`` keyword of ``Renderer.render``."""
+    """The shader approximations (``variants.APPROXIMATIONS``, the exact one first) the renderer
+    can draw: () for a renderer whose ``render`` takes no ``approximation=`` (moderngl's)."""
     import inspect
 
-    from . import variants
+    from .variants import APPROXIMATIONS
 
-    names = tuple(getattr(variants, "APPROXIMATIONS", ()) or ())
-    if not names or "approximation" not in {f.name for f in fields(variants.ShaderKey)}:
-        return ()
     if renderer is not None and "approximation" not in inspect.signature(renderer.render).parameters:
         return ()
-    return names
+    return APPROXIMATIONS
 
 
 def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[tuple[Point, tuple[str, ...]]]:
@@ -302,7 +296,7 @@ def error_against(reference: truth.Truth, image: np.ndarray, background: Sequenc
     footprint = (reference.image[..., :3] - rendered)[either]
     only_truth = int((reference.covered & ~covered).sum())
     only_render = int((covered & ~reference.covered).sum())
-    union = int((reference.covered | covered).sum())
+    union = int(either.sum())
     return {
         "compared_px": result.compared,
         "rmse_255": result.rmse * 255.0,
@@ -421,7 +415,6 @@ SIDE_BY_SIDE_POINT = Point("sphere", "per_pixel", sphere_segments(16_000))
 _STARTUP_SCRIPT = r"""
 import json, sys, time
 t0 = time.perf_counter()
-from dataclasses import fields
 from wgpu_lighting.bench import Point, bench_scene
 backend, spec = sys.argv[1], json.loads(sys.argv[2])
 point = Point(**spec)
@@ -737,19 +730,6 @@ def markdown(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _atomic_save_figure(figure, path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            figure.savefig(f, format="png", dpi=110)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
 def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path: Path, quick: bool = False) -> Path:
     """Error (RMSE) against GPU time for one scene, log-log, with its Pareto front marked."""
     import matplotlib
@@ -798,7 +778,7 @@ def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path:
     axes.legend(fontsize=8, loc="best")
     figure.tight_layout()
     try:
-        return _atomic_save_figure(figure, path)
+        return atomic.write_with(path, lambda file: figure.savefig(file, format="png", dpi=110))
     finally:
         plt.close(figure)
 
@@ -812,22 +792,13 @@ def write_outputs(report: dict[str, Any], out: Path, quick: bool = False) -> dic
     out.mkdir(parents=True, exist_ok=True)
     rows = report["points"]
     paths = {
-        "csv": compare.write_text(out / "results.csv", csv_text(rows)),
-        "json": compare.write_text(out / "results.json", json.dumps(_clean(report), indent=2) + "\n"),
-        "md": compare.write_text(out / "results.md", "# Benchmark results\n\n" + markdown(report)),
+        "csv": atomic.write_text(out / "results.csv", csv_text(rows)),
+        "json": atomic.write_text(out / "results.json", json.dumps(_clean(report), indent=2) + "\n"),
+        "md": atomic.write_text(out / "results.md", "# Benchmark results\n\n" + markdown(report)),
     }
     for scene, front in report["pareto"].items():
         paths[f"plot_{scene}"] = plot(rows, scene, front, out / f"error_vs_time_{scene}.png", quick)
-    _readable(paths.values())
     return paths
-
-
-def _readable(paths: Iterable[Path]) -> None:
-    """Temporary files are created 0600; give the results the permissions of a normal file."""
-    umask = os.umask(0)
-    os.umask(umask)
-    for path in paths:
-        os.chmod(path, 0o666 & ~umask)
 
 
 def update_doc(doc: Path, report: dict[str, Any]) -> Path:
@@ -838,7 +809,7 @@ def update_doc(doc: Path, report: dict[str, Any]) -> Path:
     head, rest = text.split(DOC_BEGIN, 1)
     _, tail = rest.split(DOC_END, 1)
     body = markdown(report)
-    return compare.write_text(doc, f"{head}{DOC_BEGIN}\n\n{body}\n{DOC_END}{tail}")
+    return atomic.write_text(doc, f"{head}{DOC_BEGIN}\n\n{body}\n{DOC_END}{tail}")
 
 
 # --- the run ------------------------------------------------------------------------------------

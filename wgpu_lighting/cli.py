@@ -21,7 +21,7 @@ import sys
 from typing import Any, Callable
 
 from . import __version__
-from .errors import LightingError
+from .errors import LightingError, SceneError
 from .scene import MAX_LIGHTS, Scene
 
 PROG = "wgpu-lighting"
@@ -85,6 +85,22 @@ def scene_from_argument(text: str) -> Scene:
     return get_scene(text)  # raises: unknown name, with the close matches
 
 
+def _scene_dir(text: str) -> str | None:
+    """The folder relative mesh paths of the scene argument ``text`` start from, if it is a file."""
+    return os.path.dirname(os.path.abspath(text)) if os.path.exists(text) else None
+
+
+def _backends(text: str) -> tuple[str, ...]:
+    """``--backends``: comma-separated names from crosscheck.BACKENDS, at least one."""
+    from .crosscheck import BACKENDS
+
+    backends = tuple(b.strip() for b in text.split(",") if b.strip())
+    unknown = [b for b in backends if b not in BACKENDS]
+    if unknown or not backends:
+        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(BACKENDS)}")
+    return backends
+
+
 # ---------------------------------------------------------------------------------------------
 # info
 
@@ -104,7 +120,10 @@ def run_info(args: argparse.Namespace) -> int:
     from . import info
 
     report = info.gather()
-    print_json(report) if args.json else print(info.format_report(report))
+    if args.json:
+        print_json(report)
+    else:
+        print(info.format_report(report))
     return 0
 
 
@@ -209,7 +228,7 @@ def run_render(args: argparse.Namespace) -> int:
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
     if changes:
         scene = scene.with_lighting(**changes)
-    base_dir = os.path.dirname(os.path.abspath(args.scene)) if os.path.exists(args.scene) else None
+    base_dir = _scene_dir(args.scene)
     if lit or args.path != "forward":
         from .many_lights import choose_path
 
@@ -293,24 +312,18 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_compare(args: argparse.Namespace) -> int:
-    from . import crosscheck
-    from .errors import SceneError
+    from . import atomic, crosscheck
 
-    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
-    unknown = [b for b in backends if b not in crosscheck.BACKENDS]
-    if unknown or not backends:
-        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(crosscheck.BACKENDS)}")
+    backends = _backends(args.backends)
     scene = scene_from_argument(args.scene)
-    base_dir = os.path.dirname(os.path.abspath(args.scene)) if os.path.exists(args.scene) else None
+    base_dir = _scene_dir(args.scene)
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
     print(report.table())
     if args.out:
         written = crosscheck.write_report(report, args.out, json_path=args.json_output)
         print(f"wrote {len(written)} files to {args.out}")
     elif args.json_output:
-        from .compare import write_text
-
-        write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+        atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
     if args.json_output:
         print(f"wrote {args.json_output}")
     return 0 if report.passed else 1
@@ -380,7 +393,7 @@ def run_gallery(args: argparse.Namespace) -> int:
     from . import gallery
 
     if args.size < 16 or args.size > 2048:
-        raise LightingError(f"--size {args.size}: choose between 16 and 2048 pixels")
+        raise SceneError("--size", f"{args.size} is not in [16, 2048] pixels")
     if args.readme_images:
         written, failures = gallery.write_readme_images(args.readme_images, size=min(args.size, 192))
         for path in written:
@@ -399,10 +412,6 @@ def run_gallery(args: argparse.Namespace) -> int:
     verdict = "PASS" if report["passed"] else "FAIL"
     print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}")
     return 0 if report["passed"] else 1
-
-
-COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [add_info, add_scenes, add_scene, add_render, add_compare, add_bench, add_gallery]
-"""The subcommands in help order; each adds its parser and sets ``run``."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -427,31 +436,22 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_hardcases(args: argparse.Namespace) -> int:
-    from . import hardcases
-    from .compare import write_text
-    from .crosscheck import BACKENDS
-    from .errors import SceneError
+    from . import atomic, hardcases
 
-    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
-    unknown = [b for b in backends if b not in BACKENDS]
-    if unknown or not backends:
-        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(BACKENDS)}")
+    backends = _backends(args.backends)
     size = args.size or hardcases.SIZE
     report = hardcases.run_all(backends, size, cases=args.cases)
     print(hardcases.table(report))
     if args.json_output:
-        write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+        atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
         print(f"wrote {args.json_output}")
     if args.markdown:
         command = " ".join([PROG, "hardcases", "--backends", ",".join(backends)]
                            + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
                            + [f"--case {c}" for c in args.cases or []] + ["--markdown", args.markdown])
-        write_text(args.markdown, hardcases.markdown(report, command))
+        atomic.write_text(args.markdown, hardcases.markdown(report, command))
         print(f"wrote {args.markdown}")
     return 0 if report.passed else 1
-
-
-COMMANDS.append(add_hardcases)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -498,9 +498,16 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
 def run_bench_lights(args: argparse.Namespace) -> int:
     from . import atomic, lights_bench
 
-    unknown = set(args.paths) - {"forward", "forward_list", "deferred", "tiled"}
-    if unknown or args.rounds < 1 or not args.counts or min(args.counts) < 1 or min(args.epsilons, default=0) < 0:
-        raise LightingError(f"bad options: paths {sorted(unknown)}, rounds >= 1, counts >= 1, epsilons >= 0")
+    known = ("forward", "forward_list", "deferred", "tiled")
+    unknown = [p for p in args.paths if p not in known]
+    if unknown:
+        raise SceneError("--paths", f"{', '.join(unknown)} is not one of {', '.join(known)}")
+    if args.rounds < 1:
+        raise SceneError("--rounds", f"{args.rounds} must be >= 1")
+    if not args.counts or min(args.counts) < 1:
+        raise SceneError("--counts", "needs at least one count, each >= 1")
+    if min(args.epsilons, default=0) < 0:
+        raise SceneError("--epsilons", f"{min(args.epsilons):g} is negative; each must be >= 0")
     rows = lights_bench.run(args.counts, tuple(e / 255 for e in args.epsilons), size=args.size, rounds=args.rounds,
                             paths=args.paths, seed=args.seed,
                             progress=lambda r: print(f"  {r.count} {r.path} {r.epsilon} ...", file=sys.stderr))
@@ -516,7 +523,10 @@ def run_bench_lights(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS.append(add_bench_lights)
+COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
+    add_info, add_scenes, add_scene, add_render, add_compare, add_bench, add_gallery, add_hardcases, add_bench_lights,
+]
+"""The subcommands in help order; each adds its parser and sets ``run``."""
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -34,7 +34,7 @@ import numpy as np
 from . import compare as metrics
 from . import reference
 from .compare import Comparison, Tolerance
-from .errors import BackendUnavailable, LightingError
+from .errors import LightingError
 from .scene import Scene
 
 BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
@@ -291,9 +291,7 @@ def _render_run(name: str, scene: Scene, size: tuple[int, int], renderer: Any | 
     start = time.perf_counter()
     try:
         renderer = renderer if renderer is not None else get_renderer(name)
-    except BackendUnavailable as error:
-        return BackendRun(name, available=False, error=str(error)), None
-    except LightingError as error:  # e.g. no wgpu adapter of that kind
+    except LightingError as error:  # BackendUnavailable: what to install; or no wgpu adapter of that kind
         return BackendRun(name, available=False, error=str(error)), None
     run = BackendRun(name, available=True, description=str(getattr(renderer, "description", "")))
     gbuffer = None

@@ -165,8 +165,8 @@ FIGURES: tuple[Figure, ...] = (
     Figure(
         "components", "Ambient, diffuse and specular",
         "The Phong model splits reflected light into three terms, and real materials always combine them. "
-        "Ambient alone makes the teapot flat, diffuse gives it shape, specular adds the highlight; each panel "
-        "drops one term by setting its material colour to zero.",
+        "Ambient alone makes the teapot flat, diffuse gives it shape, specular adds the highlight; the first "
+        "three panels each drop one term by setting its material colour to zero.",
         ("shade_lit", "ambient_and_diffuse", "specular_blinn_phong"),
         (
             Panel("ambient-diffuse", "ambient + diffuse", "components", material(specular=(0.0, 0.0, 0.0))),
@@ -417,10 +417,6 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: out[k] for k in COMPARISONS if k in out} | {k: v for k, v in out.items() if k not in COMPARISONS}
 
 
-def _write_png(path: Path, image: np.ndarray) -> Path:
-    return metrics.write_png(path, image)
-
-
 def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]) -> tuple[dict[str, Any], Any]:
     """Cross-check one panel; write its three PNGs under ``out_dir`` (when given). Returns the
     panel's report entry and the cross-check report (for the README composites)."""
@@ -450,12 +446,12 @@ def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, ren
         for name in BACKENDS:
             if runs.get(name) is not None and runs[name].image is not None:
                 images[name] = (folder / f"{panel.slug}-{name}.png").as_posix()
-                _write_png(out_dir / images[name], runs[name].image)
+                metrics.write_png(out_dir / images[name], runs[name].image)
         a, b = (runs.get(n) for n in BACKENDS)
         if a is not None and b is not None and a.image is not None and b.image is not None:
             heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
             images["diff"] = (folder / f"{panel.slug}-diff.png").as_posix()
-            _write_png(out_dir / images["diff"], heat)
+            metrics.write_png(out_dir / images["diff"], heat)
     entry.update(passed=not failures, failures=failures, images=images, metrics=_panel_metrics(data), crosscheck=data,
                  band_edge_pixels_excluded=excluded, seconds=round(time.perf_counter() - start, 3))
     return entry, report
@@ -601,7 +597,7 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
         for slug in slugs:
             panel, report = panel_report(figure_id, slug)
             tiles.append(_labelled(report.runs["wgpu"].image, _ascii(panel.label)))
-        written.append(_write_png(out / f"{stem}.png", _grid(tiles, columns)))
+        written.append(metrics.write_png(out / f"{stem}.png", _grid(tiles, columns)))
     stem, figure_id, slug = README_CROSSCHECK
     panel, report = panel_report(figure_id, slug)
     a, b = report.runs["wgpu"], report.runs["moderngl"]
@@ -609,5 +605,5 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
     pair = report.pairs[("wgpu", "moderngl")]
     tiles = [_labelled(a.image, "WebGPU (lavapipe)"), _labelled(b.image, "OpenGL (llvmpipe)"),
              _labelled(heat, f"difference x{255 / DIFF_LEVELS:.0f}: max {pair.max_abs_255:.0f}/255")]
-    written.append(_write_png(out / f"{stem}.png", _grid(tiles, 3)))
+    written.append(metrics.write_png(out / f"{stem}.png", _grid(tiles, 3)))
     return written, failures

@@ -676,14 +676,14 @@ def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | 
         tm = scene.geometry[geometry_name]
         if not hasattr(tm, "faces") or len(tm.faces) == 0:
             continue  # point clouds and paths have nothing to draw
-        m = np.asarray(world_from_node, dtype=np.float64)
-        positions = np.asarray(tm.vertices, dtype=np.float64) @ m[:3, :3].T + m[:3, 3]
+        world_from_node = np.asarray(world_from_node, dtype=np.float64)
+        positions = np.asarray(tm.vertices, dtype=np.float64) @ world_from_node[:3, :3].T + world_from_node[:3, 3]
         indices = np.asarray(tm.faces, dtype=np.int64)
         normals = None
         # trimesh keeps normals read from the file in its cache, and would compute them otherwise
         if "vertex_normals" in tm._cache:
-            normals = np.asarray(tm.vertex_normals, dtype=np.float64) @ normal_matrix(m).T
-        if is_mirrored(m):
+            normals = np.asarray(tm.vertex_normals, dtype=np.float64) @ normal_matrix(world_from_node).T
+        if is_mirrored(world_from_node):
             indices = indices[:, ::-1]
         parts.append((positions, indices, normals))
     return parts

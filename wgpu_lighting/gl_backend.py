@@ -59,6 +59,7 @@ class Timing:
     wall_ms: float
     gpu_ms: float | None = None
 
+
 # The GLSL names of the WGSL bindings: ``object`` became ``object_`` (layout.glsl_std140).
 _INSTANCE = {"frame": "frame", "lights": "lights", "toon": "toon", "object": "object_"}
 _GENERATED_MARK = "// ---- generated from wgpu_lighting/layout.py below this line: do not edit ----\n"

@@ -83,9 +83,6 @@ class HardCase:
     float_bound: float = FLOAT_BOUND
     unorm_bound: float = UNORM_BOUND
     bound_note: str = ""
-    error_scale: float = 1.0
-    """Errors are relative to max(error_scale, |ref|): a case that multiplies float32's
-    rounding by a large factor (attenuation capped at 1e6) is judged on that factor's scale."""
     derive: Callable[[Scene], Scene] | None = None
     build: Callable[[], Scene] | None = None
     ambiguous: Callable[[Scene, Any], np.ndarray] | None = None
@@ -105,8 +102,6 @@ class HardCase:
         if self.validate is not None:
             return "SceneError naming the field"
         text = f"float rel <= {self.float_bound:.0e}, rgba8 <= {self.unorm_bound:g}/255"
-        if self.error_scale != 1.0:
-            text = text.replace("float rel", f"float err / max({self.error_scale:g}, |ref|)")
         return text + (f" ({self.bound_note})" if self.bound_note else "")
 
 
@@ -182,15 +177,12 @@ def toon_threshold_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
     return near & ~exact & gbuffer.covered
 
 
-def _float_image(renderer: Any, scene: Scene, size) -> np.ndarray:
-    return renderer.render_float(scene, size)
-
-
 # --- the case-specific expectations -----------------------------------------------------------
 
-def _sphere_local_normals(ctx: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(mask, gpu n_view, exact sphere normal in view space by the inverse transpose) for object 0,
-    a unit sphere: the local normal at a pixel is its local position's direction."""
+def _sphere_local_normals(ctx: Context) -> tuple[np.ndarray, ...]:
+    """(mask, gpu n_view, exact sphere normal in view space by the inverse transpose, exact local
+    normal, upper 3x3 of view_from_local) for object 0, a unit sphere: the local normal at a
+    pixel is its local position's direction."""
     view_from_local, _, _ = layout.object_matrices(ctx.scene, ctx.scene.objects[0])
     m3 = view_from_local[:3, :3]
     mask = ctx.gbuffer.covered & (ctx.gbuffer.object_index == 0)
@@ -236,8 +228,8 @@ def expect_singular_disc_normal(ctx: Context):
     n = ctx.gbuffer.normal[ctx.gbuffer.covered].astype(np.float64)
     off = float(np.abs(np.abs(reference.dot(n, disc)) - 1.0).max()) if len(n) else 1.0
     try:
-        np.seterr(all="ignore")
-        naive = np.linalg.inv(view_from_local[:3, :3]).T
+        with np.errstate(all="ignore"):
+            naive = np.linalg.inv(view_from_local[:3, :3]).T
         naive_finite = float(np.isfinite(naive).all())
     except np.linalg.LinAlgError:
         naive_finite = 0.0
@@ -456,7 +448,6 @@ def expect_mesh_normals_finite(ctx: Context):
     mesh = geometry.resolve_mesh(ctx.scene.objects[0])
     finite = bool(np.isfinite(mesh.normals).all())
     unit = float(np.abs(np.linalg.norm(mesh.normals, axis=1) - 1).max())
-    naive = geometry.face_normals(mesh.positions, mesh.indices)
     with np.errstate(all="ignore"):
         e1 = mesh.positions[mesh.indices[:, 1]] - mesh.positions[mesh.indices[:, 0]]
         e2 = mesh.positions[mesh.indices[:, 2]] - mesh.positions[mesh.indices[:, 0]]
@@ -689,7 +680,7 @@ def _validation_result(case: HardCase, backend: str) -> BackendResult:
     path, message = case.validate()
     if not message:
         return BackendResult(backend, False, failures=[f"accepted: no SceneError for {path}"], note="accepted")
-    if not message.startswith(path + ":") and f" {path}:" not in message and path not in message:
+    if path not in message:
         return BackendResult(backend, False, failures=[f"error does not name {path}: {message}"], note=message)
     return BackendResult(backend, True, note=f"rejected: {message}")
 
@@ -708,7 +699,7 @@ def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = 
         gbuffer = renderer.render_gbuffer(per_pixel, size)
         image = renderer.render_float(per_pixel, size)
         unorm = renderer.render(per_pixel, size)
-        extra_float = [renderer.render_float(scene, size)] if scene is not per_pixel and scene.lighting.frequency != "per_pixel" else []
+        extra_float = [renderer.render_float(scene, size)] if scene.lighting.frequency != "per_pixel" else []
     except LightingError as error:
         return BackendResult(backend, False, failures=[f"render failed: {error}"], seconds=time.perf_counter() - start)
     measured: dict[str, float] = {}
@@ -728,7 +719,7 @@ def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = 
         judged &= ~skip
         measured["ambiguous_px"] = int(skip.sum())
     with np.errstate(invalid="ignore"):
-        relative = np.abs(image.astype(np.float64) - want) / np.maximum(case.error_scale, np.abs(want))
+        relative = np.abs(image.astype(np.float64) - want) / np.maximum(1.0, np.abs(want))
         unorm_err = np.abs(unorm / 255.0 - np.clip(want, 0.0, 1.0)) * 255
     measured["float_rel"] = float(np.nan_to_num(relative[judged], nan=np.inf).max()) if judged.any() else 0.0
     measured["unorm_255"] = float(unorm_err[judged].max()) if judged.any() else 0.0

@@ -1,4 +1,4 @@
-"""Speed against error of the three lighting paths as the light count grows
+"""Speed against error of the many-light paths as the light count grows
 (``wgpu-lighting bench-lights``).
 
 For each light count, :func:`~wgpu_lighting.many_lights.many_lights` (seeded) is drawn by the
@@ -88,14 +88,7 @@ def run(counts: Sequence[int] = COUNTS, epsilons: Sequence[float] = EPSILONS, *,
 def crossover(rows: Sequence[Row], epsilon: float) -> int | None:
     """The smallest light count from which tiled (at ``epsilon``) is faster (GPU time) than
     deferred at every measured count."""
-    by = {(r.count, r.path, r.epsilon): r for r in rows}
-    counts = sorted({r.count for r in rows})
-    faster = [c for c in counts if (c, "tiled", epsilon) in by and (c, "deferred", None) in by
-              and _ms(by[(c, "tiled", epsilon)]) < _ms(by[(c, "deferred", None)])]
-    for c in counts:
-        if all(k in faster for k in counts if k >= c):
-            return c
-    return None
+    return faster_from(rows, "tiled", "deferred", epsilon)
 
 
 def faster_from(rows: Sequence[Row], path: str, than: str, epsilon: float | None = None,

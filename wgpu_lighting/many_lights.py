@@ -480,12 +480,11 @@ class LightPaths:
         if groups is None:
             buffers = self._buffers
             views = [t.create_view() for t in targets.resolved]
-            whole = _whole
             gbuffer_group = self.device.create_bind_group(
                 label="deferred bind group", layout=self._gbuffer_layouts[fmt], entries=[
                     {"binding": 0, "resource": views[0]}, {"binding": 1, "resource": views[1]},
-                    {"binding": 2, "resource": whole(buffers["materials"])},
-                    {"binding": 3, "resource": whole(buffers["deferred"])},
+                    {"binding": 2, "resource": _whole(buffers["materials"])},
+                    {"binding": 3, "resource": _whole(buffers["deferred"])},
                     {"binding": 4 if fmt == "rgba8unorm" else 5, "resource": output.create_view()}])
             list_group = self._light_list_group()
             groups = (gbuffer_group, list_group, targets)  # targets kept: its id must not be reused

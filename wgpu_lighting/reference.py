@@ -42,8 +42,9 @@ do the same with one ``select``:
 - **Powers**: x^0 = 1 for every x >= 0, including 0 (:func:`safe_pow`); GPU pow(0, 0) is 0 on
   llvmpipe (SPEC.md section 7), so the shaders must do the same test.
 - **Spot cone edge**: cos = cos(cutoff) counts as inside (the rule is ``< cos(cutoff) -> 0``).
-  ``EyeLight.cos_cutoff`` is math.cos of the cutoff, and cos(90 deg) is 6.1e-17 there, so a
-  point exactly 90 deg off the axis of a 90-degree spot falls just outside.
+  ``EyeLight.cos_cutoff`` is :func:`~wgpu_lighting.transforms.cos_degrees` of the cutoff, exactly
+  0 at 90 deg (math.cos gives 6e-17), so a point exactly 90 deg off the axis of a 90-degree
+  spot is inside.
 - **NaN or Inf** in ``p_view`` or ``n_view`` raises :class:`SceneError` naming the index.
 
 Evaluation frequency (SPEC.md section 3): :func:`shade` is the per-pixel evaluation (also the
@@ -382,7 +383,7 @@ def _in_chunks(evaluate: Callable[..., np.ndarray], *arrays: np.ndarray) -> np.n
 def shade_vertices(p_view: Any, n_view: Any, lights: Sequence[EyeLight], material: Material, lighting: Lighting,
                    back_material: Material | None = None, *, clamp: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Per-vertex (Gouraud) colours, (front_rgba, back_rgba), each (..., 4), clamped to [0, 1]
-    before the caller interpolates them, as fixed-function OpenGL did.
+    (unless ``clamp=False``) before the caller interpolates them, as fixed-function OpenGL did.
 
     The back colour uses the back material and the negated normal when ``lighting.two_sided``;
     one-sided lighting returns the front array twice, so a caller can always pick per fragment

@@ -1,4 +1,7 @@
-"""The WebGPU renderer: the only module that owns wgpu objects for drawing.
+"""The WebGPU renderer: it owns the device and every object of the forward draw.
+
+:mod:`wgpu_lighting.many_lights` (deferred, tiled, forward_list) and
+:mod:`wgpu_lighting.gpu_normals` add their compute passes on the same device.
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
 shader modules and pipelines (keyed by :class:`~wgpu_lighting.variants.ShaderKey`, target
@@ -53,8 +56,9 @@ _SHADER_STAGES = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT | wgpu.Shad
 @dataclass
 class Timing:
     """The last frame's times in milliseconds: ``wall_ms`` from the call to the returned array
-    (CPU work, GPU work and readback); ``gpu_ms`` between the render pass's begin and end
-    timestamps (None when the adapter has no timestamp-query)."""
+    (CPU work, GPU work and readback); ``gpu_ms`` from the render pass's begin timestamp to the
+    end of the frame's last pass (the render pass, or the deferred and tiled paths' last compute
+    pass; None when the adapter has no timestamp-query)."""
 
     wall_ms: float
     gpu_ms: float | None
@@ -193,7 +197,7 @@ class Renderer:
         # Pipeline layouts of render outputs that bind more groups than frame and object
         # (many_lights.LightPaths registers forward_list's: its count and light list).
         self._render_layouts: dict[str, Any] = {}
-        # Cull faces only where it cannot change the image (see _cull_modes); False draws every
+        # Cull faces only where it cannot change the image (see _cull_mode); False draws every
         # face, as OpenGL does by default (the benchmark's "before").
         self.cull_hidden_faces = True
         self._guarded(self._create_fixed_objects)

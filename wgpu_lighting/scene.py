@@ -189,10 +189,8 @@ class Camera:
         if not 0.0 < self.fov_y < 180.0:
             raise SceneError("fov_y", f"{checks._fmt(self.fov_y)} is not in (0, 180)")
         _set(self, "ortho_height", checks.positive("ortho_height", self.ortho_height))
-        near = checks.real("near", self.near)
+        near = checks.positive("near", self.near)
         far = checks.real("far", self.far)
-        if near <= 0.0:
-            raise SceneError("near", f"{checks._fmt(near)} must be > 0")
         if near >= far:
             raise SceneError("far", f"{checks._fmt(far)} must be greater than near ({checks._fmt(near)})")
         _set(self, "near", near)
@@ -260,9 +258,9 @@ class SceneObject:
             raise SceneError("mesh", f"{type(self.mesh).__name__} is not a BuiltinMesh, MeshFile or Mesh")
         _set(self, "model", checks.matrix4("model", self.model))
         if not isinstance(self.material, Material):
-            raise SceneError("material", "is not a Material")
+            raise SceneError("material", f"{type(self.material).__name__} is not a Material")
         if self.back_material is not None and not isinstance(self.back_material, Material):
-            raise SceneError("back_material", "is not a Material")
+            raise SceneError("back_material", f"{type(self.back_material).__name__} is not a Material")
         checks.choice("normals", self.normals, NORMAL_SOURCES)
         checks.text("name", self.name)
 
@@ -346,6 +344,10 @@ class Scene:
             if not isinstance(light, (DirectionalLight, PointLight, SpotLight)):
                 raise SceneError(f"lights[{i}]", f"{type(light).__name__} is not a light")
             _under(f"lights[{i}]", light.__post_init__)
+        if not isinstance(self.camera, Camera):
+            raise SceneError("camera", f"{type(self.camera).__name__} is not a Camera")
+        if not isinstance(self.lighting, Lighting):
+            raise SceneError("lighting", f"{type(self.lighting).__name__} is not a Lighting")
         if self.lighting.model == "toon" and not lights:
             raise SceneError("lighting.model", "toon needs at least one light for its intensity")
         _set(self, "objects", objects)

@@ -234,10 +234,8 @@ def _check_builtin_names(path: str, name: str, params: dict[str, Any]) -> None:
     """Unknown mesh names and parameters are reported at load time, under their keys; the
     values are checked by geometry when the mesh is built. geometry is imported here, when
     needed, so that this module does not depend on it at import time."""
-    try:
-        from .geometry import BUILTIN_MESHES
-    except ImportError:  # pragma: no cover - geometry is part of the package
-        return
+    from .geometry import BUILTIN_MESHES
+
     if name not in BUILTIN_MESHES:
         known = tuple(BUILTIN_MESHES)
         raise SceneError(_join(path, "builtin"), f"{name!r} is not a built-in mesh; known: {', '.join(known)}")
@@ -270,12 +268,10 @@ def save_scene(scene: Scene, path: PathLike) -> None:
 def scene_to_dict(scene: Scene, base_dir: PathLike | None = None) -> dict[str, Any]:
     """The TOML document of ``scene`` as plain dicts and lists (every key written)."""
     doc: dict[str, Any] = {"name": scene.name, "description": scene.description, "background": list(scene.background)}
-    if not scene.lights:
-        doc["lights"] = []  # say "no lights"; a missing array would mean Scene's default light
     doc["camera"] = _fields(scene.camera)
     doc["lighting"] = _fields(scene.lighting)
-    if scene.lights:
-        doc["lights"] = [{"kind": light.kind, **_fields(light)} for light in scene.lights]
+    # always written: an empty array says "no lights", a missing one would mean Scene's default light
+    doc["lights"] = [{"kind": light.kind, **_fields(light)} for light in scene.lights]
     doc["objects"] = [_object_dict(f"objects[{i}]", obj, base_dir) for i, obj in enumerate(scene.objects)]
     return doc
 

@@ -5,7 +5,8 @@ gallery share.
 name to its :class:`SceneEntry` (name, one-line description, factory, tags) in a fixed order.
 Tags group the scenes for callers that want a family: ``grid`` (every reflection model x
 frequency on one sphere), ``readme`` (the first picture), ``light-kind``, ``lecture`` (the
-lecture's figures), ``normals``, ``two-sided``, ``multi-object``. Any scene gives the others by
+lecture's figures), ``normals``, ``two-sided``, ``multi-object``, ``gallery`` (the gallery's base
+scenes) and ``hard-case`` (SPEC.md section 8). Any scene gives the others by
 ``scene.with_lighting(model=..., frequency=...)``; :func:`grid_scene_name` names the grid's.
 
 Every camera is moved off the axes by a small odd offset (:data:`CAMERA_OFFSET`) so that no
@@ -162,10 +163,10 @@ COARSE_SPHERE = BuiltinMesh.of("uv_sphere", segments=10, rings=5)
 PLANE = BuiltinMesh.of("plane")
 
 
-def _floor(y: float = -1.0, size: float = 4.0) -> SceneObject:
-    """The built-in plane (the x-y square [-1, 1]^2 facing +z) laid down facing +y, half-width ``size``."""
+def _floor(y: float = -1.0, size: float = 4.0, mesh: BuiltinMesh = PLANE) -> SceneObject:
+    """A built-in plane (the x-y square [-1, 1]^2 facing +z) laid down facing +y, half-width ``size``."""
     model = compose(translate(0.0, y, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(size, size, 1.0))
-    return SceneObject(PLANE, model=model, material=FLOOR, name="floor")
+    return SceneObject(mesh, model=model, material=FLOOR, name="floor")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -375,10 +376,8 @@ SPOT_FROM_ABOVE = _aimed_spot((0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=2
 
 def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting(), sphere_model=SMALL_SPHERE_ASIDE) -> Scene:
     """A blue sphere on a floor, seen from the front and above: the light-kind family's camera."""
-    model = compose(translate(0.0, -1.0, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(4.0, 4.0, 1.0))
     return Scene(
-        objects=(SceneObject(sphere, model=sphere_model, material=BLUE_PLASTIC, name="sphere"),
-                 SceneObject(floor, model=model, material=FLOOR, name="floor")),
+        objects=(SceneObject(sphere, model=sphere_model, material=BLUE_PLASTIC, name="sphere"), _floor(mesh=floor)),
         lights=tuple(lights),
         camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         lighting=lighting,
@@ -640,9 +639,10 @@ FAR_AWAY = 1.0e5
 @_register("hard_far_from_origin", "A sphere 1e5 units from the origin, camera and light beside it", "hard-case")
 def _hard_far_from_origin() -> Scene:
     far = FAR_AWAY
+    dx, dy, _ = CAMERA_OFFSET
     obj = SceneObject(SPHERE, model=translate(far, far, 0.0), material=WHITE_CERAMIC, name="sphere")
     return Scene(objects=(obj,), lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
-                 camera=Camera(eye=(far + 0.0137, far + 0.0093 + 0.45, 3.9), target=(far + 0.0137, far + 0.0093, 0.0)),
+                 camera=Camera(eye=(far + dx, far + dy + 0.45, 3.9), target=(far + dx, far + dy, 0.0)),
                  background=BACKGROUND)
 
 

@@ -95,17 +95,17 @@ class EyeLight:
 
 
 def eye_light(light: Light, view_from_world_: np.ndarray) -> EyeLight:
-    rot = view_from_world_[:3, :3]
+    view_from_world_3x3 = view_from_world_[:3, :3]  # moves directions: no translation
     colours = {name: np.array(getattr(light, name), dtype=np.float64) for name in ("ambient", "diffuse", "specular")}
     if isinstance(light, DirectionalLight):
-        direction = _unit(rot @ _unit(np.array(light.direction, dtype=np.float64)))
+        direction = _unit(view_from_world_3x3 @ _unit(np.array(light.direction, dtype=np.float64)))
         return EyeLight("directional", np.append(direction, 0.0), np.array([0.0, 0.0, -1.0]), -1.0, 0.0,
                         np.array([1.0, 0.0, 0.0]), **colours)
     position = (view_from_world_ @ np.append(np.array(light.position, dtype=np.float64), 1.0))
     position[3] = 1.0
     attenuation = np.array(light.attenuation, dtype=np.float64)
     if isinstance(light, SpotLight) and light.spot_cutoff != 180.0:
-        axis = _unit(rot @ _unit(np.array(light.spot_direction, dtype=np.float64)))
+        axis = _unit(view_from_world_3x3 @ _unit(np.array(light.spot_direction, dtype=np.float64)))
         return EyeLight("spot", position, axis, cos_degrees(light.spot_cutoff), light.spot_exponent,
                         attenuation, **colours)
     assert isinstance(light, (PointLight, SpotLight))
@@ -120,10 +120,6 @@ def eye_lights(scene: Scene) -> tuple[EyeLight, ...]:
 
 def effective_light_kinds(scene: Scene) -> frozenset[str]:
     """Light kinds as the shaders see them (a 180-degree spot is a point light)."""
-    kinds = set()
-    for light in scene.lights:
-        if isinstance(light, SpotLight) and light.spot_cutoff == 180.0:
-            kinds.add("point")
-        else:
-            kinds.add(light.kind)
-    return frozenset(kinds)
+    return frozenset(
+        "point" if isinstance(light, SpotLight) and light.spot_cutoff == 180.0 else light.kind for light in scene.lights
+    )

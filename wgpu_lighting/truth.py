@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import inspect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -415,14 +415,10 @@ def analytic_truth(scene: Scene, size: Sequence[int],
 def fine_mesh_truth(scene: Scene, size: Sequence[int], renderer, fine_object: SceneObject | None = None) -> Truth:
     """The per-pixel reference on a fine tessellation: the renderer's G-buffer of ``scene`` (with
     ``scene.objects[0]`` replaced by ``fine_object`` when given) lit by the reference."""
-    from dataclasses import replace
-
     if fine_object is not None:
         scene = replace(scene, objects=(fine_object,) + tuple(scene.objects[1:]))
     gbuffer = renderer.render_gbuffer(scene, tuple(size))
-    position = np.asarray(gbuffer.position, dtype=np.float64)
-    normal = np.asarray(gbuffer.normal, dtype=np.float64)
-    colour = _shade_hits(scene, position, normal, gbuffer.object_index)
+    colour = reference.shade_gbuffer(scene, gbuffer)
     triangles = sum(geometry.resolve_mesh(obj).triangle_count for obj in scene.objects)
     return Truth(colour, gbuffer.covered, gbuffer.covered, f"per-pixel reference on a {triangles}-triangle mesh", 1)
 

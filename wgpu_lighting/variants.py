@@ -117,8 +117,8 @@ class ShaderKey:
                 raise ValueError(f"the {FORWARD_LIST} output is per_pixel only (its list binds a read_write buffer)")
             kinds = LIGHT_KINDS
         elif self.model == ALL:
-            kinds, two = LIGHT_KINDS, True
-            object.__setattr__(self, "two_sided", two)
+            kinds = LIGHT_KINDS
+            object.__setattr__(self, "two_sided", True)
         elif self.model == "toon":
             kinds = ()
         elif self.model not in REFLECTION_MODELS:

@@ -1,4 +1,4 @@
-// light_directional.wgsl: a light at infinity (position.w = 0), lights[0, directional_end).
+// light_directional.wgsl: a light at infinity (position.w = 0), lights.items[0, directional_end).
 
 // L = normalize(position.xyz), the same everywhere; nothing attenuates it.
 // normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).

@@ -1,4 +1,4 @@
-// light_point.wgsl: a positional light shining in every direction, lights[directional_end, point_end).
+// light_point.wgsl: a positional light shining in every direction, lights.items[directional_end, point_end).
 
 fn point_light(light: Light, s: Surface) -> Incident {
     let towards = towards_light(light.position.xyz, s);

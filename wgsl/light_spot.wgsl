@@ -1,4 +1,4 @@
-// light_spot.wgsl: a positional light limited to a cone, lights[point_end, spot_end).
+// light_spot.wgsl: a positional light limited to a cone, lights.items[point_end, spot_end).
 
 // 0 outside the cone (dot(-L, axis) < cos(cutoff); the edge itself is inside), else
 // max(dot(-L, axis), 0)^spot_exponent: OpenGL 2.1 spec section 2.14.1.

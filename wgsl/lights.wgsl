@@ -13,12 +13,12 @@ struct Incident {
 
 // L and d for a positional light. At d = 0 the direction is undefined; reference.py takes
 // L = N (the light touches the lit side), and so does this.
-// normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).
 struct TowardsLight {
     l_view: vec3<f32>,
     distance: f32,
 }
 
+// normalize_per_light is normalize_or_zero (a benchmark variant may approximate it).
 fn towards_light(position_view: vec3<f32>, s: Surface) -> TowardsLight {
     let to_light = position_view - s.p_view;
     let d = length(to_light);

@@ -12,8 +12,8 @@ const MASK_WORDS: u32 = 128u;      // CULL_BATCH / 32
 // Depths (-z_view > 0) as bits: positive floats order as their bit patterns do.
 var<workgroup> depth_near_bits: atomic<u32>;
 var<workgroup> depth_far_bits: atomic<u32>;
-var<workgroup> hit_mask: array<atomic<u32>, 128>;
-var<workgroup> word_start: array<u32, 128>;
+var<workgroup> hit_mask: array<atomic<u32>, MASK_WORDS>;
+var<workgroup> word_start: array<u32, MASK_WORDS>;
 var<workgroup> listed: u32;
 
 struct Box {
@@ -77,7 +77,7 @@ fn cs_tile_cull(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
         }
     }
     workgroupBarrier();
-    let covered = atomicLoad(&depth_far_bits) != 0u;  // no pixel of the tile holds an object: list nothing
+    let covered = atomicLoad(&depth_far_bits) != 0u;  // false: no pixel of the tile holds an object, list nothing
     let box = tile_box(tile_xy.xy, bitcast<f32>(atomicLoad(&depth_near_bits)), bitcast<f32>(atomicLoad(&depth_far_bits)));
     let tile = tile_xy.y * deferred.tiles_x + tile_xy.x;
     for (var batch = 0u; batch < deferred.light_count; batch = batch + CULL_BATCH) {
