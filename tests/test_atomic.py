@@ -36,3 +36,9 @@ def test_a_float_image_is_refused_rather_than_wrapped(tmp_path):
     with pytest.raises(TypeError, match="uint8"):
         atomic.write_png(tmp_path / "f.png", np.zeros((2, 2, 4), np.float32))
     assert not list(tmp_path.iterdir())
+
+
+def test_an_image_of_the_wrong_shape_is_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match=r"HxW, HxWx3 or HxWx4 image, got shape \(2, 2, 2\)"):
+        atomic.write_png(tmp_path / "two.png", np.zeros((2, 2, 2), np.uint8))
+    assert not list(tmp_path.iterdir())

@@ -59,7 +59,10 @@ def write_png(path: str | os.PathLike, pixels: np.ndarray) -> Path:
     pixels = np.ascontiguousarray(pixels)
     if pixels.dtype != np.uint8:
         raise TypeError(f"write_png needs uint8 pixels, got {pixels.dtype}")
-    mode = {2: "L"}.get(pixels.ndim) or {3: "RGB", 4: "RGBA"}[pixels.shape[2]]
+    channels = 1 if pixels.ndim == 2 else (pixels.shape[2] if pixels.ndim == 3 else 0)
+    mode = {1: "L", 3: "RGB", 4: "RGBA"}.get(channels)
+    if mode is None or pixels.ndim == 3 and channels == 1:
+        raise ValueError(f"write_png needs an HxW, HxWx3 or HxWx4 image, got shape {pixels.shape}")
     return write_with(path, lambda file: Image.fromarray(pixels, mode).save(file, format="PNG"))
 
 

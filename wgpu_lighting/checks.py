@@ -85,7 +85,7 @@ def matrix4(field: str, value: Any) -> tuple[tuple[float, ...], ...]:
     """A 4x4 matrix given as four rows of four numbers (row-major, column vectors: p' = M p)."""
     if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
         raise SceneError(field, f"{value!r} is not a 4x4 matrix")
-    rows = [list(r) if isinstance(r, Iterable) else r for r in value]
+    rows = [list(r) if isinstance(r, Iterable) and not isinstance(r, (str, bytes)) else r for r in value]
     if len(rows) != 4:
         raise SceneError(field, f"has {len(rows)} rows; a 4x4 matrix needs 4")
     return tuple(vector(f"{field}[{i}]", r, 4) for i, r in enumerate(rows))

@@ -7,14 +7,10 @@ float safe_pow(float base, float exponent) {
     return exponent == 0.0 ? 1.0 : pow(max(base, 0.0), exponent);
 }
 
-// v / |v|, or zero for the zero vector (normalize(0) is NaN). When |v|^2 is near the
-// denormal range (llvmpipe flushes denormals to zero), dividing by the largest component
-// first keeps tiny scenes' vectors unit instead of zero.
+// v / |v|, or zero for the zero vector (normalize(0) is NaN). Dividing by the largest
+// component first keeps |v|^2 out of the denormal range, which llvmpipe flushes to zero, so
+// tiny scenes still get unit vectors.
 vec3 normalize_or_zero(vec3 v) {
-    float length_squared = dot(v, v);
-    if (length_squared > 1e-30) {
-        return v / sqrt(length_squared);  // the common case, far from denormals
-    }
     float largest = max(max(abs(v.x), abs(v.y)), abs(v.z));
     if (largest == 0.0) {
         return vec3(0.0);
