@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import reference, scenes
-from wgpu_lighting.many_lights import (AUTO_DEFERRED_FROM, AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, light_bounds, light_reach,
+from wgpu_lighting.many_lights import (AUTO_DEFERRED_FROM, AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, epsilon_for_budget, light_bounds, light_reach,
                                        many_lights, material_bound, sorted_eye_lights)
 from wgpu_lighting.scene import Material, PointLight, SpotLight
 
@@ -51,6 +51,27 @@ def test_culling_error_is_bounded_by_epsilon(paths, projection):
         error = np.abs(tiled - every)[..., :3].max(-1)
         assert (error <= culled * epsilon + 1e-5).all()
         assert counts.max() < 500  # culling did something
+
+
+def test_an_error_budget_bounds_the_whole_image(paths):
+    lit = many_lights(500, seed=3)
+    every = paths.render(lit, SIZE, path="deferred", float_output=True)
+    budget = 1 / 255
+    tiled = paths.render(lit, SIZE, path="tiled", epsilon=epsilon_for_budget(budget, 500), float_output=True)
+    assert np.abs(tiled - every)[..., :3].max() <= budget + 1e-5
+    assert paths.tile_counts().max() < 500  # still culls
+    # the same epsilon as a per-light threshold breaks the budget on this scene
+    loose = paths.render(lit, SIZE, path="tiled", epsilon=budget, float_output=True)
+    assert np.abs(loose - every)[..., :3].max() > budget
+
+
+def test_cli_takes_an_error_budget(tmp_path):
+    from wgpu_lighting import cli
+
+    out = tmp_path / "b.png"
+    assert cli.main(["render", "many_lights:100:2", "-o", str(out), "--size", "40x30", "--path", "tiled",
+                     "--error-budget", "0.004"]) == 0
+    assert out.stat().st_size > 0
 
 
 def _random_lights(rng, count):

@@ -216,6 +216,9 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
                         "deferred, tiled from 64 lights; see docs/many-lights.md). SCENE may be many_lights:COUNT[:SEED]")
     parser.add_argument("--epsilon", type=float, default=1 / 255,
                         help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
+    parser.add_argument("--error-budget", type=float, metavar="E",
+                        help="tiled: instead of --epsilon, keep the whole image within E of the exact result "
+                             "(epsilon = E / number of lights)")
     parser.set_defaults(run=run_render)
 
 
@@ -233,6 +236,10 @@ def run_render(args: argparse.Namespace) -> int:
         from .many_lights import choose_path
 
         lights = lit.lights if lit else scene.lights
+        if args.error_budget is not None:
+            from .many_lights import epsilon_for_budget
+
+            args.epsilon = epsilon_for_budget(args.error_budget, len(lights))
         path = choose_path(scene, len(lights), args.epsilon) if args.path == "auto" else args.path
         if path != "forward" or len(lights) > MAX_LIGHTS:  # more than the uniform: the light list
             return _render_light_path(args, scene, lights, path, base_dir)

@@ -180,6 +180,16 @@ def light_reach(k: Sequence[float], colour: float, epsilon: float) -> float:
     return math.inf
 
 
+def epsilon_for_budget(budget: float, light_count: int) -> float:
+    """The per-light ``epsilon`` that keeps the whole tiled image within ``budget`` of the exact
+    all-lights result in every channel: each culled light adds at most epsilon there, and at
+    most every light is culled, so budget / light_count bounds their sum. Conservative: a
+    pixel rarely loses every light, so the measured error is usually far below the budget."""
+    if not (budget >= 0.0 and math.isfinite(budget)):
+        raise RenderError(f"error budget {budget!r} must be finite and >= 0")
+    return budget / max(1, int(light_count))
+
+
 def light_bounds(lights: Sequence[EyeLight], scene: Scene, epsilon: float) -> np.ndarray:
     """(N, 4) float32 view-space spheres around each light's reach: xyz centre, w radius
     (-1: unbounded, directional lights and epsilon 0). A spot's sphere bounds its cone's
