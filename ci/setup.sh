@@ -4,12 +4,31 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-# lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context;
-# python3-venv because Debian's python3 ships without it.
+# lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context.
 SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri)
 
 as_root() {
     if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+apt_install() {
+    echo "ci/setup.sh: installing system packages: $*"
+    if [ -z "${apt_updated:-}" ]; then as_root apt-get update -qq; apt_updated=1; fi
+    DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq "$@" >/dev/null
+}
+
+# wgpu 0.32 needs Python 3.11 or newer: Debian 12 and Ubuntu 24.04 ship it as python3; Ubuntu
+# 22.04's python3 is 3.10, and there python3.11 comes from the distribution.
+find_python() {
+    local candidate
+    for candidate in python3 python3.13 python3.12 python3.11; do
+        if command -v "$candidate" >/dev/null &&
+            "$candidate" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+            echo "$candidate"
+            return 0
+        fi
+    done
+    return 1
 }
 
 missing=()
@@ -17,16 +36,17 @@ for pkg in "${SYSTEM_PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 command -v python3 >/dev/null || missing+=(python3)
-python3 -c "import venv, ensurepip" 2>/dev/null || missing+=(python3-venv python3-pip)
-if [ ${#missing[@]} -gt 0 ]; then
-    echo "ci/setup.sh: installing system packages: ${missing[*]}"
-    as_root apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq "${missing[@]}" >/dev/null
+[ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+
+python=$(find_python) || { apt_install python3.11 python3.11-venv; python=python3.11; }
+# Debian's Python ships without venv and ensurepip; they come as python3.X-venv.
+if [ ! -x .venv/bin/python ] && ! "$python" -c "import venv, ensurepip" 2>/dev/null; then
+    apt_install "$("$python" -c 'import sys; print("python%d.%d-venv" % sys.version_info[:2])')"
 fi
 
 if [ ! -x .venv/bin/python ]; then
-    echo "ci/setup.sh: creating .venv"
-    python3 -m venv .venv
+    echo "ci/setup.sh: creating .venv with $("$python" --version)"
+    "$python" -m venv .venv
 fi
 # Reinstall only when the project's metadata changed since the last install.
 stamp=.venv/.wgpu-lighting-installed
