@@ -82,12 +82,15 @@ def test_many_lights_deferred_matches_the_reference(renderer, paths):
 
 def test_forward_takes_more_than_max_lights_from_the_list(paths):
     # Was: forward refused a 9th light (the Lights uniform holds MAX_LIGHTS). Above that the
-    # forward path now draws with the storage list (forward_list, tests/test_forward_list.py);
-    # per_vertex and toon forward still hold MAX_LIGHTS.
+    # forward path now draws with the storage list (forward_list, tests/test_forward_list.py),
+    # per_vertex too (it was refused before the list had a read-only vertex binding); toon
+    # forward still holds MAX_LIGHTS.
     lit = many_lights(9)
     assert paths.render(lit, SIZE, path="forward").shape == (SIZE[1], SIZE[0], 4)
-    with pytest.raises(RenderError, match="per_vertex"):
-        paths.render(lit.scene.with_lighting(frequency="per_vertex"), SIZE, path="forward", lights=lit.lights)
+    per_vertex = lit.scene.with_lighting(frequency="per_vertex")
+    assert paths.render(per_vertex, SIZE, path="forward", lights=lit.lights).shape == (SIZE[1], SIZE[0], 4)
+    with pytest.raises(RenderError, match="forward path holds"):
+        paths.render(lit.scene.with_lighting(model="toon"), SIZE, path="forward", lights=lit.lights)
 
 
 def test_a_steady_frame_uploads_and_creates_nothing(renderer, paths):

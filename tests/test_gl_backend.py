@@ -43,11 +43,12 @@ def _glsl_functions(text: str) -> list[str]:
 
 # The benchmark's shader approximations (approx_*.wgsl) and their dispatch forwarders are wgpu
 # only: the GLSL port is the exact cross-check and calls safe_pow / normalize_or_zero directly.
-# The deferred and tiled paths (light_list, deferred, tiled: compute passes over the G-buffer,
-# wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path. So is
+# The deferred and tiled paths (light_list, tile_list, deferred, tiled: compute passes over the
+# G-buffer, wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path. So is
 # forward_list (light_span, light_list, forward_list: the forward pass reading that storage
 # list; the OpenGL port keeps the uniform, at most MAX_LIGHTS).
-WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "forward_list", "deferred", "tiled")
+WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred",
+                   "tiled")
 MIRRORED = [name for name in FILE_ORDER if name not in WGPU_ONLY_FILES and not name.startswith("approx_")]
 WGPU_ONLY_FORWARDERS = ("specular_power", "normalize_per_light")
 

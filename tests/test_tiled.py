@@ -139,7 +139,11 @@ def test_auto_picks_forward_then_forward_list_then_deferred_then_tiled():
     assert choose_path(scene, AUTO_TILED_FROM) == choose_path(scene, 4096) == "tiled"
     assert choose_path(scene, 4096, epsilon=0.0) == "deferred"  # tiled lists every light: no gain
     assert choose_path(scene.with_lighting(model="toon"), 20) == "deferred"
-    assert choose_path(scene.with_lighting(frequency="per_vertex"), 100) == "forward"
+    # per_vertex lit models read the list in the vertex stage at any count (no G-buffer path);
+    # per_vertex toon keeps the uniform
+    assert choose_path(scene.with_lighting(frequency="per_vertex"), 8) == "forward"
+    assert choose_path(scene.with_lighting(frequency="per_vertex"), 100) == "forward_list"
+    assert choose_path(scene.with_lighting(model="toon", frequency="per_vertex"), 100) == "forward"
     assert choose_path(scene.with_lighting(model="toon"), 100) == "deferred"
 
 
@@ -150,7 +154,10 @@ def test_cli_render_paths(tmp_path):
     assert cli.main(["render", "many_lights:70:1", "-o", str(out), "--size", "40x30"]) == 0  # auto: tiled
     assert out.stat().st_size > 0
     assert cli.main(["render", "default", "-o", str(out), "--size", "40x30", "--path", "deferred"]) == 0
-    # forward beyond 8 lights draws from the storage list (per_pixel); per_vertex still holds 8
+    # forward beyond 8 lights draws from the storage list; per_vertex too (it used to exit 2, when
+    # the list was per_pixel only: now the vertex stage reads it)
     assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 0
     assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward",
-                     "--frequency", "per_vertex"]) == 2
+                     "--frequency", "per_vertex"]) == 0
+    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward",
+                     "--frequency", "per_vertex", "--model", "toon"]) == 2  # toon holds one light's worth

@@ -13,17 +13,18 @@ from wgpu_lighting import scenes, variants
 from wgpu_lighting.scene import MAX_LIGHTS, PointLight, SpotLight
 from wgpu_lighting.variants import ShaderKey, all_keys, iter_functions
 
-VARIANT_COUNT = 174
+VARIANT_COUNT = 180
 """4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
 colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer; and 14
 compute variants over the G-buffer (wgpu_lighting/many_lights.py): deferred for 4 models x 2
 sidednesses, tiled for the 3 lit models x 2 (toon has no light list to tile). Their light
 kinds are data in a storage list, so they do not multiply by the kind sets; tested in
-tests/test_deferred.py and tests/test_tiled.py. Plus 6 forward_list variants (168 -> 174): the
-forward render pass reading the same storage list, for the 3 lit models x 2 sidednesses,
-per_pixel only (toon lights with one light; per_vertex would bind the list's read_write
-tile_lights in a vertex stage); tested in tests/test_forward_list.py. Change it only together
-with a test of the new variants."""
+tests/test_deferred.py and tests/test_tiled.py. Plus 12 forward_list variants (168 -> 180): the
+forward render pass reading the same storage list, for the 3 lit models x 2 frequencies x 2
+sidednesses (toon lights with one light). 174 -> 180 added the 6 per_vertex ones (Gouraud: the
+vertex stage reads the list, which light_list.wgsl now binds read-only; the read_write tile
+lists moved to tile_list.wgsl, compute variants only); tested in tests/test_forward_list.py.
+Change it only together with a test of the new variants."""
 
 APPROXIMATION_VARIANTS = 224
 """The benchmark's shader approximations (variants.APPROXIMATIONS), lit colour variants only:

@@ -210,10 +210,11 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--gpu-normals", action="store_true",
                         help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
     parser.add_argument("--path", choices=("forward", "forward_list", "deferred", "tiled", "auto"), default="auto",
-                        help="forward (lights in a uniform up to 8, more from a storage list: per_pixel), forward_list "
+                        help="forward (lights in a uniform up to 8, more from a storage list; not toon), forward_list "
                         "(always the storage list), deferred (G-buffer + compute), tiled "
-                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31, then "
-                        "deferred, tiled from 64 lights; see docs/many-lights.md). SCENE may be many_lights:COUNT[:SEED]")
+                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31 "
+                        "(per_vertex: any count), then deferred, tiled from 64 lights; see docs/many-lights.md). "
+                        "SCENE may be many_lights:COUNT[:SEED]")
     parser.add_argument("--epsilon", type=float, default=1 / 255,
                         help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
     parser.add_argument("--error-budget", type=float, metavar="E",

@@ -4,8 +4,9 @@ Three paths draw the same per-pixel image (SPEC.md section 2, evaluated where th
 vertex stage rasterizes):
 
 - ``forward``: :meth:`Renderer.render`, lights in a uniform, at most MAX_LIGHTS; beyond that
-  (per_pixel lit models) ``forward_list``: the same render pass and entry points, summing the
-  storage list below (``wgsl/forward_list.wgsl``), any number of lights;
+  (lit models) ``forward_list``: the same render pass and entry points, summing the storage
+  list below (``wgsl/forward_list.wgsl``), any number of lights; per_vertex scenes sum it in
+  the vertex stage (Gouraud);
 - ``deferred``: the G-buffer pass (``fs_gbuffer``), then ``cs_deferred`` lights every pixel with
   every light of a storage list (``wgsl/deferred.wgsl``, ``wgsl/light_list.wgsl``);
 - ``tiled``: the G-buffer pass, ``cs_tile_cull`` lists for each 16x16 tile the lights whose
@@ -25,8 +26,8 @@ the sphere around their cone's sector (:func:`light_bounds`). Each culled light 
 most epsilon per channel, so the tiled image is within (culled lights) * epsilon of the
 all-lights one; the benchmark (:mod:`wgpu_lighting.lights_bench`) measures what it really is.
 
-Per_vertex scenes are forward only: their lighting happens at the vertices, before any
-G-buffer exists. Toon takes its intensity from the scene's first light, so it has no list to
+Per_vertex scenes are forward (or forward_list) only: their lighting happens at the vertices,
+before any G-buffer exists. Toon takes its intensity from the scene's first light, so it has no list to
 tile; deferred toon uses the scene's uniform lights.
 """
 
@@ -63,6 +64,7 @@ REACH_MARGIN = 1e-4
 """Relative widening of every reach: the GPU evaluates attenuation in float32."""
 _COMPUTE = wgpu.ShaderStage.COMPUTE
 _FRAGMENT = wgpu.ShaderStage.FRAGMENT
+_VERTEX = wgpu.ShaderStage.VERTEX
 
 
 # --- scenes with many lights -----------------------------------------------------------------
@@ -283,10 +285,10 @@ class LightPaths:
         }
         read_only = {"type": wgpu.BufferBindingType.read_only_storage}
         writable = {"type": wgpu.BufferBindingType.storage}
-        # the compute passes and the forward_list fragment stages bind the same list (never a
-        # vertex stage: tile_lights is read_write)
+        # the compute passes' list: light_list.wgsl's read-only list and bounds, tile_list.wgsl's
+        # read_write tile lists
         self._list_layout = d.create_bind_group_layout(label="light list bindings", entries=[
-            {"binding": i, "visibility": _COMPUTE | _FRAGMENT, "buffer": t}
+            {"binding": i, "visibility": _COMPUTE, "buffer": t}
             for i, t in enumerate((read_only, read_only, writable, writable))])
         r = self.renderer
         self._pipeline_layouts = {fmt: d.create_pipeline_layout(
@@ -295,12 +297,16 @@ class LightPaths:
             for fmt, group in self._gbuffer_layouts.items()}
         self._buffers["deferred"] = d.create_buffer(label="Deferred uniform", size=layout.DEFERRED.size,
                                                     usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        # forward_list: group 2 is the light count (forward_list.wgsl), group 3 the same list
+        # forward_list: group 2 is the light count (forward_list.wgsl), group 3 light_list.wgsl's
+        # two read-only buffers only (no tile lists), visible to vertex stages too: per_vertex
+        # variants sum the list there (read-only storage is allowed in vertex stages)
         self._count_layout = d.create_bind_group_layout(label="forward list count", entries=[
-            {"binding": 0, "visibility": _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}])
+            {"binding": 0, "visibility": _VERTEX | _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}])
+        self._forward_list_layout = d.create_bind_group_layout(label="forward light list bindings", entries=[
+            {"binding": i, "visibility": _VERTEX | _FRAGMENT, "buffer": read_only} for i in (0, 1)])
         r._render_layouts["forward_list"] = d.create_pipeline_layout(
             label="forward list pipeline layout",
-            bind_group_layouts=[r._frame_layout, r._object_layout, self._count_layout, self._list_layout])
+            bind_group_layouts=[r._frame_layout, r._object_layout, self._count_layout, self._forward_list_layout])
         self._buffers["forward_count"] = d.create_buffer(label="forward list count uniform", size=16,
                                                          usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
 
@@ -382,7 +388,8 @@ class LightPaths:
         :func:`choose_path`). ``lights`` (default: the LightScene's or the scene's) may be any
         number. ``forward`` draws up to MAX_LIGHTS from the Lights uniform (Renderer.render) and
         more with ``forward_list``: the same render pass with the lights from the storage list
-        (per_pixel lit models only). ``epsilon`` is tiled culling's threshold (0: exact)."""
+        (lit models; per_vertex ones read it in the vertex stage). ``epsilon`` is tiled
+        culling's threshold (0: exact)."""
         if isinstance(scene, LightScene):
             lights = scene.lights if lights is None else lights
             scene = scene.scene
@@ -395,15 +402,11 @@ class LightPaths:
             raise RenderError(f"epsilon {epsilon!r} must be finite and >= 0")
         if path == "auto":
             path = choose_path(scene, len(lights), epsilon)
-        if path == "forward" and len(lights) > MAX_LIGHTS and scene.lighting.frequency == "per_pixel" \
-                and scene.lighting.model != "toon":
+        if path == "forward" and len(lights) > MAX_LIGHTS and scene.lighting.model != "toon":
             path = "forward_list"
         if path == "forward_list":
             return self._render_forward_list(scene, lights, size, float(epsilon), float_output, base_dir)
         if path == "forward":
-            if len(lights) > MAX_LIGHTS and scene.lighting.frequency == "per_vertex":
-                raise RenderError(f"{len(lights)} lights: per_vertex lighting holds at most {MAX_LIGHTS} (the Lights "
-                                  "uniform); the light list is per_pixel only")
             forward = LightScene(scene, lights).forward_scene()
             if float_output:
                 return self.renderer.render_float(forward, size, base_dir=base_dir)
@@ -430,12 +433,17 @@ class LightPaths:
 
     def _render_forward_list(self, scene: Scene, lights: tuple[Light, ...], size, epsilon: float,
                              float_output: bool, base_dir) -> np.ndarray:
-        """The forward render pass (vs_per_pixel, fs_per_pixel[_two_sided]) summing the storage
-        list: the forward_list variant; the renderer's draw, readback and timing."""
+        """The forward render pass (vs_per_pixel, fs_per_pixel[_two_sided]; per_vertex scenes:
+        vs_per_vertex[_two_sided], the vertex stage summing the list) over the storage list: the
+        forward_list variant; the renderer's draw, readback and timing."""
         try:
             key = ShaderKey.for_scene(scene, "forward_list")
         except ValueError as error:
             raise RenderError(f"the forward_list path: {error}") from None
+        stage_limit = int(self.device.limits["max-storage-buffers-per-shader-stage"])
+        if stage_limit < 2:  # light_list.wgsl's list and bounds, in the vertex or fragment stage
+            raise RenderError(f"the forward_list path binds 2 storage buffers in one stage; this device allows "
+                              f"{stage_limit} (max-storage-buffers-per-shader-stage)")
         prepared = self._prepare(scene, lights, epsilon)
         groups = self.renderer._guarded(self._forward_groups, prepared)
         fmt = "rgba32float" if float_output else COLOUR_FORMAT
@@ -447,15 +455,15 @@ class LightPaths:
         self._write("forward_count", np.array([prepared.count, 0, 0, 0], dtype=np.uint32).tobytes())
         self._write("lights", prepared.lights)
         self._write("bounds", prepared.bounds)
-        storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        self._buffer("tile_lights", 4, storage)  # bound, never read: light_span.indexed is false
-        self._buffer("tile_counts", 4, storage)
         groups = self._groups.get(("forward",))
         if groups is None:
             count = self._buffers["forward_count"]
             count_group = self.device.create_bind_group(label="forward list count bind group", layout=self._count_layout,
                                                         entries=[{"binding": 0, "resource": _whole(count)}])
-            groups = (count_group, self._light_list_group())
+            list_group = self.device.create_bind_group(
+                label="forward light list bind group", layout=self._forward_list_layout, entries=[
+                    {"binding": i, "resource": _whole(self._buffers[name])} for i, name in enumerate(("lights", "bounds"))])
+            groups = (count_group, list_group)
             self._groups[("forward",)] = groups
         return groups
 
@@ -530,11 +538,15 @@ def _whole(buffer) -> dict:
 
 
 def choose_path(scene: Scene, light_count: int, epsilon: float = 1 / 255) -> str:
-    """``auto``: forward when the Lights uniform holds the scene (per_vertex always; at most
-    MAX_LIGHTS lights); for lit models forward_list below AUTO_DEFERRED_FROM lights, tiled from
-    AUTO_TILED_FROM lights when epsilon > 0; else deferred (toon, epsilon 0 or in between)."""
-    if scene.lighting.frequency == "per_vertex" or light_count <= MAX_LIGHTS:
+    """``auto``: forward when the Lights uniform holds the scene (at most MAX_LIGHTS lights); for
+    lit models forward_list below AUTO_DEFERRED_FROM lights (per_vertex lit models: at any count,
+    their lighting is at the vertices, before any G-buffer), tiled from AUTO_TILED_FROM lights
+    when epsilon > 0; else deferred (toon, epsilon 0 or in between). Per_vertex toon: forward,
+    which holds MAX_LIGHTS."""
+    if light_count <= MAX_LIGHTS:
         return "forward"
+    if scene.lighting.frequency == "per_vertex":
+        return "forward" if scene.lighting.model == "toon" else "forward_list"
     if scene.lighting.model == "toon":
         return "deferred"
     if light_count < AUTO_DEFERRED_FROM:

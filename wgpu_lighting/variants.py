@@ -7,8 +7,8 @@ values back). It is frozen and hashable and is the renderer's pipeline cache key
 with the target format and the sample count). The ``deferred`` and ``tiled`` outputs are compute
 passes over the G-buffer (:mod:`wgpu_lighting.many_lights`): per_pixel by nature, and their lit
 variants read lights from a storage list (any number, every kind: light kinds are data there).
-The ``forward_list`` output is the per_pixel colour pass (the same entry points) summing that
-same list: the forward path beyond MAX_LIGHTS, lit models only.
+The ``forward_list`` output is the colour pass (the same entry points, per_pixel or per_vertex)
+summing that same list: the forward path beyond MAX_LIGHTS, lit models only.
 
 The source of a variant is the WGSL files of ``wgsl/`` joined in one fixed order
 (:data:`FILE_ORDER`), skipping those it does not need, plus a short generated *dispatch*
@@ -51,7 +51,9 @@ LIST_OUTPUTS = ("deferred", "tiled")
 FORWARD_LIST = "forward_list"
 """The forward render pass (per_pixel(_two_sided).wgsl's entry points) with its lights from the
 same storage list (light_list.wgsl, forward_list.wgsl): any number of lights, lit models,
-per_pixel only (wgpu_lighting/many_lights.py)."""
+per_pixel or per_vertex (per_vertex(_two_sided).wgsl's entry points: the vertex stage reads the
+read-only list; the read_write tile lists are tile_list.wgsl's, never in this output)
+(wgpu_lighting/many_lights.py)."""
 ALL = "all"
 NONE = "none"
 
@@ -72,7 +74,7 @@ FILE_ORDER = (
     "reflection", "lambert", "specular", "phong", "blinn_phong", "lit", "toon",
     "<dispatch>", "all_features",
     "pixel_varying", "per_pixel", "per_pixel_two_sided", "per_vertex", "per_vertex_two_sided",
-    "gbuffer", "vertex_check", "light_span", "light_list", "forward_list", "deferred", "tiled",
+    "gbuffer", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred", "tiled",
 )
 """Every WGSL module in the order a variant joins them; ``<dispatch>`` is the generated part."""
 
@@ -113,8 +115,6 @@ class ShaderKey:
         elif self.output == FORWARD_LIST:
             if self.model not in LIT_MODELS:
                 raise ValueError(f"the {FORWARD_LIST} output takes one of {LIT_MODELS}, not {self.model!r}")
-            if self.frequency != "per_pixel":
-                raise ValueError(f"the {FORWARD_LIST} output is per_pixel only (its list binds a read_write buffer)")
             kinds = LIGHT_KINDS
         elif self.model == ALL:
             kinds = LIGHT_KINDS
@@ -224,13 +224,15 @@ class ShaderKey:
             wanted |= {"deferred", "tiled"} if self.output == "tiled" else {"deferred"}
             wanted.add("light_span")
             if lit:
-                wanted.add("light_list")
+                wanted |= {"light_list", "tile_list"}
         elif self.frequency == "per_pixel":
             wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
             if self.output == FORWARD_LIST:
                 wanted |= {"light_span", "light_list", "forward_list"}
         else:
             wanted.add("per_vertex_two_sided" if self.two_sided else "per_vertex")
+            if self.output == FORWARD_LIST:
+                wanted |= {"light_span", "light_list", "forward_list"}
         if self.approximation != "exact":
             wanted.add(_APPROXIMATION_FILE[self.approximation])
         return tuple(name for name in FILE_ORDER if name in wanted)
@@ -264,8 +266,9 @@ def all_keys() -> tuple[ShaderKey, ...]:
                 if not (output == "tiled" and model == "toon"):
                     keys[ShaderKey(model, "per_pixel", (), two_sided, output)] = None
     for model in LIT_MODELS:
-        for two_sided in (False, True):
-            keys[ShaderKey(model, "per_pixel", (), two_sided, FORWARD_LIST)] = None
+        for frequency in FREQUENCIES:
+            for two_sided in (False, True):
+                keys[ShaderKey(model, frequency, (), two_sided, FORWARD_LIST)] = None
     for frequency in FREQUENCIES:
         keys[ShaderKey.all_features(frequency)] = None
     keys[ShaderKey.all_features("per_vertex", "vertices")] = None

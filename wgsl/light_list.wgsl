@@ -1,16 +1,15 @@
 // light_list.wgsl: lights from a storage list, any number of them (the deferred, tiled and
 // forward_list paths; the forward path's uniform holds MAX_LIGHTS). The list is sorted by kind, as the
 // uniform is, so visiting it in order sums in the forward path's order. Which part of it a
-// pixel visits is light_span (light_span.wgsl): every light (deferred.wgsl, forward_list.wgsl),
-// or its tile's list (tiled.wgsl).
+// pixel (or vertex) visits is light_span (light_span.wgsl): every light (deferred.wgsl,
+// forward_list.wgsl), or its tile's list (tiled.wgsl). Its bindings are read-only, so a vertex
+// stage may read them too (forward_list per_vertex); light_span_index, which maps the span to a
+// list index, is tile_list.wgsl's (through the read_write tile lists) or forward_list.wgsl's.
 
 // group 3: the many-light lists (wgpu_lighting/many_lights.py)
 @group(3) @binding(0) var<storage, read> light_list: array<Light>;
 // view-space bounding sphere of each light's reach: xyz = centre, w = radius (< 0: unbounded)
 @group(3) @binding(1) var<storage, read> light_bounds: array<vec4<f32>>;
-// tile t lists its lights at [t * tile_capacity, t * tile_capacity + tile_light_count[t])
-@group(3) @binding(2) var<storage, read_write> tile_lights: array<u32>;
-@group(3) @binding(3) var<storage, read_write> tile_light_count: array<u32>;
 
 // The kind dispatch a mixed list needs: the same <kind>_light functions the forward loops call.
 fn incident_light(light: Light, s: Surface) -> Incident {
@@ -22,10 +21,7 @@ fn incident_light(light: Light, s: Surface) -> Incident {
 }
 
 fn listed_light(i: u32) -> Light {
-    if (light_span.indexed) {
-        return light_list[tile_lights[light_span.first + i]];
-    }
-    return light_list[light_span.first + i];
+    return light_list[light_span_index(i)];
 }
 
 fn sum_listed_lights(s: Surface, m: Material) -> vec3<f32> {
