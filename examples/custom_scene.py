@@ -10,10 +10,9 @@ import sys
 import numpy as np
 from PIL import Image
 
-from wgpu_lighting import reference
-from wgpu_lighting.renderer import Renderer
-from wgpu_lighting.scene import (BuiltinMesh, Camera, DirectionalLight, Lighting, Material, Scene,
-                                 SceneObject, SpotLight)
+from wgpu_lighting.shading import reference
+from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.scene.model import BuiltinMesh, Camera, DirectionalLight, Lighting, Material, Scene, SceneObject, SpotLight
 
 prefix = sys.argv[1] if len(sys.argv) > 1 else "custom"
 

@@ -15,9 +15,9 @@ import time
 import numpy as np
 
 from wgpu_lighting import geometry
-from wgpu_lighting.device import open_gpu
-from wgpu_lighting.gpu_normals import gpu_vertex_normals, with_gpu_normals
-from wgpu_lighting.mesh import Mesh
+from wgpu_lighting.backends.wgpu.device import open_gpu
+from wgpu_lighting.backends.wgpu.gpu_normals import gpu_vertex_normals, with_gpu_normals
+from wgpu_lighting.geometry.mesh import Mesh
 
 
 def bumpy_sphere(subdivisions: int) -> Mesh:

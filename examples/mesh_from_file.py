@@ -13,9 +13,9 @@ from pathlib import Path
 import trimesh
 from PIL import Image
 
-from wgpu_lighting.renderer import Renderer
-from wgpu_lighting.scene import Camera, Material, MeshFile, PointLight, Scene, SceneObject
-from wgpu_lighting.sceneio import load_scene, save_scene
+from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.scene.model import Camera, Material, MeshFile, PointLight, Scene, SceneObject
+from wgpu_lighting.scene.files import load_scene, save_scene
 
 if len(sys.argv) > 1:
     mesh_path = Path(sys.argv[1])

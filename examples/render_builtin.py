@@ -7,8 +7,8 @@ import sys
 
 from PIL import Image
 
-from wgpu_lighting.renderer import Renderer
-from wgpu_lighting.scenes import get_scene, scene_names
+from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.scene.library import get_scene, scene_names
 
 name = sys.argv[1] if len(sys.argv) > 1 else "default"
 out = sys.argv[2] if len(sys.argv) > 2 else f"{name}.png"

@@ -8,6 +8,6 @@ import pytest
 
 @pytest.fixture(scope="session")
 def renderer():
-    from wgpu_lighting.renderer import Renderer
+    from wgpu_lighting.backends.wgpu.renderer import Renderer
 
     return Renderer()

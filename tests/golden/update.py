@@ -1,4 +1,4 @@
-"""Regenerate the reference PNGs of tests/test_golden.py on lavapipe:
+"""Regenerate the reference PNGs of tests/golden/test_golden.py on lavapipe:
 
     .venv/bin/python tests/golden/update.py
 
@@ -9,8 +9,8 @@ the new PNGs, and commit them with that change.
 from pathlib import Path
 
 from wgpu_lighting import atomic
-from wgpu_lighting.renderer import Renderer
-from wgpu_lighting.scenes import get_scene
+from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.scene.library import get_scene
 
 FOLDER = Path(__file__).resolve().parent
 SIZE = (96, 96)

@@ -1,0 +1,272 @@
+"""The lecture gallery: coverage of the issue's figure list, the files it writes, the page read
+back against report.json, and every figure passing its cross-check.
+
+The whole gallery runs once per module, at a small size, through the CLI as a user runs it."""
+
+from __future__ import annotations
+
+import json
+import math
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wgpu_lighting.apps import cli
+from wgpu_lighting.apps.gallery import figures as gallery
+from wgpu_lighting.scene.library import SCENES
+
+ISSUE_FIGURES = (
+    "components", "lambert_law", "normal_matrix", "face_vs_vertex_normals", "light_kinds", "attenuation",
+    "spot_cutoff", "spot_exponent", "shininess", "phong_vs_blinn", "per_vertex_vs_per_pixel_coarse",
+    "per_vertex_vs_per_pixel_fine", "two_sided", "toon",
+)
+"""Issue #5's list: every figure of the lecture."""
+
+SIZE = 96
+
+
+class Page(HTMLParser):
+    """What a test needs from index.html: per figure its status, images, panel results, metric
+    cells and code blocks, each in page order."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.figures: dict[str, dict] = {}
+        self.status: str | None = None
+        self._figure: dict | None = None
+        self._code: dict | None = None
+        self._in_pre = False
+        self._metrics_table = -1
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "body":
+            self.status = a.get("data-status")
+        if tag == "section" and "data-figure" in a:
+            self._figure = {"status": a["data-status"], "images": {"wgpu": [], "moderngl": [], "diff": []},
+                            "results": [], "metrics": [], "code": {}}
+            self.figures[a["data-figure"]] = self._figure
+            self._metrics_table = -1
+        f = self._figure
+        if f is None:
+            return
+        if tag == "img" and "data-image" in a:
+            f["images"][a["data-image"]].append(a["src"])
+        elif tag == "table" and a.get("class") == "metrics":
+            self._metrics_table += 1
+            f["metrics"].append({})
+        elif tag == "td" and "data-metric" in a:
+            f["metrics"][self._metrics_table][(a["data-comparison"], a["data-metric"])] = json.loads(a["data-value"])
+        elif tag == "td" and "data-status" in a and "data-panel" in a:
+            f["results"].append((a["data-panel"], a["data-status"]))
+        elif tag == "figure" and "data-function" in a:
+            self._code = {"text": ""}
+            f["code"][(a["data-function"], a["data-language"])] = self._code
+        elif tag == "pre" and self._code is not None:
+            self._in_pre = True
+
+    def handle_endtag(self, tag):
+        if tag == "pre":
+            self._in_pre = False
+        elif tag == "figure":
+            self._code = None
+        elif tag == "section":
+            self._figure = None
+
+    def handle_data(self, data):
+        if self._in_pre and self._code is not None:
+            self._code["text"] += data
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("gallery")
+    status = cli.main(["gallery", "--out", str(out), "--size", str(SIZE), "--no-progress"])
+    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    page = Page()
+    page.feed((out / "index.html").read_text(encoding="utf-8"))
+    return status, out, report, page
+
+
+def test_the_figure_list_covers_the_issue():
+    assert gallery.FIGURE_IDS == ISSUE_FIGURES
+    for fig in gallery.FIGURES:
+        assert fig.caption and fig.functions and fig.panels, fig.id
+        assert len({p.slug for p in fig.panels}) == len(fig.panels), f"{fig.id}: panel ids repeat"
+        for panel in fig.panels:
+            assert panel.scene in SCENES, f"{fig.id}/{panel.slug}: {panel.scene} is not a registered scene"
+    series = {f.id: len(f.panels) for f in gallery.FIGURES}
+    assert series["components"] == 4
+    for name in ("lambert_law", "attenuation", "spot_cutoff", "spot_exponent", "shininess"):
+        assert series[name] >= 4, f"{name} should be a series"
+
+
+def test_the_panels_change_what_they_say():
+    def built(figure_id, slug):
+        fig = gallery.figure(figure_id)
+        return next(p for p in fig.panels if p.slug == slug).build(fig.id)
+
+    ambient_diffuse = built("components", "ambient-diffuse").objects[0].material
+    assert ambient_diffuse.specular == (0.0, 0.0, 0.0) and max(ambient_diffuse.ambient) > 0 and max(ambient_diffuse.diffuse) > 0
+    assert max(built("components", "diffuse-specular").objects[0].material.ambient) == 0.0
+    assert built("face_vs_vertex_normals", "sphere-face").objects[0].normals == "face"
+    assert built("face_vs_vertex_normals", "sphere-vertex").objects[0].normals == "uniform"
+    assert [s.lights[0].kind for s in (built("light_kinds", k) for k in ("directional", "point", "spot"))] == ["directional", "point", "spot"]
+    assert built("phong_vs_blinn", "phong-16").lighting.model == "phong"
+    assert built("phong_vs_blinn", "blinn-64").objects[0].material.shininess == 64.0
+    toon = built("toon", "per-vertex")
+    assert (toon.lighting.model, toon.lighting.frequency) == ("toon", "per_vertex")
+    one, two = built("two_sided", "one-sided"), built("two_sided", "two-sided")
+    assert not one.lighting.two_sided and two.lighting.two_sided and two.objects[0].back_material != two.objects[0].material
+    for figure_id in ("per_vertex_vs_per_pixel_coarse", "per_vertex_vs_per_pixel_fine"):
+        frequencies = [p.build(figure_id).lighting.frequency for p in gallery.figure(figure_id).panels]
+        assert frequencies == ["per_vertex", "per_pixel"] * 2
+
+
+def test_wrong_normals_make_the_pipeline_apply_the_model_view_matrix():
+    """n_given = M^T M n: the normal matrix of V M turns it into V M n (up to length)."""
+    from wgpu_lighting.geometry import normal_matrix
+    from wgpu_lighting.scene.meshes import resolve_mesh
+    from wgpu_lighting.shading.layout import object_matrices
+
+    fig = gallery.figure("normal_matrix")
+    wrong, right = (p.build(fig.id) for p in fig.panels)
+    obj_wrong, obj_right = wrong.objects[0], right.objects[0]
+    n_true = resolve_mesh(obj_right).normals
+    n_given = resolve_mesh(obj_wrong).normals
+    view_from_local, normal, _ = object_matrices(wrong, obj_wrong)
+    got = n_given @ normal.T
+    want = n_true @ view_from_local[:3, :3].T
+    unit = lambda v: v / np.linalg.norm(v, axis=1, keepdims=True)  # noqa: E731
+    assert np.allclose(unit(got), unit(want), atol=1e-9)
+    right_view = n_true @ np.asarray(normal_matrix(view_from_local))[:3, :3].T
+    assert np.abs(unit(right_view) - unit(want)).max() > 0.3  # the scale is non-uniform enough to show
+
+
+def test_function_source_is_the_whole_function_with_its_comment():
+    path, wgsl = gallery.function_source("attenuation", "wgsl")
+    assert path == "wgpu_lighting/shaders/wgsl/attenuation.wgsl"
+    lines = wgsl.splitlines()
+    assert lines[0].startswith("//") and any(line.startswith("fn attenuation(") for line in lines) and lines[-1] == "}"
+    path, glsl = gallery.function_source("attenuation", "glsl")
+    assert path.endswith("glsl/attenuation.glsl") and "float attenuation(" in glsl and glsl.endswith("}")
+    # a GLSL forward declaration is not the definition
+    _, shade = gallery.function_source("shade_lit", "glsl")
+    assert "vec4 shade_lit(" in shade and "vec3 sum_lights(Surface s, Material m);" not in shade
+    assert gallery.function_source("no_such_function", "wgsl") is None
+
+
+def test_every_figure_passes_and_the_command_says_so(run):
+    status, _, report, page = run
+    failing = {f["id"]: [(p["id"], p["failures"]) for p in f["panels"] if not p["passed"]]
+               for f in report["figures"] if not f["passed"]}
+    assert not failing
+    assert report["passed"] and page.status == "PASS" and status == 0
+
+
+def test_every_figure_is_on_the_page_and_in_the_json(run):
+    _, _, report, page = run
+    assert [f["id"] for f in report["figures"]] == list(ISSUE_FIGURES)
+    assert list(page.figures) == list(ISSUE_FIGURES)
+    assert report["panel_count"] == sum(len(f.panels) for f in gallery.FIGURES)
+
+
+def test_each_panel_has_both_images_and_the_difference_on_disk_and_on_the_page(run):
+    _, out, report, page = run
+    for fig in report["figures"]:
+        shown = page.figures[fig["id"]]["images"]
+        for kind in ("wgpu", "moderngl", "diff"):
+            assert shown[kind] == [p["images"][kind] for p in fig["panels"]], (fig["id"], kind)
+            for src in shown[kind]:
+                assert not Path(src).is_absolute() and not src.startswith(("/", "file:"))
+                png = out / src
+                assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+        from PIL import Image
+
+        with Image.open(out / fig["panels"][0]["images"]["wgpu"]) as image:
+            assert image.size == (SIZE, SIZE)
+
+
+def test_each_figure_shows_its_wgsl_and_glsl(run):
+    _, _, report, page = run
+    for fig in report["figures"]:
+        code = page.figures[fig["id"]]["code"]
+        assert fig["code"], fig["id"]
+        both = 0
+        for item in fig["code"]:
+            for language in ("wgsl", "glsl"):
+                block = item[language]
+                shown = code[(item["function"], language)]
+                if block["source"] is None:
+                    assert block["note"] and shown["text"] == ""
+                else:
+                    assert shown["text"] == block["source"], (fig["id"], item["function"], language)
+            both += item["wgsl"]["source"] is not None and item["glsl"]["source"] is not None
+        assert both >= 1, f"{fig['id']}: no function shown in both languages"
+    assert "&lt;" in (run[1] / "index.html").read_text(encoding="utf-8")  # vec3<f32> came through escaped
+
+
+def test_the_page_agrees_with_report_json(run):
+    _, _, report, page = run
+    for fig in report["figures"]:
+        shown = page.figures[fig["id"]]
+        assert shown["status"] == ("PASS" if fig["passed"] else "FAIL")
+        assert shown["results"] == [(p["id"], "PASS" if p["passed"] else "FAIL") for p in fig["panels"]]
+        assert len(shown["metrics"]) == len(fig["panels"])
+        for cells, panel in zip(shown["metrics"], fig["panels"]):
+            want = {(comparison, metric): value for comparison, values in panel["metrics"].items()
+                    for metric, value in values.items() if metric != "passed"}
+            assert cells == want, (fig["id"], panel["id"])
+            assert {"wgpu vs moderngl", "wgpu vs reference", "moderngl vs reference"} <= set(panel["metrics"])
+            pair = panel["crosscheck"]["pairs"]["wgpu vs moderngl"]
+            assert panel["metrics"]["wgpu vs moderngl"]["max_abs_255"] == pair["max_abs_255"]
+
+
+def test_the_metrics_are_numbers_json_can_hold(run):
+    _, out, report, _ = run
+    def refuse(constant):
+        raise AssertionError(f"report.json holds {constant}, which is not JSON")
+
+    json.loads((out / "report.json").read_text(encoding="utf-8"), parse_constant=refuse)
+    for fig in report["figures"]:
+        for panel in fig["panels"]:
+            for values in panel["metrics"].values():
+                assert values["psnr"] is None or math.isfinite(values["psnr"])
+                assert 0.0 <= values["max_abs_255"] <= 255.0
+
+
+class _Brighter:
+    """A moderngl renderer whose images are 8/255 too bright: a cross-check must fail on it."""
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.description = "brightened " + str(getattr(inner, "description", ""))
+
+    def render(self, scene, size, **kwargs):
+        image = self.inner.render(scene, size, **kwargs).astype(np.int16)
+        return np.clip(image + np.array([8, 8, 8, 0]), 0, 255).astype(np.uint8)
+
+    def render_gbuffer(self, scene, size, **kwargs):
+        return self.inner.render_gbuffer(scene, size, **kwargs)
+
+
+def test_a_failing_figure_fails_the_command(tmp_path, monkeypatch):
+    real = gallery._renderers()
+    monkeypatch.setattr(gallery, "_renderers", lambda: {"wgpu": real["wgpu"], "moderngl": _Brighter(real["moderngl"])})
+    status = cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided", "--no-progress"])
+    report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
+    page = Page()
+    page.feed((tmp_path / "index.html").read_text(encoding="utf-8"))
+    assert status == 1 and not report["passed"] and page.status == "FAIL"
+    assert page.figures["two_sided"]["status"] == "FAIL"
+    assert all(p["failures"] for p in report["figures"][0]["panels"])
+
+
+def test_readme_images(tmp_path):
+    written, failures = gallery.write_readme_images(tmp_path, size=64)
+    assert not failures
+    assert sorted(p.name for p in written) == sorted([f"{stem}.png" for stem in gallery.README_IMAGES] + [f"{gallery.README_CROSSCHECK[0]}.png"])
+    for path in written:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

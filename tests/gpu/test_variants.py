@@ -1,0 +1,136 @@
+"""The variant space: each scene's shader holds only what it uses, every variant builds, and
+changing values (not kinds) never recompiles."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wgpu_lighting.scene import library as scenes
+from wgpu_lighting.shaders import variants
+from wgpu_lighting.scene.model import MAX_LIGHTS, PointLight, SpotLight
+from wgpu_lighting.shaders.variants import ShaderKey, all_keys, iter_functions
+from wgpu_lighting.shaders import shader_stems
+
+VARIANT_COUNT = 180
+"""4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
+colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer; and 14
+compute variants over the G-buffer (wgpu_lighting/many_lights.py): deferred for 4 models x 2
+sidednesses, tiled for the 3 lit models x 2 (toon has no light list to tile). Their light
+kinds are data in a storage list, so they do not multiply by the kind sets; tested in
+tests/gpu/test_deferred.py and tests/gpu/test_tiled.py. Plus 12 forward_list variants (168 -> 180): the
+forward render pass reading the same storage list, for the 3 lit models x 2 frequencies x 2
+sidednesses (toon lights with one light). 174 -> 180 added the 6 per_vertex ones (Gouraud: the
+vertex stage reads the list, which light_list.wgsl now binds read-only; the read_write tile
+lists moved to tile_list.wgsl, compute variants only); tested in tests/gpu/test_forward_list.py.
+Change it only together with a test of the new variants."""
+
+APPROXIMATION_VARIANTS = 224
+"""The benchmark's shader approximations (variants.APPROXIMATIONS), lit colour variants only:
+schlick_specular and f16 for phong and blinn_phong (2 x 32 each), inverse_sqrt for the 3 lit
+models (96). Tested in tests/gpu/test_approximations.py; they are why compile_all builds 392."""
+
+
+def test_variant_space_is_pinned():
+    keys = all_keys()
+    assert len(keys) == len(set(keys)) == VARIANT_COUNT + APPROXIMATION_VARIANTS
+    assert sum(k.approximation != "exact" for k in keys) == APPROXIMATION_VARIANTS
+
+
+def test_every_variant_builds(renderer):
+    assert renderer.compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS
+
+
+def test_keys_are_frozen_and_hashable():
+    key = ShaderKey.for_scene(scenes.get_scene("default"))
+    assert hash(key) == hash(ShaderKey.for_scene(scenes.get_scene("default")))
+    with pytest.raises(Exception):
+        key.model = "phong"  # type: ignore[misc]
+    with pytest.raises(ValueError):
+        ShaderKey("gouraud", "per_pixel", (), False)
+
+
+def test_every_scene_maps_to_a_pinned_key():
+    keys = set(all_keys())
+    for name in scenes.scene_names():
+        scene = scenes.get_scene(name)
+        for output in ("colour", "gbuffer"):
+            assert ShaderKey.for_scene(scene, output) in keys
+
+
+def test_every_wgsl_file_is_in_the_order_and_back():
+    on_disk = set(shader_stems("wgsl"))
+    listed = set(variants.FILE_ORDER) - {"<dispatch>"}
+    assert listed <= on_disk
+    # other programs' WGSL may live beside the renderer's (normals.wgsl: gpu_normals.py)
+    assert not {name for name in on_disk - listed if name.startswith(("light_", "per_", "model_"))}
+    used = set().union(*(set(k.modules) for k in all_keys()))
+    assert used == set(variants.FILE_ORDER)
+
+
+def _functions(key: ShaderKey) -> set[str]:
+    return set(iter_functions(key.source()))
+
+
+def test_lambert_has_no_specular_code():
+    key = ShaderKey("lambert", "per_pixel", ("directional",), False)
+    assert not [f for f in _functions(key) if "specular" in f]
+    assert "specular" not in set(key.modules)
+
+
+def test_directional_only_has_no_attenuation_or_spot():
+    fns = _functions(ShaderKey("blinn_phong", "per_pixel", ("directional",), False))
+    assert "attenuation" not in fns and "spot_effect" not in fns and "point_light" not in fns
+    assert "directional_light" in fns and "specular_blinn_phong" in fns and "specular_phong" not in fns
+
+
+def test_one_sided_has_no_two_sided_code():
+    for frequency in ("per_pixel", "per_vertex"):
+        source = ShaderKey("phong", frequency, ("point",), False).source()
+        assert "two_sided_enabled" not in source and "object.back" not in source and "@builtin(front_facing)" not in source
+        assert "object.back" in ShaderKey("phong", frequency, ("point",), True).source()
+
+
+def test_toon_does_not_loop_over_lights():
+    fns = _functions(ShaderKey("toon", "per_vertex", ("spot",), False))
+    assert "toon_band" in fns and "sum_lights" not in fns and "diffuse_lambert" not in fns
+
+
+def test_all_features_holds_everything():
+    fns = _functions(ShaderKey.all_features())
+    for name in ("attenuation", "spot_effect", "specular_phong", "specular_blinn_phong", "toon_band",
+                 "fs_per_pixel_two_sided", "directional_light", "point_light", "spot_light"):
+        assert name in fns
+
+
+def test_generated_part_is_small():
+    # the only WGSL not on disk: a few one-line functions (documented in wgsl/README.md)
+    for key in all_keys():
+        assert len(variants.dispatch_wgsl(key).splitlines()) <= 15
+
+
+def test_light_values_and_counts_do_not_recompile(renderer):
+    from wgpu_lighting.backends.wgpu.renderer import Renderer
+
+    renderer = Renderer(gpu=renderer.gpu)  # its own caches, the session's device
+    base = scenes.get_scene("light_point")
+    renderer.render(base, (64, 64))
+    before = (renderer.stats.pipelines, renderer.stats.shader_modules)
+    for count in range(1, MAX_LIGHTS + 1):
+        lights = tuple(PointLight(position=(0.3 * i, 1.0, 2.0), diffuse=(0.1 * i, 0.5, 0.2)) for i in range(count))
+        image = renderer.render(replace(base, lights=lights), (64, 64))
+        assert image.any()
+    assert (renderer.stats.pipelines, renderer.stats.shader_modules) == before
+    # a new light kind is a new variant
+    renderer.render(replace(base, lights=(PointLight(), SpotLight())), (64, 64))
+    assert renderer.stats.pipelines == before[0] + 1
+
+
+@pytest.mark.parametrize("name", ["lights_all_kinds", "two_sided", "sphere_toon_per_vertex", "sphere_phong_per_vertex"])
+def test_all_features_variant_draws_the_same(renderer, name):
+    scene = scenes.get_scene(name)
+    special = renderer.render(scene, (96, 96)).astype(int)
+    general = renderer.render(scene, (96, 96), all_features=True).astype(int)
+    assert np.abs(special - general).max() <= 1

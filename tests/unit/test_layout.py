@@ -1,0 +1,62 @@
+"""The one layout declaration: WGSL text, numpy packing and GLSL std140 agree, and a shader
+reads the packed bytes field by field as the declaration says."""
+
+from __future__ import annotations
+
+
+import numpy as np
+import pytest
+
+from wgpu_lighting.shading import layout
+from wgpu_lighting.scene.model import MAX_LIGHTS
+from wgpu_lighting.shaders import shader_text
+
+
+def test_types_file_is_the_declaration():
+    on_disk = shader_text("wgsl", "types")
+    assert on_disk == layout.types_file_text(), "wgsl/types.wgsl is stale: run python -m wgpu_lighting.layout"
+
+
+def test_sizes_and_offsets_are_pinned():
+    assert {s.name: s.size for s in layout.STRUCTS} == {
+        "Material": 64, "Light": 96, "Lights": 784, "Frame": 96, "ToonBand": 16, "Toon": 144, "Object": 256}
+    assert layout.FRAME.offset_of("global_ambient") == 64
+    assert layout.FRAME.offset_of("local_viewer") == 76  # a scalar fills the vec3's last 4 bytes
+    assert layout.LIGHTS.offset_of("items") == 16
+    assert layout.OBJECT.offset_of("normal_matrix") == 64
+    assert layout.OBJECT.offset_of("front") == 112
+    assert layout.OBJECT_STRIDE == 256
+    for struct in layout.STRUCTS:
+        assert struct.size % 16 == 0, "uniform array strides and std140 need sizes rounded to 16"
+        assert struct.dtype.itemsize == struct.size
+
+
+def test_glsl_std140_text_has_every_member():
+    text = layout.glsl_std140()
+    for _, _, struct, _ in layout.BINDINGS:
+        assert f"uniform {struct.name}Block" in text
+    for struct in layout.STRUCTS:
+        for member in struct.glsl_members():
+            assert member in text
+    assert "layout(std140, binding = 3) uniform ObjectBlock" in text
+    assert f"Light items[{MAX_LIGHTS}];" in text
+
+
+def test_pack_functions_write_the_scene():
+    from wgpu_lighting.scene.model import DirectionalLight, PointLight, SpotLight
+    from wgpu_lighting.scene.library import get_scene
+    from dataclasses import replace
+
+    scene = get_scene("lights_all_kinds")
+    scene = replace(scene, lights=(SpotLight(position=(1, 2, 3)), DirectionalLight(), PointLight()))
+    lights = layout.read_record(layout.LIGHTS, layout.pack_lights(scene))
+    assert (lights["directional_end"], lights["point_end"], lights["spot_end"]) == (1, 2, 3)
+    assert lights["toon_light"] == 2  # the scene's first light (the spot) is stored last
+    assert list(lights["items"]["kind"][:3]) == [0, 1, 2]
+    frame = layout.read_record(layout.FRAME, layout.pack_frame(scene, 1.5, "zero_to_one"))
+    gl = layout.read_record(layout.FRAME, layout.pack_frame(scene, 1.5, "negative_one_to_one"))
+    assert not np.array_equal(frame["clip_from_view"], gl["clip_from_view"])
+    assert frame["clip_from_view"][2][3] == -1.0  # column 2, row 3 of a perspective: w = -z
+    obj = layout.read_record(layout.OBJECT, layout.pack_object(scene, scene.objects[0], 0))
+    assert obj["front"]["diffuse"] == pytest.approx(scene.objects[0].material.diffuse)
+    assert len(layout.pack_objects(scene)) == layout.OBJECT_STRIDE * len(scene.objects)

@@ -1,0 +1,544 @@
+"""The ``wgpu-lighting`` command: argument parsing and printing only; the work lives in the modules.
+
+Each subcommand is one ``add_<command>(subparsers)`` function that makes its parser and sets
+``run`` to the function doing the command (``run(args) -> exit status``); :data:`COMMANDS` lists
+them in help order. To add a command, write ``add_render`` and its ``run_render`` and put
+``add_render`` in COMMANDS. :func:`add_scene_argument` and :func:`scene_from_argument` give every
+command the same way to name a scene (a built-in name or a TOML file).
+
+Errors the package raises on purpose (:class:`~wgpu_lighting.errors.LightingError`) and file
+errors print ``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as argparse
+does for usage errors; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from typing import Any, Callable
+
+from .. import __version__
+from ..errors import LightingError, SceneError
+from ..scene.model import MAX_LIGHTS, Scene
+
+PROG = "wgpu-lighting"
+ERROR_STATUS = 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args) or 0
+    except (LightingError, OSError) as error:
+        if isinstance(error, BrokenPipeError):  # `wgpu-lighting scenes | head`: stop quietly
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 1
+        print(f"{PROG}: error: {_message(error)}", file=sys.stderr)
+        return ERROR_STATUS
+    except KeyboardInterrupt:
+        return 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="The classic OpenGL lighting pipeline on WebGPU, cross-checked against OpenGL and a float64 reference.",
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", required=True)
+    for add in COMMANDS:
+        add(subparsers)
+    return parser
+
+
+def _message(error: BaseException) -> str:
+    if isinstance(error, OSError) and error.strerror:
+        return f"{error.filename}: {error.strerror}" if error.filename else error.strerror
+    return str(error)
+
+
+def print_json(data: Any) -> None:
+    print(json.dumps(data, indent=2))
+
+
+# ---------------------------------------------------------------------------------------------
+# Shared arguments
+
+
+def add_scene_argument(parser: argparse.ArgumentParser, dest: str = "scene") -> None:
+    parser.add_argument(dest, metavar="SCENE", help="a built-in scene name (see `wgpu-lighting scenes`) or a scene .toml file")
+
+
+def scene_from_argument(text: str) -> Scene:
+    """A built-in scene by name, else the scene file at that path."""
+    from ..scene.library import SCENES, get_scene
+
+    if text in SCENES:
+        return get_scene(text)
+    if text.endswith(".toml") or os.path.exists(text):
+        from ..scene.files import load_scene
+
+        return load_scene(text)
+    return get_scene(text)  # raises: unknown name, with the close matches
+
+
+def _scene_dir(text: str) -> str | None:
+    """The folder relative mesh paths of the scene argument ``text`` start from, if it is a file."""
+    return os.path.dirname(os.path.abspath(text)) if os.path.exists(text) else None
+
+
+def _backends(text: str) -> tuple[str, ...]:
+    """``--backends``: comma-separated names from crosscheck.BACKENDS, at least one."""
+    from ..backends import BACKENDS
+
+    backends = tuple(b.strip() for b in text.split(",") if b.strip())
+    unknown = [b for b in backends if b not in BACKENDS]
+    if unknown or not backends:
+        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(BACKENDS)}")
+    return backends
+
+
+# ---------------------------------------------------------------------------------------------
+# info
+
+
+def add_info(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "info",
+        help="show Python, package versions, wgpu adapters and the OpenGL context",
+        description="Show what this machine offers: Python, package versions, the wgpu adapters and "
+        "moderngl's headless OpenGL context, with the install command for anything missing.",
+    )
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.set_defaults(run=run_info)
+
+
+def run_info(args: argparse.Namespace) -> int:
+    from . import info
+
+    report = info.gather()
+    if args.json:
+        print_json(report)
+    else:
+        print(info.format_report(report))
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# scenes, scene
+
+
+def add_scenes(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("scenes", help="list the built-in scenes", description="List the built-in scenes, one a line.")
+    parser.add_argument("--json", action="store_true", help="print name, description and tags as JSON")
+    parser.set_defaults(run=run_scenes)
+
+
+def run_scenes(args: argparse.Namespace) -> int:
+    from ..scene.library import SCENES
+
+    if args.json:
+        print_json([{"name": e.name, "description": e.description, "tags": sorted(e.tags)} for e in SCENES.values()])
+    else:
+        width = max(map(len, SCENES))
+        for entry in SCENES.values():
+            print(f"{entry.name:<{width}}  {entry.description}")
+    return 0
+
+
+def add_scene(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "scene",
+        help="print a scene as TOML, ready to edit and load",
+        description="Print a scene as TOML (every key written; see docs/scene-files.md), or save it with -o.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("-o", "--output", metavar="FILE", help="write the TOML to FILE (mesh paths relative to its folder)")
+    parser.set_defaults(run=run_scene)
+
+
+def run_scene(args: argparse.Namespace) -> int:
+    from ..scene.files import dumps_scene, save_scene
+
+    scene = scene_from_argument(args.scene)
+    if args.output:
+        save_scene(scene, args.output)
+        print(f"wrote {args.output}")
+    else:
+        sys.stdout.write(dumps_scene(scene))
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# render
+
+
+def _size(text: str) -> tuple[int, int]:
+    """``WxH`` as two positive integers, or an argparse error that says so."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.strip().isdigit() or not height.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT, e.g. 512x512")
+    size = int(width), int(height)
+    if min(size) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: width and height must be at least 1")
+    return size
+
+
+def add_render(subparsers: argparse._SubParsersAction) -> None:
+    from ..scene.model import FREQUENCIES, REFLECTION_MODELS
+
+    parser = subparsers.add_parser(
+        "render",
+        help="render a scene to a PNG with the WebGPU renderer",
+        description="Render a scene with wgpu (lavapipe unless --adapter or WGPU_LIGHTING_ADAPTER says "
+        "otherwise) and write an RGBA PNG; the options override the scene's own.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("-o", "--output", metavar="OUT.png", required=True, help="the PNG to write (atomically)")
+    parser.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="image size (default 512x512)")
+    parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
+    parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
+    parser.add_argument("--msaa", type=int, choices=(1, 4), default=1, help="samples per pixel (1 or 4)")
+    parser.add_argument("--float", metavar="OUT.npy", dest="float_output",
+                        help="also write the unclamped rgba32float image as a .npy (H x W x 4, top row first)")
+    parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
+    parser.add_argument("--backend", choices=("wgpu", "moderngl"), default="wgpu",
+                        help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
+    parser.add_argument("--gpu-normals", action="store_true",
+                        help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
+    parser.add_argument("--path", choices=("forward", "forward_list", "deferred", "tiled", "auto"), default="auto",
+                        help="forward (lights in a uniform up to 8, more from a storage list; not toon), forward_list "
+                        "(always the storage list), deferred (G-buffer + compute), tiled "
+                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31 "
+                        "(per_vertex: any count), then deferred, tiled from 64 lights; see docs/many-lights.md). "
+                        "SCENE may be many_lights:COUNT[:SEED]")
+    parser.add_argument("--epsilon", type=float, default=1 / 255,
+                        help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
+    parser.add_argument("--error-budget", type=float, metavar="E",
+                        help="tiled: instead of --epsilon, keep the whole image within E of the exact result "
+                             "(epsilon = E / number of lights)")
+    parser.set_defaults(run=run_render)
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from .. import atomic
+    from ..backends.wgpu.renderer import Renderer
+
+    lit = _many_lights_argument(args.scene)
+    scene = lit.scene if lit else scene_from_argument(args.scene)
+    changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
+    if changes:
+        scene = scene.with_lighting(**changes)
+    base_dir = _scene_dir(args.scene)
+    if lit or args.path != "forward":
+        from ..backends.wgpu.light_paths import choose_path
+
+        lights = lit.lights if lit else scene.lights
+        if args.error_budget is not None:
+            from ..backends.wgpu.light_paths import epsilon_for_budget
+
+            args.epsilon = epsilon_for_budget(args.error_budget, len(lights))
+        path = choose_path(scene, len(lights), args.epsilon) if args.path == "auto" else args.path
+        if path != "forward" or len(lights) > MAX_LIGHTS:  # more than the uniform: the light list
+            return _render_light_path(args, scene, lights, path, base_dir)
+        if lit:
+            scene = dataclasses.replace(lit, scene=scene).forward_scene()
+    if args.backend == "moderngl":
+        from ..backends.gl import GLRenderer
+
+        renderer = GLRenderer()
+    else:
+        renderer = Renderer(args.adapter, gpu_normals=args.gpu_normals)
+    image = renderer.render(scene, args.size, msaa=args.msaa, base_dir=base_dir)
+    atomic.write_png(args.output, image)
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {renderer.description}, "
+          f"{renderer.last_timing.wall_ms:.1f} ms)")
+    if args.float_output:
+        floats = renderer.render_float(scene, args.size, base_dir=base_dir,
+                                       **({"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}))
+        atomic.write_npy(args.float_output, floats)
+        print(f"wrote {args.float_output}")
+    return 0
+
+
+def _many_lights_argument(text: str):
+    """``many_lights:COUNT[:SEED]`` as a many_lights.LightScene, else None."""
+    if not text.startswith("many_lights:"):
+        return None
+    from ..scene.library import many_lights
+
+    try:
+        numbers = [int(v) for v in text.split(":")[1:]]
+        return many_lights(*numbers[:2])
+    except (TypeError, ValueError):
+        raise LightingError(f"{text!r} is not many_lights:COUNT[:SEED] with whole numbers, COUNT >= 1") from None
+
+
+def _render_light_path(args: argparse.Namespace, scene: Scene, lights, path: str, base_dir) -> int:
+    from .. import atomic
+    from ..errors import RenderError
+    from ..backends.wgpu.light_paths import LightPaths
+    from ..backends.wgpu.renderer import Renderer
+
+    if args.backend != "wgpu" or args.msaa != 1:
+        raise RenderError(f"the {path} path is wgpu only and draws msaa 1 (its G-buffer is single-sampled)")
+    paths = LightPaths(Renderer(args.adapter, gpu_normals=args.gpu_normals))
+    image = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir)
+    atomic.write_png(args.output, image)
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {path} path, {len(lights)} lights, "
+          f"{paths.renderer.description}, {paths.last_timing.wall_ms:.1f} ms)")
+    if args.float_output:
+        floats = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir,
+                              float_output=True)
+        atomic.write_npy(args.float_output, floats)
+        print(f"wrote {args.float_output}")
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# compare
+
+
+def add_compare(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "compare",
+        help="render a scene with several backends and compare them and the float64 reference",
+        description="Render a scene with wgpu (Vulkan), moderngl (OpenGL) and wgpu on its OpenGL adapter; "
+        "compare every pair on the pixels both cover, and each against the float64 reference on its own "
+        "G-buffer. Prints a table; exits 1 when a comparison fails.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("--backends", default="wgpu,moderngl,wgpu-gl", metavar="B,B",
+                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: all three)")
+    parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
+    parser.add_argument("--out", metavar="DIR", help="write each image, the references and magnified diffs to DIR")
+    parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
+    parser.set_defaults(run=run_compare)
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    from .. import atomic
+    from ..verify import crosscheck
+
+    backends = _backends(args.backends)
+    scene = scene_from_argument(args.scene)
+    base_dir = _scene_dir(args.scene)
+    report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
+    print(report.table())
+    if args.out:
+        written = crosscheck.write_report(report, args.out, json_path=args.json_output)
+        print(f"wrote {len(written)} files to {args.out}")
+    elif args.json_output:
+        atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+    if args.json_output:
+        print(f"wrote {args.json_output}")
+    return 0 if report.passed else 1
+
+
+# ---------------------------------------------------------------------------------------------
+# bench
+
+
+def add_bench(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bench",
+        help="measure what each lighting choice costs and how wrong it is",
+        description="Sweep evaluation frequency x tessellation on an analytic sphere and torus and on the teapot, "
+        "and every other axis (lights, reflection model, resolution, MSAA, shader variant) one at a time; time "
+        "each point on the GPU and judge it against a truth no tessellation made. Writes results.csv, "
+        "results.json, results.md and error-against-time plots into --out (see docs/benchmark.md).",
+    )
+    parser.add_argument("--quick", action="store_true", help="a tiny subset that finishes in well under a minute")
+    parser.add_argument("--out", metavar="DIR", default="bench-results", help="the folder to write into (default: bench-results)")
+    parser.add_argument("--doc", metavar="FILE", help="also rewrite the generated section of this Markdown file "
+                        "(docs/benchmark.md)")
+    parser.add_argument("--no-side-by-side", dest="side_by_side", action="store_false",
+                        help="skip the wgpu against moderngl timing")
+    parser.add_argument("--no-progress", dest="progress", action="store_false", default=None,
+                        help="no progress bar (it is shown on a terminal by default)")
+    parser.set_defaults(run=run_bench)
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    from .bench import speed_error as bench
+
+    command = " ".join([PROG, "bench"] + (["--quick"] if args.quick else []) + ["--out", args.out]
+                       + (["--doc", args.doc] if args.doc else []) + ([] if args.side_by_side else ["--no-side-by-side"]))
+    report = bench.run(args.out, quick=args.quick, progress=args.progress, side=args.side_by_side, doc=args.doc,
+                       command=command)
+    for line in bench.summary_lines(report):
+        print(line)
+    print(f"wrote {', '.join(bench.RESULT_FILES)} and {len(report['pareto'])} plots to {args.out}"
+          + (f"; updated {args.doc}" if args.doc else ""))
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# gallery
+
+
+def add_gallery(subparsers: argparse._SubParsersAction) -> None:
+    from .gallery.figures import DEFAULT_SIZE, FIGURE_IDS
+
+    parser = subparsers.add_parser(
+        "gallery",
+        help="render every figure of the lecture with WebGPU and OpenGL side by side",
+        description="Render every figure of the lecture through wgpu and moderngl with the cross-check, and write "
+        "DIR/index.html (opens from disk), DIR/report.json and the PNGs. Exit status 1 if a figure fails.",
+    )
+    parser.add_argument("--out", metavar="DIR", default="out/gallery", help="output folder (default: out/gallery)")
+    parser.add_argument("--size", metavar="N", type=int, default=DEFAULT_SIZE, help=f"image side in pixels (default: {DEFAULT_SIZE})")
+    parser.add_argument("--figure", metavar="ID", action="append", choices=FIGURE_IDS, dest="figures",
+                        help="render only this figure (repeatable); one of: " + ", ".join(FIGURE_IDS))
+    parser.add_argument("--readme-images", metavar="DIR", help="instead, write the README's composite PNGs into DIR")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(run=run_gallery)
+
+
+def run_gallery(args: argparse.Namespace) -> int:
+    from .gallery import figures as gallery
+
+    if args.size < 16 or args.size > 2048:
+        raise SceneError("--size", f"{args.size} is not in [16, 2048] pixels")
+    if args.readme_images:
+        written, failures = gallery.write_readme_images(args.readme_images, size=min(args.size, 192))
+        for path in written:
+            print(f"wrote {path}")
+        for failure in failures:
+            print(f"FAIL {failure}", file=sys.stderr)
+        return 1 if failures else 0
+    report = gallery.run_gallery(args.out, args.size, figures=args.figures, progress=not args.no_progress)
+    width = max(len(f["id"]) for f in report["figures"])
+    for fig in report["figures"]:
+        worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)
+        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {'PASS' if fig['passed'] else 'FAIL'}")
+        for panel in fig["panels"]:
+            for failure in panel["failures"]:
+                print(f"  {panel['id']}: {failure}")
+    verdict = "PASS" if report["passed"] else "FAIL"
+    print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}")
+    return 0 if report["passed"] else 1
+
+
+# ---------------------------------------------------------------------------------------------
+# hardcases
+
+
+def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "hardcases",
+        help="run the numerical hard cases on every backend and print what each survives",
+        description="Run SPEC.md section 8's hard cases (degenerate triangles, pow(0, 0), d = 0, V = -L, far from "
+        "the origin, NaN inputs, ...) on each backend: no NaN or Inf in the float output, the error against the "
+        "float64 reference within each case's bound. Prints a table; exits 1 when a case fails.",
+    )
+    parser.add_argument("--backends", default="wgpu,moderngl", metavar="B,B",
+                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: wgpu,moderngl)")
+    parser.add_argument("--size", type=_size, default=None, metavar="WxH", help="image size (default 96x96)")
+    parser.add_argument("--case", action="append", dest="cases", metavar="NAME", help="run only this case (repeatable)")
+    parser.add_argument("--json", metavar="FILE", dest="json_output", help="also write the report as JSON to FILE")
+    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown to FILE (docs/hard-cases.md)")
+    parser.set_defaults(run=run_hardcases)
+
+
+def run_hardcases(args: argparse.Namespace) -> int:
+    from .. import atomic
+    from ..verify import hardcases
+
+    backends = _backends(args.backends)
+    size = args.size or hardcases.SIZE
+    report = hardcases.run_all(backends, size, cases=args.cases)
+    print(hardcases.table(report))
+    if args.json_output:
+        atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
+        print(f"wrote {args.json_output}")
+    if args.markdown:
+        command = " ".join([PROG, "hardcases", "--backends", ",".join(backends)]
+                           + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
+                           + [f"--case {c}" for c in args.cases or []] + ["--markdown", args.markdown])
+        atomic.write_text(args.markdown, hardcases.markdown(report, command))
+        print(f"wrote {args.markdown}")
+    return 0 if report.passed else 1
+
+
+# ---------------------------------------------------------------------------------------------
+# bench-lights
+
+
+def _numbers(kind):
+    def parse(text: str):
+        try:
+            return tuple(kind(v) for v in text.split(",") if v.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+    return parse
+
+
+def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
+    from .bench import light_count as lights_bench
+
+    parser = subparsers.add_parser(
+        "bench-lights",
+        help="time forward, deferred and tiled lighting against the light count, with tiled's error",
+        description="Draw many_lights(COUNT, SEED) for each count with the forward (<= 8 lights), forward_list "
+        "(the forward pass with the storage light list, any count), deferred "
+        "(every light at every pixel: the exact result) and tiled paths (at each epsilon), alternating rounds; "
+        "print median GPU and wall times and tiled's error against deferred. See docs/many-lights.md.",
+    )
+    parser.add_argument("--counts", type=_numbers(int), default=lights_bench.COUNTS, metavar="N,N,...",
+                        help=f"light counts (default {','.join(map(str, lights_bench.COUNTS))})")
+    parser.add_argument("--epsilons", type=_numbers(float), metavar="E,E,...",
+                        default=tuple(e * 255 for e in lights_bench.EPSILONS),
+                        help="tiled epsilons in 1/255 steps (default 0,1,4,16)")
+    parser.add_argument("--paths", type=lambda t: tuple(t.split(",")),
+                        default=("forward", "forward_list", "deferred", "tiled"), metavar="P,P,...",
+                        help="which of forward,forward_list,deferred,tiled to time (forward: the uniform, <= 8 lights; "
+                        "forward_list: the storage list, any count; deferred is always drawn: it is the exact reference)")
+    parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3); medians are reported")
+    parser.add_argument("--seed", type=int, default=0, help="many_lights seed (default 0)")
+    parser.add_argument("--json", metavar="OUT.json", help="also write the rows as JSON")
+    parser.add_argument("--plot", metavar="OUT.png", help="also plot time and error against count (needs matplotlib)")
+    parser.set_defaults(run=run_bench_lights)
+
+
+def run_bench_lights(args: argparse.Namespace) -> int:
+    from .. import atomic
+    from .bench import light_count as lights_bench
+
+    known = ("forward", "forward_list", "deferred", "tiled")
+    unknown = [p for p in args.paths if p not in known]
+    if unknown:
+        raise SceneError("--paths", f"{', '.join(unknown)} is not one of {', '.join(known)}")
+    if args.rounds < 1:
+        raise SceneError("--rounds", f"{args.rounds} must be >= 1")
+    if not args.counts or min(args.counts) < 1:
+        raise SceneError("--counts", "needs at least one count, each >= 1")
+    if min(args.epsilons, default=0) < 0:
+        raise SceneError("--epsilons", f"{min(args.epsilons):g} is negative; each must be >= 0")
+    rows = lights_bench.run(args.counts, tuple(e / 255 for e in args.epsilons), size=args.size, rounds=args.rounds,
+                            paths=args.paths, seed=args.seed,
+                            progress=lambda r: print(f"  {r.count} {r.path} {r.epsilon} ...", file=sys.stderr))
+    print(lights_bench.report(rows, args.size, args.rounds))
+    if args.json:
+        atomic.write_text(args.json, json.dumps(lights_bench.rows_as_dicts(rows), indent=1))
+        print(f"wrote {args.json}")
+    if args.plot:
+        if lights_bench.plot(rows, args.plot, title=lights_bench.machine()):
+            print(f"wrote {args.plot}")
+        else:
+            print("matplotlib is not installed: no plot (the table above has the figures)", file=sys.stderr)
+    return 0
+
+
+COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
+    add_info, add_scenes, add_scene, add_render, add_compare, add_bench, add_gallery, add_hardcases, add_bench_lights,
+]
+"""The subcommands in help order; each adds its parser and sets ``run``."""
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

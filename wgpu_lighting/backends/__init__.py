@@ -1,0 +1,48 @@
+"""The backends: the same scene through different graphics APIs, each judged on its own pixels.
+
+``wgpu`` (WebGPU through wgpu-py, lavapipe by default), ``wgpu-gl`` (wgpu-py on its OpenGL
+adapter) and ``moderngl`` (OpenGL 3.3 core, GLSL). Each name maps to one renderer class with the
+same methods (``render``, ``render_float``, ``render_gbuffer``); this module is the one place
+that maps names to classes, and the renderers are imported only when a name asks for them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
+"""Every backend name, in the order reports list them."""
+
+_RENDERERS: dict[str, Any] = {}
+
+
+def make_renderer(name: str):
+    """A new renderer for a backend name; BackendUnavailable (with what to install) if it cannot start."""
+    if name == "wgpu":
+        from .wgpu.renderer import Renderer
+
+        return Renderer()
+    if name == "wgpu-gl":
+        from .wgpu.renderer import Renderer
+
+        return Renderer(adapter="gl")
+    if name == "moderngl":
+        from .gl import GLRenderer
+
+        return GLRenderer()
+    raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
+
+
+def get_renderer(name: str):
+    """A process-wide renderer per backend (start-up is the costly part); made on first use."""
+    renderer = _RENDERERS.get(name)
+    if renderer is None:
+        renderer = _RENDERERS[name] = make_renderer(name)
+    return renderer
+
+
+def forget_renderer(name: str) -> None:
+    """Drop the shared renderer of a backend (after it failed), so the next use makes a new one."""
+    _RENDERERS.pop(name, None)
+
+

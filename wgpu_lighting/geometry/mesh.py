@@ -1,0 +1,83 @@
+"""The triangle mesh every backend draws: positions, triangle indices and per-vertex normals.
+
+A :class:`Mesh` is validated when it is made (no empty mesh, no index out of range, no NaN or
+Inf), and its arrays are read-only, so a mesh that exists is a mesh that can be drawn.
+Building meshes and computing normals lives in :mod:`wgpu_lighting.geometry`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SceneError
+
+
+def _finite_rows(field: str, array: np.ndarray) -> None:
+    bad = ~np.isfinite(array)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        value = array[row, col]
+        kind = "NaN" if np.isnan(value) else str(value)
+        raise SceneError(f"{field}[{row}][{col}]", f"{kind} is not allowed ({int(bad.any(axis=1).sum())} bad rows)")
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """An indexed triangle mesh in object (local) space.
+
+    positions: (N, 3) float64; indices: (M, 3) uint32, counter-clockwise triangles face outwards;
+    normals: (N, 3) float64 unit vectors, or None when the mesh came without them.
+    """
+
+    positions: np.ndarray
+    indices: np.ndarray
+    normals: np.ndarray | None = None
+    name: str = "mesh"
+
+    def __post_init__(self) -> None:
+        field = self.name
+        pos = np.array(self.positions, dtype=np.float64, copy=True)
+        if pos.ndim != 2 or pos.shape[1] != 3:
+            raise SceneError(f"{field}.positions", f"shape {pos.shape} is not (N, 3)")
+        if len(pos) == 0:
+            raise SceneError(f"{field}.positions", "the mesh is empty (no vertices)")
+        _finite_rows(f"{field}.positions", pos)
+        idx = np.asarray(self.indices)
+        if idx.size and not np.issubdtype(idx.dtype, np.integer):
+            if not np.all(np.mod(idx, 1) == 0):
+                raise SceneError(f"{field}.indices", "indices must be integers")
+        idx = np.array(idx, dtype=np.int64, copy=True).reshape(-1, 3) if idx.size % 3 == 0 else idx
+        if idx.ndim != 2 or idx.shape[1] != 3:
+            raise SceneError(f"{field}.indices", f"{np.asarray(self.indices).size} indices do not make whole triangles")
+        if len(idx) == 0:
+            raise SceneError(f"{field}.indices", "the mesh is empty (no triangles)")
+        bad = (idx < 0) | (idx >= len(pos))
+        if bad.any():
+            t, c = np.argwhere(bad)[0]
+            raise SceneError(f"{field}.indices[{t}][{c}]", f"{int(idx[t, c])} is out of range for {len(pos)} vertices")
+        nrm = None
+        if self.normals is not None:
+            nrm = np.array(self.normals, dtype=np.float64, copy=True)
+            if nrm.shape != pos.shape:
+                raise SceneError(f"{field}.normals", f"shape {nrm.shape} does not match positions {pos.shape}")
+            _finite_rows(f"{field}.normals", nrm)
+            nrm.setflags(write=False)
+        idx = idx.astype(np.uint32)
+        pos.setflags(write=False)
+        idx.setflags(write=False)
+        object.__setattr__(self, "positions", pos)
+        object.__setattr__(self, "indices", idx)
+        object.__setattr__(self, "normals", nrm)
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.indices)
+
+    def with_normals(self, normals: np.ndarray) -> "Mesh":
+        return Mesh(self.positions, self.indices, normals, self.name)

@@ -1,0 +1,376 @@
+"""The scene model: materials, lights, camera, objects and lighting options. Pure data, no GPU.
+
+Names follow glMaterial and glLight (``spot_cutoff``, ``spot_exponent``, ``attenuation`` as
+k0, k1, k2) so the model can be read beside the lecture and SPEC.md section 1. Every value is
+checked when it is made; a bad one raises :class:`~wgpu_lighting.errors.SceneError` naming the
+field and the rule. A :class:`Scene` re-checks its parts under their paths
+(``lights[2].spot_cutoff``), so a scene that exists can be rendered.
+
+Spaces: light positions and directions, the camera and the model matrices are in world space.
+The renderers move lights into eye (view) space on the CPU in float64 and light there, as
+OpenGL did (SPEC.md section 2).
+
+Defaults are OpenGL's (SPEC.md section 1), except where a modern default serves better:
+
+- every light is white in diffuse and specular (OpenGL gave that to GL_LIGHT0 only);
+- ``Lighting.frequency`` is ``per_pixel`` (OpenGL's fixed function was per vertex);
+- ``Lighting.local_viewer`` is True (OpenGL's default, an eye at infinity, is a 1990s speed-up);
+- ``SpotLight.spot_cutoff`` is 30 degrees (180, OpenGL's default, is not a spot at all).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Literal, Union
+
+from .. import checks
+from ..errors import SceneError
+from ..geometry.mesh import Mesh
+
+RGB = tuple[float, float, float]
+Vec3 = tuple[float, float, float]
+Matrix4 = tuple[tuple[float, float, float, float], ...]
+
+REFLECTION_MODELS = ("lambert", "phong", "blinn_phong", "toon")
+FREQUENCIES = ("per_vertex", "per_pixel")
+NORMAL_SOURCES = ("given", "face", "uniform", "area", "angle")
+PROJECTIONS = ("perspective", "orthographic")
+IDENTITY: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+
+ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
+Frequency = Literal["per_vertex", "per_pixel"]
+
+
+def _under(prefix: str, check, *args):
+    """Run ``check`` and re-raise its error under ``prefix``."""
+    try:
+        return check(*args)
+    except SceneError as error:
+        raise error.under(prefix) from None
+
+
+def _set(obj: Any, name: str, value: Any) -> None:
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class Material:
+    """glMaterial: the colours a surface reflects, and its shininess (the specular exponent)."""
+
+    emission: RGB = (0.0, 0.0, 0.0)
+    ambient: RGB = (0.2, 0.2, 0.2)
+    diffuse: RGB = (0.8, 0.8, 0.8)
+    specular: RGB = (0.0, 0.0, 0.0)
+    shininess: float = 0.0
+    alpha: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("emission", "ambient", "diffuse", "specular"):
+            _set(self, name, checks.vector(name, getattr(self, name), 3))
+        _set(self, "shininess", checks.non_negative("shininess", self.shininess))
+        _set(self, "alpha", checks.in_range("alpha", self.alpha, 0.0, 1.0))
+
+
+def _light_colours(light: Any) -> None:
+    for name in ("ambient", "diffuse", "specular"):
+        _set(light, name, checks.vector(name, getattr(light, name), 3))
+
+
+def _attenuation(value: Any) -> tuple[float, float, float]:
+    k = checks.vector("attenuation", value, 3)
+    for i, c in enumerate(k):
+        if c < 0:
+            raise SceneError(f"attenuation[{i}]", f"{checks._fmt(c)} is negative; k0, k1, k2 must be >= 0")
+    if k == (0.0, 0.0, 0.0):
+        raise SceneError("attenuation", "(0, 0, 0) divides by zero; at least one of k0, k1, k2 must be > 0")
+    return k
+
+
+@dataclass(frozen=True)
+class DirectionalLight:
+    """A light at infinity (w = 0): ``direction`` points FROM the surface TOWARDS the light."""
+
+    direction: Vec3 = (0.0, 0.0, 1.0)
+    ambient: RGB = (0.0, 0.0, 0.0)
+    diffuse: RGB = (1.0, 1.0, 1.0)
+    specular: RGB = (1.0, 1.0, 1.0)
+
+    kind = "directional"
+
+    def __post_init__(self) -> None:
+        _set(self, "direction", checks.nonzero_vector("direction", self.direction))
+        _light_colours(self)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """A positional light (w = 1) with attenuation 1 / (k0 + k1 d + k2 d^2)."""
+
+    position: Vec3 = (0.0, 0.0, 5.0)
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    ambient: RGB = (0.0, 0.0, 0.0)
+    diffuse: RGB = (1.0, 1.0, 1.0)
+    specular: RGB = (1.0, 1.0, 1.0)
+
+    kind = "point"
+
+    def __post_init__(self) -> None:
+        _set(self, "position", checks.vector("position", self.position, 3))
+        _set(self, "attenuation", _attenuation(self.attenuation))
+        _light_colours(self)
+
+
+@dataclass(frozen=True)
+class SpotLight:
+    """A positional light limited to a cone: half-angle ``spot_cutoff`` degrees around
+    ``spot_direction``, falling off as cos^spot_exponent inside it. A cutoff of exactly 180
+    makes it a point light, as in OpenGL."""
+
+    position: Vec3 = (0.0, 0.0, 5.0)
+    spot_direction: Vec3 = (0.0, 0.0, -1.0)
+    spot_cutoff: float = 30.0
+    spot_exponent: float = 0.0
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    ambient: RGB = (0.0, 0.0, 0.0)
+    diffuse: RGB = (1.0, 1.0, 1.0)
+    specular: RGB = (1.0, 1.0, 1.0)
+
+    kind = "spot"
+
+    def __post_init__(self) -> None:
+        _set(self, "position", checks.vector("position", self.position, 3))
+        _set(self, "spot_direction", checks.nonzero_vector("spot_direction", self.spot_direction))
+        cutoff = checks.real("spot_cutoff", self.spot_cutoff)
+        if not (0.0 <= cutoff <= 90.0 or cutoff == 180.0):
+            raise SceneError("spot_cutoff", f"{checks._fmt(cutoff)} is not in [0, 90] and not 180")
+        _set(self, "spot_cutoff", cutoff)
+        _set(self, "spot_exponent", checks.non_negative("spot_exponent", self.spot_exponent))
+        _set(self, "attenuation", _attenuation(self.attenuation))
+        _light_colours(self)
+
+
+Light = Union[DirectionalLight, PointLight, SpotLight]
+LIGHT_TYPES = {"directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A look-at camera. ``fov_y`` is the vertical field of view in degrees (perspective);
+    ``ortho_height`` the height of the view volume in world units (orthographic)."""
+
+    eye: Vec3 = (0.0, 0.0, 4.0)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    projection: Literal["perspective", "orthographic"] = "perspective"
+    fov_y: float = 45.0
+    ortho_height: float = 2.5
+    near: float = 0.1
+    far: float = 100.0
+
+    def __post_init__(self) -> None:
+        for name in ("eye", "target"):
+            _set(self, name, checks.vector(name, getattr(self, name), 3))
+        _set(self, "up", checks.nonzero_vector("up", self.up))
+        checks.choice("projection", self.projection, PROJECTIONS)
+        view = tuple(t - e for t, e in zip(self.target, self.eye))
+        length = math.sqrt(math.fsum(c * c for c in view))
+        if length == 0.0:
+            raise SceneError("target", "equals eye; the camera has no view direction")
+        up_len = math.sqrt(math.fsum(c * c for c in self.up))
+        cross = (
+            view[1] * self.up[2] - view[2] * self.up[1],
+            view[2] * self.up[0] - view[0] * self.up[2],
+            view[0] * self.up[1] - view[1] * self.up[0],
+        )
+        if math.sqrt(math.fsum(c * c for c in cross)) <= 1e-9 * length * up_len:
+            raise SceneError("up", f"{checks._fmt_vec(self.up)} is parallel to the view direction")
+        _set(self, "fov_y", checks.real("fov_y", self.fov_y))
+        if not 0.0 < self.fov_y < 180.0:
+            raise SceneError("fov_y", f"{checks._fmt(self.fov_y)} is not in (0, 180)")
+        _set(self, "ortho_height", checks.positive("ortho_height", self.ortho_height))
+        near = checks.positive("near", self.near)
+        far = checks.real("far", self.far)
+        if near >= far:
+            raise SceneError("far", f"{checks._fmt(far)} must be greater than near ({checks._fmt(near)})")
+        _set(self, "near", near)
+        _set(self, "far", far)
+
+
+@dataclass(frozen=True)
+class BuiltinMesh:
+    """A mesh made by :mod:`wgpu_lighting.geometry`: a name (``uv_sphere``, ``icosphere``, ``cube``,
+    ``torus``, ``plane``, ``teapot``) and its parameters, stored sorted so equal meshes compare equal."""
+
+    name: str
+    params: tuple[tuple[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise SceneError("name", f"{self.name!r} is not a mesh name")
+        params = dict(self.params)
+        for key, value in params.items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SceneError(f"params.{key}", f"{value!r} is not a number")
+            checks.real(f"params.{key}", value)
+        _set(self, "params", tuple(sorted(params.items())))
+
+    @classmethod
+    def of(cls, name: str, **params: Any) -> "BuiltinMesh":
+        return cls(name, tuple(params.items()))
+
+
+@dataclass(frozen=True)
+class MeshFile:
+    """A mesh in a file trimesh reads (OBJ, PLY, STL, OFF, glTF); a relative path is resolved
+    against the scene file's folder when the scene is loaded from one."""
+
+    path: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.path, str) or not self.path:
+            raise SceneError("path", f"{self.path!r} is not a file path")
+
+
+MeshSource = Union[BuiltinMesh, MeshFile, Mesh]
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One drawn mesh: where it is (``model``, world from local, rows of a 4x4 matrix), what it
+    is made of, and where its normals come from.
+
+    ``normals``: ``given`` uses the mesh's own normals (the analytic ones of a built-in mesh)
+    and falls back to ``uniform`` when it has none; ``face`` gives each triangle its own
+    normal (flat shading); ``uniform``, ``area`` and ``angle`` average the face normals per
+    vertex with that weighting (``uniform`` is the lecture's). ``back_material`` is used by
+    two-sided lighting; when None the front material serves both sides."""
+
+    mesh: MeshSource
+    model: Matrix4 = IDENTITY
+    material: Material = field(default_factory=Material)
+    back_material: Material | None = None
+    normals: Literal["given", "face", "uniform", "area", "angle"] = "given"
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mesh, (BuiltinMesh, MeshFile, Mesh)):
+            raise SceneError("mesh", f"{type(self.mesh).__name__} is not a BuiltinMesh, MeshFile or Mesh")
+        _set(self, "model", checks.matrix4("model", self.model))
+        if not isinstance(self.material, Material):
+            raise SceneError("material", f"{type(self.material).__name__} is not a Material")
+        if self.back_material is not None and not isinstance(self.back_material, Material):
+            raise SceneError("back_material", f"{type(self.back_material).__name__} is not a Material")
+        checks.choice("normals", self.normals, NORMAL_SOURCES)
+        checks.text("name", self.name)
+
+    @property
+    def back(self) -> Material:
+        return self.back_material if self.back_material is not None else self.material
+
+
+DEFAULT_TOON_THRESHOLDS = (0.95, 0.5, 0.25)
+DEFAULT_TOON_COLOURS: tuple[RGB, ...] = ((1.0, 0.5, 0.5), (0.6, 0.3, 0.3), (0.4, 0.2, 0.2), (0.2, 0.1, 0.1))
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """How the scene is lit: the two independent choices (reflection ``model`` and evaluation
+    ``frequency``), the viewer and sidedness, the global ambient a_s, and the toon bands.
+
+    Toon (SPEC.md section 4): intensity = dot(L, n) for the first light; the colour is
+    ``toon_colours[i]`` for the first threshold the intensity exceeds, else the last colour.
+    Thresholds are strictly decreasing; there is one more colour than thresholds."""
+
+    model: ReflectionModel = "blinn_phong"
+    frequency: Frequency = "per_pixel"
+    local_viewer: bool = True
+    two_sided: bool = False
+    global_ambient: RGB = (0.2, 0.2, 0.2)
+    toon_thresholds: tuple[float, ...] = DEFAULT_TOON_THRESHOLDS
+    toon_colours: tuple[RGB, ...] = DEFAULT_TOON_COLOURS
+
+    MAX_TOON_BANDS = 8
+
+    def __post_init__(self) -> None:
+        checks.choice("model", self.model, REFLECTION_MODELS)
+        checks.choice("frequency", self.frequency, FREQUENCIES)
+        checks.boolean("local_viewer", self.local_viewer)
+        checks.boolean("two_sided", self.two_sided)
+        _set(self, "global_ambient", checks.vector("global_ambient", self.global_ambient, 3))
+        thresholds = tuple(
+            checks.real(f"toon_thresholds[{i}]", t) for i, t in enumerate(checks.sequence("toon_thresholds", self.toon_thresholds))
+        )
+        for i in range(1, len(thresholds)):
+            if thresholds[i] >= thresholds[i - 1]:
+                raise SceneError(f"toon_thresholds[{i}]", f"{checks._fmt(thresholds[i])} is not below the one before; thresholds must decrease")
+        colours = tuple(checks.vector(f"toon_colours[{i}]", c, 3) for i, c in enumerate(checks.sequence("toon_colours", self.toon_colours)))
+        if len(colours) != len(thresholds) + 1:
+            raise SceneError("toon_colours", f"has {len(colours)} colours; {len(thresholds)} thresholds need {len(thresholds) + 1}")
+        if len(colours) > self.MAX_TOON_BANDS:
+            raise SceneError("toon_colours", f"has {len(colours)} bands; at most {self.MAX_TOON_BANDS} are supported")
+        _set(self, "toon_thresholds", thresholds)
+        _set(self, "toon_colours", colours)
+
+
+MAX_LIGHTS = 8
+"""Lights per scene that every shader variant holds without recompiling (OpenGL guaranteed 8)."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a backend needs to draw one image. ``background`` is RGBA in [0, 1]."""
+
+    objects: tuple[SceneObject, ...]
+    lights: tuple[Light, ...] = (DirectionalLight(),)
+    camera: Camera = field(default_factory=Camera)
+    lighting: Lighting = field(default_factory=Lighting)
+    background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    name: str = ""
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        objects = (self.objects,) if isinstance(self.objects, SceneObject) else checks.sequence("objects", self.objects)
+        if not objects:
+            raise SceneError("objects", "the scene has no objects to draw")
+        for i, obj in enumerate(objects):
+            if not isinstance(obj, SceneObject):
+                raise SceneError(f"objects[{i}]", f"{type(obj).__name__} is not a SceneObject")
+            _under(f"objects[{i}]", obj.__post_init__)
+        lights = checks.sequence("lights", self.lights)
+        if len(lights) > MAX_LIGHTS:
+            raise SceneError("lights", f"has {len(lights)} lights; at most {MAX_LIGHTS} are supported")
+        for i, light in enumerate(lights):
+            if not isinstance(light, (DirectionalLight, PointLight, SpotLight)):
+                raise SceneError(f"lights[{i}]", f"{type(light).__name__} is not a light")
+            _under(f"lights[{i}]", light.__post_init__)
+        if not isinstance(self.camera, Camera):
+            raise SceneError("camera", f"{type(self.camera).__name__} is not a Camera")
+        if not isinstance(self.lighting, Lighting):
+            raise SceneError("lighting", f"{type(self.lighting).__name__} is not a Lighting")
+        if self.lighting.model == "toon" and not lights:
+            raise SceneError("lighting.model", "toon needs at least one light for its intensity")
+        _set(self, "objects", objects)
+        _set(self, "lights", lights)
+        background = checks.vector("background", self.background, 4)
+        for i, c in enumerate(background):
+            if not 0.0 <= c <= 1.0:
+                raise SceneError(f"background[{i}]", f"{checks._fmt(c)} is not in [0, 1]")
+        _set(self, "background", background)
+        checks.text("name", self.name)
+        checks.text("description", self.description)
+
+    def with_lighting(self, **changes: Any) -> "Scene":
+        """A copy with some lighting options changed, e.g. ``scene.with_lighting(model="phong")``."""
+        try:
+            return replace(self, lighting=replace(self.lighting, **changes))
+        except SceneError as error:
+            raise error.under("lighting") from None
+
+    @property
+    def light_kinds(self) -> frozenset[str]:
+        return frozenset(light.kind for light in self.lights)
+
+
+def field_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(cls))

@@ -1,0 +1,493 @@
+"""The one place where the byte layout of every GPU struct is defined.
+
+Each struct is declared once, below, as a list of typed fields. From that declaration come:
+
+- :meth:`Struct.wgsl` - the WGSL struct text (``wgsl/types.wgsl`` is checked against it by
+  ``tests/unit/test_layout.py``, so the file on disk is the WGSL that runs);
+- :meth:`Struct.glsl` - the GLSL std140 struct / uniform block text for the OpenGL port;
+- :meth:`Struct.dtype` - a numpy structured dtype with the same offsets, used by the
+  ``pack_*`` functions, which return ``bytes`` both renderers upload unchanged.
+
+The rules are WGSL's uniform address space rules, which equal std140 for the types used here
+(SPEC.md section 7): scalars align to 4; vec3 and vec4 align to 16 and a scalar may follow a
+vec3 in its last 4 bytes; mat3x3 is three vec4 columns; mat4x4 is four; a struct aligns to 16
+and its size rounds up to 16, so arrays of structs have a stride that is a multiple of 16.
+Matrices are column-major on the GPU: the numpy (row-major, column-vector) matrix is stored
+transposed.
+
+Binding plan (group = update rate):
+
+==========  =======  ===========  ===============================================
+group       binding  struct       holds
+==========  =======  ===========  ===============================================
+0 (frame)   0        Frame        projection, global ambient, viewer, run-time switches
+0 (frame)   1        Lights       up to MAX_LIGHTS lights in view space, sorted by kind
+0 (frame)   2        Toon         the toon bands (thresholds and colours)
+1 (object)  0        Object       view_from_local, the normal matrix, both materials, flags
+==========  =======  ===========  ===============================================
+
+Lights are sorted by effective kind (directional, point, spot) so a shader loops over one
+contiguous range per kind and holds code only for the kinds present; ``Lights.toon_light`` is
+where the scene's first light went (toon's intensity comes from it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence, Union
+
+import numpy as np
+
+from ..scene.model import MAX_LIGHTS, Lighting, Material, Scene, SceneObject
+from .transforms import DepthRange, ViewLight, clip_from_view, view_lights, view_from_world
+
+MAX_TOON_BANDS = Lighting.MAX_TOON_BANDS
+UNIFORM_OFFSET_ALIGNMENT = 256
+"""Dynamic uniform offsets must be multiples of this (WebGPU's minUniformBufferOffsetAlignment)."""
+
+LIGHT_KINDS = ("directional", "point", "spot")
+"""The order lights are stored in, and the kind codes (index) ``Light.kind`` holds."""
+MODEL_CODES = {"lambert": 0, "phong": 1, "blinn_phong": 2, "toon": 3}
+"""``Frame.model``: the reflection model the all-features variant picks at run time."""
+
+# ------------------------------------------------------------------------------------------
+# The type system: just what the structs below need.
+
+# name: (align, size, numpy base, numpy shape, GLSL name)
+_SCALARS = {
+    "f32": (4, 4, np.float32, (), "float"),
+    "u32": (4, 4, np.uint32, (), "uint"),
+    "i32": (4, 4, np.int32, (), "int"),
+    "vec3<f32>": (16, 12, np.float32, (3,), "vec3"),
+    "vec4<f32>": (16, 16, np.float32, (4,), "vec4"),
+    "vec4<u32>": (16, 16, np.uint32, (4,), "uvec4"),
+    # columns of 4 floats: a mat3x3 column is a vec3 padded to 16 bytes
+    "mat3x3<f32>": (16, 48, np.float32, (3, 4), "mat3"),
+    "mat4x4<f32>": (16, 64, np.float32, (4, 4), "mat4"),
+}
+
+
+@dataclass(frozen=True)
+class Array:
+    """A fixed-size array; in the uniform address space its stride rounds up to 16."""
+
+    element: Union[str, "Struct"]
+    count: int
+
+
+FieldType = Union[str, "Struct", Array]
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    type: FieldType
+    doc: str = ""
+
+
+def _align_size(t: FieldType) -> tuple[int, int]:
+    if isinstance(t, Struct):
+        return 16, t.size
+    if isinstance(t, Array):
+        align, size = _align_size(t.element)
+        stride = _round_up(size, 16)
+        return 16, stride * t.count
+    align, size, *_ = _SCALARS[t]
+    return align, size
+
+
+def _round_up(n: int, to: int) -> int:
+    return (n + to - 1) // to * to
+
+
+def _wgsl_type(t: FieldType) -> str:
+    if isinstance(t, Struct):
+        return t.name
+    if isinstance(t, Array):
+        return f"array<{_wgsl_type(t.element)}, {t.count}>"
+    return t
+
+
+def _glsl_type(t: str | Struct) -> str:
+    return t.name if isinstance(t, Struct) else _SCALARS[t][4]
+
+
+def _np_type(t: FieldType):
+    if isinstance(t, Struct):
+        return t.dtype
+    if isinstance(t, Array):
+        return (_np_type(t.element), (t.count,))
+    _, _, base, shape, _ = _SCALARS[t]
+    return (base, shape) if shape else base
+
+
+@dataclass(frozen=True)
+class Struct:
+    """A GPU struct: fields in order, offsets by the uniform (= std140) rules."""
+
+    name: str
+    fields: tuple[Field, ...]
+    doc: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fields", tuple(self.fields))
+        offsets, offset = [], 0
+        for f in self.fields:
+            align, size = _align_size(f.type)
+            offset = _round_up(offset, align)
+            offsets.append(offset)
+            offset += size
+        object.__setattr__(self, "offsets", tuple(offsets))
+        object.__setattr__(self, "size", _round_up(offset, 16))
+
+    offsets: tuple[int, ...] = ()
+    size: int = 0
+
+    def offset_of(self, name: str) -> int:
+        return self.offsets[[f.name for f in self.fields].index(name)]
+
+    @property
+    def dtype(self) -> np.dtype:
+        return np.dtype({
+            "names": [f.name for f in self.fields],
+            "formats": [_np_type(f.type) for f in self.fields],
+            "offsets": list(self.offsets),
+            "itemsize": self.size,
+        })
+
+    def zeros(self) -> np.ndarray:
+        """One zeroed record of this struct, to fill field by field and pass to ``to_bytes``."""
+        return np.zeros((), dtype=self.dtype)
+
+    def wgsl(self) -> str:
+        lines = [f"// {line}" for line in self.doc.splitlines()] if self.doc else []
+        lines.append(f"struct {self.name} {{")
+        for f, off in zip(self.fields, self.offsets):
+            note = f"  // @{off}" + (f" {f.doc}" if f.doc else "")
+            lines.append(f"    {f.name}: {_wgsl_type(f.type)},{note}")
+        lines.append("}")
+        return "\n".join(lines) + "\n"
+
+    def glsl_members(self) -> list[str]:
+        out = []
+        for f in self.fields:
+            if isinstance(f.type, Array):
+                out.append(f"{_glsl_type(f.type.element)} {f.name}[{f.type.count}];")
+            else:
+                out.append(f"{_glsl_type(f.type)} {f.name};")
+        return out
+
+    def glsl(self) -> str:
+        """A GLSL struct with the same members (usable inside a std140 block)."""
+        body = "\n".join(f"    {m}" for m in self.glsl_members())
+        return f"struct {self.name} {{\n{body}\n}};\n"
+
+    def glsl_block(self, instance: str, binding: int | None = None) -> str:
+        """A ``layout(std140) uniform`` block named ``<Name>Block`` whose members are this struct's."""
+        body = "\n".join(f"    {m}" for m in self.glsl_members())
+        where = f"std140, binding = {binding}" if binding is not None else "std140"
+        return f"layout({where}) uniform {self.name}Block {{\n{body}\n}} {instance};\n"
+
+
+# ------------------------------------------------------------------------------------------
+# The declarations. Spaces: "view" is eye space (SPEC.md section 2), where all lighting happens.
+
+MATERIAL = Struct("Material", (
+    Field("emission", "vec3<f32>", "e_m"),
+    Field("alpha", "f32", "the fragment's alpha (SPEC.md: the diffuse material's alpha)"),
+    Field("ambient", "vec3<f32>", "a_m"),
+    Field("shininess", "f32", "the specular exponent"),
+    Field("diffuse", "vec3<f32>", "d_m"),
+    Field("_pad0", "f32"),
+    Field("specular", "vec3<f32>", "s_m"),
+    Field("_pad1", "f32"),
+), doc="glMaterial: the colours one side of a surface reflects.")
+
+LIGHT = Struct("Light", (
+    Field("position", "vec4<f32>", "view space: xyz = position (w = 1) or unit direction TO the light (w = 0)"),
+    Field("spot_direction", "vec3<f32>", "view space, unit: the cone's axis"),
+    Field("cos_cutoff", "f32", "cos(spot_cutoff); -1 for non-spots"),
+    Field("attenuation", "vec3<f32>", "k0, k1, k2"),
+    Field("spot_exponent", "f32"),
+    Field("ambient", "vec3<f32>", "a_l"),
+    Field("kind", "u32", "index in LIGHT_KINDS: 0 directional, 1 point, 2 spot"),
+    Field("diffuse", "vec3<f32>", "d_l"),
+    Field("_pad0", "f32"),
+    Field("specular", "vec3<f32>", "s_l"),
+    Field("_pad1", "f32"),
+), doc="glLight, moved into view space on the CPU in float64.")
+
+LIGHTS = Struct("Lights", (
+    Field("directional_end", "u32", "items[0, directional_end) are directional"),
+    Field("point_end", "u32", "items[directional_end, point_end) are point lights"),
+    Field("spot_end", "u32", "items[point_end, spot_end) are spots; spot_end = light count"),
+    Field("toon_light", "u32", "where the scene's first light is: toon takes its intensity from it"),
+    Field("items", Array(LIGHT, MAX_LIGHTS)),
+), doc="The scene's lights sorted by kind, one contiguous range per kind.")
+
+FRAME = Struct("Frame", (
+    Field("clip_from_view", "mat4x4<f32>", "this API's projection (WebGPU: depth zero_to_one)"),
+    Field("global_ambient", "vec3<f32>", "a_s"),
+    Field("local_viewer", "u32", "1: V = normalize(-P); 0: V = (0, 0, 1)"),
+    Field("model", "u32", "MODEL_CODES; read only by the all-features variant"),
+    Field("two_sided", "u32", "1: back faces use the back material; read only by the all-features variant"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+), doc="Per frame: camera projection and scene-wide lighting options.")
+
+TOON_BAND = Struct("ToonBand", (
+    Field("colour", "vec3<f32>"),
+    Field("threshold", "f32", "this band is picked when intensity > threshold (the last band: always)"),
+))
+
+TOON = Struct("Toon", (
+    Field("band_count", "u32"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+    Field("_pad2", "u32"),
+    Field("bands", Array(TOON_BAND, MAX_TOON_BANDS)),
+), doc="Toon shading (SPEC.md section 4): the first band whose threshold the intensity exceeds.")
+
+OBJECT = Struct("Object", (
+    Field("view_from_local", "mat4x4<f32>", "model-view, multiplied in float64 on the CPU"),
+    Field("normal_matrix", "mat3x3<f32>", "view-space normals: sign(det) * cofactor of view_from_local's 3x3"),
+    Field("front", MATERIAL),
+    Field("back", MATERIAL, "two-sided lighting's back material (= front when the object has none)"),
+    Field("mirrored", "u32", "1 when det(view_from_local) < 0: the winding, so front_facing, is flipped"),
+    Field("object_index", "u32", "the object's index in scene.objects (G-buffer)"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+), doc="Per object: where it is and what it is made of.")
+
+DEFERRED = Struct("Deferred", (
+    Field("background", "vec4<f32>", "written where the G-buffer holds no object"),
+    Field("width", "u32", "the image size in pixels"),
+    Field("height", "u32"),
+    Field("light_count", "u32", "lights in light_list (the many-light storage buffer)"),
+    Field("tiles_x", "u32", "tiles per row (tiled path)"),
+    Field("tile_capacity", "u32", "entries reserved per tile in tile_lights (= light_count)"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+    Field("_pad2", "u32"),
+), doc="Per frame, the compute passes of the deferred and tiled paths (wgpu_lighting/many_lights.py).")
+"""Not in STRUCTS (the OpenGL port has no compute path): its WGSL lives in wgsl/deferred.wgsl,
+which tests/gpu/test_deferred.py checks against this declaration."""
+
+STRUCTS: tuple[Struct, ...] = (MATERIAL, LIGHT, LIGHTS, FRAME, TOON_BAND, TOON, OBJECT)
+"""In dependency order: the order of the WGSL and GLSL text."""
+
+# (group, binding, struct, WGSL variable name)
+BINDINGS = (
+    (0, 0, FRAME, "frame"),
+    (0, 1, LIGHTS, "lights"),
+    (0, 2, TOON, "toon"),
+    (1, 0, OBJECT, "object"),
+)
+
+OBJECT_STRIDE = _round_up(OBJECT.size, UNIFORM_OFFSET_ALIGNMENT)
+"""Bytes between objects in the per-object uniform buffer (dynamic offsets)."""
+
+
+def wgsl_types() -> str:
+    """The WGSL text of every struct, as ``wgsl/types.wgsl`` holds it after its header."""
+    consts = (
+        f"const MAX_LIGHTS: u32 = {MAX_LIGHTS}u;\n"
+        f"const MAX_TOON_BANDS: u32 = {MAX_TOON_BANDS}u;\n"
+        + "".join(f"const MODEL_{name.upper()}: u32 = {code}u;\n" for name, code in MODEL_CODES.items())
+    )
+    return consts + "\n" + "\n".join(s.wgsl() for s in STRUCTS)
+
+
+def glsl_std140() -> str:
+    """GLSL text for the OpenGL port: the constants, the structs and one std140 block per binding.
+
+    Blocks are named ``FrameBlock``/``LightsBlock``/``ToonBlock``/``ObjectBlock`` with instance
+    names ``frame``/``lights``/``toon``/``object_`` (``object`` is not reserved in GLSL, but kept
+    distinct for clarity); binding points are 0..3 in the BINDINGS order.
+    """
+    parts = [
+        f"#define MAX_LIGHTS {MAX_LIGHTS}\n#define MAX_TOON_BANDS {MAX_TOON_BANDS}\n"
+        + "".join(f"#define MODEL_{name.upper()} {code}u\n" for name, code in MODEL_CODES.items())
+    ]
+    parts += [s.glsl() for s in (MATERIAL, LIGHT, TOON_BAND)]
+    for point, (_, _, struct, name) in enumerate(BINDINGS):
+        parts.append(struct.glsl_block(name if name != "object" else "object_", binding=point))
+    return "\n".join(parts)
+
+
+# ------------------------------------------------------------------------------------------
+# Packing: scene values into the bytes above. float64 math happens before the cast to f32.
+
+def _columns(m: np.ndarray, rows: int) -> np.ndarray:
+    """A numpy matrix as GPU columns, each padded to 4 floats."""
+    out = np.zeros((m.shape[1], 4), dtype=np.float64)
+    out[:, :rows] = m.T[:, :rows]
+    return out
+
+
+def pack_material(record: np.ndarray, material: Material) -> None:
+    record["emission"] = material.emission
+    record["alpha"] = material.alpha
+    record["ambient"] = material.ambient
+    record["shininess"] = material.shininess
+    record["diffuse"] = material.diffuse
+    record["specular"] = material.specular
+
+
+def frame_record(scene: Scene, aspect: float, depth: DepthRange = "zero_to_one") -> np.ndarray:
+    r = FRAME.zeros()
+    r["clip_from_view"] = _columns(clip_from_view(scene.camera, aspect, depth), 4)
+    r["global_ambient"] = scene.lighting.global_ambient
+    r["local_viewer"] = int(scene.lighting.local_viewer)
+    r["model"] = MODEL_CODES[scene.lighting.model]
+    r["two_sided"] = int(scene.lighting.two_sided)
+    return r
+
+
+def pack_frame(scene: Scene, aspect: float, depth: DepthRange = "zero_to_one") -> bytes:
+    """Frame bytes; ``depth`` is the API's clip depth (WebGPU zero_to_one, OpenGL negative_one_to_one)."""
+    return frame_record(scene, aspect, depth).tobytes()
+
+
+def sorted_lights(scene: Scene) -> tuple[list[ViewLight], int]:
+    """The scene's view-space lights sorted by kind (stable), and where the first light went."""
+    lights = view_lights(scene)
+    order = sorted(range(len(lights)), key=lambda i: LIGHT_KINDS.index(lights[i].kind))
+    toon_light = order.index(0) if lights else 0
+    return [lights[i] for i in order], toon_light
+
+
+def lights_record(scene: Scene) -> np.ndarray:
+    r = LIGHTS.zeros()
+    lights, toon_light = sorted_lights(scene)
+    kinds = [light.kind for light in lights]
+    r["directional_end"] = kinds.count("directional")
+    r["point_end"] = kinds.count("directional") + kinds.count("point")
+    r["spot_end"] = len(kinds)
+    r["toon_light"] = toon_light
+    items = r["items"]
+    for i, light in enumerate(lights):
+        _pack_light(items[i], light)
+    return r
+
+
+def _pack_light(item: np.ndarray, light: ViewLight) -> None:
+    item["position"] = light.position
+    item["spot_direction"] = light.spot_direction
+    item["cos_cutoff"] = light.cos_cutoff
+    item["attenuation"] = light.attenuation
+    item["spot_exponent"] = light.spot_exponent
+    item["ambient"] = light.ambient
+    item["kind"] = LIGHT_KINDS.index(light.kind)
+    item["diffuse"] = light.diffuse
+    item["specular"] = light.specular
+
+
+def pack_light_list(lights: Sequence[ViewLight]) -> bytes:
+    """Any number of view-space lights as a storage ``array<Light>`` (the many-light paths;
+    the storage layout of Light is its uniform layout). At least one element, so the buffer
+    is never empty."""
+    records = np.zeros(max(1, len(lights)), dtype=LIGHT.dtype)
+    for i, light in enumerate(lights):
+        _pack_light(records[i], light)
+    return records.tobytes()
+
+
+def pack_materials(scene: Scene) -> bytes:
+    """Every object's materials as a storage ``array<Material>``: [2 i] front, [2 i + 1] back
+    of scene.objects[i] (the deferred pass picks them by the G-buffer's object index)."""
+    records = np.zeros(2 * len(scene.objects), dtype=MATERIAL.dtype)
+    for i, obj in enumerate(scene.objects):
+        pack_material(records[2 * i], obj.material)
+        pack_material(records[2 * i + 1], obj.back)
+    return records.tobytes()
+
+
+def pack_lights(scene: Scene) -> bytes:
+    return lights_record(scene).tobytes()
+
+
+def toon_record(lighting: Lighting) -> np.ndarray:
+    r = TOON.zeros()
+    r["band_count"] = len(lighting.toon_colours)
+    bands = r["bands"]
+    for i, colour in enumerate(lighting.toon_colours):
+        bands[i]["colour"] = colour
+        # the last band is the "else": any intensity, even -inf, exceeds its threshold
+        bands[i]["threshold"] = lighting.toon_thresholds[i] if i < len(lighting.toon_thresholds) else -np.inf
+    return r
+
+
+def pack_toon(lighting: Lighting) -> bytes:
+    return toon_record(lighting).tobytes()
+
+
+def object_matrices(scene: Scene, obj: SceneObject) -> tuple[np.ndarray, np.ndarray, bool]:
+    """view_from_local (float64 product), its normal matrix and whether it mirrors."""
+    from .. import geometry  # geometry imports heavy mesh code; only packing needs it
+
+    view_from_local = view_from_world(scene.camera) @ np.array(obj.model, dtype=np.float64)
+    normal = np.asarray(geometry.normal_matrix(view_from_local), dtype=np.float64)[:3, :3]
+    return view_from_local, normal, bool(geometry.is_mirrored(view_from_local))
+
+
+def object_record(scene: Scene, obj: SceneObject, index: int = 0) -> np.ndarray:
+    r = OBJECT.zeros()
+    view_from_local, normal, mirrored = object_matrices(scene, obj)
+    r["view_from_local"] = _columns(view_from_local, 4)
+    r["normal_matrix"] = _columns(normal, 3)
+    pack_material(r["front"], obj.material)
+    pack_material(r["back"], obj.back)
+    r["mirrored"] = int(mirrored)
+    r["object_index"] = index
+    return r
+
+
+def pack_object(scene: Scene, obj: SceneObject, index: int = 0) -> bytes:
+    """Object bytes (OBJECT.size long); place them OBJECT_STRIDE apart for dynamic offsets."""
+    return object_record(scene, obj, index).tobytes()
+
+
+def pack_objects(scene: Scene) -> bytes:
+    """Every object's bytes at OBJECT_STRIDE intervals, for one buffer with dynamic offsets."""
+    out = bytearray(OBJECT_STRIDE * len(scene.objects))
+    for i, obj in enumerate(scene.objects):
+        out[i * OBJECT_STRIDE:i * OBJECT_STRIDE + OBJECT.size] = pack_object(scene, obj, i)
+    return bytes(out)
+
+
+def read_record(struct: Struct, data: bytes | memoryview | np.ndarray) -> np.ndarray:
+    """Bytes back into a record of ``struct`` (tests and debugging)."""
+    return np.frombuffer(bytes(data)[:struct.size], dtype=struct.dtype)[0]
+
+
+__all__ = [
+    "Array", "Field", "Struct", "MATERIAL", "LIGHT", "LIGHTS", "FRAME", "TOON_BAND", "TOON", "OBJECT",
+    "STRUCTS", "BINDINGS", "OBJECT_STRIDE", "LIGHT_KINDS", "MODEL_CODES", "MAX_TOON_BANDS",
+    "wgsl_types", "glsl_std140", "pack_frame", "pack_lights", "pack_toon", "pack_object", "pack_objects",
+    "frame_record", "lights_record", "toon_record", "object_record", "object_matrices", "sorted_lights",
+    "read_record", "DEFERRED", "pack_light_list", "pack_materials",
+]
+
+
+TYPES_FILE_HEADER = """\
+// types.wgsl: every struct the shaders share with the CPU.
+// GENERATED from wgpu_lighting/layout.py - do not edit; regenerate with
+//     python -m wgpu_lighting.layout
+// tests/unit/test_layout.py fails when this file and the declaration differ.
+// The @N comments are byte offsets; the same bytes serve the GLSL std140 blocks.
+
+"""
+
+
+def types_file_text() -> str:
+    """The exact text ``wgsl/types.wgsl`` must hold."""
+    return TYPES_FILE_HEADER + wgsl_types()
+
+
+if __name__ == "__main__":  # regenerate wgsl/types.wgsl
+    from pathlib import Path
+
+    target = Path(__file__).resolve().parent.parent / "shaders" / "wgsl" / "types.wgsl"
+    target.write_text(types_file_text())
+    print(f"wrote {target}")

@@ -1,0 +1,363 @@
+"""Image metrics for comparing two renderings of one scene, with a two-part tolerance.
+
+Images are H x W x 4 (RGBA), uint8 or float in [0, 1], top row first. Every metric is in units
+of the full range (1.0 = 255 levels); ``*_255`` properties give the same number in levels.
+
+Only pixels covered in *both* images are compared channel by channel: along a silhouette the two
+APIs may legally rasterize an edge pixel differently (SPEC.md section 6), so a pixel covered by
+one image only is counted apart and judged by its own share. Coverage comes from G-buffers when
+the caller has them (``mask_a`` / ``mask_b``) or, failing that, from "differs from the
+background colour" (:func:`coverage_from_background`), which misses a lit pixel that happens to
+equal the background.
+
+The tolerance has two parts, as in Filament's image tests: the largest per-channel difference
+anywhere (``max_abs``) and the share of compared pixels allowed above a smaller one (``small``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import atomic
+
+# Differences of uint8 images are multiples of 1/255 computed in float64; "above 1/255" must not
+# catch 1/255 itself because of the last bit.
+_EPS = 1e-6
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """How far two images may differ and still agree.
+
+    - ``max_abs``: the largest per-channel difference allowed on any pixel covered in both;
+    - ``small`` and ``max_share_above_small``: the share of compared pixels whose largest
+      channel difference exceeds ``small`` must not pass this;
+    - ``max_share_coverage_mismatch``: pixels covered by one image only, as a share of the pixels
+      covered by either (silhouette edges);
+    - ``max_flip_mean``: an optional bound on the mean FLIP error over the compared pixels.
+
+    The defaults are for backend against backend on the same machine: two compilers (naga + SPIR-V
+    versus Mesa's GLSL front end) round float32 arithmetic differently, which moves a value across
+    a unorm8 rounding boundary in a few pixels. Measured on every built-in scene and the 48-variant
+    matrix: at most 1/255 and no pixel above 1/255 (docs/api-differences.md); the defaults allow one
+    level more, and every planted bug in tests/crosscheck/test_mutations.py exceeds them by far.
+    """
+
+    max_abs: float = 2 / 255
+    small: float = 1 / 255
+    max_share_above_small: float = 0.001
+    max_share_coverage_mismatch: float = 0.002
+    max_flip_mean: float | None = None
+
+    @classmethod
+    def reference(cls) -> "Tolerance":
+        """GPU (float32, unorm8) against the float64 reference on the GPU's own G-buffer pixels:
+        the same bounds, and no one-sided pixels, since both sides use one G-buffer's coverage.
+        Measured on the built-in scenes: at most 0.5/255, the unorm8 rounding itself."""
+        return cls(max_share_coverage_mismatch=0.0)
+
+    @classmethod
+    def exact(cls) -> "Tolerance":
+        return cls(max_abs=0.0, small=0.0, max_share_above_small=0.0, max_share_coverage_mismatch=0.0)
+
+    def to_dict(self) -> dict[str, Any]:
+        out = asdict(self)
+        out["max_abs_255"] = self.max_abs * 255
+        out["small_255"] = self.small * 255
+        return out
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """What :func:`compare` measured. Differences are per channel, in [0, 1] units, over the pixels
+    covered in both images (``compared``); ``only_a`` / ``only_b`` are pixels one image covers
+    and the other does not."""
+
+    shape: tuple[int, int]
+    compared: int
+    only_a: int
+    only_b: int
+    max_abs: float
+    mean_abs: float
+    rmse: float
+    psnr: float  # dB; inf when the images are equal on the compared pixels
+    above_small: int
+    above_max: int
+    flip_mean: float | None  # None when flip_evaluator is not installed or nothing was compared
+    worst_pixel: tuple[int, int] | None  # (row, column) of the largest difference, top row first
+    tolerance: Tolerance = field(default_factory=Tolerance)
+
+    @property
+    def union(self) -> int:
+        return self.compared + self.only_a + self.only_b
+
+    @property
+    def share_above_small(self) -> float:
+        return self.above_small / self.compared if self.compared else 0.0
+
+    @property
+    def share_coverage_mismatch(self) -> float:
+        return (self.only_a + self.only_b) / self.union if self.union else 0.0
+
+    @property
+    def max_abs_255(self) -> float:
+        return self.max_abs * 255
+
+    @property
+    def failures(self) -> list[str]:
+        """One line per tolerance rule broken; empty when the images agree."""
+        tol = self.tolerance
+        out = []
+        if self.max_abs > tol.max_abs + _EPS:
+            out.append(f"max difference {self.max_abs_255:.2f}/255 > {tol.max_abs * 255:.2f}/255 at {self.worst_pixel}")
+        if self.share_above_small > tol.max_share_above_small:
+            out.append(f"{self.above_small} pixels ({self.share_above_small:.4%}) differ by more than "
+                       f"{tol.small * 255:.2f}/255; at most {tol.max_share_above_small:.4%} allowed")
+        if self.share_coverage_mismatch > tol.max_share_coverage_mismatch:
+            out.append(f"{self.only_a} pixels covered by the first image only and {self.only_b} by the second "
+                       f"({self.share_coverage_mismatch:.4%} > {tol.max_share_coverage_mismatch:.4%})")
+        if tol.max_flip_mean is not None and self.flip_mean is not None and self.flip_mean > tol.max_flip_mean:
+            out.append(f"mean FLIP error {self.flip_mean:.5f} > {tol.max_flip_mean:.5f}")
+        return out
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    def summary(self) -> str:
+        flip = "n/a" if self.flip_mean is None else f"{self.flip_mean:.5f}"
+        psnr = "inf" if math.isinf(self.psnr) else f"{self.psnr:.1f}"
+        return (f"max {self.max_abs_255:.2f}/255, mean {self.mean_abs * 255:.4f}/255, RMSE {self.rmse * 255:.4f}/255, "
+                f"PSNR {psnr} dB, above {self.tolerance.small * 255:g}/255: {self.above_small} "
+                f"({self.share_above_small:.4%}), one-sided coverage {self.only_a}+{self.only_b}, "
+                f"FLIP {flip}, compared {self.compared} px")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (PSNR of equal images is None: JSON has no infinity)."""
+        return {
+            "passed": self.passed,
+            "failures": self.failures,
+            "shape": list(self.shape),
+            "compared": self.compared,
+            "only_a": self.only_a,
+            "only_b": self.only_b,
+            "share_coverage_mismatch": self.share_coverage_mismatch,
+            "max_abs": self.max_abs,
+            "max_abs_255": self.max_abs_255,
+            "mean_abs": self.mean_abs,
+            "rmse": self.rmse,
+            "psnr": None if math.isinf(self.psnr) else self.psnr,
+            "above_small": self.above_small,
+            "share_above_small": self.share_above_small,
+            "above_max": self.above_max,
+            "flip_mean": self.flip_mean,
+            "worst_pixel": None if self.worst_pixel is None else list(self.worst_pixel),
+            "tolerance": self.tolerance.to_dict(),
+        }
+
+
+def as_float(image: np.ndarray) -> np.ndarray:
+    """An image as float64 in [0, 1]: uint8 is divided by 255, floats are taken as they are."""
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] not in (3, 4):
+        raise ValueError(f"expected an H x W x 3 or 4 image, got shape {image.shape}")
+    if image.dtype == np.uint8:
+        return image.astype(np.float64) / 255.0
+    if not np.issubdtype(image.dtype, np.floating):
+        raise ValueError(f"expected uint8 or float pixels, got {image.dtype}")
+    return image.astype(np.float64)
+
+
+def as_uint8(image: np.ndarray) -> np.ndarray:
+    """An image as uint8, rounding floats to nearest as both APIs do when writing unorm8."""
+    image = np.asarray(image)
+    if image.dtype == np.uint8:
+        return image
+    return np.round(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
+def coverage_from_background(image: np.ndarray, background: tuple[float, ...] | np.ndarray) -> np.ndarray:
+    """Pixels that differ from the background colour (RGBA or RGB in [0, 1]) in any channel by
+    more than half a level. A lit pixel that equals the background counts as uncovered."""
+    pixels = as_float(image)
+    bg = np.asarray(background, dtype=np.float64)[: pixels.shape[2]]
+    bg = np.round(bg * 255.0) / 255.0  # the background as it was stored
+    return np.any(np.abs(pixels - bg) > 0.5 / 255.0, axis=2)
+
+
+def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
+    if not mask.any():
+        return None
+    try:
+        import flip_evaluator
+    except ImportError:
+        return None
+    # FLIP reads LDR pixels as display (sRGB-encoded) values, which is what our unorm8 targets hold.
+    ref = np.ascontiguousarray(np.clip(a[..., :3], 0.0, 1.0), dtype=np.float32)
+    test = np.ascontiguousarray(np.clip(b[..., :3], 0.0, 1.0), dtype=np.float32)
+    error_map, _, _ = flip_evaluator.evaluate(ref, test, "LDR", applyMagma=False, computeMeanError=False)
+    return float(np.asarray(error_map).reshape(mask.shape)[mask].mean())
+
+
+def compare(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
+            background: tuple[float, ...] | None = None, tolerance: Tolerance = Tolerance(),
+            flip: bool = True) -> Comparison:
+    """Compare image ``a`` (the reference side, for FLIP) with image ``b``.
+
+    Coverage: ``mask_a`` / ``mask_b`` (H x W bool) when given, else from ``background`` when given,
+    else every pixel is covered. A mask given for one image only serves both.
+    """
+    fa, fb = as_float(a), as_float(b)
+    if fa.shape[:2] != fb.shape[:2]:
+        raise ValueError(f"image sizes differ: {fa.shape[:2]} and {fb.shape[:2]}")
+    channels = min(fa.shape[2], fb.shape[2])
+    fa, fb = fa[..., :channels], fb[..., :channels]
+    shape = fa.shape[:2]
+
+    def resolve(mask, image):
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != shape:
+                raise ValueError(f"mask shape {mask.shape} does not match image {shape}")
+            return mask
+        if background is not None:
+            return coverage_from_background(image, background)
+        return None
+
+    ma, mb = resolve(mask_a, a), resolve(mask_b, b)
+    if ma is None and mb is None:
+        ma = mb = np.ones(shape, dtype=bool)
+    elif ma is None:
+        ma = mb
+    elif mb is None:
+        mb = ma
+    both = ma & mb
+
+    diff = np.abs(fa - fb)  # NaN in a float image is a difference, not a pass
+    diff = np.where(np.isnan(diff), 1.0, diff)
+    pixel_diff = diff.max(axis=2)
+    compared = int(both.sum())
+    if compared:
+        d = diff[both]
+        max_abs = float(d.max())
+        mean_abs = float(d.mean())
+        rmse = float(math.sqrt(float(np.mean(d * d))))
+        worst = np.where(both, pixel_diff, -1.0)
+        worst_pixel = tuple(int(i) for i in np.unravel_index(int(np.argmax(worst)), shape))
+        above_small = int((pixel_diff[both] > tolerance.small + _EPS).sum())
+        above_max = int((pixel_diff[both] > tolerance.max_abs + _EPS).sum())
+    else:
+        max_abs = mean_abs = rmse = 0.0
+        worst_pixel = None
+        above_small = above_max = 0
+    psnr = math.inf if rmse == 0.0 else 20.0 * math.log10(1.0 / rmse)
+    return Comparison(
+        shape=(int(shape[0]), int(shape[1])),
+        compared=compared,
+        only_a=int((ma & ~mb).sum()),
+        only_b=int((mb & ~ma).sum()),
+        max_abs=max_abs,
+        mean_abs=mean_abs,
+        rmse=rmse,
+        psnr=psnr,
+        above_small=above_small,
+        above_max=above_max,
+        flip_mean=_flip_mean(fa, fb, both) if flip else None,
+        worst_pixel=worst_pixel,
+        tolerance=tolerance,
+    )
+
+
+# --- pictures of a difference -------------------------------------------------------------------
+
+def _ramp(t: np.ndarray) -> np.ndarray:
+    """Black -> red -> yellow -> white for t in [0, 1]."""
+    t = np.clip(t, 0.0, 1.0)
+    r = np.clip(3.0 * t, 0.0, 1.0)
+    g = np.clip(3.0 * t - 1.0, 0.0, 1.0)
+    b = np.clip(3.0 * t - 2.0, 0.0, 1.0)
+    return np.stack([r, g, b], axis=-1)
+
+
+def diff_heatmap(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = None,
+                 mask_b: np.ndarray | None = None, levels: float = 8.0) -> np.ndarray:
+    """H x W x 4 uint8: the largest channel difference magnified so that ``levels``/255 is white
+    (1/255 is already a clearly visible red); pixels covered by one image only are cyan."""
+    fa, fb = as_float(a), as_float(b)
+    channels = min(fa.shape[2], fb.shape[2])
+    d = np.abs(fa[..., :channels] - fb[..., :channels])
+    d = np.where(np.isnan(d), 1.0, d).max(axis=2)
+    t = np.where(d > _EPS, 0.25 + 0.75 * np.minimum(d * 255.0 / levels, 1.0), 0.0)
+    rgb = _ramp(t)
+    if mask_a is not None or mask_b is not None:
+        ma = np.asarray(mask_a if mask_a is not None else mask_b, dtype=bool)
+        mb = np.asarray(mask_b if mask_b is not None else mask_a, dtype=bool)
+        rgb[ma ^ mb] = (0.0, 1.0, 1.0)
+    out = np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2)
+    return as_uint8(out)
+
+
+def side_by_side(*images: np.ndarray, gap: int = 4, gap_colour: tuple[int, int, int, int] = (128, 128, 128, 255)) -> np.ndarray:
+    """The images left to right with a grey gap, alpha made opaque so the PNG shows what is stored."""
+    tiles = [as_uint8(np.asarray(i)) for i in images]
+    tiles = [np.concatenate([t, np.full(t.shape[:2] + (1,), 255, np.uint8)], 2) if t.shape[2] == 3 else t for t in tiles]
+    height = max(t.shape[0] for t in tiles)
+    parts = []
+    for i, tile in enumerate(tiles):
+        if i:
+            parts.append(np.tile(np.array(gap_colour, np.uint8), (height, gap, 1)))
+        pad = np.tile(np.array(gap_colour, np.uint8), (height, tile.shape[1], 1))
+        pad[: tile.shape[0]] = tile
+        pad[..., 3] = 255
+        parts.append(pad)
+    return np.concatenate(parts, axis=1)
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray) -> Path:
+    """Write an image (top row first, uint8 or float in [0, 1]) as PNG atomically."""
+    return atomic.write_png(path, as_uint8(np.asarray(image)))
+
+
+def write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write a text file atomically."""
+    return atomic.write_text(path, text)
+
+
+def write_failure_images(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | os.PathLike, *,
+                         mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
+                         labels: tuple[str, str] = ("a", "b")) -> dict[str, Path]:
+    """Both images, the magnified difference and a side-by-side of the three, under ``out_dir``."""
+    out = Path(out_dir)
+    heat = diff_heatmap(a, b, mask_a=mask_a, mask_b=mask_b)
+    return {
+        labels[0]: write_png(out / f"{name}-{labels[0]}.png", a),
+        labels[1]: write_png(out / f"{name}-{labels[1]}.png", b),
+        "diff": write_png(out / f"{name}-diff.png", heat),
+        "side_by_side": write_png(out / f"{name}-side-by-side.png", side_by_side(a, b, heat)),
+    }
+
+
+def assert_images_match(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | os.PathLike, *,
+                        mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
+                        background: tuple[float, ...] | None = None, tolerance: Tolerance = Tolerance(),
+                        labels: tuple[str, str] = ("a", "b")) -> Comparison:
+    """For tests: compare, and on failure write the images and their difference to ``out_dir``
+    and raise AssertionError with the metrics and where the pictures are."""
+    result = compare(a, b, mask_a=mask_a, mask_b=mask_b, background=background, tolerance=tolerance)
+    if not result.passed:
+        if mask_a is None and background is not None:
+            mask_a = coverage_from_background(a, background)
+        if mask_b is None and background is not None:
+            mask_b = coverage_from_background(b, background)
+        paths = write_failure_images(a, b, name, out_dir, mask_a=mask_a, mask_b=mask_b, labels=labels)
+        raise AssertionError(
+            f"{name}: {labels[0]} and {labels[1]} differ: " + "; ".join(result.failures)
+            + f"\n  {result.summary()}\n  pictures: {paths['side_by_side']}"
+        )
+    return result
