@@ -4,12 +4,12 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash ci/setup.sh  # system packages
-# Read the ">=X" bounds straight from pyproject.toml so this list cannot drift from it.
+# Read the ">=X" bounds (and "==X" pins) straight from pyproject.toml so this list cannot drift from it.
 mapfile -t pins < <(.venv/bin/python - <<'PY'
 import re, tomllib
 project = tomllib.load(open("pyproject.toml", "rb"))["project"]
 for req in project["dependencies"] + project["optional-dependencies"]["test"]:
-    name, low = re.match(r"([A-Za-z0-9_.-]+)\s*>=\s*([0-9.]+)", req).groups()
+    name, low = re.match(r"([A-Za-z0-9_.-]+)\s*[>=]=\s*([0-9.]+)", req).groups()
     print(f"{name}=={low}")
 PY
 )

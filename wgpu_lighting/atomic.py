@@ -25,7 +25,7 @@ def _mode_for(path: Path) -> int:
         return 0o666 & ~umask
 
 
-def write_with(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
+def write_with(path: str | os.PathLike, write: Callable[[BinaryIO], object]) -> Path:
     """Call ``write(file)`` on a temporary file, then move it onto ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

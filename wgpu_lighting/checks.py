@@ -12,7 +12,8 @@ from typing import Any, Iterable, Mapping
 from .errors import SceneError
 
 
-def _fmt(value: Any) -> str:
+def format_number(value: Any) -> str:
+    """A number as an error message shows it: whole floats without ``.0``."""
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return str(int(value))
     return repr(value) if isinstance(value, str) else str(value)
@@ -26,28 +27,28 @@ def real(field: str, value: Any) -> float:
     if math.isnan(x):
         raise SceneError(field, "NaN is not allowed")
     if math.isinf(x):
-        raise SceneError(field, f"{_fmt(x)} is not allowed (values must be finite)")
+        raise SceneError(field, f"{format_number(x)} is not allowed (values must be finite)")
     return x
 
 
 def non_negative(field: str, value: Any) -> float:
     x = real(field, value)
     if x < 0:
-        raise SceneError(field, f"{_fmt(x)} is negative; it must be >= 0")
+        raise SceneError(field, f"{format_number(x)} is negative; it must be >= 0")
     return x
 
 
 def positive(field: str, value: Any) -> float:
     x = real(field, value)
     if x <= 0:
-        raise SceneError(field, f"{_fmt(x)} must be > 0")
+        raise SceneError(field, f"{format_number(x)} must be > 0")
     return x
 
 
 def in_range(field: str, value: Any, lo: float, hi: float) -> float:
     x = real(field, value)
     if not lo <= x <= hi:
-        raise SceneError(field, f"{_fmt(x)} is not in [{_fmt(lo)}, {_fmt(hi)}]")
+        raise SceneError(field, f"{format_number(x)} is not in [{format_number(lo)}, {format_number(hi)}]")
     return x
 
 
@@ -77,7 +78,7 @@ def text(field: str, value: Any) -> str:
 def nonzero_vector(field: str, value: Any, n: int = 3) -> tuple[float, ...]:
     v = vector(field, value, n)
     if math.fsum(c * c for c in v) == 0.0:
-        raise SceneError(field, f"{_fmt_vec(v)} has zero length; a direction must be non-zero")
+        raise SceneError(field, f"{format_vector(v)} has zero length; a direction must be non-zero")
     return v
 
 
@@ -104,5 +105,6 @@ def boolean(field: str, value: Any) -> bool:
     return value
 
 
-def _fmt_vec(v: tuple[float, ...]) -> str:
-    return "(" + ", ".join(_fmt(c) for c in v) + ")"
+def format_vector(v: tuple[float, ...]) -> str:
+    """A vector as an error message shows it: ``(1, 0.5, 0)``."""
+    return "(" + ", ".join(format_number(c) for c in v) + ")"

@@ -132,3 +132,37 @@ def test_a_new_command_is_one_function(monkeypatch, capsys):
     monkeypatch.setattr(cli, "COMMANDS", [*cli.COMMANDS, add_hello])
     assert cli.main(["hello", "teapot_toon"]) == 0
     assert capsys.readouterr().out == "teapot_toon\n"
+
+
+def test_shader_prints_the_variant_the_renderer_compiles(capsys, renderer):
+    from wgpu_lighting.shaders.variants import ShaderKey
+
+    assert cli.main(["shader", "light_spot"]) == 0
+    printed = capsys.readouterr().out
+    key = ShaderKey.for_scene(get_scene("light_spot"))
+    header, _, body = printed.partition("\n\n")
+    assert header.startswith(f"// {key.label}: ") and body == key.source()
+    shown = [line.removeprefix("// ---- ") for line in body.splitlines() if line.startswith("// ---- ")]
+    assert shown[0] == "wgpu_lighting/shaders/wgsl/types.wgsl"
+    assert "wgpu_lighting/shaders/wgsl/light_spot.wgsl" in shown
+    assert "wgpu_lighting/shaders/wgsl/light_point.wgsl" not in shown  # only what the scene needs
+    renderer.device.create_shader_module(code=body)  # what was printed compiles as it is
+
+
+def test_shader_glsl_prints_both_stages_with_the_options_applied(capsys):
+    from wgpu_lighting.backends.gl import stage_source
+    from wgpu_lighting.shaders.variants import ShaderKey
+
+    assert cli.main(["shader", "light_spot", "--glsl", "--frequency", "per_vertex", "--model", "phong"]) == 0
+    printed = capsys.readouterr().out
+    key = ShaderKey.for_scene(get_scene("light_spot").with_lighting(frequency="per_vertex", model="phong"))
+    assert key.frequency == "per_vertex" and key.model == "phong"
+    for stage in ("vertex", "fragment"):
+        assert f"// ==== {stage} stage of {key.label}\n" + stage_source(key, stage) in printed
+    assert "// ---- wgpu_lighting/shaders/glsl/phong.glsl" in printed
+
+
+def test_render_with_the_wgpu_gl_backend(tmp_path, capsys):
+    out = tmp_path / "gl.png"
+    assert cli.main(["render", "default", "-o", str(out), "--size", "32x32", "--backend", "wgpu-gl"]) == 0
+    assert out.stat().st_size > 0 and "forward path, 1 light, " in capsys.readouterr().out

@@ -6,6 +6,10 @@ them in help order. To add a command, write ``add_render`` and its ``run_render`
 ``add_render`` in COMMANDS. :func:`add_scene_argument` and :func:`scene_from_argument` give every
 command the same way to name a scene (a built-in name or a TOML file).
 
+The scene, the shader variants and the backend names are imported here; the backends, the
+verification and the apps (wgpu, moderngl, matplotlib) are imported by the command that runs
+them, so that ``wgpu-lighting scenes`` starts without a GPU and in a fraction of a second.
+
 Errors the package raises on purpose (:class:`~wgpu_lighting.errors.LightingError`) and file
 errors print ``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as argparse
 does for usage errors; no traceback.
@@ -14,15 +18,18 @@ does for usage errors; no traceback.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import sys
 from typing import Any, Callable
 
-from .. import __version__
-from ..errors import LightingError, SceneError
-from ..scene.model import MAX_LIGHTS, Scene
+from .. import __version__, atomic
+from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
+from ..errors import LightingError, RenderError, SceneError
+from ..scene.files import dumps_scene, load_scene, save_scene
+from ..scene.library import SCENES, LightScene, get_scene, many_lights
+from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
+from ..shaders.variants import ShaderKey
 
 PROG = "wgpu-lighting"
 ERROR_STATUS = 2
@@ -74,13 +81,9 @@ def add_scene_argument(parser: argparse.ArgumentParser, dest: str = "scene") -> 
 
 def scene_from_argument(text: str) -> Scene:
     """A built-in scene by name, else the scene file at that path."""
-    from ..scene.library import SCENES, get_scene
-
     if text in SCENES:
         return get_scene(text)
     if text.endswith(".toml") or os.path.exists(text):
-        from ..scene.files import load_scene
-
         return load_scene(text)
     return get_scene(text)  # raises: unknown name, with the close matches
 
@@ -92,8 +95,6 @@ def _scene_dir(text: str) -> str | None:
 
 def _backends(text: str) -> tuple[str, ...]:
     """``--backends``: comma-separated names from crosscheck.BACKENDS, at least one."""
-    from ..backends import BACKENDS
-
     backends = tuple(b.strip() for b in text.split(",") if b.strip())
     unknown = [b for b in backends if b not in BACKENDS]
     if unknown or not backends:
@@ -138,8 +139,6 @@ def add_scenes(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_scenes(args: argparse.Namespace) -> int:
-    from ..scene.library import SCENES
-
     if args.json:
         print_json([{"name": e.name, "description": e.description, "tags": sorted(e.tags)} for e in SCENES.values()])
     else:
@@ -161,8 +160,6 @@ def add_scene(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_scene(args: argparse.Namespace) -> int:
-    from ..scene.files import dumps_scene, save_scene
-
     scene = scene_from_argument(args.scene)
     if args.output:
         save_scene(scene, args.output)
@@ -188,8 +185,6 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def add_render(subparsers: argparse._SubParsersAction) -> None:
-    from ..scene.model import FREQUENCIES, REFLECTION_MODELS
-
     parser = subparsers.add_parser(
         "render",
         help="render a scene to a PNG with the WebGPU renderer",
@@ -205,8 +200,9 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--float", metavar="OUT.npy", dest="float_output",
                         help="also write the unclamped rgba32float image as a .npy (H x W x 4, top row first)")
     parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
-    parser.add_argument("--backend", choices=("wgpu", "moderngl"), default="wgpu",
-                        help="wgpu (default) or moderngl, the OpenGL cross-check renderer (ignores --adapter)")
+    parser.add_argument("--backend", choices=BACKENDS, default="wgpu",
+                        help="wgpu (default), moderngl (the OpenGL cross-check renderer) or wgpu-gl (wgpu on its "
+                        "OpenGL adapter); --adapter is for wgpu only")
     parser.add_argument("--gpu-normals", action="store_true",
                         help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
     parser.add_argument("--path", choices=("forward", "forward_list", "deferred", "tiled", "auto"), default="auto",
@@ -224,52 +220,54 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_render(args: argparse.Namespace) -> int:
-    from .. import atomic
-    from ..backends.wgpu.renderer import Renderer
-
+    from ..backends.wgpu.light_paths import LightPaths, epsilon_for_budget
     lit = _many_lights_argument(args.scene)
     scene = lit.scene if lit else scene_from_argument(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
     if changes:
         scene = scene.with_lighting(**changes)
+    lights = lit.lights if lit else scene.lights
     base_dir = _scene_dir(args.scene)
-    if lit or args.path != "forward":
-        from ..backends.wgpu.light_paths import choose_path
+    epsilon = args.epsilon if args.error_budget is None else epsilon_for_budget(args.error_budget, len(lights))
+    renderer = make_renderer(args.backend, adapter=args.adapter, gpu_normals=args.gpu_normals)
+    if args.backend in WGPU_BACKENDS and args.msaa == 1:
+        # LightPaths chooses the path (auto) and draws the forward one with the renderer itself.
+        paths = LightPaths(renderer)
 
-        lights = lit.lights if lit else scene.lights
-        if args.error_budget is not None:
-            from ..backends.wgpu.light_paths import epsilon_for_budget
+        def draw(float_output: bool = False) -> Any:
+            return paths.render(scene, args.size, path=args.path, lights=lights, epsilon=epsilon, base_dir=base_dir,
+                                float_output=float_output)
 
-            args.epsilon = epsilon_for_budget(args.error_budget, len(lights))
-        path = choose_path(scene, len(lights), args.epsilon) if args.path == "auto" else args.path
-        if path != "forward" or len(lights) > MAX_LIGHTS:  # more than the uniform: the light list
-            return _render_light_path(args, scene, lights, path, base_dir)
-        if lit:
-            scene = dataclasses.replace(lit, scene=scene).forward_scene()
-    if args.backend == "moderngl":
-        from ..backends.gl import GLRenderer
-
-        renderer = GLRenderer()
+        timing = lambda: paths.last_timing  # noqa: E731
+        how = ""  # set after the draw: the path LightPaths chose
     else:
-        renderer = Renderer(args.adapter, gpu_normals=args.gpu_normals)
-    image = renderer.render(scene, args.size, msaa=args.msaa, base_dir=base_dir)
+        if args.path not in ("auto", "forward"):
+            raise RenderError(f"the {args.path} path is wgpu only and draws msaa 1 (its G-buffer is single-sampled)")
+        forward = LightScene(scene, tuple(lights)).forward_scene()
+
+        def draw(float_output: bool = False) -> Any:
+            if not float_output:
+                return renderer.render(forward, args.size, msaa=args.msaa, base_dir=base_dir)
+            multisampled = {"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}
+            return renderer.render_float(forward, args.size, base_dir=base_dir, **multisampled)
+
+        timing = lambda: renderer.last_timing  # noqa: E731
+        how = ""
+    image = draw()
+    if args.backend in WGPU_BACKENDS and args.msaa == 1:
+        how = f"{paths.last_path} path, {len(lights)} light{'' if len(lights) == 1 else 's'}, "
     atomic.write_png(args.output, image)
-    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {renderer.description}, "
-          f"{renderer.last_timing.wall_ms:.1f} ms)")
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {timing().wall_ms:.1f} ms)")
     if args.float_output:
-        floats = renderer.render_float(scene, args.size, base_dir=base_dir,
-                                       **({"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}))
-        atomic.write_npy(args.float_output, floats)
+        atomic.write_npy(args.float_output, draw(float_output=True))
         print(f"wrote {args.float_output}")
     return 0
 
 
-def _many_lights_argument(text: str):
-    """``many_lights:COUNT[:SEED]`` as a many_lights.LightScene, else None."""
+def _many_lights_argument(text: str) -> Any:
+    """``many_lights:COUNT[:SEED]`` as a scene.library.LightScene, else None."""
     if not text.startswith("many_lights:"):
         return None
-    from ..scene.library import many_lights
-
     try:
         numbers = [int(v) for v in text.split(":")[1:]]
         return many_lights(*numbers[:2])
@@ -277,24 +275,38 @@ def _many_lights_argument(text: str):
         raise LightingError(f"{text!r} is not many_lights:COUNT[:SEED] with whole numbers, COUNT >= 1") from None
 
 
-def _render_light_path(args: argparse.Namespace, scene: Scene, lights, path: str, base_dir) -> int:
-    from .. import atomic
-    from ..errors import RenderError
-    from ..backends.wgpu.light_paths import LightPaths
-    from ..backends.wgpu.renderer import Renderer
+# ---------------------------------------------------------------------------------------------
+# shader
 
-    if args.backend != "wgpu" or args.msaa != 1:
-        raise RenderError(f"the {path} path is wgpu only and draws msaa 1 (its G-buffer is single-sampled)")
-    paths = LightPaths(Renderer(args.adapter, gpu_normals=args.gpu_normals))
-    image = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir)
-    atomic.write_png(args.output, image)
-    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {path} path, {len(lights)} lights, "
-          f"{paths.renderer.description}, {paths.last_timing.wall_ms:.1f} ms)")
-    if args.float_output:
-        floats = paths.render(scene, args.size, path=path, lights=lights, epsilon=args.epsilon, base_dir=base_dir,
-                              float_output=True)
-        atomic.write_npy(args.float_output, floats)
-        print(f"wrote {args.float_output}")
+
+def add_shader(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "shader",
+        help="print the shader a scene runs: its variant's files joined, each under its header",
+        description="Print the WGSL (or with --glsl the GLSL 330 of both stages) that the renderer compiles for a "
+        "scene: the variant's files in their fixed order, each under a `// ---- file` header, and the generated "
+        "dispatch block. The options override the scene's own, as for render.",
+    )
+    add_scene_argument(parser)
+    parser.add_argument("--glsl", action="store_true", help="the GLSL 330 twin (moderngl) instead of the WGSL")
+    parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
+    parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
+    parser.set_defaults(run=run_shader)
+
+
+def run_shader(args: argparse.Namespace) -> int:
+    scene = scene_from_argument(args.scene)
+    changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
+    if changes:
+        scene = scene.with_lighting(**changes)
+    key = ShaderKey.for_scene(scene)
+    if not args.glsl:
+        sys.stdout.write(f"// {key.label}: {', '.join(key.modules)}\n\n" + key.source())
+        return 0
+    from ..backends.gl import stage_source
+
+    for stage in ("vertex", "fragment"):
+        sys.stdout.write(f"// ==== {stage} stage of {key.label}\n" + stage_source(key, stage) + "\n")
     return 0
 
 
@@ -320,7 +332,6 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_compare(args: argparse.Namespace) -> int:
-    from .. import atomic
     from ..verify import crosscheck
 
     backends = _backends(args.backends)
@@ -445,7 +456,6 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_hardcases(args: argparse.Namespace) -> int:
-    from .. import atomic
     from ..verify import hardcases
 
     backends = _backends(args.backends)
@@ -506,7 +516,6 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_bench_lights(args: argparse.Namespace) -> int:
-    from .. import atomic
     from .bench import light_count as lights_bench
 
     known = ("forward", "forward_list", "deferred", "tiled")
@@ -535,7 +544,7 @@ def run_bench_lights(args: argparse.Namespace) -> int:
 
 
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    add_info, add_scenes, add_scene, add_render, add_compare, add_bench, add_gallery, add_hardcases, add_bench_lights,
+    add_info, add_scenes, add_scene, add_render, add_shader, add_compare, add_bench, add_gallery, add_hardcases, add_bench_lights,
 ]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 

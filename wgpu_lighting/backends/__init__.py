@@ -16,21 +16,23 @@ BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
 _RENDERERS: dict[str, Any] = {}
 
 
-def make_renderer(name: str):
-    """A new renderer for a backend name; BackendUnavailable (with what to install) if it cannot start."""
-    if name == "wgpu":
-        from .wgpu.renderer import Renderer
+WGPU_BACKENDS = ("wgpu", "wgpu-gl")
+"""The backends that are the wgpu Renderer (with its light paths and GPU normals)."""
 
-        return Renderer()
-    if name == "wgpu-gl":
-        from .wgpu.renderer import Renderer
 
-        return Renderer(adapter="gl")
+def make_renderer(name: str, *, adapter: str | None = None, gpu_normals: bool = False) -> Any:
+    """A new renderer for a backend name; BackendUnavailable (with what to install) if it cannot
+    start. ``adapter`` picks wgpu's adapter (``wgpu`` only: ``wgpu-gl`` is the ``gl`` one) and
+    ``gpu_normals`` computes averaged vertex normals in a compute shader (the wgpu backends)."""
+    if name not in BACKENDS:
+        raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
     if name == "moderngl":
         from .gl import GLRenderer
 
         return GLRenderer()
-    raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
+    from .wgpu.renderer import Renderer
+
+    return Renderer("gl" if name == "wgpu-gl" else adapter, gpu_normals=gpu_normals)
 
 
 def get_renderer(name: str):

@@ -41,7 +41,7 @@ def _integer_param(field: str, value: Any, minimum: int, maximum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise SceneError(field, f"{value!r} is not an integer")
     if isinstance(value, (float, np.floating)) and not float(value).is_integer():
-        raise SceneError(field, f"{checks._fmt(float(value))} is not an integer")
+        raise SceneError(field, f"{checks.format_number(float(value))} is not an integer")
     number = int(value)
     if number < minimum:
         raise SceneError(field, f"{number} must be >= {minimum}")
@@ -64,7 +64,7 @@ def _checked_params(name: str, arguments: dict[str, Any]) -> dict[str, Any]:
     return clean
 
 
-def _builtin(description: str):
+def register_builtin(description: str):
     """Register a mesh function in BUILTIN_MESHES and check its arguments on every call."""
 
     def register(build: Callable[..., Mesh]) -> Callable[..., Mesh]:
@@ -101,7 +101,7 @@ def build_builtin(name: str, params: tuple[tuple[str, Any], ...] = ()) -> Mesh:
     return build(**dict(params))
 
 
-def _grid_quads(rows: int, columns: int, wrap_columns: bool = False, wrap_rows: bool = False) -> np.ndarray:
+def grid_quads(rows: int, columns: int, wrap_columns: bool = False, wrap_rows: bool = False) -> np.ndarray:
     """Two triangles per cell of a rows x columns vertex grid (vertex index r * columns + c).
 
     Cell corners a = (r, c), b = (r + 1, c), c = (r + 1, c + 1), d = (r, c + 1) become (a, b, c)
@@ -118,7 +118,7 @@ def _grid_quads(rows: int, columns: int, wrap_columns: bool = False, wrap_rows: 
 # --- Built-in meshes --------------------------------------------------------------------------
 
 
-@_builtin("latitude-longitude sphere with its poles on +-y; 2 * segments * (rings - 1) triangles")
+@register_builtin("latitude-longitude sphere with its poles on +-y; 2 * segments * (rings - 1) triangles")
 def uv_sphere(radius: float = 1.0, segments: int = 32, rings: int = 16) -> Mesh:
     """A sphere of ``rings`` bands between the poles and ``segments`` around the y axis.
 
@@ -136,7 +136,7 @@ def uv_sphere(radius: float = 1.0, segments: int = 32, rings: int = 16) -> Mesh:
     j1 = (j + 1) % segments
     first, last = 1, 1 + (rings - 2) * segments
     north_cap = np.stack([np.zeros_like(j), first + j, first + j1], -1)
-    bands = 1 + _grid_quads(rings - 1, segments, wrap_columns=True)
+    bands = 1 + grid_quads(rings - 1, segments, wrap_columns=True)
     south_cap = np.stack([np.full_like(j, south), last + j1, last + j], -1)
     indices = np.vstack([north_cap, bands, south_cap])
     return Mesh(radius * n_local, indices, n_local, "uv_sphere")
@@ -178,7 +178,7 @@ def _subdivide_on_sphere(n_local: np.ndarray, faces: np.ndarray) -> tuple[np.nda
     return np.vstack([n_local, midpoints]), faces.reshape(-1, 3)
 
 
-@_builtin("subdivided icosahedron, evenly sized triangles; 20 * 4^subdivisions triangles")
+@register_builtin("subdivided icosahedron, evenly sized triangles; 20 * 4^subdivisions triangles")
 def icosphere(radius: float = 1.0, subdivisions: int = 2) -> Mesh:
     """An icosahedron whose triangles are split in four ``subdivisions`` times, every new vertex
     projected onto the sphere. Vertex normals are the exact directions p_local / radius."""
@@ -200,7 +200,7 @@ _CUBE_FACES = (
 )
 
 
-@_builtin("axis-aligned cube centred on the origin, 24 vertices so every face is flat; 12 triangles")
+@register_builtin("axis-aligned cube centred on the origin, 24 vertices so every face is flat; 12 triangles")
 def cube(size: float = 2.0) -> Mesh:
     """A cube of edge ``size``; each face has its own four vertices carrying the face normal."""
     frames = np.array(_CUBE_FACES, dtype=np.float64)  # (6, 3 vectors, 3)
@@ -213,13 +213,13 @@ def cube(size: float = 2.0) -> Mesh:
     return Mesh(positions.reshape(-1, 3), quads.reshape(-1, 3), normals.reshape(-1, 3), "cube")
 
 
-@_builtin("ring around the y axis (lying in the xz plane); 2 * segments * sides triangles")
+@register_builtin("ring around the y axis (lying in the xz plane); 2 * segments * sides triangles")
 def torus(major_radius: float = 1.0, minor_radius: float = 0.4, segments: int = 48, sides: int = 24) -> Mesh:
     """A torus whose tube (radius ``minor_radius``) circles the y axis at ``major_radius``:
     ``segments`` steps around the axis, ``sides`` around the tube. The tube must be thinner than
     the ring (minor < major): a thicker one passes through the axis and the surface crosses itself."""
     if minor_radius >= major_radius:
-        rule = f"{checks._fmt(minor_radius)} must be less than major_radius ({checks._fmt(major_radius)})"
+        rule = f"{checks.format_number(minor_radius)} must be less than major_radius ({checks.format_number(major_radius)})"
         raise SceneError("params.minor_radius", rule)
     phi = 2.0 * np.pi * np.arange(segments) / segments  # around the y axis
     psi = 2.0 * np.pi * np.arange(sides) / sides  # around the tube
@@ -227,11 +227,11 @@ def torus(major_radius: float = 1.0, minor_radius: float = 0.4, segments: int = 
     y_axis = np.array([0.0, 1.0, 0.0])
     n_local = np.cos(psi)[None, :, None] * radial + np.sin(psi)[None, :, None] * y_axis
     p_local = major_radius * radial + minor_radius * n_local
-    indices = _grid_quads(segments, sides, wrap_columns=True, wrap_rows=True)
+    indices = grid_quads(segments, sides, wrap_columns=True, wrap_rows=True)
     return Mesh(p_local.reshape(-1, 3), indices, n_local.reshape(-1, 3), "torus")
 
 
-@_builtin("square in the xy plane facing +z; 2 * divisions^2 triangles")
+@register_builtin("square in the xy plane facing +z; 2 * divisions^2 triangles")
 def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
     """A ``size`` x ``size`` square centred on the origin, split into divisions^2 cells; normal +z."""
     ticks = np.linspace(-0.5 * size, 0.5 * size, divisions + 1)
@@ -239,5 +239,5 @@ def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
     positions = np.stack([x, y, np.zeros_like(x)], -1).reshape(-1, 3)
     normals = np.broadcast_to(FALLBACK_NORMAL, positions.shape)
     # grid rows run along +y and columns along +x: cross(d/drow, d/dcol) = y x x = -z, so flip
-    indices = _grid_quads(divisions + 1, divisions + 1)[:, ::-1]
+    indices = grid_quads(divisions + 1, divisions + 1)[:, ::-1]
     return Mesh(positions, indices, normals, "plane")

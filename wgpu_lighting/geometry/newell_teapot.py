@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .mesh import Mesh
-from .builtin import _builtin, _grid_quads
+from .builtin import register_builtin, grid_quads
 from .normals import vertex_normals
 from .teapot_data import PATCH_PARTS, PATCHES, POINTS
 
@@ -113,7 +113,7 @@ def _weld(keys: np.ndarray, n_corner: np.ndarray, tris: np.ndarray) -> tuple[np.
     return first, normals, welded[keep]
 
 
-@_builtin("Utah teapot from Newell's 32 Bezier patches, y-up, spout towards +x; 64 t^2 - 8 t triangles")
+@register_builtin("Utah teapot from Newell's 32 Bezier patches, y-up, spout towards +x; 64 t^2 - 8 t triangles")
 def teapot(tessellation: int = 8) -> Mesh:
     """The Utah teapot: each of Newell's 32 bicubic patches split into tessellation^2 quads.
 
@@ -132,8 +132,8 @@ def teapot(tessellation: int = 8) -> Mesh:
     p_patch, n_patch, control = _teapot_patches(tessellation)
     side = tessellation + 1
     count = len(p_patch)
-    tris = (side * side * np.arange(count))[:, None, None] + _grid_quads(side, side)[None]
-    # _grid_quads winds against cross(dP/du, dP/dv); the outward normal is the opposite cross
+    tris = (side * side * np.arange(count))[:, None, None] + grid_quads(side, side)[None]
+    # grid_quads winds against cross(dP/du, dP/dv); the outward normal is the opposite cross
     tris = tris.reshape(-1, 3)[:, ::-1]
     surface = np.repeat([_TEAPOT_SURFACES[part] for part in PATCH_PARTS], side * side).astype(np.float64)
     p_flat = p_patch.reshape(-1, 3) + 0.0  # + 0.0 turns -0.0 into 0.0 so equal points weld

@@ -58,6 +58,7 @@ import tomli_w
 
 from .. import atomic
 from ..errors import SceneError
+from ..geometry.builtin import BUILTIN_MESHES
 from ..geometry.mesh import Mesh
 from .model import LIGHT_TYPES, BuiltinMesh, Camera, Lighting, Material, MeshFile, Scene, SceneObject, field_names
 
@@ -224,8 +225,6 @@ def _check_builtin_names(path: str, name: str, params: dict[str, Any]) -> None:
     """Unknown mesh names and parameters are reported at load time, under their keys; the
     values are checked by geometry when the mesh is built. geometry is imported here, when
     needed, so that this module does not depend on it at import time."""
-    from ..geometry import BUILTIN_MESHES
-
     if name not in BUILTIN_MESHES:
         known = tuple(BUILTIN_MESHES)
         raise SceneError(_join(path, "builtin"), f"{name!r} is not a built-in mesh; known: {', '.join(known)}")

@@ -25,7 +25,25 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import RenderError, SceneError
-from .model import FREQUENCIES, IDENTITY, MAX_LIGHTS, Light, REFLECTION_MODELS, BuiltinMesh, Camera, DirectionalLight, Lighting, Material, Matrix4, PointLight, Scene, SceneObject, SpotLight
+from .model import (
+    FREQUENCIES,
+    IDENTITY,
+    MAX_LIGHTS,
+    REFLECTION_MODELS,
+    BuiltinMesh,
+    Camera,
+    DirectionalLight,
+    Frequency,
+    Light,
+    Lighting,
+    Material,
+    Matrix4,
+    PointLight,
+    ReflectionModel,
+    Scene,
+    SceneObject,
+    SpotLight,
+)
 
 __all__ = ["SCENES", "LightScene", "SceneEntry", "light_scene", "many_lights", "get_scene", "grid_scene_name", "scene_names", "scenes_tagged"]
 
@@ -88,7 +106,18 @@ def _clean(x: float) -> float:
 
 
 def _matmul(a: Matrix4, b: Matrix4) -> Matrix4:
-    return tuple(tuple(_clean(math.fsum(a[i][k] * b[k][j] for k in range(4))) for j in range(4)) for i in range(4))
+    return _matrix([[math.fsum(a[i][k] * b[k][j] for k in range(4)) for j in range(4)] for i in range(4)])
+
+
+def _matrix(rows: Sequence[Sequence[float]]) -> Matrix4:
+    """Four rows of four numbers as a Matrix4, each cleaned of rounding noise."""
+    r0, r1, r2, r3 = (_row(row) for row in rows)
+    return r0, r1, r2, r3
+
+
+def _row(row: Sequence[float]) -> tuple[float, float, float, float]:
+    a, b, c, d = (_clean(v) for v in row)
+    return a, b, c, d
 
 
 def compose(*matrices: Matrix4) -> Matrix4:
@@ -119,14 +148,16 @@ def rotate(axis: tuple[float, float, float], degrees: float) -> Matrix4:
         (t * x * z - s * y, t * y * z + s * x, t * z * z + c, 0.0),
         (0.0, 0.0, 0.0, 1.0),
     )
-    return tuple(tuple(_clean(v) for v in row) for row in rows)
+    return _matrix(rows)
 
 
 CAMERA_OFFSET = (0.0137, 0.0093, 0.0)
 """Added to every built-in camera's eye and target: keeps edges off exact pixel centres."""
 
 
-def _camera(eye: tuple[float, float, float], target: tuple[float, float, float] = (0.0, 0.0, 0.0), **kwargs) -> Camera:
+def offset_camera(eye: tuple[float, float, float], target: tuple[float, float, float] = (0.0, 0.0, 0.0), **kwargs) -> Camera:
+    """A camera at ``eye`` looking at ``target``, both moved by CAMERA_OFFSET (rounded to 10
+    digits, so that scene files show short numbers)."""
     shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
     return Camera(eye=shift(eye), target=shift(target), **kwargs)
 
@@ -166,17 +197,17 @@ def _default() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
         lights=(KEY_LIGHT,),
-        camera=_camera((0.3, 0.45, 3.9)),
+        camera=offset_camera((0.3, 0.45, 3.9)),
         background=BACKGROUND,
     )
 
 
-def _grid_factory(model: str, frequency: str) -> Callable[[], Scene]:
+def _grid_factory(model: ReflectionModel, frequency: Frequency) -> Callable[[], Scene]:
     def factory() -> Scene:
         return Scene(
             objects=(SceneObject(MEDIUM_SPHERE, material=GOLD, name="sphere"),),
             lights=(PointLight(position=(1.1, 1.3, 2.6), attenuation=(1.0, 0.04, 0.01)),),
-            camera=_camera((0.2, 0.35, 3.9)),
+            camera=offset_camera((0.2, 0.35, 3.9)),
             lighting=Lighting(model=model, frequency=frequency),
             background=BACKGROUND,
         )
@@ -201,7 +232,7 @@ def _light_directional() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
         lights=(DirectionalLight(direction=(0.5, 0.8, 0.4)),),
-        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
@@ -211,7 +242,7 @@ def _light_point() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
         lights=(PointLight(position=(1.0, 1.0, 2.0), attenuation=(1.0, 0.1, 0.08)),),
-        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
@@ -223,7 +254,7 @@ def _light_spot() -> Scene:
         lights=(
             SpotLight(position=(0.9, 3.2, 1.6), spot_direction=(-0.3, -1.0, -0.55), spot_cutoff=25.0, spot_exponent=8.0),
         ),
-        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
@@ -237,7 +268,7 @@ def _lights_all_kinds() -> Scene:
             PointLight(position=(-1.5, 0.0, 1.4), attenuation=(1.0, 0.3, 0.15), diffuse=(1.0, 0.6, 0.3), specular=(1.0, 0.7, 0.4)),
             SpotLight(position=(1.2, 3.0, 1.0), spot_direction=(-0.4, -1.0, -0.3), spot_cutoff=20.0, spot_exponent=12.0),
         ),
-        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
@@ -257,7 +288,7 @@ def _two_sided() -> Scene:
             DirectionalLight(direction=(0.2, 0.3, 1.0), diffuse=(0.6, 0.6, 0.6), specular=(0.6, 0.6, 0.6)),
             PointLight(position=(0.0, 0.8, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(0.4, 0.4, 0.4)),
         ),
-        camera=_camera((0.0, 0.4, 5.2)),
+        camera=offset_camera((0.0, 0.4, 5.2)),
         lighting=Lighting(two_sided=True),
         background=BACKGROUND,
     )
@@ -268,17 +299,17 @@ def _teapot_toon() -> Scene:
     return Scene(
         objects=(SceneObject(BuiltinMesh.of("teapot"), model=rotate((0.0, 1.0, 0.0), -30.0), material=RED_PLASTIC, name="teapot"),),
         lights=(DirectionalLight(direction=(0.4, 0.7, 0.6)),),
-        camera=_camera((0.0, 1.0, 2.7)),
+        camera=offset_camera((0.0, 1.0, 2.7)),
         lighting=Lighting(model="toon", frequency="per_vertex"),
         background=(0.9, 0.9, 0.92, 1.0),
     )
 
 
-def _coarse_sphere(frequency: str) -> Scene:
+def _coarse_sphere(frequency: Frequency) -> Scene:
     return Scene(
         objects=(SceneObject(COARSE_SPHERE, material=WHITE_CERAMIC, name="sphere"),),
         lights=(PointLight(position=(0.45, 0.55, 1.35), attenuation=(1.0, 0.0, 0.6)),),
-        camera=_camera((0.1, 0.2, 3.6)),
+        camera=offset_camera((0.1, 0.2, 3.6)),
         lighting=Lighting(frequency=frequency),
         background=BACKGROUND,
     )
@@ -300,7 +331,7 @@ def _nonuniform_scale() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="ellipsoid"),),
         lights=(KEY_LIGHT, PointLight(position=(1.8, -0.6, 2.0), attenuation=(1.0, 0.1, 0.05))),
-        camera=_camera((0.2, 0.3, 4.6)),
+        camera=offset_camera((0.2, 0.3, 4.6)),
         background=BACKGROUND,
     )
 
@@ -331,7 +362,7 @@ def _multi_object() -> Scene:
             SceneObject(SPHERE, model=compose(translate(0.3, 0.0, -1.6), scale(0.6, 0.6, 0.6)), material=BLUE_PLASTIC, name="sphere"),
         ),
         lights=(KEY_LIGHT, PointLight(position=(1.0, 1.2, 1.8), attenuation=(1.0, 0.1, 0.05), diffuse=(0.6, 0.6, 0.6))),
-        camera=_camera((0.4, 1.7, 5.2), (0.0, -0.3, -0.4)),
+        camera=offset_camera((0.4, 1.7, 5.2), (0.0, -0.3, -0.4)),
         background=BACKGROUND,
     )
 
@@ -367,7 +398,7 @@ def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighti
     return Scene(
         objects=(SceneObject(sphere, model=sphere_model, material=BLUE_PLASTIC, name="sphere"), _floor(mesh=floor)),
         lights=tuple(lights),
-        camera=_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         lighting=lighting,
         background=BACKGROUND,
     )
@@ -378,7 +409,7 @@ def _components() -> Scene:
     return Scene(
         objects=(SceneObject(TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=TERRACOTTA, name="teapot"),),
         lights=(DirectionalLight(direction=(-0.4, 0.75, 0.6), ambient=(0.25, 0.25, 0.25)),),
-        camera=_camera((0.0, 0.8, 2.55), (0.0, 0.02, 0.0)),
+        camera=offset_camera((0.0, 0.8, 2.55), (0.0, 0.02, 0.0)),
         background=BACKGROUND,
     )
 
@@ -391,7 +422,7 @@ def _lambert_wall() -> Scene:
         objects=(SceneObject(PLANE, model=wall, material=MATTE_WHITE, name="wall"),
                  SceneObject(SPHERE, model=ball, material=MATTE_WHITE, name="ball")),
         lights=(DirectionalLight(direction=(math.sin(math.radians(60.0)), 0.0, math.cos(math.radians(60.0)))),),
-        camera=_camera((0.0, 0.0, 4.3)),
+        camera=offset_camera((0.0, 0.0, 4.3)),
         lighting=Lighting(model="lambert", global_ambient=(0.0, 0.0, 0.0)),
         background=BACKGROUND,
     )
@@ -403,7 +434,7 @@ def _flattened_sphere() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="lens"),),
         lights=(DirectionalLight(direction=(-0.3, 1.0, 0.45)),),
-        camera=_camera((0.0, 0.6, 4.4)),
+        camera=offset_camera((0.0, 0.6, 4.4)),
         background=BACKGROUND,
     )
 
@@ -413,7 +444,7 @@ def _faceted_sphere() -> Scene:
     return Scene(
         objects=(SceneObject(FACETED_SPHERE, material=GOLD, normals="face", name="sphere"),),
         lights=(KEY_LIGHT,),
-        camera=_camera((0.3, 0.45, 3.9)),
+        camera=offset_camera((0.3, 0.45, 3.9)),
         background=BACKGROUND,
     )
 
@@ -423,7 +454,7 @@ def _faceted_teapot() -> Scene:
     return Scene(
         objects=(SceneObject(COARSE_TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=GOLD, normals="face", name="teapot"),),
         lights=(KEY_LIGHT,),
-        camera=_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
+        camera=offset_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
         background=BACKGROUND,
     )
 
@@ -444,7 +475,7 @@ def _shininess_sphere() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=material, name="sphere"),),
         lights=(DirectionalLight(direction=(-0.7, 0.55, 0.45)),),
-        camera=_camera((0.3, 0.45, 3.9)),
+        camera=offset_camera((0.3, 0.45, 3.9)),
         lighting=Lighting(model="phong"),
         background=BACKGROUND,
     )
@@ -500,7 +531,7 @@ def _tilted_plane(material: Material = GOLD, size: float = 1.6) -> SceneObject:
 def _hard_sliver_triangles() -> Scene:
     mesh = BuiltinMesh.of("uv_sphere", segments=1024, rings=3)
     return Scene(objects=(SceneObject(mesh, material=GOLD, normals="face", name="slivers"),),
-                 lights=(KEY_LIGHT,), camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
 
 
 @_register("hard_nonuniform_scale", "A sphere scaled (1, 0.01, 100) into a long blade: the normal matrix's extreme", "hard-case")
@@ -508,14 +539,14 @@ def _hard_nonuniform_scale() -> Scene:
     model = compose(rotate((0.0, 1.0, 0.0), 70.0), rotate((1.0, 0.0, 0.0), 50.0), scale(1.0, 0.01, 100.0))
     return Scene(objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="blade"),),
                  lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05))),
-                 camera=_camera((0.2, 0.3, 4.6)), background=BACKGROUND)
+                 camera=offset_camera((0.2, 0.3, 4.6)), background=BACKGROUND)
 
 
 @_register("hard_mirror", "A sphere mirrored by scale (-1, 1, 1), two-sided with a teal back: winding must flip", "hard-case")
 def _hard_mirror() -> Scene:
     model = compose(rotate((0.0, 1.0, 0.0), 30.0), scale(-1.0, 1.0, 1.0))
     return Scene(objects=(SceneObject(SPHERE, model=model, material=ORANGE_FRONT, back_material=TEAL_BACK, name="mirrored"),),
-                 lights=(KEY_LIGHT,), camera=_camera((0.3, 0.45, 3.9)), lighting=Lighting(two_sided=True),
+                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), lighting=Lighting(two_sided=True),
                  background=BACKGROUND)
 
 
@@ -523,7 +554,7 @@ def _hard_mirror() -> Scene:
 def _hard_singular_matrix() -> Scene:
     model = compose(rotate((0.0, 0.0, 1.0), 10.0), scale(1.0, 0.0, 1.0))
     return Scene(objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc"),),
-                 lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),), camera=_camera((0.2, 2.6, 2.9)),
+                 lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),), camera=offset_camera((0.2, 2.6, 2.9)),
                  background=BACKGROUND)
 
 
@@ -531,14 +562,14 @@ def _hard_singular_matrix() -> Scene:
 def _hard_shininess() -> Scene:
     material = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.5, 0.5, 0.5), specular=(0.6, 0.6, 0.6), shininess=32.0)
     return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),),
-                 lights=(DirectionalLight(direction=(1.0, 0.15, -0.35)),), camera=_camera((0.3, 0.45, 3.9)),
+                 lights=(DirectionalLight(direction=(1.0, 0.15, -0.35)),), camera=offset_camera((0.3, 0.45, 3.9)),
                  background=BACKGROUND)
 
 
 @_register("hard_light_behind", "Phong, light from behind the sphere: R.V > 0 where N.L < 0, yet no highlight", "hard-case")
 def _hard_light_behind() -> Scene:
     return Scene(objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
-                 lights=(DirectionalLight(direction=(0.35, 0.25, -1.0)),), camera=_camera((0.3, 0.45, 3.9)),
+                 lights=(DirectionalLight(direction=(0.35, 0.25, -1.0)),), camera=offset_camera((0.3, 0.45, 3.9)),
                  lighting=Lighting(model="phong"), background=BACKGROUND)
 
 
@@ -564,7 +595,7 @@ def _hard_attenuation_tiny() -> Scene:
     light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12), diffuse=(1e-6, 1e-6, 1e-6),
                        specular=(1e-6, 1e-6, 1e-6))
     return Scene(objects=(SceneObject(SPHERE, material=GOLD, name="sphere"),), lights=(light,),
-                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
 
 
 @_register("hard_attenuation_huge", "Point light with attenuation (1e6, 0, 0): only emission and ambient remain", "hard-case")
@@ -572,7 +603,7 @@ def _hard_attenuation_huge() -> Scene:
     light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1e6, 0.0, 0.0), ambient=(1.0, 1.0, 1.0))
     material = replace(GOLD, emission=(0.05, 0.02, 0.0))
     return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
-                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
 
 
 def _spot_scene(cutoff: float, exponent: float, position=(0.4, 1.5, 0.9), target=(0.0, -1.0, 0.0)) -> Scene:
@@ -669,7 +700,7 @@ def _hard_bright_colours() -> Scene:
     material = replace(GOLD, emission=(0.6, 0.3, 0.1))
     light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(3.0, 3.0, 3.0), specular=(2.0, 2.0, 2.0))
     return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
-                 camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
 
 
 # --- scenes with many lights -----------------------------------------------------------------
@@ -697,7 +728,7 @@ def light_scene(scene: Scene, lights: Sequence[Light] | None = None) -> LightSce
 
 
 def many_lights(count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "spot"),
-                model: str = "blinn_phong") -> LightScene:
+                model: ReflectionModel = "blinn_phong") -> LightScene:
     """``count`` coloured point and spot lights (alternating by ``kinds``) scattered over a
     floor with three spheres, seeded. Their attenuation (1, 0, k2) scales with the spacing of
     the lights, so each lights a patch about 7 spacings wide at epsilon 1/255: the situation
@@ -714,15 +745,16 @@ def many_lights(count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "
         x, z = rng.uniform(-4.0, 4.0, 2)
         position = (float(x), float(-1.0 + height * rng.uniform(0.5, 1.5)), float(z))
         hue = rng.uniform(0.0, 1.0, 3)
-        colour = tuple(float(c) for c in 4.0 * (0.25 + 0.75 * hue / hue.max()))
-        common = dict(position=position, attenuation=(1.0, 0.0, float(k2)), diffuse=colour, specular=colour)
+        red, green, blue = (float(c) for c in 4.0 * (0.25 + 0.75 * hue / hue.max()))
+        colour = (red, green, blue)
+        attenuation = (1.0, 0.0, float(k2))
         if kind == "spot":
             tilt = rng.normal(0.0, 0.3, 2)
-            lights.append(SpotLight(spot_direction=(float(tilt[0]), -1.0, float(tilt[1])),
-                                    spot_cutoff=float(rng.uniform(20.0, 60.0)), spot_exponent=float(rng.uniform(0.0, 8.0)),
-                                    **common))
+            lights.append(SpotLight(position=position, attenuation=attenuation, diffuse=colour, specular=colour,
+                                    spot_direction=(float(tilt[0]), -1.0, float(tilt[1])),
+                                    spot_cutoff=float(rng.uniform(20.0, 60.0)), spot_exponent=float(rng.uniform(0.0, 8.0))))
         else:
-            lights.append(PointLight(**common))
+            lights.append(PointLight(position=position, attenuation=attenuation, diffuse=colour, specular=colour))
     floor = compose(translate(0.0, -1.0, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(4.0, 4.0, 1.0))
     sphere = BuiltinMesh.of("uv_sphere", segments=32, rings=16)
     objects = (

@@ -10,8 +10,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import SceneError
 from .. import checks
+from ..errors import SceneError
 from ..geometry.builtin import build_builtin
 from ..geometry.mesh import Mesh
 from ..geometry.normal_matrix import is_mirrored, normal_matrix

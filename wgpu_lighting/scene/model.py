@@ -32,14 +32,14 @@ RGB = tuple[float, float, float]
 Vec3 = tuple[float, float, float]
 Matrix4 = tuple[tuple[float, float, float, float], ...]
 
-REFLECTION_MODELS = ("lambert", "phong", "blinn_phong", "toon")
-FREQUENCIES = ("per_vertex", "per_pixel")
+ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
+Frequency = Literal["per_vertex", "per_pixel"]
+
+REFLECTION_MODELS: tuple[ReflectionModel, ...] = ("lambert", "phong", "blinn_phong", "toon")
+FREQUENCIES: tuple[Frequency, ...] = ("per_vertex", "per_pixel")
 NORMAL_SOURCES = ("given", "face", "uniform", "area", "angle")
 PROJECTIONS = ("perspective", "orthographic")
 IDENTITY: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
-
-ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
-Frequency = Literal["per_vertex", "per_pixel"]
 
 
 def _under(prefix: str, check, *args):
@@ -81,10 +81,10 @@ def _attenuation(value: Any) -> tuple[float, float, float]:
     k = checks.vector("attenuation", value, 3)
     for i, c in enumerate(k):
         if c < 0:
-            raise SceneError(f"attenuation[{i}]", f"{checks._fmt(c)} is negative; k0, k1, k2 must be >= 0")
+            raise SceneError(f"attenuation[{i}]", f"{checks.format_number(c)} is negative; k0, k1, k2 must be >= 0")
     if k == (0.0, 0.0, 0.0):
         raise SceneError("attenuation", "(0, 0, 0) divides by zero; at least one of k0, k1, k2 must be > 0")
-    return k
+    return k[0], k[1], k[2]
 
 
 @dataclass(frozen=True)
@@ -143,7 +143,7 @@ class SpotLight:
         _set(self, "spot_direction", checks.nonzero_vector("spot_direction", self.spot_direction))
         cutoff = checks.real("spot_cutoff", self.spot_cutoff)
         if not (0.0 <= cutoff <= 90.0 or cutoff == 180.0):
-            raise SceneError("spot_cutoff", f"{checks._fmt(cutoff)} is not in [0, 90] and not 180")
+            raise SceneError("spot_cutoff", f"{checks.format_number(cutoff)} is not in [0, 90] and not 180")
         _set(self, "spot_cutoff", cutoff)
         _set(self, "spot_exponent", checks.non_negative("spot_exponent", self.spot_exponent))
         _set(self, "attenuation", _attenuation(self.attenuation))
@@ -184,15 +184,15 @@ class Camera:
             view[0] * self.up[1] - view[1] * self.up[0],
         )
         if math.sqrt(math.fsum(c * c for c in cross)) <= 1e-9 * length * up_len:
-            raise SceneError("up", f"{checks._fmt_vec(self.up)} is parallel to the view direction")
+            raise SceneError("up", f"{checks.format_vector(self.up)} is parallel to the view direction")
         _set(self, "fov_y", checks.real("fov_y", self.fov_y))
         if not 0.0 < self.fov_y < 180.0:
-            raise SceneError("fov_y", f"{checks._fmt(self.fov_y)} is not in (0, 180)")
+            raise SceneError("fov_y", f"{checks.format_number(self.fov_y)} is not in (0, 180)")
         _set(self, "ortho_height", checks.positive("ortho_height", self.ortho_height))
         near = checks.positive("near", self.near)
         far = checks.real("far", self.far)
         if near >= far:
-            raise SceneError("far", f"{checks._fmt(far)} must be greater than near ({checks._fmt(near)})")
+            raise SceneError("far", f"{checks.format_number(far)} must be greater than near ({checks.format_number(near)})")
         _set(self, "near", near)
         _set(self, "far", far)
 
@@ -303,7 +303,7 @@ class Lighting:
         )
         for i in range(1, len(thresholds)):
             if thresholds[i] >= thresholds[i - 1]:
-                raise SceneError(f"toon_thresholds[{i}]", f"{checks._fmt(thresholds[i])} is not below the one before; thresholds must decrease")
+                raise SceneError(f"toon_thresholds[{i}]", f"{checks.format_number(thresholds[i])} is not below the one before; thresholds must decrease")
         colours = tuple(checks.vector(f"toon_colours[{i}]", c, 3) for i, c in enumerate(checks.sequence("toon_colours", self.toon_colours)))
         if len(colours) != len(thresholds) + 1:
             raise SceneError("toon_colours", f"has {len(colours)} colours; {len(thresholds)} thresholds need {len(thresholds) + 1}")
@@ -355,7 +355,7 @@ class Scene:
         background = checks.vector("background", self.background, 4)
         for i, c in enumerate(background):
             if not 0.0 <= c <= 1.0:
-                raise SceneError(f"background[{i}]", f"{checks._fmt(c)} is not in [0, 1]")
+                raise SceneError(f"background[{i}]", f"{checks.format_number(c)} is not in [0, 1]")
         _set(self, "background", background)
         checks.text("name", self.name)
         checks.text("description", self.description)

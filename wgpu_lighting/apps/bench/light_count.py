@@ -12,6 +12,8 @@ steps on any pixel, and the share of pixels that differ by more than one step.
 
 from __future__ import annotations
 
+import io
+import os
 import platform
 import statistics
 import sys
@@ -19,7 +21,10 @@ from dataclasses import asdict, dataclass
 from typing import Sequence
 
 import numpy as np
+import wgpu
 
+from ... import atomic
+from ...backends.wgpu.device import open_gpu
 from ...backends.wgpu.light_paths import LightPaths
 from ...scene.library import many_lights
 from ...scene.model import MAX_LIGHTS
@@ -110,18 +115,12 @@ def _ms(row: Row) -> float:
 
 
 def machine() -> str:
-    from ...backends.wgpu.device import open_gpu
-
     gpu = open_gpu(None)
-    import wgpu
-
     return (f"{platform.machine()}, {platform.processor() or 'cpu'} x{_cores()}, {gpu.description}, "
             f"wgpu {wgpu.__version__}, Python {platform.python_version()}, numpy {np.__version__}")
 
 
 def _cores() -> int:
-    import os
-
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
@@ -171,10 +170,6 @@ def plot(rows: Sequence[Row], path: str, title: str = "") -> bool:
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    import io
-
-    from ... import atomic
-
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=90)
     plt.close(fig)

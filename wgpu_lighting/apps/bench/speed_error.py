@@ -30,6 +30,7 @@ times the same scene through wgpu on lavapipe and moderngl on llvmpipe, alternat
 from __future__ import annotations
 
 import csv
+import inspect
 import io
 import json
 import math
@@ -46,9 +47,12 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from ... import __version__, atomic
-from ...verify import metrics as compare, truth
-from ...scene.model import BuiltinMesh, Camera, Lighting, Scene, SceneObject
 from ...scene.library import CAMERA_OFFSET, GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, rotate
+from ...scene.meshes import resolve_mesh
+from ...scene.model import BuiltinMesh, Camera, Frequency, Lighting, ReflectionModel, Scene, SceneObject
+from ...shaders.variants import APPROXIMATIONS
+from ...verify import metrics as compare
+from ...verify import truth
 
 SCENES = ("sphere", "torus", "teapot")
 FREQUENCIES = ("per_vertex", "per_pixel")
@@ -77,10 +81,10 @@ class Point:
     tessellation. ``variant`` is ``specialised``, ``all_features`` or an approximation name."""
 
     scene: str
-    frequency: str
+    frequency: Frequency
     tessellation: int
     lights: str = "point"
-    model: str = "blinn_phong"
+    model: ReflectionModel = "blinn_phong"
     resolution: int = 512
     msaa: int = 1
     variant: str = "specialised"
@@ -127,10 +131,6 @@ def _both_frequencies(point: Point) -> list[Point]:
 def approximations(renderer=None) -> tuple[str, ...]:
     """The shader approximations (``variants.APPROXIMATIONS``, the exact one first) the renderer
     can draw: () for a renderer whose ``render`` takes no ``approximation=`` (moderngl's)."""
-    import inspect
-
-    from ...shaders.variants import APPROXIMATIONS
-
     if renderer is not None and "approximation" not in inspect.signature(renderer.render).parameters:
         return ()
     return APPROXIMATIONS
@@ -220,8 +220,6 @@ def bench_scene(point: Point, *, tessellation: int | None = None) -> Scene:
 
 def triangle_count(point: Point) -> tuple[int, int]:
     """(triangles, vertices) of the mesh a point draws."""
-    from ...scene.meshes import resolve_mesh
-
     mesh = resolve_mesh(bench_scene(point).objects[0])
     return mesh.triangle_count, mesh.vertex_count
 

@@ -25,15 +25,22 @@ import os
 import time
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from ...shaders import LANGUAGES, shader_stems, shader_text, shown_path
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
 from ... import __version__
+from ...backends import get_renderer
+from ...errors import LightingError
+from ...geometry.mesh import Mesh
+from ...scene.library import get_scene
+from ...scene.meshes import resolve_mesh
+from ...scene.model import Scene, SceneObject
+from ...shaders import LANGUAGES, shader_stems, shader_text, shown_path
 from ...verify import metrics
-from ...scene.model import Scene
+from ...verify.crosscheck import crosscheck
+from . import page as gallery_page
 
 BACKENDS = ("wgpu", "moderngl")
 """The two APIs the gallery shows side by side (the cross-check's wgpu-gl adds nothing here)."""
@@ -57,8 +64,6 @@ class Panel:
     derive: Derive | None = None
 
     def build(self, figure_id: str) -> Scene:
-        from ...scene.library import get_scene
-
         scene = get_scene(self.scene)
         if self.derive is not None:
             scene = self.derive(scene)
@@ -142,10 +147,6 @@ def _normals_transformed_by_model(scene: Scene) -> Scene:
 @lru_cache(maxsize=4)
 def _model_normals_mesh(source, model, source_normals):
     # Cached: one Mesh object per run, so the renderers upload it once (they key meshes by identity).
-    from ...scene.meshes import resolve_mesh
-    from ...geometry.mesh import Mesh
-    from ...scene.model import SceneObject
-
     mesh = resolve_mesh(SceneObject(source, normals=source_normals))
     return Mesh(mesh.positions, mesh.indices, model_matrix_normals(mesh, model), name=f"{mesh.name} (normals by M)")
 
@@ -413,9 +414,6 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
 def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]) -> tuple[dict[str, Any], Any]:
     """Cross-check one panel; write its three PNGs under ``out_dir`` (when given). Returns the
     panel's report entry and the cross-check report (for the README composites)."""
-    from ...verify.crosscheck import crosscheck
-    from ...errors import LightingError
-
     entry: dict[str, Any] = {"id": panel.slug, "label": panel.label, "scene": panel.scene,
                              "derived": panel.derive is not None}
     start = time.perf_counter()
@@ -452,9 +450,6 @@ def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, ren
 
 def _renderers() -> dict[str, Any]:
     """One renderer per backend for the whole run (start-up is the costly part)."""
-    from ...backends import get_renderer
-    from ...errors import LightingError
-
     out = {}
     for name in BACKENDS:
         try:
@@ -479,8 +474,6 @@ def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures
                 progress: bool = True) -> dict[str, Any]:
     """Render the figures (all, or those named) into ``out_dir``: PNGs, report.json and index.html.
     Returns the report dictionary both files were written from."""
-    from . import page as gallery_page
-
     chosen = FIGURES if not figures else tuple(figure(f) for f in figures)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
