@@ -141,13 +141,6 @@ def test_toon_pixels_on_a_threshold_are_left_out_of_every_comparison():
         assert not wgpu_run.reference_mask[row, column] and not gl_run.reference_mask[row, column]
 
 
-def test_barycentric_weights():
-    a, b, c = np.array([0.0, 0, 0]), np.array([1.0, 0, 0]), np.array([0.0, 2, 0])
-    p = np.array([[0.25, 0.5, 0.0], [0.0, 0.0, 0.0]])
-    w = cc._barycentric(p, a, b, c)
-    assert np.allclose(w, [[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]])
-
-
 def test_the_cli_compare_command(tmp_path, capsys):
     from wgpu_lighting.apps.cli import main
 

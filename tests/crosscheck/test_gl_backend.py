@@ -42,16 +42,21 @@ def _glsl_functions(text: str) -> list[str]:
     return [n for n in names if n != "main"]
 
 
-# The benchmark's shader approximations (approx_*.wgsl) and their dispatch forwarders are wgpu
-# only: the GLSL port is the exact cross-check and calls safe_pow / normalize_or_zero directly.
-# The deferred and tiled paths (light_list, tile_list, deferred, tiled: compute passes over the
+# The benchmark's shader approximations (approx_*.wgsl) are wgpu only: the GLSL port is the exact
+# cross-check (its dispatch's specular_power and normalize_per_light forward to safe_pow and
+# normalize_or_zero). The deferred and tiled paths (light_list, tile_list, deferred, tiled: compute passes over the
 # G-buffer, wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path. So is
 # forward_list (light_span, light_list, forward_list: the forward pass reading that storage
 # list; the OpenGL port keeps the uniform, at most MAX_LIGHTS).
 WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred",
                    "tiled")
 MIRRORED = [name for name in FILE_ORDER if name not in WGPU_ONLY_FILES and not name.startswith("approx_")]
-WGPU_ONLY_FORWARDERS = ("specular_power", "normalize_per_light")
+
+
+def _gl_keys() -> list:
+    """The variants the OpenGL port draws: exact, render passes, lights from the uniform."""
+    return [k for k in all_keys() if k.pass_name in ("colour", "gbuffer") and k.lights != "list"
+            and k.approximation == "exact"]
 
 
 def test_generated_glsl_matches_layout():
@@ -70,19 +75,20 @@ def test_every_wgsl_file_has_a_glsl_twin_with_the_same_functions(name):
 
 
 def test_dispatch_mirrors_the_wgsl_dispatch():
-    from wgpu_lighting.shaders.variants import dispatch_wgsl
+    # One table writes both (variants.dispatch); the forwarders included: the GLSL files call them too.
+    from wgpu_lighting.shaders.variants import dispatch_glsl, dispatch_wgsl
 
-    for key in all_keys():
-        if key.output in ("vertices", "deferred", "tiled", "forward_list"):
-            continue
-        wgsl = [f for f in iter_functions(dispatch_wgsl(key)) if f not in WGPU_ONLY_FORWARDERS]
-        assert _glsl_functions(gl_backend.dispatch_glsl(key)) == wgsl, key.label
+    for key in _gl_keys():
+        wgsl = list(iter_functions(dispatch_wgsl(key)))
+        assert _glsl_functions(dispatch_glsl(key)) == wgsl, key.label
+        assert (dispatch_glsl(key) in gl_backend.stage_source(key, "fragment")) == ("<dispatch>" in key.modules)
+    phong = next(k for k in _gl_keys() if k.model == "phong")
+    assert {"specular_power", "normalize_per_light"} <= set(_glsl_functions(dispatch_glsl(phong)))
 
 
 def test_every_variant_compiles_and_links():
     renderer = gl_backend.GLRenderer()  # its own: counts programs from zero
-    keys = [k for k in all_keys() if k.output not in ("vertices", "deferred", "tiled", "forward_list")
-            and k.approximation == "exact"]  # approximations and compute paths: wgpu only
+    keys = _gl_keys()  # approximations, compute passes and the storage light list: wgpu only
     try:
         for key in keys:
             renderer.program(key)
@@ -94,9 +100,14 @@ def test_every_variant_compiles_and_links():
 
 
 def test_compute_variants_are_refused_clearly():
-    key = next(k for k in all_keys() if k.output == "vertices")
-    with pytest.raises(RenderError, match="no compute shaders"):
-        gl_backend.stage_source(key, "vertex")
+    for pass_name in ("vertices", "deferred", "tiled"):
+        key = next(k for k in all_keys() if k.pass_name == pass_name)
+        with pytest.raises(RenderError, match="no compute shaders"):
+            gl_backend.stage_source(key, "vertex")
+    for key in (next(k for k in all_keys() if k.lights == "list" and k.pass_name == "colour"),
+                next(k for k in all_keys() if k.approximation != "exact")):
+        with pytest.raises(RenderError, match="wgpu only"):
+            gl_backend.stage_source(key, "vertex")
 
 
 # --- images -------------------------------------------------------------------------------------

@@ -5,7 +5,8 @@ position and normal; reference.shade evaluated there is what the pixel should ho
 rasterization is out of the comparison. Tolerances:
 
 - rgba8 per pixel: within 1/255 on >= 99.9% of covered pixels, never above 2/255 (toon: pixels
-  whose reference intensity is within 1e-3 of a band threshold are left out);
+  whose reference intensity is within metrics.TOON_THRESHOLD_TOLERANCE of a band threshold are
+  left out);
 - rgba32float per pixel: relative error |gpu - ref| <= 1e-5 * max(1, |ref|) per channel, on
   every covered pixel (measured worst on the built-in scenes: about 5.4e-6). Not achievable for
   huge exponents: x^s multiplies float32's rounding of the dot product by s, so shininess 2000
@@ -22,6 +23,7 @@ import numpy as np
 import pytest
 
 from wgpu_lighting.shading import layout, reference
+from wgpu_lighting.verify import metrics
 from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.scene.model import REFLECTION_MODELS
 from wgpu_lighting.scene.model import PointLight, SceneObject, BuiltinMesh, Camera, Material, Scene, DirectionalLight
@@ -37,16 +39,10 @@ def reference_image(scene, gbuffer, clamp=True):
 
 
 def near_toon_threshold(scene, gbuffer):
-    """Pixels whose toon intensity is within 1e-3 of a band threshold (float32 may pick either band)."""
+    """Toon pixels whose intensity is near a band threshold (float32 may pick either band)."""
     if scene.lighting.model != "toon":
         return np.zeros(gbuffer.covered.shape, bool)
-    lights = reference.scene_parts(scene, 0)["lights"]
-    n = np.where(gbuffer.facing[..., None] | (not scene.lighting.two_sided), gbuffer.normal, -gbuffer.normal)
-    intensity = reference.toon_intensity(gbuffer.position.astype(np.float64), n.astype(np.float64), lights[0])
-    near = np.zeros(gbuffer.covered.shape, bool)
-    for t in scene.lighting.toon_thresholds:
-        near |= np.abs(intensity - t) < 1e-3
-    return near
+    return metrics.near_toon_threshold(reference.toon_intensity_gbuffer(scene, gbuffer), scene.lighting.toon_thresholds)
 
 
 def check_per_pixel(renderer, scene, size=SIZE, float_relative=FLOAT_RELATIVE):

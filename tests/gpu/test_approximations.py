@@ -63,16 +63,16 @@ def test_the_exact_variants_hold_no_approximation_code():
 
 
 def test_approximations_are_for_lit_colour_variants():
-    assert ShaderKey("lambert", "per_pixel", ("point",), False, "colour", "schlick_specular").approximation == "exact"
-    assert ShaderKey("lambert", "per_pixel", ("point",), False, "colour", "inverse_sqrt").approximation == "inverse_sqrt"
-    assert ShaderKey("toon", "per_pixel", (), False, "colour", "f16").approximation == "exact"
-    assert ShaderKey("none", "per_pixel", (), False, "gbuffer", "f16").approximation == "exact"
+    assert ShaderKey("lambert", "per_pixel", ("point",), False, approximation="schlick_specular").approximation == "exact"
+    assert ShaderKey("lambert", "per_pixel", ("point",), False, approximation="inverse_sqrt").approximation == "inverse_sqrt"
+    assert ShaderKey("toon", "per_pixel", (), False, approximation="f16").approximation == "exact"
+    assert ShaderKey("none", "per_pixel", (), False, pass_name="gbuffer", approximation="f16").approximation == "exact"
     with pytest.raises(ValueError):
-        ShaderKey("phong", "per_pixel", ("point",), False, "colour", "fast_pow")
+        ShaderKey("phong", "per_pixel", ("point",), False, approximation="fast_pow")
     with pytest.raises(ValueError):
-        ShaderKey("all", "per_pixel", (), True, "colour", "f16")
+        ShaderKey("all", "per_pixel", (), True, approximation="f16")
     with pytest.raises(ValueError):
-        ShaderKey("phong", "per_vertex", ("point",), False, "vertices", "f16")
+        ShaderKey("phong", "per_vertex", ("point",), False, pass_name="vertices", approximation="f16")
     scene = scenes.get_scene("default")
     assert ShaderKey.for_scene(scene, approximation="f16") == replace(ShaderKey.for_scene(scene), approximation="f16")
 

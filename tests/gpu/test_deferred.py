@@ -9,16 +9,14 @@ it). Tolerances: rgba8 within 1/255 on every covered pixel; rgba32float within 1
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 import pytest
 
-from wgpu_lighting.shading import layout
+from wgpu_lighting.shading import reference
 from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.shaders import variants
 from wgpu_lighting.errors import RenderError
-from wgpu_lighting.backends.wgpu.light_paths import LightPaths, reference_image
+from wgpu_lighting.backends.wgpu.light_paths import LightPaths
 from wgpu_lighting.scene.library import light_scene, many_lights
 from wgpu_lighting.shaders.variants import ShaderKey
 
@@ -28,16 +26,6 @@ SIZE = (64, 48)
 @pytest.fixture(scope="module")
 def paths(renderer):
     return LightPaths(renderer)
-
-
-def _struct_body(text: str, name: str) -> str:
-    return re.search(r"struct " + name + r" \{.*?\n\}", text, re.S).group(0)
-
-
-def test_deferred_struct_is_the_declaration():
-    on_disk = variants.module_text("deferred")
-    assert _struct_body(on_disk, "Deferred") == _struct_body(layout.DEFERRED.wgsl(), "Deferred")
-    assert layout.DEFERRED.size == 48
 
 
 def test_deferred_variant_joins_the_forward_lighting_files():
@@ -74,7 +62,7 @@ def test_per_vertex_is_forward_only(paths):
 def test_many_lights_deferred_matches_the_reference(renderer, paths):
     lit = many_lights(40, seed=3)
     gbuffer = renderer.render_gbuffer(lit.scene, SIZE)
-    want = reference_image(lit.scene, lit.lights, gbuffer, clamp=False)
+    want = reference.shade_gbuffer(lit.scene, gbuffer, lights=lit.lights, clamp=False)
     got = paths.render(lit, SIZE, path="deferred", float_output=True)
     relative = (np.abs(got - want) / np.maximum(1.0, np.abs(want)))[gbuffer.covered]
     assert relative.max() <= 1e-5

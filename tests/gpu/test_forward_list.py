@@ -34,14 +34,14 @@ def paths(renderer):
 
 def test_forward_list_variant_reuses_the_forward_entry_points():
     scene = scenes.get_scene("two_sided").with_lighting(frequency="per_pixel")
-    key = ShaderKey.for_scene(scene, "forward_list")
+    key = ShaderKey.for_scene(scene, lights="list")
     assert key.entry_points == ShaderKey.for_scene(scene).entry_points
     assert {"pixel_varying", "per_pixel_two_sided", "light_span", "light_list", "forward_list"} <= set(key.modules)
     assert "deferred" not in key.modules
     assert key.source().count("fn sum_listed_lights(") == 1
     assert "tile_list" not in key.modules  # its read_write tile lists: never in a render pass
     with pytest.raises(ValueError, match="forward_list"):
-        ShaderKey("toon", "per_pixel", (), False, "forward_list")
+        ShaderKey("toon", "per_pixel", (), False, lights="list")
 
 
 @pytest.mark.parametrize("name", LIT_SCENES)
@@ -61,7 +61,7 @@ def test_forward_list_equals_uniform_forward(renderer, paths, name):
 
 def test_per_vertex_forward_list_variant_reuses_the_gouraud_entry_points():
     scene = scenes.get_scene("two_sided").with_lighting(frequency="per_vertex")
-    key = ShaderKey.for_scene(scene, "forward_list")
+    key = ShaderKey.for_scene(scene, lights="list")
     assert key.entry_points == ShaderKey.for_scene(scene).entry_points == ("vs_per_vertex_two_sided",
                                                                            "fs_per_vertex_two_sided")
     assert {"per_vertex_two_sided", "light_span", "light_list", "forward_list"} <= set(key.modules)

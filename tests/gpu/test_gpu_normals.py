@@ -21,8 +21,6 @@ required to be rare and finite.
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -34,6 +32,7 @@ from wgpu_lighting.backends.wgpu.device import open_gpu
 from wgpu_lighting.errors import BackendUnavailable, RenderError, SceneError
 from wgpu_lighting.backends.wgpu.gpu_normals import gpu_vertex_normals, vertex_adjacency, with_gpu_normals
 from wgpu_lighting.geometry.mesh import Mesh
+from wgpu_lighting.shading import layout
 
 U = 2.0**-24
 TOLERANCE_U = 8.0
@@ -323,19 +322,11 @@ def test_split_positions_is_exact_to_float32_squared():
 # --- the API --------------------------------------------------------------------------------
 
 
-def test_params_dtype_matches_the_wgsl_struct():
-    struct = re.search(r"struct NormalsParams \{(.*?)\n\}", gpu_normals.load_wgsl(), re.S).group(1)
-    fields = re.findall(r"^\s+(\w+): (\w+(?:<\w+>)?),", struct, re.M)
-    sizes = {"u32": 4, "f32": 4, "vec4<f32>": 16}
-    names, offset = [], 0
-    for name, kind in fields:
-        if not name.startswith("_"):
-            names.append(name)
-            assert gpu_normals.PARAMS_DTYPE.fields[name][1] == offset, name
-        offset += sizes[kind]
-    assert names == list(gpu_normals.PARAMS_DTYPE.names)
-    assert gpu_normals.PARAMS_DTYPE.itemsize == offset
-    assert f"WORKGROUP_SIZE: u32 = {gpu_normals.WORKGROUP_SIZE}u" in gpu_normals.load_wgsl()
+def test_params_and_workgroup_size_come_from_the_layout():
+    # tests/unit/test_layout.py checks the WGSL on disk against the same declaration.
+    source = gpu_normals.load_wgsl()
+    assert layout.normals_wgsl() in source
+    assert gpu_normals._grid(1, 65535)[2] == layout.NORMALS_WORKGROUP_SIZE
 
 
 def test_pipelines_are_made_once_per_device_and_weighting(gpu):

@@ -3,16 +3,17 @@ changing values (not kinds) never recompiles."""
 
 from __future__ import annotations
 
-from dataclasses import replace
+import re
+from dataclasses import FrozenInstanceError, replace
 
 import numpy as np
 import pytest
 
 from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.shaders import variants
-from wgpu_lighting.scene.model import MAX_LIGHTS, PointLight, SpotLight
-from wgpu_lighting.shaders.variants import ShaderKey, all_keys, iter_functions
-from wgpu_lighting.shaders import shader_stems
+from wgpu_lighting.scene.model import MAX_LIGHTS, DirectionalLight, PointLight, SpotLight
+from wgpu_lighting.shaders import LANGUAGES, shader_stems, shader_text, variants
+from wgpu_lighting.shaders.variants import COMBINATIONS, ShaderKey, all_keys, iter_functions
+from wgpu_lighting.shading import layout
 
 VARIANT_COUNT = 180
 """4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
@@ -40,13 +41,66 @@ def test_variant_space_is_pinned():
 
 
 def test_every_variant_builds(renderer):
-    assert renderer.compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS
+    from wgpu_lighting.backends.wgpu.light_paths import LightPaths
+
+    # the light paths build their compute and list variants, the renderer the rest
+    assert LightPaths(renderer).compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS
+
+
+def test_every_key_is_a_row_of_the_table():
+    keys = all_keys()
+    for key in keys:
+        row = key.combination
+        assert (key.pass_name, key.lights) == (row.pass_name, row.lights) and key.model in row.models
+        assert key.frequency in row.frequencies and key.approximation in row.approximations
+    assert {key.combination for key in keys} == set(COMBINATIONS), "every row has variants"
+    assert {key.label.split(":")[0] for key in keys} == {row.name for row in COMBINATIONS}
+    # the rows the constructor refuses: each pass takes only its own light sources and models
+    for refused in (dict(model="toon", lights="list"), dict(model="phong", pass_name="deferred", lights="uniform"),
+                    dict(model="toon", pass_name="tiled"), dict(model="phong", pass_name="vertices"),
+                    dict(model="all", pass_name="deferred"), dict(model="phong", lights="none")):
+        model = refused.pop("model")
+        with pytest.raises(ValueError):
+            ShaderKey(model, "per_pixel", (), False, **refused)
+
+
+def test_the_light_source_and_the_pass_are_separate_axes():
+    scene = scenes.get_scene("lights_all_kinds")
+    uniform, listed = ShaderKey.for_scene(scene), ShaderKey.for_scene(scene, lights="list")
+    assert (uniform.pass_name, uniform.lights) == ("colour", "uniform") and listed.pass_name == "colour"
+    assert listed.entry_points == uniform.entry_points and listed.label.startswith("forward_list:")
+    deferred = ShaderKey.for_scene(scene, "deferred")
+    assert deferred.lights == "list" and set(deferred.modules) - set(listed.modules) == {"deferred", "tile_list"}
+    toon = ShaderKey.for_scene(scenes.get_scene("teapot_toon").with_lighting(frequency="per_pixel"), "deferred")
+    assert toon.lights == "uniform" and "light_list" not in toon.modules  # toon's one light: the uniform's
+    assert ShaderKey.gbuffer().lights == "none"
+
+
+def test_light_kinds_are_named_constants_in_every_shader():
+    wgsl_types, glsl_types = shader_text("wgsl", "types"), shader_text("glsl", "types")
+    for code, kind in enumerate(layout.LIGHT_KINDS):
+        assert f"const LIGHT_{kind.upper()}: u32 = {code}u;" in wgsl_types
+        assert f"#define LIGHT_{kind.upper()} {code}u" in glsl_types
+        assert f"case LIGHT_{kind.upper()}" in shader_text("wgsl", "light_list")  # every kind by name
+    for language in LANGUAGES:
+        for stem in shader_stems(language):
+            text = shader_text(language, stem)
+            assert not re.search(r"\.(kind|model)\s*[!=]=\s*\d|\bcase\s+\d", text), f"{language}/{stem}: a bare code"
+            assert "position.w" not in re.sub(r"//[^\n]*", "", text), f"{language}/{stem}: the kind is Light.kind"
+        assert "light.kind != LIGHT_DIRECTIONAL" in shader_text(language, "toon")
+    # toon reads its light's kind from the Lights uniform: the record at toon_light carries it
+    toon = scenes.get_scene("teapot_toon")
+    for first in (DirectionalLight(), PointLight(), SpotLight(), SpotLight(spot_cutoff=180.0)):
+        scene = replace(toon, lights=(first, SpotLight(), DirectionalLight()))
+        record = layout.read_record(layout.LIGHTS, layout.pack_lights(scene))
+        expected = "point" if getattr(first, "spot_cutoff", None) == 180.0 else first.kind
+        assert record["items"][record["toon_light"]]["kind"] == layout.SHADER_CODES[f"LIGHT_{expected.upper()}"]
 
 
 def test_keys_are_frozen_and_hashable():
     key = ShaderKey.for_scene(scenes.get_scene("default"))
     assert hash(key) == hash(ShaderKey.for_scene(scenes.get_scene("default")))
-    with pytest.raises(Exception):
+    with pytest.raises(FrozenInstanceError):
         key.model = "phong"  # type: ignore[misc]
     with pytest.raises(ValueError):
         ShaderKey("gouraud", "per_pixel", (), False)
@@ -56,8 +110,8 @@ def test_every_scene_maps_to_a_pinned_key():
     keys = set(all_keys())
     for name in scenes.scene_names():
         scene = scenes.get_scene(name)
-        for output in ("colour", "gbuffer"):
-            assert ShaderKey.for_scene(scene, output) in keys
+        for pass_name in ("colour", "gbuffer"):
+            assert ShaderKey.for_scene(scene, pass_name) in keys
 
 
 def test_every_wgsl_file_is_in_the_order_and_back():
@@ -89,7 +143,8 @@ def test_directional_only_has_no_attenuation_or_spot():
 def test_one_sided_has_no_two_sided_code():
     for frequency in ("per_pixel", "per_vertex"):
         source = ShaderKey("phong", frequency, ("point",), False).source()
-        assert "two_sided_enabled" not in source and "object.back" not in source and "@builtin(front_facing)" not in source
+        assert "two_sided_enabled" not in source and "object.back" not in source
+        assert "@builtin(front_facing)" not in source
         assert "object.back" in ShaderKey("phong", frequency, ("point",), True).source()
 
 

@@ -34,7 +34,7 @@ fn normalize_per_light(v: vec3<f32>) -> vec3<f32> { return normalize_or_zero(v);
 
 fn spot(axis: vec3<f32>, cos_cutoff: f32, exponent: f32) -> Light {
     let zero = vec3<f32>(0.0);
-    return Light(vec4<f32>(zero, 1.0), axis, cos_cutoff, vec3<f32>(1.0, 0.0, 0.0), exponent, zero, 2u, zero, 0.0, zero, 0.0);
+    return Light(vec4<f32>(zero, 1.0), axis, cos_cutoff, vec3<f32>(1.0, 0.0, 0.0), exponent, zero, LIGHT_SPOT, zero, 0.0, zero, 0.0);
 }
 """
 

@@ -3,43 +3,56 @@ reads the packed bytes field by field as the declaration says."""
 
 from __future__ import annotations
 
+import re
 
 import numpy as np
 import pytest
 
 from wgpu_lighting.shading import layout
-from wgpu_lighting.scene.model import MAX_LIGHTS
 from wgpu_lighting.shaders import shader_text
+
+
+STALE = "is stale: run python -m wgpu_lighting.shading.layout"
 
 
 def test_types_file_is_the_declaration():
     on_disk = shader_text("wgsl", "types")
-    assert on_disk == layout.types_file_text(), "wgsl/types.wgsl is stale: run python -m wgpu_lighting.layout"
+    assert on_disk == layout.types_file_text(), f"wgsl/types.wgsl {STALE}"
+
+
+def test_the_normals_shader_holds_the_declaration():
+    on_disk = shader_text("wgsl", "normals")
+    assert on_disk.count(layout.GENERATED_BEGIN) == on_disk.count(layout.GENERATED_END) == 1
+    assert on_disk == layout.with_generated_block(on_disk, layout.normals_wgsl()), f"wgsl/normals.wgsl {STALE}"
+    assert "struct NormalsParams" not in on_disk.replace(layout.normals_wgsl(), "")  # declared once
+
+
+def test_the_compute_passes_take_their_sizes_from_the_layout():
+    # No shader spells a workgroup size: each names the constant layout generates.
+    for stem, size in (("deferred", "TILE_SIZE, TILE_SIZE"), ("tiled", "TILE_SIZE, TILE_SIZE"),
+                       ("vertex_check", "VERTEX_CHECK_WORKGROUP_SIZE"), ("normals", "NORMALS_WORKGROUP_SIZE")):
+        sizes = re.findall(r"@workgroup_size\(([^)]*)\)", shader_text("wgsl", stem))
+        assert sizes and set(sizes) == {size}, stem
+    for name in ("TILE_SIZE", "VERTEX_CHECK_WORKGROUP_SIZE"):
+        assert f"const {name}: u32 = {getattr(layout, name)}u;" in layout.wgsl_types()
+    for stem in ("deferred", "tiled", "vertex_check"):
+        assert "const TILE_SIZE" not in shader_text("wgsl", stem) and "struct Deferred" not in shader_text("wgsl", stem)
 
 
 def test_sizes_and_offsets_are_pinned():
-    assert {s.name: s.size for s in layout.STRUCTS} == {
-        "Material": 64, "Light": 96, "Lights": 784, "Frame": 96, "ToonBand": 16, "Toon": 144, "Object": 256}
+    assert {s.name: s.size for s in layout.STRUCTS + layout.COMPUTE_STRUCTS + (layout.NORMALS_PARAMS,)} == {
+        "Material": 64, "Light": 96, "Lights": 784, "Frame": 96, "ToonBand": 16, "Toon": 144, "Object": 256,
+        "Deferred": 48, "NormalsParams": 48}
     assert layout.FRAME.offset_of("global_ambient") == 64
     assert layout.FRAME.offset_of("local_viewer") == 76  # a scalar fills the vec3's last 4 bytes
     assert layout.LIGHTS.offset_of("items") == 16
     assert layout.OBJECT.offset_of("normal_matrix") == 64
     assert layout.OBJECT.offset_of("front") == 112
     assert layout.OBJECT_STRIDE == 256
-    for struct in layout.STRUCTS:
+    assert layout.NORMALS_PARAMS.offset_of("degenerate_flatness") == 32
+    for struct in layout.STRUCTS + layout.COMPUTE_STRUCTS + (layout.NORMALS_PARAMS,):
         assert struct.size % 16 == 0, "uniform array strides and std140 need sizes rounded to 16"
         assert struct.dtype.itemsize == struct.size
-
-
-def test_glsl_std140_text_has_every_member():
-    text = layout.glsl_std140()
-    for _, _, struct, _ in layout.BINDINGS:
-        assert f"uniform {struct.name}Block" in text
-    for struct in layout.STRUCTS:
-        for member in struct.glsl_members():
-            assert member in text
-    assert "layout(std140, binding = 3) uniform ObjectBlock" in text
-    assert f"Light items[{MAX_LIGHTS}];" in text
 
 
 def test_pack_functions_write_the_scene():

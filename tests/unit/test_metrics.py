@@ -159,3 +159,11 @@ def test_assert_images_match_writes_pictures_on_failure(tmp_path):
         assert_images_match(a, b, "case", tmp_path, labels=("wgpu", "gl"))
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["case-diff.png", "case-gl.png", "case-side-by-side.png", "case-wgpu.png"]
+
+
+def test_near_toon_threshold_takes_one_tolerance_either_side():
+    from wgpu_lighting.verify.metrics import TOON_THRESHOLD_TOLERANCE, near_toon_threshold
+
+    half = 0.5 * TOON_THRESHOLD_TOLERANCE
+    intensity = np.array([0.5 - half, 0.5 + half, 0.5 + 2 * TOON_THRESHOLD_TOLERANCE, 0.2, np.nan])
+    assert near_toon_threshold(intensity, (0.9, 0.5, 0.2)).tolist() == [True, True, False, True, False]

@@ -549,19 +549,39 @@ def test_non_finite_input_is_a_clear_error():
         ref.shade(np.array([[np.inf, 0.0, 0.0]]), np.ones((1, 3)), [], Material(), Lighting())
 
 
-def test_shade_scene_object_moves_lights_into_view_space():
+class _GBuffer:
+    """A 1 x 2 G-buffer: both pixels at the world origin on the plane, the second a back face."""
+
+    position = np.array([[[0.0, 0.0, -4.0], [0.0, 0.0, -4.0]]])
+    normal = np.array([[UP, UP]])
+    facing = np.array([[True, False]])
+    covered = np.array([[True, True]])
+    object_index = np.array([[0, 0]])
+
+
+def test_shade_gbuffer_moves_lights_into_view_space():
     camera = Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0))  # view = world shifted by -4 in z
     back = Material(diffuse=(0.0, 0.5, 0.0))
     scene = Scene(objects=(SceneObject(BuiltinMesh("plane"), back_material=back),),
                   lights=(PointLight(position=(0.0, 0.0, 1.0), attenuation=(0.0, 1.0, 0.0)),), camera=camera,
                   lighting=Lighting(global_ambient=BLACK, two_sided=True))
-    p_view = np.array([[0.0, 0.0, -4.0], [0.0, 0.0, -4.0]])  # the world origin
-    n_view = np.array([UP, UP])
-    out = ref.shade_scene_object(scene, 0, p_view, n_view, facing=np.array([True, False]), clamp=False)
+    out = ref.shade_gbuffer(scene, _GBuffer(), clamp=False)[0]
     np.testing.assert_allclose(out[0], [0.8 * 1.0 / (1.0 * 1.0)] * 3 + [1.0])  # d = 1, L = n
     np.testing.assert_allclose(out[1], [0.0, 0.0, 0.0, 1.0])  # back side: flipped normal faces away
     parts = ref.scene_parts(scene, 0)
     assert parts["back_material"] is back and len(parts["lights"]) == len(view_lights(scene))
+    # other lights, in any number: two of the scene's light at once is twice the light
+    twice = ref.shade_gbuffer(scene, _GBuffer(), lights=scene.lights * 2, clamp=False)[0]
+    np.testing.assert_allclose(twice[0, :3], 2 * out[0, :3])
+    toon = scene.with_lighting(model="toon")
+    np.testing.assert_allclose(ref.toon_intensity_gbuffer(toon, _GBuffer())[0], [1.0, -1.0])
+
+
+def test_barycentric_weights():
+    a, b, c = np.array([0.0, 0, 0]), np.array([1.0, 0, 0]), np.array([0.0, 2, 0])
+    p = np.array([[0.25, 0.5, 0.0], [0.0, 0.0, 0.0]])
+    w = ref.barycentric(p, a, b, c)
+    assert np.allclose(w, [[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]])
 
 
 # --- properties ----------------------------------------------------------------------------------------

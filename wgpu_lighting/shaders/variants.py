@@ -1,20 +1,26 @@
 """Shader variants: each scene gets WGSL holding only what it uses.
 
-A :class:`ShaderKey` names a variant: reflection ``model``, evaluation ``frequency``, the
-effective ``light_kinds`` present, ``two_sided`` and the ``output`` (``colour`` for rgba8 and
-float targets alike, ``gbuffer``, or ``vertices``, the compute pass that reads per-vertex
-values back). It is frozen and hashable and is the renderer's pipeline cache key (together
-with the target format and the sample count). The ``deferred`` and ``tiled`` outputs are compute
-passes over the G-buffer (:mod:`wgpu_lighting.many_lights`): per_pixel by nature, and their lit
-variants read lights from a storage list (any number, every kind: light kinds are data there).
-The ``forward_list`` output is the colour pass (the same entry points, per_pixel or per_vertex)
-summing that same list: the forward path beyond MAX_LIGHTS, lit models only.
+A :class:`ShaderKey` names a variant: the reflection ``model``, the evaluation ``frequency``,
+the effective ``light_kinds`` present, ``two_sided``, the ``pass_name`` it runs in and where
+its ``lights`` come from (and the benchmark's ``approximation``). It is frozen and hashable and
+is the renderer's pipeline cache key (together with the target format and the sample count).
+
+The passes (:data:`PASSES`): ``colour`` draws the scene (rgba8 and float targets alike),
+``gbuffer`` writes what the per-pixel pass shades, ``vertices`` is the compute pass that reads
+the per-vertex values back, and ``deferred`` and ``tiled`` are compute passes over the G-buffer
+(:mod:`wgpu_lighting.backends.wgpu.light_paths`). The light sources (:data:`LIGHT_SOURCES`):
+``uniform`` is the ``Lights`` uniform (at most MAX_LIGHTS, sorted by kind: the variant holds
+code for the kinds present), ``list`` the storage list (any number, every kind: kinds are data
+there), ``none`` a pass that lights nothing. Not every combination exists: :data:`COMBINATIONS`
+is the table of the valid ones (as Filament's Variant.h documents its bits), the constructor
+checks a key against it and :func:`all_keys` enumerates it.
 
 The source of a variant is the WGSL files of ``wgsl/`` joined in one fixed order
 (:data:`FILE_ORDER`), skipping those it does not need, plus a short generated *dispatch*
-(:func:`dispatch_wgsl`): a handful of one-line functions that name the model's functions and
-call one loop per light kind present. There is no template engine: every other line that
-runs is on disk as it is.
+(:func:`dispatch`): a handful of one-line functions that name the model's functions and call
+one loop per light kind present. :func:`dispatch` is one table, rendered into WGSL
+(:func:`dispatch_wgsl`) and into the GLSL port's (:func:`dispatch_glsl`), so the two cannot
+drift. There is no template engine: every other line that runs is on disk as it is.
 
 What changes the key, and so compiles: the reflection model, the frequency, which light
 kinds the scene has and two-sidedness. What does not: light values, the number of lights
@@ -28,34 +34,27 @@ light kind and every model and picks model and sidedness at run time from ``Fram
 function in behind one of the dispatch's forwarders, ``specular_power`` or
 ``normalize_per_light`` (Filament's shape: one file per approximation, its first comment
 citing its source, and a one-line dispatch picking it). They are for the speed-versus-error
-benchmark, in lit colour variants only, and wgpu only: the GLSL port stays exact. The exact
-variant holds no approximation code.
+benchmark, in lit colour variants only, and wgpu only: the GLSL port calls the same forwarders,
+always exact. The exact variant holds no approximation code.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import lru_cache
+from collections.abc import Iterator
+from dataclasses import KW_ONLY, dataclass
+from functools import cache
 from itertools import combinations
-from typing import Iterator
 
-from . import shader_text, shown_path
-from ..shading.layout import LIGHT_KINDS
 from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
+from ..shading.layout import LIGHT_KINDS
 from ..shading.transforms import effective_light_kinds
+from . import shader_text, shown_path
 
 LIT_MODELS = ("lambert", "phong", "blinn_phong")
-OUTPUTS = ("colour", "gbuffer", "vertices", "deferred", "tiled", "forward_list")
-LIST_OUTPUTS = ("deferred", "tiled")
-"""Outputs computed from the G-buffer, whose lit variants loop over a storage list of lights."""
-FORWARD_LIST = "forward_list"
-"""The forward render pass (per_pixel(_two_sided).wgsl's entry points) with its lights from the
-same storage list (light_list.wgsl, forward_list.wgsl): any number of lights, lit models,
-per_pixel or per_vertex (per_vertex(_two_sided).wgsl's entry points: the vertex stage reads the
-read-only list; the read_write tile lists are tile_list.wgsl's, never in this output)
-(wgpu_lighting/many_lights.py)."""
 ALL = "all"
 NONE = "none"
+PASSES = ("colour", "gbuffer", "vertices", "deferred", "tiled")
+LIGHT_SOURCES = ("uniform", "list", "none")
 
 APPROXIMATIONS = ("exact", "schlick_specular", "f16", "inverse_sqrt")
 """Shader approximations, the exact one first (benchmark only; wgpu only, see the module doc)."""
@@ -68,6 +67,58 @@ _APPROXIMATED_MODELS = {"schlick_specular": ("phong", "blinn_phong"), "f16": ("p
 F16_DIRECTIVE = "enable f16;"
 """The first line of the variants that evaluate in half precision (needs the shader-f16 feature)."""
 
+
+# --- the valid combinations -----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Combination:
+    """One row of :data:`COMBINATIONS`: a pass, where its lights come from, and the models,
+    frequencies and sidednesses it takes. ``name`` starts the label of its variants.
+    ``light_kinds``: ``scene`` (the kinds the scene has, one loop each), ``every`` (the list
+    holds them as data) or ``none``."""
+
+    name: str
+    pass_name: str
+    lights: str
+    models: tuple[str, ...]
+    frequencies: tuple[str, ...] = FREQUENCIES
+    light_kinds: str = "scene"
+    sides: tuple[bool, ...] = (False, True)
+    approximations: tuple[str, ...] = ("exact",)
+
+
+COMBINATIONS = (
+    Combination("colour", "colour", "uniform", REFLECTION_MODELS + (ALL,), approximations=APPROXIMATIONS),
+    Combination("forward_list", "colour", "list", LIT_MODELS, light_kinds="every"),
+    Combination("vertices", "vertices", "uniform", REFLECTION_MODELS + (ALL,), ("per_vertex",)),
+    Combination("gbuffer", "gbuffer", "none", (NONE,), ("per_pixel",), light_kinds="none", sides=(False,)),
+    Combination("deferred", "deferred", "list", LIT_MODELS, ("per_pixel",), light_kinds="every"),
+    Combination("deferred", "deferred", "uniform", ("toon",), ("per_pixel",), light_kinds="none"),
+    Combination("tiled", "tiled", "list", LIT_MODELS, ("per_pixel",), light_kinds="every"),
+)
+"""Every valid (pass, light source) pair and what it takes; wgsl/README.md has the same table.
+Rules for every row: toon and ``none`` hold no light kinds (toon's one light is the uniform's
+``lights.items[toon_light]``, even in the deferred pass); ``all`` holds every kind and is
+two-sided; approximations are for specialised lit models only (:data:`_APPROXIMATED_MODELS`)."""
+
+
+def combination(pass_name: str, lights: str | None, model: str) -> Combination:
+    """The row a key belongs to (``lights`` None: the pass's first source for the model)."""
+    if pass_name not in PASSES:
+        raise ValueError(f"pass {pass_name!r} is not one of {PASSES}")
+    rows = [row for row in COMBINATIONS if row.pass_name == pass_name and model in row.models]
+    if not rows:
+        models = sorted({m for row in COMBINATIONS if row.pass_name == pass_name for m in row.models})
+        raise ValueError(f"the {pass_name} pass takes one of {tuple(models)}, not {model!r}")
+    for row in rows:
+        if lights in (None, row.lights):
+            return row
+    others = [row for row in COMBINATIONS if row.pass_name == pass_name and row.lights == lights]
+    names = ", ".join(sorted({row.name for row in others})) or "no such variant"
+    models = sorted({m for row in others for m in row.models})
+    raise ValueError(f"the {pass_name} pass with {lights!r} lights ({names}) takes {tuple(models)}, not {model!r}")
+
+
 FILE_ORDER = (
     "types", "bindings", "spaces", "math", "approx_schlick", "approx_f16", "approx_inverse_sqrt", "surface",
     "lights", "attenuation", "light_directional", "light_point", "light_spot",
@@ -78,100 +129,115 @@ FILE_ORDER = (
 )
 """Every WGSL module in the order a variant joins them; ``<dispatch>`` is the generated part."""
 
+_PASS_FILES = {
+    "gbuffer": ("pixel_varying", "gbuffer"),
+    "vertices": ("vertex_check",),
+    "deferred": ("light_span", "deferred"),  # its entry points set light_span, even toon's
+    "tiled": ("light_span", "deferred", "tiled"),
+}
+"""The entry points' files of every pass but colour (whose files are by frequency and sides)."""
+_LIST_FILES = {"colour": ("light_span", "light_list", "forward_list"),
+               "deferred": ("light_span", "light_list", "tile_list"),
+               "tiled": ("light_span", "light_list", "tile_list")}
+"""The storage list's files, by pass: a render pass never holds tile_list.wgsl's read_write
+tile lists (vertex stages may not bind read_write storage)."""
+
 
 @dataclass(frozen=True)
 class ShaderKey:
     """One shader variant. Build it with :meth:`for_scene`, :meth:`gbuffer` or
-    :meth:`all_features`; the constructor checks and normalises (toon and the G-buffer do
-    not loop over lights, so their ``light_kinds`` is empty)."""
+    :meth:`all_features`; the constructor checks the key against :data:`COMBINATIONS` and
+    normalises it (toon and the G-buffer do not loop over lights, so their ``light_kinds`` is
+    empty)."""
 
     model: str
     frequency: str
     light_kinds: tuple[str, ...]
     two_sided: bool
-    output: str = "colour"
+    _: KW_ONLY
+    pass_name: str = "colour"
+    lights: str = "uniform"
     approximation: str = "exact"
 
     def __post_init__(self) -> None:
-        if self.output not in OUTPUTS:
-            raise ValueError(f"output {self.output!r} is not one of {OUTPUTS}")
+        if self.pass_name not in PASSES:
+            raise ValueError(f"pass {self.pass_name!r} is not one of {PASSES}")
+        if self.lights not in LIGHT_SOURCES:
+            raise ValueError(f"lights {self.lights!r} is not one of {LIGHT_SOURCES}")
         if self.frequency not in FREQUENCIES:
             raise ValueError(f"frequency {self.frequency!r} is not one of {FREQUENCIES}")
         kinds = tuple(k for k in LIGHT_KINDS if k in set(self.light_kinds))
         if len(kinds) != len(set(self.light_kinds)):
             raise ValueError(f"light kinds {self.light_kinds!r} are not a subset of {LIGHT_KINDS}")
-        if self.output == "gbuffer":
-            object.__setattr__(self, "model", NONE)
-            object.__setattr__(self, "frequency", "per_pixel")
-            object.__setattr__(self, "two_sided", False)
-            kinds = ()
-        elif self.output in LIST_OUTPUTS:
-            if self.model not in REFLECTION_MODELS:
-                raise ValueError(f"the {self.output} output takes one of {REFLECTION_MODELS}, not {self.model!r}")
-            if self.output == "tiled" and self.model == "toon":
-                raise ValueError("toon lights with one light: it has no light list to tile; use deferred")
-            object.__setattr__(self, "frequency", "per_pixel")
-            kinds = () if self.model == "toon" else LIGHT_KINDS
-        elif self.output == FORWARD_LIST:
-            if self.model not in LIT_MODELS:
-                raise ValueError(f"the {FORWARD_LIST} output takes one of {LIT_MODELS}, not {self.model!r}")
-            kinds = LIGHT_KINDS
-        elif self.model == ALL:
-            kinds = LIGHT_KINDS
-            object.__setattr__(self, "two_sided", True)
-        elif self.model == "toon":
-            kinds = ()
-        elif self.model not in REFLECTION_MODELS:
+        if self.model not in REFLECTION_MODELS + (ALL, NONE):
             raise ValueError(f"model {self.model!r} is not one of {REFLECTION_MODELS + (ALL,)}")
-        if self.output == "vertices" and self.frequency != "per_vertex":
-            raise ValueError("the vertices output reads the per_vertex stage: frequency must be per_vertex")
+        if self.pass_name == "gbuffer":  # the G-buffer is one variant, whatever the scene
+            object.__setattr__(self, "model", NONE)
+            object.__setattr__(self, "lights", "none")
+        row = combination(self.pass_name, self.lights, self.model)
+        # The passes over the G-buffer light pixels, whatever the scene's frequency; the vertices
+        # pass reads the per-vertex stage, so a per_pixel key for it is a mistake.
+        if len(row.frequencies) == 1 and self.pass_name != "vertices":
+            object.__setattr__(self, "frequency", row.frequencies[0])
+        if self.frequency not in row.frequencies:
+            raise ValueError(f"the {self.pass_name} pass reads the {row.frequencies[0]} stage: "
+                             f"frequency must be {row.frequencies[0]}")
+        if self.model in ("toon", NONE) or row.light_kinds == "none":
+            kinds = ()
+        elif self.model == ALL or row.light_kinds == "every":
+            kinds = LIGHT_KINDS
         object.__setattr__(self, "light_kinds", kinds)
-        object.__setattr__(self, "two_sided", bool(self.two_sided))
-        self._check_approximation()
+        object.__setattr__(self, "two_sided", self.model == ALL or (bool(self.two_sided) and True in row.sides))
+        self._check_approximation(row)
 
-    def _check_approximation(self) -> None:
-        # Lit colour variants only. A model the approximation has nothing to act on (lambert has
-        # no highlight, toon no light loop) draws exact, as toon drops its light kinds.
+    def _check_approximation(self, row: Combination) -> None:
+        # Specialised lit colour variants only. A model the approximation has nothing to act on
+        # (lambert has no highlight, toon no light loop) draws exact, as toon drops its light kinds.
         if self.approximation not in APPROXIMATIONS:
             raise ValueError(f"approximation {self.approximation!r} is not one of {APPROXIMATIONS}")
-        if self.approximation == "exact" or self.output == "gbuffer":
+        if self.approximation == "exact" or self.pass_name == "gbuffer":
             object.__setattr__(self, "approximation", "exact")
             return
-        if self.output != "colour" or self.model == ALL:
+        if self.approximation not in row.approximations or self.model == ALL:
             raise ValueError(f"approximation {self.approximation!r} is for specialised colour variants, "
-                             f"not {self.output}:{self.model}")
+                             f"not {row.name}:{self.model}")
         if self.model not in _APPROXIMATED_MODELS[self.approximation]:
             object.__setattr__(self, "approximation", "exact")
 
     # --- construction -----------------------------------------------------------------------
 
     @classmethod
-    def for_scene(cls, scene: Scene, output: str = "colour", *, all_features: bool = False,
-                  approximation: str = "exact") -> "ShaderKey":
-        if approximation != "exact" and output == "colour" and not all_features:
-            key = cls.for_scene(scene, output)
-            return cls(key.model, key.frequency, key.light_kinds, key.two_sided, output, approximation)
+    def for_scene(cls, scene: Scene, pass_name: str = "colour", *, lights: str | None = None,
+                  all_features: bool = False, approximation: str = "exact") -> ShaderKey:
+        """The variant that draws ``scene`` in ``pass_name``, its lights from ``lights`` (None:
+        the pass's first source in COMBINATIONS for the scene's model; ``list`` in the colour
+        pass is the forward pass over the storage list)."""
         lighting = scene.lighting
-        if output == "gbuffer":
+        if pass_name == "gbuffer":
             return cls.gbuffer()
-        if output in LIST_OUTPUTS:
-            return cls(lighting.model, "per_pixel", (), lighting.two_sided, output)
-        if output == FORWARD_LIST:
-            return cls(lighting.model, lighting.frequency, (), lighting.two_sided, output)
         if all_features:
-            return cls.all_features(lighting.frequency, output)
-        frequency = "per_vertex" if output == "vertices" else lighting.frequency
-        return cls(lighting.model, frequency, tuple(effective_light_kinds(scene)), lighting.two_sided, output)
+            if approximation != "exact":
+                raise ValueError("approximations are for the specialised variants, not all_features")
+            return cls.all_features(lighting.frequency, pass_name)
+        frequency = "per_vertex" if pass_name == "vertices" else lighting.frequency
+        lights = combination(pass_name, lights, lighting.model).lights
+        return cls(lighting.model, frequency, tuple(effective_light_kinds(scene)), lighting.two_sided,
+                   pass_name=pass_name, lights=lights, approximation=approximation)
 
     @classmethod
-    def gbuffer(cls) -> "ShaderKey":
-        return cls(NONE, "per_pixel", (), False, "gbuffer")
+    def gbuffer(cls) -> ShaderKey:
+        return cls(NONE, "per_pixel", (), False, pass_name="gbuffer")
 
     @classmethod
-    def all_features(cls, frequency: str = "per_pixel", output: str = "colour") -> "ShaderKey":
-        return cls(ALL, frequency, LIGHT_KINDS, True, output)
+    def all_features(cls, frequency: str = "per_pixel", pass_name: str = "colour") -> ShaderKey:
+        return cls(ALL, frequency, LIGHT_KINDS, True, pass_name=pass_name)
 
     # --- what the variant holds -------------------------------------------------------------
+
+    @property
+    def combination(self) -> Combination:
+        """The row of :data:`COMBINATIONS` this key is in."""
+        return combination(self.pass_name, self.lights, self.model)
 
     @property
     def models(self) -> tuple[str, ...]:
@@ -182,14 +248,14 @@ class ShaderKey:
 
     @property
     def entry_points(self) -> tuple[str, ...]:
-        """(vertex, fragment) entry points, or (compute,) for the vertices output."""
-        if self.output == "gbuffer":
+        """(vertex, fragment) entry points, or the compute ones."""
+        if self.pass_name == "gbuffer":
             return ("vs_per_pixel", "fs_gbuffer")
-        if self.output == "vertices":
+        if self.pass_name == "vertices":
             return ("cs_vertex_values",)
-        if self.output == "deferred":
+        if self.pass_name == "deferred":
             return ("cs_deferred", "cs_deferred_float")
-        if self.output == "tiled":
+        if self.pass_name == "tiled":
             return ("cs_tile_cull", "cs_tiled", "cs_tiled_float")
         suffix = "_two_sided" if self.two_sided else ""
         if self.frequency == "per_pixel":
@@ -216,23 +282,14 @@ class ShaderKey:
             wanted.add("toon")
         if self.model == ALL:
             wanted.add("all_features")
-        if self.output == "gbuffer":
-            wanted |= {"pixel_varying", "gbuffer"}
-        elif self.output == "vertices":
-            wanted.add("vertex_check")
-        elif self.output in LIST_OUTPUTS:
-            wanted |= {"deferred", "tiled"} if self.output == "tiled" else {"deferred"}
-            wanted.add("light_span")
-            if lit:
-                wanted |= {"light_list", "tile_list"}
+        if self.pass_name != "colour":
+            wanted |= set(_PASS_FILES[self.pass_name])
         elif self.frequency == "per_pixel":
             wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
-            if self.output == FORWARD_LIST:
-                wanted |= {"light_span", "light_list", "forward_list"}
         else:
             wanted.add("per_vertex_two_sided" if self.two_sided else "per_vertex")
-            if self.output == FORWARD_LIST:
-                wanted |= {"light_span", "light_list", "forward_list"}
+        if self.lights == "list":
+            wanted |= set(_LIST_FILES[self.pass_name])
         if self.approximation != "exact":
             wanted.add(_APPROXIMATION_FILE[self.approximation])
         return tuple(name for name in FILE_ORDER if name in wanted)
@@ -242,44 +299,140 @@ class ShaderKey:
         kinds = "+".join(self.light_kinds) or "no-lights"
         sides = "two-sided" if self.two_sided else "one-sided"
         approximation = "" if self.approximation == "exact" else f"/{self.approximation}"
-        return f"{self.output}:{self.model}/{self.frequency}/{kinds}/{sides}{approximation}"
+        return f"{self.combination.name}:{self.model}/{self.frequency}/{kinds}/{sides}{approximation}"
 
     def source(self) -> str:
         return shader_source(self)
 
 
 def all_keys() -> tuple[ShaderKey, ...]:
-    """Every variant a scene can ask for, plus the all-features ones. Its size is pinned by
-    tests/gpu/test_variants.py, so a new axis cannot slip in untested."""
-    keys: dict[ShaderKey, None] = {}
+    """Every variant :data:`COMBINATIONS` allows: every scene's, plus the all-features ones.
+    Its size is pinned by tests/gpu/test_variants.py, so a new axis cannot slip in untested."""
     kind_sets = [c for r in range(len(LIGHT_KINDS) + 1) for c in combinations(LIGHT_KINDS, r)]
-    for model in REFLECTION_MODELS:
-        for frequency in FREQUENCIES:
-            for kinds in kind_sets:
-                for two_sided in (False, True):
-                    keys[ShaderKey(model, frequency, kinds, two_sided, "colour")] = None
-                    if frequency == "per_vertex":
-                        keys[ShaderKey(model, frequency, kinds, two_sided, "vertices")] = None
-    for model in REFLECTION_MODELS:
-        for two_sided in (False, True):
-            for output in LIST_OUTPUTS:
-                if not (output == "tiled" and model == "toon"):
-                    keys[ShaderKey(model, "per_pixel", (), two_sided, output)] = None
-    for model in LIT_MODELS:
-        for frequency in FREQUENCIES:
-            for two_sided in (False, True):
-                keys[ShaderKey(model, frequency, (), two_sided, FORWARD_LIST)] = None
-    for frequency in FREQUENCIES:
-        keys[ShaderKey.all_features(frequency)] = None
-    keys[ShaderKey.all_features("per_vertex", "vertices")] = None
-    keys[ShaderKey.gbuffer()] = None
-    for approximation in APPROXIMATIONS[1:]:  # the benchmark's: lit colour variants only
-        for model in _APPROXIMATED_MODELS[approximation]:
-            for frequency in FREQUENCIES:
-                for kinds in kind_sets:
-                    for two_sided in (False, True):
-                        keys[ShaderKey(model, frequency, kinds, two_sided, "colour", approximation)] = None
+    kinds_of_row: dict[str, list[tuple[str, ...]]] = {"scene": kind_sets, "every": [LIGHT_KINDS], "none": [()]}
+    keys: dict[ShaderKey, None] = {}  # the constructor normalises; equal keys collapse
+    for row in COMBINATIONS:
+        for approximation in row.approximations:
+            for model in row.models:
+                if approximation != "exact" and model not in _APPROXIMATED_MODELS[approximation]:
+                    continue
+                for frequency in row.frequencies:
+                    for kinds in kinds_of_row[row.light_kinds]:
+                        for two_sided in row.sides:
+                            key = ShaderKey(model, frequency, kinds, two_sided, pass_name=row.pass_name,
+                                            lights=row.lights, approximation=approximation)
+                            keys[key] = None
     return tuple(keys)
+
+
+# --- the dispatch: one table, two languages -------------------------------------------------
+
+@dataclass(frozen=True)
+class DispatchFunction:
+    """A function the shader files call and a variant's dispatch defines, in WGSL types."""
+
+    name: str
+    returns: str
+    parameters: tuple[tuple[str, str], ...] = ()
+
+
+_SURFACE_MATERIAL = (("s", "Surface"), ("m", "Material"))
+LIGHT_CONTRIBUTION = DispatchFunction("light_contribution", "vec3<f32>",
+                                      (("light", "Light"), ("incident", "Incident")) + _SURFACE_MATERIAL)
+SHADE_SURFACE = DispatchFunction("shade_surface", "vec4<f32>", _SURFACE_MATERIAL)
+VERTEX_VALUE = DispatchFunction("vertex_value", "vec4<f32>", _SURFACE_MATERIAL)
+COLOUR_FROM_VERTEX_VALUE = DispatchFunction("colour_from_vertex_value", "vec4<f32>", (("value", "vec4<f32>"),))
+SUM_LIGHTS = DispatchFunction("sum_lights", "vec3<f32>", _SURFACE_MATERIAL)
+TWO_SIDED_ENABLED = DispatchFunction("two_sided_enabled", "bool")
+SPECULAR_POWER = DispatchFunction("specular_power", "f32", (("x", "f32"), ("n", "f32")))
+NORMALIZE_PER_LIGHT = DispatchFunction("normalize_per_light", "vec3<f32>", (("v", "vec3<f32>"),))
+
+
+@dataclass(frozen=True)
+class Forward:
+    """One function of a variant's dispatch: ``function`` returns ``call`` of its own
+    parameters, or ``value`` (a parameter or a literal, spelled alike in both languages), or,
+    given ``sum_of``, the sum of those calls from zero, one a line (the light loops)."""
+
+    function: DispatchFunction
+    call: str = ""
+    value: str = ""
+    sum_of: tuple[str, ...] | None = None
+
+
+def dispatch(key: ShaderKey) -> tuple[Forward, ...]:
+    """What a variant's dispatch defines, in order: the one table both languages' text comes
+    from. The all-features variant defines the model-level functions itself, at run time
+    (all_features.wgsl / .glsl)."""
+    lit = [m for m in key.models if m in LIT_MODELS]
+    forwards: list[Forward] = []
+    if key.model != ALL and lit:
+        (model,) = lit
+        forwards += [Forward(LIGHT_CONTRIBUTION, f"contribution_{model}"), Forward(SHADE_SURFACE, "shade_lit"),
+                     Forward(VERTEX_VALUE, "vertex_value_lit"), Forward(COLOUR_FROM_VERTEX_VALUE, value="value")]
+    elif key.models == ("toon",):
+        forwards += [Forward(SHADE_SURFACE, "shade_toon"), Forward(VERTEX_VALUE, "vertex_value_toon"),
+                     Forward(COLOUR_FROM_VERTEX_VALUE, "colour_from_toon_value")]
+    if lit and key.lights == "list":
+        forwards.append(Forward(SUM_LIGHTS, "sum_forward_listed_lights" if key.pass_name == "colour"
+                                else "sum_listed_lights"))
+    elif lit:
+        forwards.append(Forward(SUM_LIGHTS, sum_of=tuple(f"sum_{kind}_lights" for kind in key.light_kinds)))
+    # The compute passes' entry points always ask; a one-sided render pass's never do.
+    if key.model != ALL and (key.two_sided or key.pass_name in ("vertices", "deferred", "tiled")):
+        forwards.append(Forward(TWO_SIDED_ENABLED, value="true" if key.two_sided else "false"))
+    modules = key.modules
+    if "specular" in modules:
+        forwards.append(Forward(SPECULAR_POWER, _SPECULAR_POWER.get(key.approximation, "safe_pow")))
+    if "lights" in modules:
+        forwards.append(Forward(NORMALIZE_PER_LIGHT, _NORMALIZE_PER_LIGHT.get(key.approximation, "normalize_or_zero")))
+    return tuple(forwards)
+
+
+_GLSL_TYPES = {"f32": "float", "u32": "uint", "vec3<f32>": "vec3", "vec4<f32>": "vec4"}
+"""WGSL type -> GLSL type; bool and the struct names are spelled alike."""
+
+
+def glsl_type(wgsl_type: str) -> str:
+    return _GLSL_TYPES.get(wgsl_type, wgsl_type)
+
+
+def _signature(function: DispatchFunction, language: str) -> str:
+    if language == "wgsl":
+        parameters = ", ".join(f"{name}: {type_}" for name, type_ in function.parameters)
+        return f"fn {function.name}({parameters}) -> {function.returns}"
+    parameters = ", ".join(f"{glsl_type(type_)} {name}" for name, type_ in function.parameters)
+    return f"{glsl_type(function.returns)} {function.name}({parameters})"
+
+
+def _forward_text(forward: Forward, language: str) -> list[str]:
+    head = _signature(forward.function, language)
+    arguments = ", ".join(name for name, _ in forward.function.parameters)
+    if forward.sum_of is None:
+        return [f"{head} {{ return {forward.value or f'{forward.call}({arguments})'}; }}"]
+    returns = forward.function.returns if language == "wgsl" else glsl_type(forward.function.returns)
+    zero = f"var total = {returns}(0.0);" if language == "wgsl" else f"{returns} total = {returns}(0.0);"
+    return ([f"{head} {{", f"    {zero}"] + [f"    total = total + {call}({arguments});" for call in forward.sum_of]
+            + ["    return total;", "}"])
+
+
+def dispatch_source(key: ShaderKey, language: str = "wgsl") -> str:
+    """The generated part of a variant, in ``wgsl`` or ``glsl`` (exact variants only: the GLSL
+    port has no approximations)."""
+    if language == "glsl" and key.approximation != "exact":
+        raise ValueError(f"{key.label}: approximations are wgpu only; the GLSL port is exact")
+    lines = [f"// <dispatch>: generated by {__name__.replace('.', '/')}.py for {key.label}"]
+    for forward in dispatch(key):
+        lines += _forward_text(forward, language)
+    return "\n".join(lines) + "\n"
+
+
+def dispatch_wgsl(key: ShaderKey) -> str:
+    return dispatch_source(key, "wgsl")
+
+
+def dispatch_glsl(key: ShaderKey) -> str:
+    return dispatch_source(key, "glsl")
 
 
 # --- the source -----------------------------------------------------------------------------
@@ -289,52 +442,7 @@ def module_text(name: str) -> str:
     return shader_text("wgsl", name)
 
 
-_SIGNATURE_CONTRIBUTION = "fn light_contribution(light: Light, incident: Incident, s: Surface, m: Material) -> vec3<f32>"
-
-
-def dispatch_wgsl(key: ShaderKey) -> str:
-    """The generated part of a variant: which model functions and light loops it calls."""
-    lines = [f"// <dispatch>: generated by wgpu_lighting/variants.py for {key.label}"]
-    models = key.models
-    lit = [m for m in models if m in LIT_MODELS]
-    if key.model == ALL:
-        pass  # wgsl/all_features.wgsl picks the model at run time
-    elif lit:
-        (model,) = lit
-        lines += [
-            _SIGNATURE_CONTRIBUTION + f" {{ return contribution_{model}(light, incident, s, m); }}",
-            "fn shade_surface(s: Surface, m: Material) -> vec4<f32> { return shade_lit(s, m); }",
-            "fn vertex_value(s: Surface, m: Material) -> vec4<f32> { return vertex_value_lit(s, m); }",
-            "fn colour_from_vertex_value(value: vec4<f32>) -> vec4<f32> { return value; }",
-        ]
-    elif models == ("toon",):
-        lines += [
-            "fn shade_surface(s: Surface, m: Material) -> vec4<f32> { return shade_toon(s, m); }",
-            "fn vertex_value(s: Surface, m: Material) -> vec4<f32> { return vertex_value_toon(s, m); }",
-            "fn colour_from_vertex_value(value: vec4<f32>) -> vec4<f32> { return colour_from_toon_value(value); }",
-        ]
-    if lit and key.output in LIST_OUTPUTS:
-        lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> { return sum_listed_lights(s, m); }")
-    elif lit and key.output == FORWARD_LIST:
-        lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> { return sum_forward_listed_lights(s, m); }")
-    elif lit:
-        lines.append("fn sum_lights(s: Surface, m: Material) -> vec3<f32> {")
-        lines.append("    var total = vec3<f32>(0.0);")
-        lines += [f"    total = total + sum_{kind}_lights(s, m);" for kind in key.light_kinds]
-        lines.append("    return total;")
-        lines.append("}")
-    if key.model != ALL and (key.two_sided or key.output in ("vertices",) + LIST_OUTPUTS):
-        lines.append(f"fn two_sided_enabled() -> bool {{ return {'true' if key.two_sided else 'false'}; }}")
-    if "specular" in key.modules:
-        power = _SPECULAR_POWER.get(key.approximation, "safe_pow")
-        lines.append(f"fn specular_power(x: f32, n: f32) -> f32 {{ return {power}(x, n); }}")
-    if "lights" in key.modules:
-        normalize = _NORMALIZE_PER_LIGHT.get(key.approximation, "normalize_or_zero")
-        lines.append(f"fn normalize_per_light(v: vec3<f32>) -> vec3<f32> {{ return {normalize}(v); }}")
-    return "\n".join(lines) + "\n"
-
-
-@lru_cache(maxsize=None)
+@cache
 def shader_source(key: ShaderKey) -> str:
     """The full WGSL of a variant: its modules in FILE_ORDER, each headed by its file name."""
     parts = [F16_DIRECTIVE] if key.approximation == "f16" else []  # a directive precedes every declaration

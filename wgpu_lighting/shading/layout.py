@@ -2,11 +2,18 @@
 
 Each struct is declared once, below, as a list of typed fields. From that declaration come:
 
-- :meth:`Struct.wgsl` - the WGSL struct text (``wgsl/types.wgsl`` is checked against it by
-  ``tests/unit/test_layout.py``, so the file on disk is the WGSL that runs);
+- :meth:`Struct.wgsl` - the WGSL struct text: ``shaders/wgsl/types.wgsl`` holds every struct
+  the variants share, and ``shaders/wgsl/normals.wgsl`` (a standalone compute shader) holds
+  NormalsParams in a generated block (:func:`normals_wgsl`);
 - :meth:`Struct.glsl` - the GLSL std140 struct / uniform block text for the OpenGL port;
 - :meth:`Struct.dtype` - a numpy structured dtype with the same offsets, used by the
   ``pack_*`` functions, which return ``bytes`` both renderers upload unchanged.
+
+The compute workgroup sizes live here too (:data:`TILE_SIZE`, :data:`VERTEX_CHECK_WORKGROUP_SIZE`,
+:data:`NORMALS_WORKGROUP_SIZE`), as WGSL ``const`` in the same generated text, so the shader's
+``@workgroup_size`` and the Python that counts workgroups read one value.
+``python -m wgpu_lighting.shading.layout`` rewrites the generated text; ``tests/unit/test_layout.py``
+fails when a file on disk differs from it.
 
 The rules are WGSL's uniform address space rules, which equal std140 for the types used here
 (SPEC.md section 7): scalars align to 4; vec3 and vec4 align to 16 and a scalar may follow a
@@ -39,7 +46,7 @@ from typing import Sequence, Union
 import numpy as np
 
 from ..scene.model import MAX_LIGHTS, Lighting, Material, Scene, SceneObject
-from .transforms import DepthRange, ViewLight, clip_from_view, view_lights, view_from_world
+from .transforms import DepthRange, ViewLight, clip_from_view, object_matrices, view_lights
 
 MAX_TOON_BANDS = Lighting.MAX_TOON_BANDS
 UNIFORM_OFFSET_ALIGNMENT = 256
@@ -49,6 +56,10 @@ LIGHT_KINDS = ("directional", "point", "spot")
 """The order lights are stored in, and the kind codes (index) ``Light.kind`` holds."""
 MODEL_CODES = {"lambert": 0, "phong": 1, "blinn_phong": 2, "toon": 3}
 """``Frame.model``: the reflection model the all-features variant picks at run time."""
+SHADER_CODES = {**{f"MODEL_{model.upper()}": code for model, code in MODEL_CODES.items()},
+                **{f"LIGHT_{kind.upper()}": code for code, kind in enumerate(LIGHT_KINDS)}}
+"""The u32 codes the shaders compare, by the names they compare them with (``Frame.model``,
+``Light.kind``): ``const`` in types.wgsl, ``#define`` in glsl/types.glsl. No shader spells a code."""
 
 # ------------------------------------------------------------------------------------------
 # The type system: just what the structs below need.
@@ -182,11 +193,11 @@ class Struct:
         body = "\n".join(f"    {m}" for m in self.glsl_members())
         return f"struct {self.name} {{\n{body}\n}};\n"
 
-    def glsl_block(self, instance: str, binding: int | None = None) -> str:
-        """A ``layout(std140) uniform`` block named ``<Name>Block`` whose members are this struct's."""
+    def glsl_block(self, instance: str) -> str:
+        """A ``layout(std140) uniform`` block named ``<Name>Block`` whose members are this struct's
+        (GLSL 330 cannot give its binding point: the OpenGL backend binds blocks by name)."""
         body = "\n".join(f"    {m}" for m in self.glsl_members())
-        where = f"std140, binding = {binding}" if binding is not None else "std140"
-        return f"layout({where}) uniform {self.name}Block {{\n{body}\n}} {instance};\n"
+        return f"layout(std140) uniform {self.name}Block {{\n{body}\n}} {instance};\n"
 
 
 # ------------------------------------------------------------------------------------------
@@ -210,7 +221,7 @@ LIGHT = Struct("Light", (
     Field("attenuation", "vec3<f32>", "k0, k1, k2"),
     Field("spot_exponent", "f32"),
     Field("ambient", "vec3<f32>", "a_l"),
-    Field("kind", "u32", "index in LIGHT_KINDS: 0 directional, 1 point, 2 spot"),
+    Field("kind", "u32", "LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT (the index in LIGHT_KINDS)"),
     Field("diffuse", "vec3<f32>", "d_l"),
     Field("_pad0", "f32"),
     Field("specular", "vec3<f32>", "s_l"),
@@ -269,12 +280,33 @@ DEFERRED = Struct("Deferred", (
     Field("_pad0", "u32"),
     Field("_pad1", "u32"),
     Field("_pad2", "u32"),
-), doc="Per frame, the compute passes of the deferred and tiled paths (wgpu_lighting/many_lights.py).")
-"""Not in STRUCTS (the OpenGL port has no compute path): its WGSL lives in wgsl/deferred.wgsl,
-which tests/gpu/test_deferred.py checks against this declaration."""
+), doc="Per frame, the compute passes of the deferred and tiled paths (backends/wgpu/light_paths.py).")
+
+NORMALS_PARAMS = Struct("NormalsParams", (
+    Field("fallback_normal", "vec4<f32>", "xyz: geometry.FALLBACK_NORMAL"),
+    Field("triangle_count", "u32"),
+    Field("vertex_count", "u32"),
+    Field("triangle_row", "u32", "invocations in one row of a 2D dispatch (a row holds at most 65535 workgroups)"),
+    Field("vertex_row", "u32"),
+    Field("degenerate_flatness", "f32", "degenerate: |cross(e1, e2)| <= degenerate_flatness * (longest edge)^2"),
+    Field("cancelled", "f32", "cancelled: |sum w n_t| <= max(cancelled, (k + 4) u) * sum w, k corners counted"),
+    Field("_pad0", "u32"),
+    Field("_pad1", "u32"),
+), doc="The vertex-normal compute passes' parameters (backends/wgpu/gpu_normals.py).")
 
 STRUCTS: tuple[Struct, ...] = (MATERIAL, LIGHT, LIGHTS, FRAME, TOON_BAND, TOON, OBJECT)
 """In dependency order: the order of the WGSL and GLSL text."""
+COMPUTE_STRUCTS: tuple[Struct, ...] = (DEFERRED,)
+"""Structs of the wgpu compute passes over the G-buffer, after STRUCTS in types.wgsl; the OpenGL
+port has no compute path, so its GLSL has none of them."""
+
+TILE_SIZE = 16
+"""Pixels per tile side: the deferred and tiled compute passes (cs_deferred*, cs_tile_cull,
+cs_tiled*) run one TILE_SIZE x TILE_SIZE workgroup per tile of the image."""
+VERTEX_CHECK_WORKGROUP_SIZE = 64
+"""Invocations per workgroup of cs_vertex_values (wgsl/vertex_check.wgsl), one per vertex."""
+NORMALS_WORKGROUP_SIZE = 64
+"""Invocations per workgroup of both passes of wgsl/normals.wgsl, one per triangle or vertex."""
 
 # (group, binding, struct, WGSL variable name)
 BINDINGS = (
@@ -288,31 +320,21 @@ OBJECT_STRIDE = _round_up(OBJECT.size, UNIFORM_OFFSET_ALIGNMENT)
 """Bytes between objects in the per-object uniform buffer (dynamic offsets)."""
 
 
+def _wgsl_u32(name: str, value: int, note: str = "") -> str:
+    return f"const {name}: u32 = {value}u;" + (f"  // {note}" if note else "") + "\n"
+
+
 def wgsl_types() -> str:
-    """The WGSL text of every struct, as ``wgsl/types.wgsl`` holds it after its header."""
+    """The WGSL text of every struct and shared constant, as ``wgsl/types.wgsl`` holds it after
+    its header."""
     consts = (
         f"const MAX_LIGHTS: u32 = {MAX_LIGHTS}u;\n"
         f"const MAX_TOON_BANDS: u32 = {MAX_TOON_BANDS}u;\n"
-        + "".join(f"const MODEL_{name.upper()}: u32 = {code}u;\n" for name, code in MODEL_CODES.items())
+        + "".join(_wgsl_u32(name, code) for name, code in SHADER_CODES.items())
     )
-    return consts + "\n" + "\n".join(s.wgsl() for s in STRUCTS)
-
-
-def glsl_std140() -> str:
-    """GLSL text for the OpenGL port: the constants, the structs and one std140 block per binding.
-
-    Blocks are named ``FrameBlock``/``LightsBlock``/``ToonBlock``/``ObjectBlock`` with instance
-    names ``frame``/``lights``/``toon``/``object_`` (``object`` is not reserved in GLSL, but kept
-    distinct for clarity); binding points are 0..3 in the BINDINGS order.
-    """
-    parts = [
-        f"#define MAX_LIGHTS {MAX_LIGHTS}\n#define MAX_TOON_BANDS {MAX_TOON_BANDS}\n"
-        + "".join(f"#define MODEL_{name.upper()} {code}u\n" for name, code in MODEL_CODES.items())
-    ]
-    parts += [s.glsl() for s in (MATERIAL, LIGHT, TOON_BAND)]
-    for point, (_, _, struct, name) in enumerate(BINDINGS):
-        parts.append(struct.glsl_block(name if name != "object" else "object_", binding=point))
-    return "\n".join(parts)
+    consts += _wgsl_u32("TILE_SIZE", TILE_SIZE, "pixels per tile side; the compute passes run a workgroup per tile")
+    consts += _wgsl_u32("VERTEX_CHECK_WORKGROUP_SIZE", VERTEX_CHECK_WORKGROUP_SIZE, "cs_vertex_values, a vertex each")
+    return consts + "\n" + "\n".join(s.wgsl() for s in STRUCTS + COMPUTE_STRUCTS)
 
 
 # ------------------------------------------------------------------------------------------
@@ -334,19 +356,15 @@ def pack_material(record: np.ndarray, material: Material) -> None:
     record["specular"] = material.specular
 
 
-def frame_record(scene: Scene, aspect: float, depth: DepthRange = "zero_to_one") -> np.ndarray:
+def pack_frame(scene: Scene, aspect: float, depth: DepthRange = "zero_to_one") -> bytes:
+    """Frame bytes; ``depth`` is the API's clip depth (WebGPU zero_to_one, OpenGL negative_one_to_one)."""
     r = FRAME.zeros()
     r["clip_from_view"] = _columns(clip_from_view(scene.camera, aspect, depth), 4)
     r["global_ambient"] = scene.lighting.global_ambient
     r["local_viewer"] = int(scene.lighting.local_viewer)
     r["model"] = MODEL_CODES[scene.lighting.model]
     r["two_sided"] = int(scene.lighting.two_sided)
-    return r
-
-
-def pack_frame(scene: Scene, aspect: float, depth: DepthRange = "zero_to_one") -> bytes:
-    """Frame bytes; ``depth`` is the API's clip depth (WebGPU zero_to_one, OpenGL negative_one_to_one)."""
-    return frame_record(scene, aspect, depth).tobytes()
+    return r.tobytes()
 
 
 def sorted_lights(scene: Scene) -> tuple[list[ViewLight], int]:
@@ -357,7 +375,7 @@ def sorted_lights(scene: Scene) -> tuple[list[ViewLight], int]:
     return [lights[i] for i in order], toon_light
 
 
-def lights_record(scene: Scene) -> np.ndarray:
+def pack_lights(scene: Scene) -> bytes:
     r = LIGHTS.zeros()
     lights, toon_light = sorted_lights(scene)
     kinds = [light.kind for light in lights]
@@ -368,7 +386,7 @@ def lights_record(scene: Scene) -> np.ndarray:
     items = r["items"]
     for i, light in enumerate(lights):
         _pack_light(items[i], light)
-    return r
+    return r.tobytes()
 
 
 def _pack_light(item: np.ndarray, light: ViewLight) -> None:
@@ -403,11 +421,7 @@ def pack_materials(scene: Scene) -> bytes:
     return records.tobytes()
 
 
-def pack_lights(scene: Scene) -> bytes:
-    return lights_record(scene).tobytes()
-
-
-def toon_record(lighting: Lighting) -> np.ndarray:
+def pack_toon(lighting: Lighting) -> bytes:
     r = TOON.zeros()
     r["band_count"] = len(lighting.toon_colours)
     bands = r["bands"]
@@ -415,23 +429,11 @@ def toon_record(lighting: Lighting) -> np.ndarray:
         bands[i]["colour"] = colour
         # the last band is the "else": any intensity, even -inf, exceeds its threshold
         bands[i]["threshold"] = lighting.toon_thresholds[i] if i < len(lighting.toon_thresholds) else -np.inf
-    return r
+    return r.tobytes()
 
 
-def pack_toon(lighting: Lighting) -> bytes:
-    return toon_record(lighting).tobytes()
-
-
-def object_matrices(scene: Scene, obj: SceneObject) -> tuple[np.ndarray, np.ndarray, bool]:
-    """view_from_local (float64 product), its normal matrix and whether it mirrors."""
-    from .. import geometry  # geometry imports heavy mesh code; only packing needs it
-
-    view_from_local = view_from_world(scene.camera) @ np.array(obj.model, dtype=np.float64)
-    normal = np.asarray(geometry.normal_matrix(view_from_local), dtype=np.float64)[:3, :3]
-    return view_from_local, normal, bool(geometry.is_mirrored(view_from_local))
-
-
-def object_record(scene: Scene, obj: SceneObject, index: int = 0) -> np.ndarray:
+def pack_object(scene: Scene, obj: SceneObject, index: int = 0) -> bytes:
+    """Object bytes (OBJECT.size long); place them OBJECT_STRIDE apart for dynamic offsets."""
     r = OBJECT.zeros()
     view_from_local, normal, mirrored = object_matrices(scene, obj)
     r["view_from_local"] = _columns(view_from_local, 4)
@@ -440,12 +442,7 @@ def object_record(scene: Scene, obj: SceneObject, index: int = 0) -> np.ndarray:
     pack_material(r["back"], obj.back)
     r["mirrored"] = int(mirrored)
     r["object_index"] = index
-    return r
-
-
-def pack_object(scene: Scene, obj: SceneObject, index: int = 0) -> bytes:
-    """Object bytes (OBJECT.size long); place them OBJECT_STRIDE apart for dynamic offsets."""
-    return object_record(scene, obj, index).tobytes()
+    return r.tobytes()
 
 
 def pack_objects(scene: Scene) -> bytes:
@@ -463,21 +460,26 @@ def read_record(struct: Struct, data: bytes | memoryview | np.ndarray) -> np.nda
 
 __all__ = [
     "Array", "Field", "Struct", "MATERIAL", "LIGHT", "LIGHTS", "FRAME", "TOON_BAND", "TOON", "OBJECT",
-    "STRUCTS", "BINDINGS", "OBJECT_STRIDE", "LIGHT_KINDS", "MODEL_CODES", "MAX_TOON_BANDS",
-    "wgsl_types", "glsl_std140", "pack_frame", "pack_lights", "pack_toon", "pack_object", "pack_objects",
-    "frame_record", "lights_record", "toon_record", "object_record", "object_matrices", "sorted_lights",
-    "read_record", "DEFERRED", "pack_light_list", "pack_materials",
+    "DEFERRED", "NORMALS_PARAMS", "STRUCTS", "COMPUTE_STRUCTS", "BINDINGS", "OBJECT_STRIDE", "LIGHT_KINDS",
+    "MODEL_CODES", "SHADER_CODES", "MAX_TOON_BANDS",
+    "TILE_SIZE", "VERTEX_CHECK_WORKGROUP_SIZE", "NORMALS_WORKGROUP_SIZE",
+    "wgsl_types", "normals_wgsl", "types_file_text", "with_generated_block", "pack_frame", "pack_lights",
+    "pack_toon", "pack_object", "pack_objects", "pack_light_list", "pack_materials", "sorted_lights", "read_record",
 ]
 
 
 TYPES_FILE_HEADER = """\
-// types.wgsl: every struct the shaders share with the CPU.
-// GENERATED from wgpu_lighting/layout.py - do not edit; regenerate with
-//     python -m wgpu_lighting.layout
+// types.wgsl: every struct and constant the shaders share with the CPU.
+// GENERATED from wgpu_lighting/shading/layout.py - do not edit; regenerate with
+//     python -m wgpu_lighting.shading.layout
 // tests/unit/test_layout.py fails when this file and the declaration differ.
 // The @N comments are byte offsets; the same bytes serve the GLSL std140 blocks.
 
 """
+
+GENERATED_BEGIN = "// ---- generated by python -m wgpu_lighting.shading.layout: do not edit ----\n"
+GENERATED_END = "// ---- end of the generated part ----\n"
+"""The lines around the generated block of a shader file that does not join types.wgsl."""
 
 
 def types_file_text() -> str:
@@ -485,9 +487,23 @@ def types_file_text() -> str:
     return TYPES_FILE_HEADER + wgsl_types()
 
 
-if __name__ == "__main__":  # regenerate wgsl/types.wgsl
+def normals_wgsl() -> str:
+    """The generated block of ``wgsl/normals.wgsl``: its parameters and workgroup size."""
+    note = "face_pass and vertex_pass, a triangle or a vertex each"
+    return NORMALS_PARAMS.wgsl() + "\n" + _wgsl_u32("NORMALS_WORKGROUP_SIZE", NORMALS_WORKGROUP_SIZE, note)
+
+
+def with_generated_block(text: str, block: str) -> str:
+    """``text`` with what lies between GENERATED_BEGIN and GENERATED_END replaced by ``block``."""
+    start = text.index(GENERATED_BEGIN) + len(GENERATED_BEGIN)
+    return text[:start] + block + text[text.index(GENERATED_END, start):]
+
+
+if __name__ == "__main__":  # regenerate wgsl/types.wgsl and the generated block of wgsl/normals.wgsl
     from pathlib import Path
 
-    target = Path(__file__).resolve().parent.parent / "shaders" / "wgsl" / "types.wgsl"
-    target.write_text(types_file_text())
-    print(f"wrote {target}")
+    folder = Path(__file__).resolve().parent.parent / "shaders" / "wgsl"
+    (folder / "types.wgsl").write_text(types_file_text())
+    normals = folder / "normals.wgsl"
+    normals.write_text(with_generated_block(normals.read_text(), normals_wgsl()))
+    print(f"wrote {folder / 'types.wgsl'} and the generated part of {normals}")

@@ -42,7 +42,7 @@ do the same with one ``select``:
 - **Powers**: x^0 = 1 for every x >= 0, including 0 (:func:`safe_pow`); GPU pow(0, 0) is 0 on
   llvmpipe (SPEC.md section 7), so the shaders must do the same test.
 - **Spot cone edge**: cos = cos(cutoff) counts as inside (the rule is ``< cos(cutoff) -> 0``).
-  ``ViewLight.cos_cutoff`` is :func:`~wgpu_lighting.transforms.cos_degrees` of the cutoff, exactly
+  ``ViewLight.cos_cutoff`` is :func:`~wgpu_lighting.shading.transforms.cos_degrees` of the cutoff, exactly
   0 at 90 deg (math.cos gives 6e-17), so a point exactly 90 deg off the axis of a 90-degree
   spot is inside.
 - **NaN or Inf** in ``p_view`` or ``n_view`` raises :class:`SceneError` naming the index.
@@ -51,17 +51,20 @@ Evaluation frequency (SPEC.md section 3): :func:`shade` is the per-pixel evaluat
 value at any single point); :func:`shade_vertices` evaluates at vertices and clamps as OpenGL did
 before interpolation; the caller interpolates. Toon per vertex interpolates
 :func:`toon_intensity` and picks bands per fragment with :func:`toon_colour`.
+:func:`shade_gbuffer` is either one on the pixels a backend shaded (its G-buffer), which takes
+rasterization out of every comparison with a backend.
 """
 
 from __future__ import annotations
 
+import os
 from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
 from ..errors import SceneError
-from ..scene.model import Lighting, Material, Scene
-from .transforms import ViewLight, view_lights
+from ..scene.model import Light, Lighting, Material, Scene, SceneObject
+from .transforms import ViewLight, object_matrices, view_from_world, view_light, view_lights
 
 ATTENUATION_MIN_DENOMINATOR = 1e-6
 """Floor of k0 + k1 d + k2 d^2: attenuation never exceeds 1e6, so d = 0 with k0 = 0 is finite."""
@@ -342,7 +345,7 @@ def shade(p_view: Any, n_view: Any, lights: Sequence[ViewLight], material: Mater
     """The colour at eye-space points, shape (..., 4) RGBA float64: SPEC.md section 2 with the
     normal re-normalised first (per-pixel shading; also the value at any single point).
 
-    ``lights`` come from :func:`wgpu_lighting.transforms.view_lights`. With
+    ``lights`` come from :func:`wgpu_lighting.shading.transforms.view_lights`. With
     ``lighting.two_sided``, points where ``facing`` (shape (...), bool) is False use
     ``back_material`` (or ``material`` when None) and the negated normal; ``facing=None``
     means every point faces the viewer. One-sided lighting ignores ``facing``. ``clamp``
@@ -406,24 +409,134 @@ def scene_parts(scene: Scene, obj_index: int) -> dict[str, Any]:
             "lighting": scene.lighting}
 
 
-def shade_scene_object(scene: Scene, obj_index: int, p_view: Any, n_view: Any, *, facing: Any = None,
-                       clamp: bool = True) -> np.ndarray:
-    """:func:`shade` for ``scene.objects[obj_index]``, with the scene's lights moved into view space."""
-    return shade(p_view, n_view, **scene_parts(scene, obj_index), facing=facing, clamp=clamp)
+# --- on a backend's G-buffer: the pixels it shaded ------------------------------------------------
+
+def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(..., 3) weights of a, b, c for points p in their triangles' planes (least squares);
+    1/3 each for a degenerate triangle."""
+    e1, e2, d = b - a, c - a, p - a
+    d00, d01, d11 = dot(e1, e1), dot(e1, e2), dot(e2, e2)
+    d20, d21 = dot(d, e1), dot(d, e2)
+    denominator = d00 * d11 - d01 * d01
+    safe = np.where(denominator != 0.0, denominator, 1.0)
+    s = np.where(denominator != 0.0, (d11 * d20 - d01 * d21) / safe, 1.0 / 3.0)
+    t = np.where(denominator != 0.0, (d00 * d21 - d01 * d20) / safe, 1.0 / 3.0)
+    return np.stack([1.0 - s - t, s, t], axis=-1)
 
 
-def shade_gbuffer(scene: Scene, gbuffer: Any, *, clamp: bool = True) -> np.ndarray:
-    """The per-pixel reference on exactly the pixels a backend shaded: its G-buffer's view-space
-    positions, normals, facing and object index. Returns (H, W, 4); background where nothing
-    is covered. Any object with those fields serves (wgpu's and moderngl's G-buffers both do)."""
+class _PixelTriangles(NamedTuple):
+    """One object's vertices in view space and, for each of its pixels, the triangle under it."""
+
+    p_view: np.ndarray   # (V, 3) vertex positions
+    n_view: np.ndarray   # (V, 3) vertex normals, as the vertex stage computes them
+    corners: np.ndarray  # (K, 3) vertex indices of each pixel's triangle
+    weights: np.ndarray  # (K, 3) the pixel's barycentric weights in it
+    valid: np.ndarray    # (K,) False where the triangle index is not one of the mesh's
+
+    def interpolate(self, values: np.ndarray) -> np.ndarray:
+        """Per-vertex ``values`` (V, ...) at each pixel, as the rasterizer interpolates them."""
+        return np.einsum("kc,kc...->k...", self.weights, values[self.corners])
+
+
+def _pixel_triangles(scene: Scene, obj: SceneObject, p_pixels: np.ndarray, triangles: np.ndarray,
+                     base_dir: str | os.PathLike | None) -> _PixelTriangles:
+    from ..scene.meshes import resolve_mesh  # mesh files and built-in meshes: only per vertex needs them
+
+    mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
+    view_from_local, normal_matrix, _ = object_matrices(scene, obj)
+    p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
+    normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+    valid = (triangles >= 0) & (triangles < mesh.triangle_count)
+    corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
+    weights = barycentric(p_pixels, *(p_view[corners[:, k]] for k in range(3)))
+    return _PixelTriangles(p_view, normals @ normal_matrix.T, corners, weights, valid)
+
+
+def _interpolated_toon_intensity(vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray,
+                                 two_sided: bool) -> np.ndarray:
+    """Per-vertex toon: the intensity at the vertices (of -N for the back side), interpolated."""
+    front = vertices.interpolate(toon_intensity(vertices.p_view, vertices.n_view, light))
+    if not two_sided:
+        return front
+    back = vertices.interpolate(toon_intensity(vertices.p_view, -vertices.n_view, light))
+    return np.where(lit_side, front, back)
+
+
+def _gbuffer_objects(scene: Scene, gbuffer: Any, lights: Sequence[Light] | None):
+    """(view-space lights, and per object with pixels: its index, pixel mask, P, N and facing)."""
+    if lights is None:
+        eye = view_lights(scene)
+    else:
+        view = view_from_world(scene.camera)
+        eye = tuple(view_light(light, view) for light in lights)
     covered = np.asarray(gbuffer.covered, dtype=bool)
-    out = np.empty(covered.shape + (4,))
-    out[...] = scene.background
+    object_index = np.asarray(gbuffer.object_index)
+    parts = []
     for index in range(len(scene.objects)):
-        pixels = covered & (np.asarray(gbuffer.object_index) == index)
+        pixels = covered & (object_index == index)
         if pixels.any():
-            out[pixels] = shade_scene_object(
-                scene, index, np.asarray(gbuffer.position, dtype=np.float64)[pixels],
-                np.asarray(gbuffer.normal, dtype=np.float64)[pixels], facing=np.asarray(gbuffer.facing)[pixels],
-                clamp=clamp)
+            parts.append((index, pixels, np.asarray(gbuffer.position, dtype=np.float64)[pixels],
+                          np.asarray(gbuffer.normal, dtype=np.float64)[pixels], np.asarray(gbuffer.facing)[pixels]))
+    return eye, parts
+
+
+def shade_gbuffer(scene: Scene, gbuffer: Any, *, lights: Sequence[Light] | None = None, clamp: bool = True,
+                  triangles: np.ndarray | None = None, base_dir: str | os.PathLike | None = None) -> np.ndarray:
+    """The reference on exactly the pixels a backend shaded, (H, W, 4) float64: its G-buffer's
+    view-space positions, normals, facing and object index (any object with those fields and
+    ``covered``: wgpu's and moderngl's G-buffers both serve); background where nothing is covered.
+
+    Per pixel (:func:`shade` at each pixel's P and N) unless ``triangles`` is given: (H, W), the
+    index of the triangle under each pixel in its object's mesh (the OpenGL G-buffer's
+    ``triangle``). Then per vertex, as the per-vertex variants light: the triangle's vertices
+    (:func:`shade_vertices`, or toon's :func:`toon_intensity`), interpolated with the pixel's
+    barycentric weights solved from its view-space position; a pixel whose triangle index is
+    not one of its mesh's has no reference and is NaN. ``lights`` (world space) replace the
+    scene's, in any number (the light lists of the many-light paths); ``clamp`` as in
+    :func:`shade`; ``base_dir`` is where the scene's mesh files are (per vertex only)."""
+    lighting = scene.lighting
+    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    out = np.empty(np.shape(gbuffer.covered) + (4,))
+    out[...] = scene.background
+    for index, pixels, p_view, n_view, facing in parts:
+        obj = scene.objects[index]
+        if triangles is None:
+            out[pixels] = shade(p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing,
+                                clamp=clamp)
+            continue
+        vertices = _pixel_triangles(scene, obj, p_view, np.asarray(triangles)[pixels], base_dir)
+        lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
+        if lighting.model == "toon":
+            intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
+            colour = toon_colour(intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha),
+                                 clamp=clamp)
+        else:
+            front, back = shade_vertices(vertices.p_view, vertices.n_view, eye, obj.material, lighting,
+                                         obj.back_material, clamp=clamp)
+            colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
+        colour[~vertices.valid] = np.nan
+        out[pixels] = colour
+    return out
+
+
+def toon_intensity_gbuffer(scene: Scene, gbuffer: Any, *, lights: Sequence[Light] | None = None,
+                           triangles: np.ndarray | None = None,
+                           base_dir: str | os.PathLike | None = None) -> np.ndarray:
+    """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
+    (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
+    at P and the lit side's N, or per vertex (``triangles``) interpolated from the vertices'.
+    The same arguments as :func:`shade_gbuffer`."""
+    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    if not eye:
+        raise ValueError("toon shading needs at least one light for its intensity")
+    two_sided = scene.lighting.two_sided
+    out = np.full(np.shape(gbuffer.covered), np.nan)
+    for index, pixels, p_view, n_view, facing in parts:
+        lit_side = facing | (not two_sided)
+        if triangles is None:
+            out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
+            continue
+        vertices = _pixel_triangles(scene, scene.objects[index], p_view, np.asarray(triangles)[pixels], base_dir)
+        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
+        out[pixels] = np.where(vertices.valid, intensity, np.nan)
     return out

@@ -2,16 +2,17 @@
 
 Backends:
 
-- ``wgpu``: :class:`wgpu_lighting.renderer.Renderer` on lavapipe (Vulkan);
-- ``moderngl``: :class:`wgpu_lighting.gl_backend.GLRenderer`, the GLSL ports on llvmpipe (EGL);
+- ``wgpu``: :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` on lavapipe (Vulkan);
+- ``moderngl``: :class:`wgpu_lighting.backends.gl.GLRenderer`, the GLSL ports on llvmpipe (EGL);
 - ``wgpu-gl``: the same wgpu Renderer on wgpu's OpenGL adapter (``Renderer(adapter="gl")``).
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
-Each backend's image is compared with :func:`wgpu_lighting.reference.shade` evaluated on that
-backend's own G-buffer pixels (position, normal, facing, object), which takes rasterization out
-of the comparison. Per-vertex variants need the triangle under each pixel: the reference lights
-the triangle's three vertices (:func:`reference.shade_vertices`, or toon's intensity) and
-interpolates them with the pixel's barycentric coordinates, solved from its view-space position.
+Each backend's image is compared with the reference evaluated on that backend's own G-buffer
+pixels (position, normal, facing, object: :func:`wgpu_lighting.shading.reference.shade_gbuffer`),
+which takes rasterization out of the comparison. Per-vertex variants need the triangle under
+each pixel: the reference lights the triangle's three vertices (:func:`reference.shade_vertices`,
+or toon's intensity) and interpolates them with the pixel's barycentric coordinates, solved from
+its view-space position.
 The triangle index comes from the OpenGL G-buffer (gl_PrimitiveID; WGSL has none), so per-vertex
 references need the moderngl backend. A backend without a G-buffer of its own (wgpu-gl: its
 OpenGL adapter cannot render to rgba32float) is judged on another backend's G-buffer, and the
@@ -41,9 +42,6 @@ from ..scene.model import Scene
 DEFAULT_BACKENDS = BACKENDS
 GBUFFER_FALLBACK = ("wgpu", "moderngl")
 """Whose G-buffer judges a backend that has none of its own, in order of preference."""
-TOON_AMBIGUITY = 1e-4
-"""Toon pixels whose reference intensity is this close to a threshold may fall in either band
-in float32; they are left out of the comparison with the reference (and counted)."""
 
 _NO_GBUFFER: dict[str, str] = {}  # backend -> why its render_gbuffer cannot work
 
@@ -64,7 +62,7 @@ class BackendRun:
     gbuffer_note: str | None = None       # why it is not its own
     reference: np.ndarray | None = None   # (H, W, 4) float64 reference on that G-buffer
     reference_mask: np.ndarray | None = None
-    ambiguous: int = 0                    # toon pixels left out (TOON_AMBIGUITY)
+    ambiguous: int = 0                    # pixels left out: toon near a threshold, or no valid triangle
     vs_reference: Comparison | None = None
     seconds: float = 0.0
 
@@ -158,98 +156,33 @@ class CrossCheckReport:
             elif run.gbuffer_note:
                 lines.append(f"{name:<44} note: {run.gbuffer_note}")
         if self.excluded:
-            lines.append(f"{self.excluded} toon pixels within {TOON_AMBIGUITY:g} of a band threshold were left out")
+            lines.append(f"{self.excluded} toon pixels within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold "
+                         "were left out")
         lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
 
 
 # --- the reference on a G-buffer ----------------------------------------------------------------
 
-def _barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """(..., 3) weights of a, b, c for points p in their triangles' planes (least squares)."""
-    e1, e2, d = b - a, c - a, p - a
-    d00 = np.einsum("...i,...i", e1, e1)
-    d01 = np.einsum("...i,...i", e1, e2)
-    d11 = np.einsum("...i,...i", e2, e2)
-    d20 = np.einsum("...i,...i", d, e1)
-    d21 = np.einsum("...i,...i", d, e2)
-    denominator = d00 * d11 - d01 * d01
-    safe = np.where(denominator != 0.0, denominator, 1.0)
-    s = np.where(denominator != 0.0, (d11 * d20 - d01 * d21) / safe, 1.0 / 3.0)
-    t = np.where(denominator != 0.0, (d00 * d21 - d01 * d20) / safe, 1.0 / 3.0)
-    return np.stack([1.0 - s - t, s, t], axis=-1)
-
-
-def reference_image(scene: Scene, gbuffer: Any, triangles: np.ndarray | None = None,
-                    base_dir: str | Path | None = None) -> tuple[np.ndarray, np.ndarray, int]:
-    """The float64 reference on a G-buffer's pixels: (H, W, 4) image (background elsewhere),
-    the mask of pixels it judges, and how many toon pixels it left out as ambiguous.
+def judged_reference(scene: Scene, gbuffer: Any, triangles: np.ndarray | None = None,
+                     base_dir: str | Path | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+    """The float64 reference on a G-buffer's pixels (reference.shade_gbuffer: (H, W, 4),
+    background elsewhere), the mask of pixels it judges, and how many covered pixels it leaves
+    out: toon pixels near a band threshold (metrics.near_toon_threshold) and, per vertex, pixels
+    without a valid triangle.
 
     ``triangles`` (H, W) is each pixel's triangle index (needed per vertex; GLGBuffer.triangle)."""
-    from ..scene.meshes import resolve_mesh
-    from ..shading.layout import object_matrices
-    from ..shading.transforms import view_lights
-
-    lighting = scene.lighting
-    lights = view_lights(scene)
-    height, width = gbuffer.covered.shape
-    image = np.empty((height, width, 4), dtype=np.float64)
-    image[...] = np.asarray(scene.background, dtype=np.float64)
-    mask = np.array(gbuffer.covered, dtype=bool)
-    ambiguous = np.zeros_like(mask)
-    per_vertex = lighting.frequency == "per_vertex"
+    per_vertex = scene.lighting.frequency == "per_vertex"
     if per_vertex and triangles is None:
         raise ValueError("a per-vertex reference needs each pixel's triangle (the OpenGL G-buffer's)")
-    thresholds = np.asarray(lighting.toon_thresholds, dtype=np.float64)
-    base = str(base_dir) if base_dir is not None else None
-    for index, obj in enumerate(scene.objects):
-        pixels = mask & (gbuffer.object_index == index)
-        if not pixels.any():
-            continue
-        p_view = np.asarray(gbuffer.position, dtype=np.float64)[pixels]
-        facing = np.asarray(gbuffer.facing)[pixels]
-        two_sided = lighting.two_sided
-        lit_side = facing | (not two_sided)  # where the front material and +N apply
-        if not per_vertex:
-            n_view = np.asarray(gbuffer.normal, dtype=np.float64)[pixels]
-            colour = reference.shade(p_view, n_view, lights, obj.material, lighting, obj.back_material, facing=facing)
-            near = np.zeros(len(colour), dtype=bool)
-            if lighting.model == "toon":
-                n_lit = np.where(lit_side[:, None], n_view, -n_view)
-                intensity = reference.toon_intensity(p_view, n_lit, lights[0])
-                near = (np.abs(intensity[:, None] - thresholds[None, :]) < TOON_AMBIGUITY).any(axis=1)
-        else:
-            mesh = resolve_mesh(obj, base)
-            view_from_local, normal_matrix, _ = object_matrices(scene, obj)
-            p_vertices = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
-            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-            n_vertices = normals @ normal_matrix.T
-            tri = np.asarray(triangles)[pixels]
-            valid = (tri >= 0) & (tri < mesh.triangle_count)
-            corners = mesh.indices[np.where(valid, tri, 0)].astype(np.int64)  # (K, 3)
-            weights = _barycentric(p_view, *(p_vertices[corners[:, k]] for k in range(3)))
-
-            def interpolate(values: np.ndarray) -> np.ndarray:
-                return np.einsum("kc,kc...->k...", weights, values[corners])
-
-            if lighting.model == "toon":
-                front = interpolate(reference.toon_intensity(p_vertices, n_vertices, lights[0]))
-                back = interpolate(reference.toon_intensity(p_vertices, -n_vertices, lights[0])) if two_sided else front
-                intensity = np.where(lit_side, front, back)
-                alpha = np.where(lit_side, obj.material.alpha, obj.back.alpha)
-                colour = reference.toon_colour(intensity, lighting, alpha)
-                near = (np.abs(intensity[:, None] - thresholds[None, :]) < TOON_AMBIGUITY).any(axis=1)
-            else:
-                front, back = reference.shade_vertices(p_vertices, n_vertices, lights, obj.material, lighting,
-                                                       obj.back_material)
-                colour = np.where(lit_side[:, None], interpolate(front), interpolate(back))
-                near = np.zeros(len(colour), dtype=bool)
-            near |= ~valid
-        rows, columns = np.nonzero(pixels)
-        ambiguous[rows[near], columns[near]] = True
-        image[pixels] = colour
-    judged = mask & ~ambiguous
-    return image, judged, int(ambiguous.sum())
+    triangles = triangles if per_vertex else None
+    image = reference.shade_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir)
+    covered = np.asarray(gbuffer.covered, dtype=bool)
+    left_out = covered & ~np.isfinite(image).all(axis=-1)
+    if scene.lighting.model == "toon":
+        intensity = reference.toon_intensity_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir)
+        left_out |= covered & metrics.near_toon_threshold(intensity, scene.lighting.toon_thresholds)
+    return image, covered & ~left_out, int(left_out.sum())
 
 
 # --- the cross-check ----------------------------------------------------------------------------
@@ -330,7 +263,7 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
                     run.gbuffer_note = "per-vertex reference skipped: it needs the moderngl G-buffer's triangle index"
                     continue
                 triangles = gbuffers[triangles_from].triangle
-            ref, judged, run.ambiguous = reference_image(scene, gbuffer, triangles, base_dir)
+            ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
             run.reference, run.reference_mask = ref, judged
             run.vs_reference = metrics.compare(ref, run.image, mask_a=judged, mask_b=judged & run.covered,
                                                tolerance=reference_tolerance)

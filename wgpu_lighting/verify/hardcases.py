@@ -1,7 +1,7 @@
 """The numerical hard cases (SPEC.md section 8, issue #6): inputs on which the naive formula gives
 NaN, Inf or a wrong colour, and what every backend must do instead.
 
-Each :class:`HardCase` names a scene of the registry (tag ``hard-case``; :mod:`wgpu_lighting.scenes`),
+Each :class:`HardCase` names a scene of the registry (tag ``hard-case``; :mod:`wgpu_lighting.scene.library`),
 says what goes wrong naively, which guard prevents it, the behaviour expected, and the error
 bound every backend is held to. :func:`run_case` renders it on a backend and judges it:
 
@@ -35,11 +35,12 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .. import geometry
-from ..shading import layout, reference
+from . import metrics
+from ..shading import reference
 from ..errors import LightingError, SceneError
 from ..geometry.mesh import Mesh
 from ..scene.model import Lighting, Scene, SceneObject
-from ..shading.transforms import view_lights, view_from_world
+from ..shading.transforms import object_matrices, view_lights, view_from_world
 from ..scene.meshes import resolve_mesh
 
 SIZE = (96, 96)
@@ -50,8 +51,8 @@ FLOAT_BOUND = 1e-5
 UNORM_BOUND = 2.0
 """The default rgba8 bound, in levels of 255: float32 error moving a value across a rounding boundary."""
 SPOT_EDGE_AMBIGUITY = 1e-5
-"""Pixels whose cos(angle to the spot axis) is this close to cos(cutoff) may fall either side."""
-TOON_AMBIGUITY = 1e-4
+"""Pixels whose cos(angle to the spot axis) is this close to cos(cutoff) may fall either side
+(toon's band thresholds: metrics.TOON_THRESHOLD_TOLERANCE)."""
 
 
 # --- what a case is ---------------------------------------------------------------------------
@@ -169,11 +170,9 @@ def spot_edge_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
 
 
 def toon_threshold_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
-    light = view_lights(scene)[0]
-    intensity = reference.toon_intensity(gbuffer.position.astype(np.float64), lit_normals(scene, gbuffer), light)
-    near = np.zeros(gbuffer.covered.shape, bool)
-    for t in scene.lighting.toon_thresholds:
-        near |= np.abs(intensity - t) < TOON_AMBIGUITY
+    """Toon pixels near a band threshold (metrics.near_toon_threshold), but for those exactly on one."""
+    intensity = reference.toon_intensity_gbuffer(scene, gbuffer)
+    near = metrics.near_toon_threshold(intensity, scene.lighting.toon_thresholds)
     # the case's own pixels sit exactly on a threshold on purpose: judge those, not drop them
     exact = np.isin(intensity, np.asarray(scene.lighting.toon_thresholds, dtype=np.float32).astype(np.float64))
     return near & ~exact & gbuffer.covered
@@ -185,7 +184,7 @@ def _sphere_local_normals(ctx: Context) -> tuple[np.ndarray, ...]:
     """(mask, gpu n_view, exact sphere normal in view space by the inverse transpose, exact local
     normal, upper 3x3 of view_from_local) for object 0, a unit sphere: the local normal at a
     pixel is its local position's direction."""
-    view_from_local, _, _ = layout.object_matrices(ctx.scene, ctx.scene.objects[0])
+    view_from_local, _, _ = object_matrices(ctx.scene, ctx.scene.objects[0])
     m3 = view_from_local[:3, :3]
     mask = ctx.gbuffer.covered & (ctx.gbuffer.object_index == 0)
     p_view = ctx.gbuffer.position[mask].astype(np.float64)
@@ -225,7 +224,7 @@ def expect_mirror_faces_outwards(ctx: Context):
 
 
 def expect_singular_disc_normal(ctx: Context):
-    view_from_local, normal, _ = layout.object_matrices(ctx.scene, ctx.scene.objects[0])
+    view_from_local, normal, _ = object_matrices(ctx.scene, ctx.scene.objects[0])
     disc = reference.normalize_or_zero(geometry.cofactor(view_from_local) @ np.array([0.0, 1.0, 0.0]))
     n = ctx.gbuffer.normal[ctx.gbuffer.covered].astype(np.float64)
     off = float(np.abs(np.abs(reference.dot(n, disc)) - 1.0).max()) if len(n) else 1.0
@@ -317,7 +316,7 @@ def expect_on_surface(ctx: Context):
     measured: dict[str, float] = {}
     failures: list[str] = []
     mesh = resolve_mesh(scene.objects[0])
-    view_from_local, normal, _ = layout.object_matrices(scene, scene.objects[0])
+    view_from_local, normal, _ = object_matrices(scene, scene.objects[0])
     p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
     n_view = mesh.normals @ normal.T
     light = view_lights(scene)[0]
@@ -331,9 +330,8 @@ def expect_on_surface(ctx: Context):
         measured["vertex_err"] = float(np.abs(got - want).max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
     elif hasattr(ctx.gbuffer, "triangle"):
-        from .crosscheck import reference_image
-
-        per_vertex, judged, _ = reference_image(scene, ctx.gbuffer, ctx.gbuffer.triangle)
+        per_vertex = reference.shade_gbuffer(scene, ctx.gbuffer, triangles=ctx.gbuffer.triangle)
+        judged = ctx.gbuffer.covered & np.isfinite(per_vertex).all(axis=-1)  # NaN: no valid triangle
         got = ctx.renderer.render_float(scene, ctx.size)
         measured["vertex_err"] = float(np.abs(got - per_vertex)[judged].max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
@@ -419,11 +417,11 @@ def degenerate_mesh() -> Mesh:
 
 
 def _scene_with(mesh: Mesh, normals: str, **kwargs) -> Scene:
-    from ..scene.library import GOLD, KEY_LIGHT, BACKGROUND, _camera, compose, rotate
+    from ..scene.library import GOLD, KEY_LIGHT, BACKGROUND, offset_camera, compose, rotate
 
     model = compose(rotate((1.0, 0.0, 0.0), -30.0), rotate((0.0, 1.0, 0.0), 15.0))
     return Scene(objects=(SceneObject(mesh, model=model, material=GOLD, normals=normals, name=mesh.name),),
-                 lights=(KEY_LIGHT,), camera=_camera((0.3, 0.45, 3.9)), background=BACKGROUND, **kwargs)
+                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND, **kwargs)
 
 
 def degenerate_scene() -> Scene:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +30,23 @@ from .. import atomic
 # Differences of uint8 images are multiples of 1/255 computed in float64; "above 1/255" must not
 # catch 1/255 itself because of the last bit.
 _EPS = 1e-6
+
+TOON_THRESHOLD_TOLERANCE = 1e-4
+"""Toon pixels whose float64 intensity is this close to a band threshold may fall in either band
+on a GPU: its float32 intensity differs by rounding of P, N and L (about 1e-6, and a per-vertex
+intensity interpolates a float32 value). Comparisons with the reference leave them out and
+count them (:func:`near_toon_threshold`)."""
+
+
+def near_toon_threshold(intensity: np.ndarray, thresholds: Sequence[float]) -> np.ndarray:
+    """Where ``intensity`` (reference.toon_intensity_gbuffer's) is within TOON_THRESHOLD_TOLERANCE
+    of one of ``thresholds`` (Lighting.toon_thresholds): the pixels float32 may put in either
+    band. NaN (no reference) is near nothing."""
+    intensity = np.asarray(intensity, dtype=np.float64)
+    near = np.zeros(intensity.shape, dtype=bool)
+    for threshold in thresholds:
+        near |= np.abs(intensity - threshold) < TOON_THRESHOLD_TOLERANCE
+    return near
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,10 @@ adjacent faces' areas are decided on float32 areas. Accuracy: an angle error of 
 
 Entry points: :func:`gpu_vertex_normals` (an array) and :func:`with_gpu_normals` (a Mesh), which a
 renderer calls when a mesh comes without normals and the ``gpu_normals`` option is on.
+
+The parameters' bytes and the workgroup size are :data:`layout.NORMALS_PARAMS
+<wgpu_lighting.shading.layout.NORMALS_PARAMS>` and ``layout.NORMALS_WORKGROUP_SIZE``, which also
+generate their WGSL in ``normals.wgsl``.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import wgpu
 
 from ... import checks, geometry
 from ...shaders import shader_text
+from ...shading import layout
 from .device import Gpu, open_gpu
 from ...errors import RenderError, SceneError
 from ...geometry.mesh import Mesh
@@ -37,9 +42,6 @@ from ...geometry.mesh import Mesh
 WEIGHTINGS = geometry.WEIGHTINGS
 WEIGHTING_CODES = {"uniform": 0, "area": 1, "angle": 2}
 """The WGSL ``WEIGHTING`` override constant's value for each weighting."""
-
-WORKGROUP_SIZE = 64
-"""Must equal ``WORKGROUP_SIZE`` in ``wgsl/normals.wgsl``."""
 
 FLATNESS_NOISE = 2.0**-20
 """The flatness (doubled area over longest edge squared) float32 cannot tell from zero. Exactly
@@ -50,19 +52,6 @@ flatter than 1e-6 count as degenerate there and not on the CPU: float32 cannot g
 normal (its error would be about u / flatness)."""
 
 MeshLike = Union[Mesh, "tuple[np.ndarray, np.ndarray]"]
-
-# NormalsParams in wgsl/normals.wgsl (uniform layout: a vec4, then 4-byte scalars, 48 bytes).
-PARAMS_DTYPE = np.dtype(
-    {
-        "names": [
-            "fallback_normal", "triangle_count", "vertex_count", "triangle_row", "vertex_row",
-            "degenerate_flatness", "cancelled",
-        ],
-        "formats": [(np.float32, 4), np.uint32, np.uint32, np.uint32, np.uint32, np.float32, np.float32],
-        "offsets": [0, 16, 20, 24, 28, 32, 36],
-        "itemsize": 48,
-    }
-)
 
 
 def load_wgsl() -> str:
@@ -152,12 +141,12 @@ def _kernels(device: "wgpu.GPUDevice") -> _Kernels:
                 for i, (kind, _) in enumerate(_BINDINGS)
             ],
         )
-        layout = device.create_pipeline_layout(label="normals pipeline layout", bind_group_layouts=[bgl])
+        pipeline_layout = device.create_pipeline_layout(label="normals pipeline layout", bind_group_layouts=[bgl])
         module = device.create_shader_module(label="normals.wgsl", code=load_wgsl())
         face = device.create_compute_pipeline(
-            label="normals face pass", layout=layout, compute={"module": module, "entry_point": "face_pass"}
+            label="normals face pass", layout=pipeline_layout, compute={"module": module, "entry_point": "face_pass"}
         )
-        kernels = _KERNELS[device] = _Kernels(bgl, layout, module, face)
+        kernels = _KERNELS[device] = _Kernels(bgl, pipeline_layout, module, face)
     return kernels
 
 
@@ -184,12 +173,12 @@ _row_cap: int | None = None
 def _grid(count: int, limit: int) -> tuple[int, int, int]:
     """Workgroups (x, y) covering ``count`` invocations, at most ``limit`` per dimension, and the
     invocations in one row of x (the shader's ``*_row``)."""
-    groups = -(-count // WORKGROUP_SIZE)
+    groups = -(-count // layout.NORMALS_WORKGROUP_SIZE)
     x = min(groups, limit, _row_cap or limit)
     y = -(-groups // x)
     if y > limit:
         raise RenderError(f"{count} elements need {groups} workgroups, beyond a {limit} x {limit} dispatch")
-    return x, y, x * WORKGROUP_SIZE
+    return x, y, x * layout.NORMALS_WORKGROUP_SIZE
 
 
 # ------------------------------------------------------------------------------------------
@@ -250,7 +239,7 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
     tri_x, tri_y, tri_row = _grid(n_triangles, dispatch_limit)
     vert_x, vert_y, vert_row = _grid(n_vertices, dispatch_limit)
 
-    params = np.zeros((), dtype=PARAMS_DTYPE)
+    params = layout.NORMALS_PARAMS.zeros()
     params["fallback_normal"][:3] = geometry.FALLBACK_NORMAL
     params["triangle_count"], params["vertex_count"] = n_triangles, n_vertices
     params["triangle_row"], params["vertex_row"] = tri_row, vert_row
@@ -266,7 +255,7 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
         "adjacency_offsets": offsets,
         "adjacency_corners": corners,
     }
-    sizes["params"] = PARAMS_DTYPE.itemsize
+    sizes["params"] = layout.NORMALS_PARAMS.size
 
     kernels = _kernels(device)
     vertex_pass = _vertex_pass(kernels, device, weighting)

@@ -15,7 +15,7 @@ vertex stage rasterizes):
 
 The compute passes call the forward path's WGSL (``make_surface``, ``shade_surface``,
 ``<kind>_light``, ``light_contribution``): they are variants of :class:`ShaderKey` with output
-``deferred`` or ``tiled``, joined by :mod:`wgpu_lighting.variants` like every other variant.
+``deferred`` or ``tiled``, joined by :mod:`wgpu_lighting.shaders.variants` like every other variant.
 
 A light's *reach* is where it can add more than ``epsilon`` to a colour channel: its
 contribution is at most att(d) * C, with C = max over channels of |a_m a_l| + |d_m d_l| +
@@ -24,7 +24,7 @@ spot effect are at most 1), so it exceeds epsilon only where k0 + k1 d + k2 d^2 
 (:func:`light_reach`). Epsilon 0, or k1 = k2 = 0, give an unbounded reach. Spots are bounded by
 the sphere around their cone's sector (:func:`light_bounds`). Each culled light then adds at
 most epsilon per channel, so the tiled image is within (culled lights) * epsilon of the
-all-lights one; the benchmark (:mod:`wgpu_lighting.lights_bench`) measures what it really is.
+all-lights one; the benchmark (:mod:`wgpu_lighting.apps.bench.light_count`) measures what it really is.
 
 Per_vertex scenes are forward (or forward_list) only: their lighting happens at the vertices,
 before any G-buffer exists. Toon takes its intensity from the scene's first light, so it has no list to
@@ -42,15 +42,15 @@ import wgpu
 
 from ...shading import layout
 from ...errors import RenderError
-from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, Renderer, Timing
+from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing
 from ...scene.model import MAX_LIGHTS, Camera, Light, Scene
 from ...shading.transforms import ViewLight, view_light, view_from_world
 from ...scene.library import LightScene
-from ...shaders.variants import ShaderKey
+from ...shaders.variants import ShaderKey, all_keys
 
 PATHS = ("forward", "forward_list", "deferred", "tiled", "auto")
-TILE_SIZE = 16
-"""Pixels per tile side: the workgroup size of wgsl/tiled.wgsl (TILE_SIZE there)."""
+TILE_SIZE = layout.TILE_SIZE
+"""Pixels per tile side: the compute passes' workgroup side (layout.TILE_SIZE, WGSL TILE_SIZE)."""
 AUTO_DEFERRED_FROM = 32
 """``auto`` draws forward up to MAX_LIGHTS lights (the Lights uniform: the fastest path wherever
 it can draw), then forward_list (the same pass summing the storage list) below this many lights,
@@ -174,11 +174,14 @@ class LightPaths:
     ``render(scene, size, path=..., lights=..., epsilon=..., float_output=...)`` returns
     (H, W, 4) uint8 (or float32 with ``float_output``), like Renderer.render/render_float.
     ``last_timing`` is the renderer's (GPU time from the G-buffer pass's start to the last
-    compute pass's end); ``tile_counts()`` gives the last tiled frame's lights per tile."""
+    compute pass's end); ``tile_counts()`` gives the last tiled frame's lights per tile;
+    ``compile_all()`` builds the pipeline of every variant, the renderer's and these."""
 
     def __init__(self, renderer: Renderer | None = None):
         self.renderer = renderer if renderer is not None else Renderer()
         self.device = self.renderer.device
+        self.last_path: str | None = None
+        """The path the last render drew with (``auto`` resolved)."""
         self._pipelines: dict[tuple, Any] = {}
         self._prepared: tuple | None = None
         self._buffers: dict[str, Any] = {}
@@ -186,7 +189,7 @@ class LightPaths:
         self._outputs: dict[tuple, Any] = {}
         self._groups: dict[tuple, Any] = {}
         self._last_tiles: tuple | None = None
-        self.renderer._guarded(self._create_layouts)
+        self.renderer.guarded(self._create_layouts)
 
     @property
     def last_timing(self) -> Timing | None:
@@ -219,10 +222,8 @@ class LightPaths:
         self._list_layout = d.create_bind_group_layout(label="light list bindings", entries=[
             {"binding": i, "visibility": _COMPUTE, "buffer": t}
             for i, t in enumerate((read_only, read_only, writable, writable))])
-        r = self.renderer
-        self._pipeline_layouts = {fmt: d.create_pipeline_layout(
-            label=f"deferred pipeline layout ({fmt})",
-            bind_group_layouts=[r._frame_layout, r._object_layout, group, self._list_layout])
+        self._pipeline_layouts = {
+            fmt: self.renderer.create_pipeline_layout(f"deferred pipeline layout ({fmt})", [group, self._list_layout])
             for fmt, group in self._gbuffer_layouts.items()}
         self._buffers["deferred"] = d.create_buffer(label="Deferred uniform", size=layout.DEFERRED.size,
                                                     usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -233,9 +234,9 @@ class LightPaths:
             {"binding": 0, "visibility": _VERTEX | _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}])
         self._forward_list_layout = d.create_bind_group_layout(label="forward light list bindings", entries=[
             {"binding": i, "visibility": _VERTEX | _FRAGMENT, "buffer": read_only} for i in (0, 1)])
-        r._render_layouts["forward_list"] = d.create_pipeline_layout(
-            label="forward list pipeline layout",
-            bind_group_layouts=[r._frame_layout, r._object_layout, self._count_layout, self._forward_list_layout])
+        forward_list = self.renderer.create_pipeline_layout(
+            "forward list pipeline layout", [self._count_layout, self._forward_list_layout])
+        self.renderer.set_render_pipeline_layout("list", forward_list)
         self._buffers["forward_count"] = d.create_buffer(label="forward list count uniform", size=16,
                                                          usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
 
@@ -255,14 +256,25 @@ class LightPaths:
     def compile(self, key: ShaderKey) -> None:
         """Build every compute pipeline of a deferred or tiled variant, for both outputs (a
         forward_list variant: its render pipeline for rgba8)."""
-        if key.output == "forward_list":
-            self.renderer._guarded(self.renderer.pipeline, key, (COLOUR_FORMAT,))
+        if key.pass_name == "colour":
+            self.renderer.guarded(self.renderer.pipeline, key, (COLOUR_FORMAT,))
             return
         for fmt in self._pipeline_layouts:
             suffix = "" if fmt == "rgba8unorm" else "_float"
             for entry in key.entry_points:
                 if entry == "cs_tile_cull" or entry.endswith("_float") == bool(suffix):
-                    self.renderer._guarded(self._pipeline, key, entry, fmt)
+                    self.renderer.guarded(self._pipeline, key, entry, fmt)
+
+    def compile_all(self, keys: Sequence[ShaderKey] | None = None) -> int:
+        """Build the pipelines of every variant (default: variants.all_keys()): the compute
+        passes here, the render passes (forward_list's too) by the renderer; returns how many."""
+        keys = all_keys() if keys is None else keys
+        for key in keys:
+            if key.pass_name in LIGHT_PATH_PASSES:
+                self.compile(key)
+            else:
+                self.renderer.compile_all([key])
+        return len(keys)
 
     def _buffer(self, name: str, size: int, usage: int):
         """A storage buffer of at least ``size`` bytes, grown (doubled) when too small."""
@@ -333,6 +345,7 @@ class LightPaths:
             path = choose_path(scene, len(lights), epsilon)
         if path == "forward" and len(lights) > MAX_LIGHTS and scene.lighting.model != "toon":
             path = "forward_list"
+        self.last_path = path  # what auto chose, for reports
         if path == "forward_list":
             return self._render_forward_list(scene, lights, size, float(epsilon), float_output, base_dir)
         if path == "forward":
@@ -356,8 +369,8 @@ class LightPaths:
         def then(encoder, targets, end_timestamp):
             return self._encode(encoder, targets, end_timestamp, scene, key, fmt, prepared)
 
-        (image,) = self.renderer._draw(scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
-                                        [zero, zero], base_dir, then=then)
+        (image,) = self.renderer.draw(scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
+                                      [zero, zero], base_dir, then=then)
         return image
 
     def _render_forward_list(self, scene: Scene, lights: tuple[Light, ...], size, epsilon: float,
@@ -366,7 +379,7 @@ class LightPaths:
         vs_per_vertex[_two_sided], the vertex stage summing the list) over the storage list: the
         forward_list variant; the renderer's draw, readback and timing."""
         try:
-            key = ShaderKey.for_scene(scene, "forward_list")
+            key = ShaderKey.for_scene(scene, lights="list")
         except ValueError as error:
             raise RenderError(f"the forward_list path: {error}") from None
         stage_limit = int(self.device.limits["max-storage-buffers-per-shader-stage"])
@@ -374,10 +387,10 @@ class LightPaths:
             raise RenderError(f"the forward_list path binds 2 storage buffers in one stage; this device allows "
                               f"{stage_limit} (max-storage-buffers-per-shader-stage)")
         prepared = self._prepare(scene, lights, epsilon)
-        groups = self.renderer._guarded(self._forward_groups, prepared)
+        groups = self.renderer.guarded(self._forward_groups, prepared)
         fmt = "rgba32float" if float_output else COLOUR_FORMAT
-        (image,) = self.renderer._draw(scene, size, key, (fmt,), 1, [scene.background], base_dir,
-                                        groups=[(2, groups[0]), (3, groups[1])])
+        (image,) = self.renderer.draw(scene, size, key, (fmt,), 1, [scene.background], base_dir,
+                                      groups=[(2, groups[0]), (3, groups[1])])
         return image
 
     def _forward_groups(self, prepared: _Prepared) -> tuple:
@@ -406,7 +419,7 @@ class LightPaths:
                 prepared: _Prepared) -> list:
         width, height = targets.size
         tiles = (-(-width // TILE_SIZE), -(-height // TILE_SIZE))
-        tiled = key.output == "tiled"
+        tiled = key.pass_name == "tiled"
         capacity = prepared.count if tiled else 0
         record = layout.DEFERRED.zeros()
         record["background"] = scene.background
@@ -436,7 +449,6 @@ class LightPaths:
             list_group = self._light_list_group()
             groups = (gbuffer_group, list_group, targets)  # targets kept: its id must not be reused
             self._groups[group_key] = groups
-        r = self.renderer
         suffix = "" if fmt == "rgba8unorm" else "_float"
         entries = ["cs_tile_cull", "cs_tiled" + suffix] if tiled else ["cs_deferred" + suffix]
         for n, entry in enumerate(entries):
@@ -444,8 +456,7 @@ class LightPaths:
             args = {"timestamp_writes": end_timestamp} if (last and end_timestamp) else {}
             compute = encoder.begin_compute_pass(label=entry, **args)
             compute.set_pipeline(self._pipeline(key, entry, fmt))
-            compute.set_bind_group(0, r._frame_group)
-            compute.set_bind_group(1, r._object_group, [0])
+            self.renderer.set_bind_groups(compute)
             compute.set_bind_group(2, groups[0])
             compute.set_bind_group(3, groups[1])
             compute.dispatch_workgroups(tiles[0], tiles[1])
@@ -483,19 +494,3 @@ def choose_path(scene: Scene, light_count: int, epsilon: float = 1 / 255) -> str
     if light_count >= AUTO_TILED_FROM and epsilon > 0.0:
         return "tiled"
     return "deferred"
-
-
-def reference_image(scene: Scene, lights: Sequence[Light], gbuffer, *, clamp: bool = True) -> np.ndarray:
-    """The float64 reference (reference.shade) on the G-buffer's pixels with every light."""
-    from ...shading import reference
-
-    view = view_from_world(scene.camera)
-    eye = [view_light(light, view) for light in lights]
-    out = np.zeros(gbuffer.position.shape[:2] + (4,))
-    for i, obj in enumerate(scene.objects):
-        mask = gbuffer.covered & (gbuffer.object_index == i)
-        if mask.any():
-            out[mask] = reference.shade(gbuffer.position[mask].astype(np.float64), gbuffer.normal[mask].astype(np.float64),
-                                        eye, obj.material, scene.lighting, back_material=obj.back_material,
-                                        facing=gbuffer.facing[mask], clamp=clamp)
-    return out

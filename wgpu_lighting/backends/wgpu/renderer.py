@@ -1,10 +1,17 @@
 """The WebGPU renderer: it owns the device and every object of the forward draw.
 
-:mod:`wgpu_lighting.many_lights` (deferred, tiled, forward_list) and
-:mod:`wgpu_lighting.gpu_normals` add their compute passes on the same device.
+:mod:`~wgpu_lighting.backends.wgpu.light_paths` (deferred, tiled, forward_list) and
+:mod:`~wgpu_lighting.backends.wgpu.gpu_normals` add their passes on the same device.
+
+What the light paths build on is the Renderer's public surface: :meth:`Renderer.draw` (one
+frame through its targets, readback and timing, with hooks for more bind groups and for passes
+after the render pass), :meth:`Renderer.create_pipeline_layout` and
+:meth:`Renderer.set_bind_groups` (its frame and object groups 0 and 1, shared by every pipeline
+on the device), :meth:`Renderer.set_render_pipeline_layout` (render pipelines that bind more
+groups) and :meth:`Renderer.guarded` (wgpu failures as RenderError).
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
-shader modules and pipelines (keyed by :class:`~wgpu_lighting.variants.ShaderKey`, target
+shader modules and pipelines (keyed by :class:`~wgpu_lighting.shaders.variants.ShaderKey`, target
 format, sample count and cull mode: see :meth:`Renderer._cull_mode`), the uniform buffers,
 the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
 same meshes re-uploads nothing), render targets and the readback buffer (keyed by size,
@@ -37,6 +44,7 @@ import numpy as np
 import wgpu
 
 from ...shading import layout
+from ...shading.transforms import object_matrices
 from . import readback
 from ...geometry.topology import closed_outward
 from .device import Gpu, open_gpu
@@ -51,6 +59,8 @@ FLOAT_FORMATS = ("rgba16float", "rgba32float")
 GBUFFER_FORMAT = "rgba32float"
 DEPTH_FORMAT = "depth32float"
 SAMPLE_COUNTS = (1, 4)
+LIGHT_PATH_PASSES = ("deferred", "tiled")
+"""The compute passes over the G-buffer: LightPaths' pipelines, not the Renderer's."""
 VERTEX_STRIDE = 24  # p_local (3 f32) + n_local (3 f32)
 MESH_CACHE_SIZE = 64
 TARGET_CACHE_SIZE = 8
@@ -108,7 +118,10 @@ class _GpuMesh:
 
 
 @dataclass
-class _Targets:
+class RenderTargets:
+    """One frame's render targets and readback buffer, cached by size, formats and sample count
+    (what :meth:`Renderer.draw` hands its ``then`` hook)."""
+
     size: tuple[int, int]
     formats: tuple[str, ...]
     msaa: int
@@ -131,13 +144,14 @@ def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
 
 
 class Renderer:
-    """Draws scenes with the WGSL variants of wgpu_lighting.variants on one wgpu device.
+    """Draws scenes with the WGSL variants of wgpu_lighting.shaders.variants on one wgpu device.
 
-    ``adapter`` is a preference for :func:`wgpu_lighting.device.open_gpu` (None: the
-    WGPU_LIGHTING_ADAPTER variable, else lavapipe); ``gpu`` an already open Gpu to use instead
-    (tests that break a device pass their own). ``gpu_normals`` computes averaged vertex normals
-    in a compute shader (:mod:`wgpu_lighting.gpu_normals`) instead of numpy, for meshes that come
-    without normals and objects that ask for ``uniform``, ``area`` or ``angle`` normals."""
+    ``adapter`` is a preference for :func:`~wgpu_lighting.backends.wgpu.device.open_gpu` (None:
+    the WGPU_LIGHTING_ADAPTER variable, else lavapipe); ``gpu`` an already open Gpu to use
+    instead (tests that break a device pass their own). ``gpu_normals`` computes averaged vertex
+    normals in a compute shader (:mod:`~wgpu_lighting.backends.wgpu.gpu_normals`) instead of
+    numpy, for meshes that come without normals and objects that ask for ``uniform``, ``area``
+    or ``angle`` normals."""
 
     def __init__(self, adapter: str | None = None, *, gpu: Gpu | None = None, gpu_normals: bool = False):
         self.gpu = gpu if gpu is not None else open_gpu(adapter)
@@ -152,17 +166,17 @@ class Renderer:
         self._modules: dict[ShaderKey, Any] = {}
         self._pipelines: dict[tuple, Any] = {}
         self._meshes: OrderedDict[tuple, _GpuMesh] = OrderedDict()
-        self._targets: OrderedDict[tuple, _Targets] = OrderedDict()
+        self._targets: OrderedDict[tuple, RenderTargets] = OrderedDict()
         self._uploaded: dict[str, bytes] = {}
         self._last_scene: tuple | None = None
         self._cull_cache: tuple | None = None
-        # Pipeline layouts of render outputs that bind more groups than frame and object
-        # (many_lights.LightPaths registers forward_list's: its count and light list).
+        # Pipeline layouts of render passes that bind more groups than frame and object, by
+        # ShaderKey.lights (set_render_pipeline_layout; LightPaths sets "list"'s).
         self._render_layouts: dict[str, Any] = {}
         # Cull faces only where it cannot change the image (see _cull_mode); False draws every
         # face, as OpenGL does by default (the benchmark's "before").
         self.cull_hidden_faces = True
-        self._guarded(self._create_fixed_objects)
+        self.guarded(self._create_fixed_objects)
 
     # --- set-up -------------------------------------------------------------------------------
 
@@ -180,11 +194,8 @@ class Renderer:
              "buffer": {"type": wgpu.BufferBindingType.read_only_storage}},
             {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE,
              "buffer": {"type": wgpu.BufferBindingType.storage}}])
-        self._render_layout = d.create_pipeline_layout(
-            label="render pipeline layout", bind_group_layouts=[self._frame_layout, self._object_layout])
-        self._compute_layout = d.create_pipeline_layout(
-            label="vertex check pipeline layout",
-            bind_group_layouts=[self._frame_layout, self._object_layout, self._vertex_check_layout])
+        self._render_layout = self.create_pipeline_layout("render pipeline layout")
+        self._compute_layout = self.create_pipeline_layout("vertex check pipeline layout", [self._vertex_check_layout])
         usage = wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
         self._uniforms = {
             "frame": d.create_buffer(label="Frame uniform", size=layout.FRAME.size, usage=usage),
@@ -214,7 +225,27 @@ class Renderer:
         self._object_capacity = capacity
         self._uploaded.pop("objects", None)
 
-    def _guarded(self, action, *args, **kwargs):
+    # --- what passes on this device build on ---------------------------------------------------
+
+    def create_pipeline_layout(self, label: str, more_groups: Sequence[Any] = ()):
+        """A pipeline layout whose groups 0 and 1 are this renderer's frame and object groups
+        (the uniforms every variant reads), then ``more_groups`` (bind group layouts) from 2 on."""
+        return self.device.create_pipeline_layout(
+            label=label, bind_group_layouts=[self._frame_layout, self._object_layout, *more_groups])
+
+    def set_render_pipeline_layout(self, lights: str, pipeline_layout) -> None:
+        """Render pipelines of the variants whose ``ShaderKey.lights`` is ``lights`` use
+        ``pipeline_layout`` (from :meth:`create_pipeline_layout`) instead of groups 0 and 1 alone;
+        :meth:`draw`'s ``groups`` then binds the extra groups."""
+        self._render_layouts[lights] = pipeline_layout
+
+    def set_bind_groups(self, pass_encoder, object_index: int = 0) -> None:
+        """Bind group 0 (the frame's uniforms) and group 1 at scene.objects[object_index]'s
+        Object, on a render or compute pass encoder; the uniforms are those of the last scene drawn."""
+        pass_encoder.set_bind_group(0, self._frame_group)
+        pass_encoder.set_bind_group(1, self._object_group, [object_index * layout.OBJECT_STRIDE])
+
+    def guarded(self, action, *args, **kwargs):
         """Run a wgpu action; turn any wgpu failure (validation, out of memory, a lost device)
         into a RenderError, and refuse to go on after one."""
         if self._closed:
@@ -247,7 +278,7 @@ class Renderer:
         if pipeline is not None:
             return pipeline
         module = self.shader_module(key)
-        if key.output == "vertices":
+        if key.pass_name == "vertices":
             pipeline = self.device.create_compute_pipeline(
                 label=key.label, layout=self._compute_layout,
                 compute={"module": module, "entry_point": key.entry_points[0]})
@@ -255,7 +286,7 @@ class Renderer:
             vs, fs = key.entry_points
             pipeline = self.device.create_render_pipeline(
                 label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}",
-                layout=self._render_layouts.get(key.output, self._render_layout),
+                layout=self._render_layouts.get(key.lights, self._render_layout),
                 vertex={"module": module, "entry_point": vs, "buffers": [{
                     "array_stride": VERTEX_STRIDE, "step_mode": wgpu.VertexStepMode.vertex,
                     "attributes": [
@@ -304,7 +335,7 @@ class Renderer:
             self._meshes.popitem(last=False)
         return entry
 
-    def _targets_for(self, size: tuple[int, int], formats: tuple[str, ...], msaa: int) -> _Targets:
+    def _targets_for(self, size: tuple[int, int], formats: tuple[str, ...], msaa: int) -> RenderTargets:
         cache_key = (size, formats, msaa)
         targets = self._targets.get(cache_key)
         if targets is not None:
@@ -313,7 +344,7 @@ class Renderer:
         d = self.device
         width, height = size
         extent = (width, height, 1)
-        # TEXTURE_BINDING: the deferred and tiled paths (many_lights.py) read the G-buffer in compute
+        # TEXTURE_BINDING: the deferred and tiled paths (light_paths.py) read the G-buffer in compute
         copy_src = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC | wgpu.TextureUsage.TEXTURE_BINDING
         resolved = [d.create_texture(label=f"{f} target {width}x{height}", size=extent, format=f, usage=copy_src)
                     for f in formats]
@@ -332,11 +363,11 @@ class Renderer:
         total += 16
         buffer = d.create_buffer(label=f"readback {width}x{height} {'+'.join(formats)}", size=total,
                                  usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-        targets = _Targets(size, formats, msaa, colour, resolved, depth,
-                           views=[t.create_view() for t in colour],
-                           resolve_views=[t.create_view() for t in resolved] if msaa > 1 else [],
-                           depth_view=depth.create_view(), readback=buffer, offsets=tuple(offsets),
-                           timestamp_offset=timestamp_offset)
+        targets = RenderTargets(size, formats, msaa, colour, resolved, depth,
+                                views=[t.create_view() for t in colour],
+                                resolve_views=[t.create_view() for t in resolved] if msaa > 1 else [],
+                                depth_view=depth.create_view(), readback=buffer, offsets=tuple(offsets),
+                                timestamp_offset=timestamp_offset)
         self._targets[cache_key] = targets
         self.stats.targets += 1
         while len(self._targets) > TARGET_CACHE_SIZE:
@@ -369,7 +400,7 @@ class Renderer:
         for obj, gpu_mesh in zip(scene.objects, meshes):
             mode = "none"
             if self.cull_hidden_faces and gpu_mesh.solid:
-                view_from_local, _, mirrored = layout.object_matrices(scene, obj)
+                view_from_local, _, mirrored = object_matrices(scene, obj)
                 singular = np.linalg.svd(view_from_local[:3, :3], compute_uv=False)
                 if not singular[-1] > 1e-3 * singular[0]:  # flattened: front and back tie in depth
                     modes.add(mode)
@@ -399,18 +430,23 @@ class Renderer:
 
     # --- drawing ----------------------------------------------------------------------------
 
-    def _draw(self, scene: Scene, size, key: ShaderKey, formats: tuple[str, ...], msaa: int,
-              clear: Sequence[tuple[float, float, float, float]], base_dir, then=None,
-              groups: Sequence[tuple[int, Any]] = ()) -> list[np.ndarray]:
-        """One frame: the render pass of ``key`` into ``formats`` targets, read back.
+    def draw(self, scene: Scene, size, key: ShaderKey, formats: tuple[str, ...], msaa: int,
+             clear: Sequence[tuple[float, float, float, float]], base_dir, then=None,
+             groups: Sequence[tuple[int, Any]] = ()) -> list[np.ndarray]:
+        """One frame: the render pass of ``key`` into one target per format (cleared to
+        ``clear``, one colour each), read back as arrays, top row first; ``last_timing`` and
+        ``stats`` count it. :meth:`render`, :meth:`render_float` and :meth:`render_gbuffer` are
+        this with fixed arguments; the light paths (light_paths.py) pass the hooks.
 
         ``groups`` are more ``(index, bind group)`` pairs for the render pass (the forward_list
-        variant's light list, many_lights.py), set after the frame's group 0.
+        variant's count and light list), bound beside groups 0 and 1; the variant's pipeline
+        layout must hold them (:meth:`set_render_pipeline_layout`).
 
         ``then(encoder, targets, end_timestamp)`` (the deferred and tiled paths) encodes passes
         after the render pass, writes the end timestamp with ``end_timestamp`` (a
         ``timestamp_writes`` dict, or None) and returns what to read back instead of the
-        targets: ``[(texture, format, offset in targets.readback)]``."""
+        targets: ``[(texture, format, offset in targets.readback)]``; ``targets`` is the frame's
+        :class:`RenderTargets`."""
         start = time.perf_counter()
         if msaa not in SAMPLE_COUNTS:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
@@ -420,8 +456,8 @@ class Renderer:
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
         base = str(base_dir) if base_dir is not None else None
-        images = self._guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then,
-                               groups)
+        images = self.guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then,
+                              groups)
         self.stats.frames += 1
         self.last_timing = Timing((time.perf_counter() - start) * 1e3, self._gpu_ms)
         return images
@@ -516,7 +552,7 @@ class Renderer:
         ``all_features`` draws with the all-features variant (the benchmark's baseline);
         ``approximation`` with one of variants.APPROXIMATIONS (the benchmark's)."""
         key = self._colour_key(scene, all_features, approximation)
-        (image,) = self._draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
+        (image,) = self.draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
         return image
 
     def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, format: str = "rgba32float",
@@ -527,7 +563,7 @@ class Renderer:
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
         key = self._colour_key(scene, all_features, approximation)
-        (image,) = self._draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
+        (image,) = self.draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
         return image
 
     def render_gbuffer(self, scene: Scene, size: Sequence[int] = (256, 256), *,
@@ -536,7 +572,7 @@ class Renderer:
         vertex stage and rasterization as :meth:`render` with per_pixel, msaa 1)."""
         key = ShaderKey.gbuffer()
         zero = (0.0, 0.0, 0.0, 0.0)
-        position_object, normal_facing = self._draw(scene, size, key, (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
+        position_object, normal_facing = self.draw(scene, size, key, (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
                                                     [zero, zero], base_dir)
         covered = position_object[..., 3] > 0.0
         return GBuffer(position=position_object[..., :3], normal=normal_facing[..., :3],
@@ -552,7 +588,7 @@ class Renderer:
         as a compute pass, with the scene's own uniforms."""
         key = ShaderKey.for_scene(scene, "vertices", all_features=all_features)
         base = str(base_dir) if base_dir is not None else None
-        return self._guarded(self._vertex_values, scene, object_index, key, base)
+        return self.guarded(self._vertex_values, scene, object_index, key, base)
 
     def _vertex_values(self, scene, object_index, key, base_dir):
         gpu_mesh = self._gpu_mesh(scene.objects[object_index], base_dir)
@@ -571,10 +607,9 @@ class Renderer:
         encoder = d.create_command_encoder(label="vertex check")
         compute = encoder.begin_compute_pass(label="vertex check pass")
         compute.set_pipeline(pipeline)
-        compute.set_bind_group(0, self._frame_group)
-        compute.set_bind_group(1, self._object_group, [object_index * layout.OBJECT_STRIDE])
+        self.set_bind_groups(compute, object_index)
         compute.set_bind_group(2, group)
-        compute.dispatch_workgroups((count + 63) // 64)
+        compute.dispatch_workgroups(-(-count // layout.VERTEX_CHECK_WORKGROUP_SIZE))
         compute.end()
         encoder.copy_buffer_to_buffer(output, 0, download, 0, size)
         d.queue.submit([encoder.finish()])
@@ -586,20 +621,19 @@ class Renderer:
         return values[:, 0], values[:, 1]
 
     def compile_all(self, keys: Sequence[ShaderKey] | None = None) -> int:
-        """Build the pipeline of every variant (default: variants.all_keys()); returns how many."""
+        """Build the render and vertex-check pipelines of ``keys`` (default: every variant of
+        variants.all_keys() this renderer draws alone, the Lights uniform's and the G-buffer's);
+        returns how many. The light-list variants need a LightPaths on this renderer:
+        ``LightPaths.compile_all`` builds every variant, these and its own."""
         from ...shaders.variants import all_keys
 
-        keys = all_keys() if keys is None else keys
-        paths = None
+        if keys is None:
+            keys = [key for key in all_keys() if key.lights != "list" and key.pass_name not in LIGHT_PATH_PASSES]
         for key in keys:
-            if key.output in ("deferred", "tiled", "forward_list"):  # the light lists: many_lights.py
-                from .light_paths import LightPaths
-
-                paths = paths or LightPaths(self)
-                paths.compile(key)
-                continue
-            formats = (GBUFFER_FORMAT, GBUFFER_FORMAT) if key.output == "gbuffer" else (COLOUR_FORMAT,)
-            self._guarded(self.pipeline, key, formats)
+            if key.pass_name in LIGHT_PATH_PASSES:
+                raise RenderError(f"{key.label} is a compute pass of the light paths: use LightPaths.compile_all")
+            formats = (GBUFFER_FORMAT, GBUFFER_FORMAT) if key.pass_name == "gbuffer" else (COLOUR_FORMAT,)
+            self.guarded(self.pipeline, key, formats)
         return len(keys)
 
     @property

@@ -1,13 +1,15 @@
 // blinn_phong.glsl: Blinn's half-vector highlight (Blinn 1977), OpenGL's fixed-function one.
 
 // H = normalize(L + V); zero when V = -L (normalize would give NaN).
+// normalize_per_light is normalize_or_zero (only the WGSL's benchmark variants approximate it).
 vec3 half_vector(vec3 l, vec3 v) {
-    return normalize_or_zero(l + v);
+    return normalize_per_light(l + v);
 }
 
 // f max(dot(N, H), 0)^shininess.
+// specular_power is safe_pow (only the WGSL's benchmark variants approximate it).
 float specular_blinn_phong(vec3 n, vec3 l, vec3 v, float shininess) {
-    return specular_gate(dot(n, l)) * safe_pow(dot(n, half_vector(l, v)), shininess);
+    return specular_gate(dot(n, l)) * specular_power(dot(n, half_vector(l, v)), shininess);
 }
 
 vec3 contribution_blinn_phong(Light light, Incident incident, Surface s, Material m) {

@@ -1,8 +1,9 @@
 // light_directional.glsl: a light at infinity (position.w = 0), lights.items[0, directional_end).
 
 // L = normalize(position.xyz), the same everywhere; nothing attenuates it.
+// normalize_per_light is normalize_or_zero (only the WGSL's benchmark variants approximate it).
 Incident directional_light(Light light, Surface s) {
-    return Incident(normalize_or_zero(light.position.xyz), 1.0);
+    return Incident(normalize_per_light(light.position.xyz), 1.0);
 }
 
 vec3 sum_directional_lights(Surface s, Material m) {

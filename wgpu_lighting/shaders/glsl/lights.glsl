@@ -4,7 +4,7 @@
 // from and how much of it arrives; the reflection model (light_contribution, in the dispatch)
 // says what the surface does with it. sum_<kind>_lights loops over the kind's range of
 // lights.items (layout.py sorts lights by kind). GLSL needs a declaration before a call, so
-// light_contribution is declared here and defined by the dispatch.
+// light_contribution and normalize_per_light are declared here and defined by the dispatch.
 
 struct Incident {
     vec3 l_view;  // L: unit, from P towards the light
@@ -18,10 +18,13 @@ struct TowardsLight {
     float distance;
 };
 
+vec3 normalize_per_light(vec3 v);
+
+// normalize_per_light is normalize_or_zero (only the WGSL's benchmark variants approximate it).
 TowardsLight towards_light(vec3 position_view, Surface s) {
     vec3 to_light = position_view - s.p_view;
     float d = length(to_light);
-    return TowardsLight(d > 0.0 ? normalize_or_zero(to_light) : s.n_view, d);
+    return TowardsLight(d > 0.0 ? normalize_per_light(to_light) : s.n_view, d);
 }
 
 vec3 light_contribution(Light light, Incident incident, Surface s, Material m);

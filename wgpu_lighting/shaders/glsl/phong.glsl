@@ -6,8 +6,9 @@ vec3 reflect_vector(vec3 n, vec3 l) {
 }
 
 // f max(dot(R, V), 0)^shininess.
+// specular_power is safe_pow (only the WGSL's benchmark variants approximate it).
 float specular_phong(vec3 n, vec3 l, vec3 v, float shininess) {
-    return specular_gate(dot(n, l)) * safe_pow(dot(reflect_vector(n, l), v), shininess);
+    return specular_gate(dot(n, l)) * specular_power(dot(reflect_vector(n, l), v), shininess);
 }
 
 vec3 contribution_phong(Light light, Incident incident, Surface s, Material m) {

@@ -12,6 +12,10 @@
 // Each model file defines contribution_<model>(light, incident, surface, material) -> rgb,
 // one light's att * spot * (a_m a_l + diffuse + specular) (SPEC.md section 2).
 
+// The highlight's power (phong, blinn_phong), defined by the dispatch (safe_pow); GLSL needs a
+// declaration before a call.
+float specular_power(float x, float n);
+
 // Lambert's cosine law.
 float diffuse_lambert(float n_dot_l) {
     return max(n_dot_l, 0.0);

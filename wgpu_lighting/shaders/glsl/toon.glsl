@@ -12,11 +12,12 @@ vec3 toon_band(float intensity) {
     return toon.bands[last].colour;
 }
 
-// The position's w tells the kind: w = 0 is a direction, else a position (L = N at d = 0).
+// A directional light's position is the direction towards it; a point or spot light's is where
+// it is (L = N at d = 0).
 float toon_intensity(Surface s) {
     Light light = lights.items[lights.toon_light];
     vec3 l_view = normalize_or_zero(light.position.xyz);
-    if (light.position.w != 0.0) {
+    if (light.kind != LIGHT_DIRECTIONAL) {
         l_view = towards_light(light.position.xyz, s).l_view;
     }
     return dot(l_view, s.n_view);

@@ -9,6 +9,9 @@
 #define MODEL_PHONG 1u
 #define MODEL_BLINN_PHONG 2u
 #define MODEL_TOON 3u
+#define LIGHT_DIRECTIONAL 0u
+#define LIGHT_POINT 1u
+#define LIGHT_SPOT 2u
 
 struct Material {
     vec3 emission;

@@ -2,20 +2,7 @@
 // it with the per-pixel vertex stage, so it holds exactly the pixels fs_per_pixel shades).
 // The shading is the forward path's: make_surface and shade_surface on the same P and N.
 
-// Written by wgpu_lighting/layout.py's DEFERRED declaration (tests/gpu/test_deferred.py checks it).
-struct Deferred {
-    background: vec4<f32>,  // @0 written where the G-buffer holds no object
-    width: u32,  // @16 the image size in pixels
-    height: u32,  // @20
-    light_count: u32,  // @24 lights in light_list (the many-light storage buffer)
-    tiles_x: u32,  // @28 tiles per row (tiled path)
-    tile_capacity: u32,  // @32 entries reserved per tile in tile_lights (= light_count)
-    _pad0: u32,  // @36
-    _pad1: u32,  // @40
-    _pad2: u32,  // @44
-}
-
-// group 2: the G-buffer and what the pass writes
+// group 2: the G-buffer and what the pass writes (the Deferred struct is types.wgsl's)
 @group(2) @binding(0) var gbuffer_position: texture_2d<f32>;  // xyz = P (view), w = object index + 1; 0: empty
 @group(2) @binding(1) var gbuffer_normal: texture_2d<f32>;    // xyz = N (unit), w = +1 front, -1 back
 @group(2) @binding(2) var<storage, read> materials: array<Material>;  // [2 i] front, [2 i + 1] back of object i
@@ -44,7 +31,7 @@ fn inside_image(pixel: vec2<u32>) -> bool {
     return pixel.x < deferred.width && pixel.y < deferred.height;
 }
 
-@compute @workgroup_size(16, 16)
+@compute @workgroup_size(TILE_SIZE, TILE_SIZE)
 fn cs_deferred(@builtin(global_invocation_id) id: vec3<u32>) {
     if (inside_image(id.xy)) {
         light_span = LightSpan(0u, deferred.light_count, false);
@@ -52,7 +39,7 @@ fn cs_deferred(@builtin(global_invocation_id) id: vec3<u32>) {
     }
 }
 
-@compute @workgroup_size(16, 16)
+@compute @workgroup_size(TILE_SIZE, TILE_SIZE)
 fn cs_deferred_float(@builtin(global_invocation_id) id: vec3<u32>) {
     if (inside_image(id.xy)) {
         light_span = LightSpan(0u, deferred.light_count, false);

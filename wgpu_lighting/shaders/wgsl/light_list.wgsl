@@ -12,11 +12,12 @@
 @group(3) @binding(1) var<storage, read> light_bounds: array<vec4<f32>>;
 
 // The kind dispatch a mixed list needs: the same <kind>_light functions the forward loops call.
+// layout.py packs no other kind; WGSL wants a default, so it shares the point light's case.
 fn incident_light(light: Light, s: Surface) -> Incident {
     switch light.kind {
-        case 0u: { return directional_light(light, s); }
-        case 2u: { return spot_light(light, s); }
-        default: { return point_light(light, s); }
+        case LIGHT_DIRECTIONAL: { return directional_light(light, s); }
+        case LIGHT_POINT, default: { return point_light(light, s); }
+        case LIGHT_SPOT: { return spot_light(light, s); }
     }
 }
 

@@ -1,13 +1,13 @@
-// tiled.wgsl: tiled light culling (one workgroup per 16x16-pixel tile), then shading that
+// tiled.wgsl: tiled light culling (one workgroup per tile of TILE_SIZE x TILE_SIZE pixels,
+// TILE_SIZE from types.wgsl, the value light_paths.py counts tiles with), then shading that
 // visits only its tile's lights. A light is listed for a tile when the bounding sphere of its
-// reach (light_bounds: where it can add more than epsilon, many_lights.light_bounds) meets
+// reach (light_bounds: where it can add more than epsilon, light_paths.light_bounds) meets
 // the view-space box around the tile's part of the view volume between the nearest and the
 // farthest depth its G-buffer pixels hold. Every step widens, never narrows: the test is
 // conservative, so with epsilon 0 (unbounded spheres) the tile lists every light.
 
-const TILE_SIZE: u32 = 16u;        // = the workgroup's width and height; many_lights.TILE_SIZE
-const CULL_BATCH: u32 = 4096u;     // lights tested per round, one bit each in hit_mask
-const MASK_WORDS: u32 = 128u;      // CULL_BATCH / 32
+const CULL_BATCH: u32 = 4096u;  // lights tested per round, one bit each in hit_mask
+const MASK_WORDS: u32 = CULL_BATCH / 32u;
 
 // Depths (-z_view > 0) as bits: positive floats order as their bit patterns do.
 var<workgroup> depth_near_bits: atomic<u32>;

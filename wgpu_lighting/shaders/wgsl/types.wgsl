@@ -1,6 +1,6 @@
-// types.wgsl: every struct the shaders share with the CPU.
-// GENERATED from wgpu_lighting/layout.py - do not edit; regenerate with
-//     python -m wgpu_lighting.layout
+// types.wgsl: every struct and constant the shaders share with the CPU.
+// GENERATED from wgpu_lighting/shading/layout.py - do not edit; regenerate with
+//     python -m wgpu_lighting.shading.layout
 // tests/unit/test_layout.py fails when this file and the declaration differ.
 // The @N comments are byte offsets; the same bytes serve the GLSL std140 blocks.
 
@@ -10,6 +10,11 @@ const MODEL_LAMBERT: u32 = 0u;
 const MODEL_PHONG: u32 = 1u;
 const MODEL_BLINN_PHONG: u32 = 2u;
 const MODEL_TOON: u32 = 3u;
+const LIGHT_DIRECTIONAL: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const TILE_SIZE: u32 = 16u;  // pixels per tile side; the compute passes run a workgroup per tile
+const VERTEX_CHECK_WORKGROUP_SIZE: u32 = 64u;  // cs_vertex_values, a vertex each
 
 // glMaterial: the colours one side of a surface reflects.
 struct Material {
@@ -31,7 +36,7 @@ struct Light {
     attenuation: vec3<f32>,  // @32 k0, k1, k2
     spot_exponent: f32,  // @44
     ambient: vec3<f32>,  // @48 a_l
-    kind: u32,  // @60 index in LIGHT_KINDS: 0 directional, 1 point, 2 spot
+    kind: u32,  // @60 LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT (the index in LIGHT_KINDS)
     diffuse: vec3<f32>,  // @64 d_l
     _pad0: f32,  // @76
     specular: vec3<f32>,  // @80 s_l
@@ -82,4 +87,17 @@ struct Object {
     object_index: u32,  // @244 the object's index in scene.objects (G-buffer)
     _pad0: u32,  // @248
     _pad1: u32,  // @252
+}
+
+// Per frame, the compute passes of the deferred and tiled paths (backends/wgpu/light_paths.py).
+struct Deferred {
+    background: vec4<f32>,  // @0 written where the G-buffer holds no object
+    width: u32,  // @16 the image size in pixels
+    height: u32,  // @20
+    light_count: u32,  // @24 lights in light_list (the many-light storage buffer)
+    tiles_x: u32,  // @28 tiles per row (tiled path)
+    tile_capacity: u32,  // @32 entries reserved per tile in tile_lights (= light_count)
+    _pad0: u32,  // @36
+    _pad1: u32,  // @40
+    _pad2: u32,  // @44
 }

@@ -6,7 +6,7 @@
 // Two values a vertex: [2 i] front, [2 i + 1] back (= front for one-sided lighting).
 @group(2) @binding(1) var<storage, read_write> vertex_values: array<vec4<f32>>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(VERTEX_CHECK_WORKGROUP_SIZE)
 fn cs_vertex_values(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     if (i >= arrayLength(&vertex_data) / 6u) {
