@@ -1,6 +1,6 @@
 """Benchmark of the WebGPU renderer: start-up split, steady frames, specialised vs all-features.
 
-Run: .venv/bin/python benchmarks/bench_renderer.py [--frames N] [--processes N]
+Run: .venv/bin/python benchmarks/renderer_costs.py [--frames N] [--processes N]
 Prints medians; docs/renderer.md holds the figures of one run. The machine is shared, so every
 comparison alternates its two sides in one run: start-up in fresh processes (with and without
 device.preparse_ffi_types, WGPU_LIGHTING_NO_PREPARSE=1), steady frames in rounds (with and

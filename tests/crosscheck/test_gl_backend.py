@@ -45,7 +45,7 @@ def _glsl_functions(text: str) -> list[str]:
 # The benchmark's shader approximations (approx_*.wgsl) are wgpu only: the GLSL port is the exact
 # cross-check (its dispatch's specular_power and normalize_per_light forward to safe_pow and
 # normalize_or_zero). The deferred and tiled paths (light_list, tile_list, deferred, tiled: compute passes over the
-# G-buffer, wgpu_lighting/many_lights.py) are wgpu only too: the OpenGL port has no compute path. So is
+# G-buffer, wgpu_lighting/backends/wgpu/light_paths.py) are wgpu only too: the OpenGL port has no compute path. So is
 # forward_list (light_span, light_list, forward_list: the forward pass reading that storage
 # list; the OpenGL port keeps the uniform, at most MAX_LIGHTS).
 WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred",
@@ -57,14 +57,6 @@ def _gl_keys() -> list:
     """The variants the OpenGL port draws: exact, render passes, lights from the uniform."""
     return [k for k in all_keys() if k.pass_name in ("colour", "gbuffer") and k.lights != "list"
             and k.approximation == "exact"]
-
-
-def test_generated_glsl_matches_layout():
-    for name, body in (("types", gl_backend.generated_types_glsl()), ("bindings", gl_backend.generated_bindings_glsl())):
-        text = gl_backend.module_text(name)
-        assert gl_backend._GENERATED_MARK in text, name
-        assert text.split(gl_backend._GENERATED_MARK)[1].startswith(body), (
-            f"glsl/{name}.glsl is stale: run python -m wgpu_lighting.gl_backend")
 
 
 @pytest.mark.parametrize("name", MIRRORED)

@@ -18,7 +18,7 @@ from wgpu_lighting.shading import layout
 VARIANT_COUNT = 180
 """4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
 colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer; and 14
-compute variants over the G-buffer (wgpu_lighting/many_lights.py): deferred for 4 models x 2
+compute variants over the G-buffer (wgpu_lighting/backends/wgpu/light_paths.py): deferred for 4 models x 2
 sidednesses, tiled for the 3 lit models x 2 (toon has no light list to tile). Their light
 kinds are data in a storage list, so they do not multiply by the kind sets; tested in
 tests/gpu/test_deferred.py and tests/gpu/test_tiled.py. Plus 12 forward_list variants (168 -> 180): the

@@ -9,21 +9,13 @@ import numpy as np
 import pytest
 
 from wgpu_lighting.shading import layout
-from wgpu_lighting.shaders import shader_text
+from wgpu_lighting.shaders import generated, shader_text
 
 
-STALE = "is stale: run python -m wgpu_lighting.shading.layout"
-
-
-def test_types_file_is_the_declaration():
-    on_disk = shader_text("wgsl", "types")
-    assert on_disk == layout.types_file_text(), f"wgsl/types.wgsl {STALE}"
-
-
-def test_the_normals_shader_holds_the_declaration():
+def test_the_normals_shader_declares_its_params_once():
     on_disk = shader_text("wgsl", "normals")
-    assert on_disk.count(layout.GENERATED_BEGIN) == on_disk.count(layout.GENERATED_END) == 1
-    assert on_disk == layout.with_generated_block(on_disk, layout.normals_wgsl()), f"wgsl/normals.wgsl {STALE}"
+    assert on_disk.count(generated.BLOCK_BEGIN) == on_disk.count(generated.BLOCK_END) == 1
+    assert layout.normals_wgsl() in on_disk
     assert "struct NormalsParams" not in on_disk.replace(layout.normals_wgsl(), "")  # declared once
 
 

@@ -1,13 +1,13 @@
 """The OpenGL cross-check renderer: the same scenes through moderngl on a headless EGL context.
 
-It draws what :class:`wgpu_lighting.renderer.Renderer` draws, from the same inputs, so that a
+It draws what :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` draws, from the same inputs, so that a
 difference between the two images is a difference between the APIs (or a bug in one port):
 
-- the same meshes (:func:`wgpu_lighting.geometry.resolve_mesh`) and the same interleaved
+- the same meshes (:func:`wgpu_lighting.scene.meshes.resolve_mesh`) and the same interleaved
   float32 vertex buffer (local position, local normal);
-- the same float64 matrices and lights (:mod:`wgpu_lighting.transforms`), except the
+- the same float64 matrices and lights (:mod:`wgpu_lighting.shading.transforms`), except the
   projection, built for OpenGL's clip depth [-1, 1] (``depth="negative_one_to_one"``);
-- the same uniform bytes (:mod:`wgpu_lighting.layout`): the std140 blocks in ``glsl/bindings.glsl``
+- the same uniform bytes (:mod:`wgpu_lighting.shading.layout`): the std140 blocks in ``glsl/bindings.glsl``
   are generated from the declaration that generates ``wgsl/types.wgsl``;
 - the same shader structure: ``glsl/`` mirrors ``wgsl/`` file by file (same stems, same
   function names, the same bodies up to syntax: tests/crosscheck/test_twins.py), joined per
@@ -60,49 +60,6 @@ class Timing:
     gpu_ms: float | None = None
 
 
-# The GLSL names of the WGSL bindings: ``object`` became ``object_`` (not reserved in GLSL; kept distinct for clarity).
-_INSTANCE = {"frame": "frame", "lights": "lights", "toon": "toon", "object": "object_"}
-_GENERATED_MARK = "// ---- generated from wgpu_lighting/layout.py below this line: do not edit ----\n"
-
-
-# --- the GLSL source ----------------------------------------------------------------------------
-
-def generated_types_glsl() -> str:
-    """What ``glsl/types.glsl`` holds below its header: constants and the nested structs."""
-    consts = (f"#define MAX_LIGHTS {layout.MAX_LIGHTS}\n"
-              f"#define MAX_TOON_BANDS {layout.MAX_TOON_BANDS}\n"
-              + "".join(f"#define {name} {code}u\n" for name, code in layout.SHADER_CODES.items()))
-    nested = [s for s in layout.STRUCTS if s not in {b[2] for b in layout.BINDINGS}]
-    return consts + "\n" + "\n".join(s.glsl() for s in nested)
-
-
-def generated_bindings_glsl() -> str:
-    """What ``glsl/bindings.glsl`` holds below its header: one std140 block per WGSL binding."""
-    return "\n".join(struct.glsl_block(_INSTANCE[name]) for _, _, struct, name in layout.BINDINGS)
-
-
-def write_generated(folder: str | Path | None = None) -> list[Path]:
-    """Rewrite the generated part of types.glsl and bindings.glsl (after a layout change)."""
-    folder = Path(folder) if folder is not None else source_folder("glsl")
-    written = []
-    for name, body in (("types", generated_types_glsl()), ("bindings", generated_bindings_glsl())):
-        path = folder / f"{name}.glsl"
-        header = path.read_text(encoding="utf-8").split(_GENERATED_MARK)[0]
-        if name == "bindings":
-            body = body + "\n" + _VERTEX_INPUT
-        path.write_text(header + _GENERATED_MARK + body, encoding="utf-8")
-        written.append(path)
-    return written
-
-
-_VERTEX_INPUT = """#ifdef VERTEX_STAGE
-// The vertex buffer: interleaved local-space position and normal (24 bytes a vertex).
-layout(location = 0) in vec3 p_local;
-layout(location = 1) in vec3 n_local;
-#endif
-"""
-
-
 def module_text(name: str) -> str:
     """One GLSL file of the shaders' ``glsl/``."""
     return shader_text("glsl", name)
@@ -135,7 +92,7 @@ def stage_source(key: ShaderKey, stage: str, overrides: Mapping[str, str] | None
 
 @dataclass(frozen=True)
 class GLGBuffer:
-    """The fields of :class:`wgpu_lighting.renderer.GBuffer` (same meaning, top row first), plus
+    """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row first), plus
     ``triangle``: the triangle's index in its object's mesh (-1 where not covered), from
     gl_PrimitiveID, which the per-vertex reference needs."""
 
@@ -399,8 +356,3 @@ class GLRenderer:
                          facing=normal_facing[..., 3] > 0.0, covered=covered,
                          object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
                          triangle=np.where(covered, triangle[..., 0].astype(np.int64) - 1, -1))
-
-
-if __name__ == "__main__":  # pragma: no cover - regenerate the generated GLSL after a layout change
-    for path in write_generated():
-        print(f"wrote {path}")

@@ -37,7 +37,7 @@ relative to the folder it writes into (when the two share more than the filesyst
 Renderers therefore need no base directory: ``geometry.resolve_mesh(obj, None)`` works on a
 loaded scene. :func:`loads_scene` resolves against ``base_dir`` when one is given and keeps paths
 as written otherwise; :func:`dumps_scene` writes paths as stored unless given ``base_dir``.
-A scene that holds an in-memory :class:`~wgpu_lighting.mesh.Mesh` cannot be written.
+A scene that holds an in-memory :class:`~wgpu_lighting.geometry.mesh.Mesh` cannot be written.
 
 Writing: tomli_w formats every key and value (so strings are escaped and floats written with
 repr precision, which reads back to the same float), but the layout is this module's: tomli_w
@@ -242,7 +242,7 @@ def dumps_scene(scene: Scene, base_dir: PathLike | None = None) -> str:
     doc = scene_to_dict(scene, base_dir)
     text = "# A wgpu-lighting scene; the keys are described in docs/scene-files.md.\n" + _emit_document(doc)
     if tomllib.loads(text) != doc:  # pragma: no cover - a writer bug, never a user error
-        raise AssertionError("sceneio wrote TOML that does not read back as the scene")
+        raise AssertionError("scene.files wrote TOML that does not read back as the scene")
     return text
 
 

@@ -369,7 +369,7 @@ def _multi_object() -> Scene:
 
 # ---------------------------------------------------------------------------------------------
 # The lecture gallery's base scenes (tag ``gallery``): one per figure that no scene above shows.
-# wgpu_lighting.gallery derives each figure's series from its base (a term zeroed, a light
+# wgpu_lighting.apps.gallery.figures derives each figure's series from its base (a term zeroed, a light
 # turned, an exponent changed), so every panel starts from a scene defined here.
 
 TEAPOT = BuiltinMesh.of("teapot")
@@ -509,7 +509,7 @@ def _toon_bands_teapot() -> Scene:
 
 # ---------------------------------------------------------------------------------------------
 # The hard cases (tag ``hard-case``, SPEC.md section 8): inputs where the naive formula gives
-# NaN, Inf or a wrong colour. wgpu_lighting.hardcases states, per case, what goes wrong naively,
+# NaN, Inf or a wrong colour. wgpu_lighting.verify.hardcases states, per case, what goes wrong naively,
 # what guards it and the error bound every backend is held to; some cases derive a value the
 # registry's rules keep out of a stored scene (shininess 0 or 10000) from the scene here.
 #

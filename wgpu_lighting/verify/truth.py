@@ -2,13 +2,13 @@
 
 The benchmark judges every rendering against an image that no mesh made. For a sphere or a
 torus the surface is known in closed form, so each pixel's ray is cast in float64 and its
-exact view-space position and normal are lit by :func:`wgpu_lighting.reference.shade`. What is
+exact view-space position and normal are lit by :func:`wgpu_lighting.shading.reference.shade`. What is
 left in the error of a rendering is then what its choices cost: the tessellation, the
 evaluation frequency, float32, the 8-bit target.
 
 Rays go through the same camera matrices as the renderer: the pixel centre (column + 0.5,
 row + 0.5), top row first, is taken to normalised device coordinates (x right, y up), and the
-inverse of :func:`~wgpu_lighting.transforms.clip_from_view` with WebGPU's ``zero_to_one`` depth
+inverse of :func:`~wgpu_lighting.shading.transforms.clip_from_view` with WebGPU's ``zero_to_one`` depth
 maps it to view space on the near plane (NDC z = 0) and the far plane (z = 1). The ray starts
 on the near plane and runs towards the far one: for a perspective camera that is the ray from
 the eye, and what lies before the near plane is clipped, as the rasterizer clips it.

@@ -1,7 +1,7 @@
 """Speed against error of the many-light paths as the light count grows
 (``wgpu-lighting bench-lights``).
 
-For each light count, :func:`~wgpu_lighting.many_lights.many_lights` (seeded) is drawn by the
+For each light count, :func:`~wgpu_lighting.backends.wgpu.light_paths.many_lights` (seeded) is drawn by the
 forward path (counts up to MAX_LIGHTS: the Lights uniform holds no more), the forward_list path
 (the same render pass with the lights from the storage list: every count), the deferred path
 (every light at every pixel: the exact all-lights result) and the tiled path at several epsilons.

@@ -1,11 +1,11 @@
 """Speed against error: what each lighting choice costs and how wrong it is (issue #7).
 
-Every point of the sweep renders one scene through :class:`~wgpu_lighting.renderer.Renderer`
+Every point of the sweep renders one scene through :class:`~wgpu_lighting.backends.wgpu.renderer.Renderer`
 and measures two things:
 
 - cost: the median GPU time of the render pass (timestamp queries, ``Renderer.last_timing``)
   and the median wall time of a whole frame with readback, over enough frames after warm-up;
-- error: against a truth no tessellation made (:mod:`wgpu_lighting.truth`: the analytic
+- error: against a truth no tessellation made (:mod:`wgpu_lighting.verify.truth`: the analytic
   sphere and torus ray cast in float64; the teapot's per-pixel reference on a very fine mesh),
   on the pixels covered in both images: RMSE, largest error, PSNR, mean FLIP and the share of
   pixels more than 1/255 off. Silhouette disagreement is counted apart (``coverage_mismatch``).
@@ -13,7 +13,7 @@ and measures two things:
 The axes (:data:`AXES`): evaluation frequency, tessellation (about 100 to 1M triangles),
 reflection model, lights (directional, point, spot, all three), resolution (256 to 2048),
 MSAA (1, 4), shader variant (specialised or the all-features baseline) and shader
-approximation (:data:`wgpu_lighting.variants.APPROXIMATIONS`). The full product is far too large for two
+approximation (:data:`wgpu_lighting.shaders.variants.APPROXIMATIONS`). The full product is far too large for two
 CPU cores, so :func:`plan` sweeps frequency x tessellation on every scene (the grid that
 matters) and every other axis one at a time around a base point (:data:`BASE`), always under
 both frequencies. ``quick`` is a tiny subset for tests and smoke runs.

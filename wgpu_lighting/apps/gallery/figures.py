@@ -2,16 +2,16 @@
 
 :data:`FIGURES` is the one list of figures, in the lecture's order. A :class:`Figure` is a
 series of :class:`Panel` s; each panel starts from a scene of the registry
-(:mod:`wgpu_lighting.scenes`) and may change one thing in it (a term zeroed, the light turned,
+(:mod:`wgpu_lighting.scene.library`) and may change one thing in it (a term zeroed, the light turned,
 an exponent raised), which its label says. :func:`run_gallery` puts every panel through the
-cross-check (:func:`wgpu_lighting.crosscheck.crosscheck`: wgpu on lavapipe against moderngl on
+cross-check (:func:`wgpu_lighting.verify.crosscheck.crosscheck`: wgpu on lavapipe against moderngl on
 llvmpipe, each also against the float64 reference on its own pixels) and writes into one folder:
 
 - ``images/<figure>/<panel>-wgpu.png``, ``-moderngl.png`` and ``-diff.png`` (the difference
   magnified: 1/255 is already red, 8/255 white, cyan where only one API covers a pixel);
 - ``report.json``: the figures, their panels, metrics, PASS or FAIL and the WGSL and GLSL of
   the functions each figure is about;
-- ``index.html``: the same data as a page that opens from disk (:mod:`wgpu_lighting.gallery_page`).
+- ``index.html``: the same data as a page that opens from disk (:mod:`wgpu_lighting.apps.gallery.page`).
 
 The page and the JSON are made from one dictionary (:func:`run_gallery` returns it), so they
 cannot disagree. :func:`write_readme_images` renders a few of the figures into the small
@@ -361,7 +361,7 @@ def function_source(name: str, language: str) -> tuple[str, str] | None:
 
 
 _NO_GLSL = {
-    "vertex_pass": "No GLSL counterpart: this compute pass (wgpu_lighting/gpu_normals.py) averages normals on the GPU "
+    "vertex_pass": "No GLSL counterpart: this compute pass (wgpu_lighting/backends/wgpu/gpu_normals.py) averages normals on the GPU "
                    "for wgpu only. Both backends draw these images with the same averaged normals from "
                    "geometry.vertex_normals on the CPU, which follows the same rules.",
 }

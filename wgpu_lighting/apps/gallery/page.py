@@ -1,5 +1,5 @@
 """The gallery's HTML page and report.json, both written from the dictionary
-:func:`wgpu_lighting.gallery.run_gallery` builds.
+:func:`wgpu_lighting.apps.gallery.figures.run_gallery` builds.
 
 The page opens straight from disk: relative image paths, inline CSS, no JavaScript. Every number
 it shows also sits in a ``data-value`` attribute with the exact value of report.json, and every

@@ -1,9 +1,9 @@
 // bindings.glsl: the uniform blocks (WGSL's @group/@binding variables) and the vertex input.
-// GLSL 330 cannot name a binding point in the shader (that is GLSL 420), so gl_backend.py binds
+// GLSL 330 cannot name a binding point in the shader (that is GLSL 420), so backends/gl.py binds
 // FrameBlock, LightsBlock, ToonBlock, ObjectBlock to points 0-3 from the API, in
 // layout.BINDINGS order. WGSL's per-object dynamic offset is glBindBufferRange on ObjectBlock.
-// The instance names are WGSL's variable names, except object -> object_ (layout.glsl_std140).
-// ---- generated from wgpu_lighting/layout.py below this line: do not edit ----
+// The instance names are WGSL's variable names, except object -> object_ (layout.GLSL_INSTANCE_NAMES).
+// ---- generated from wgpu_lighting/shading/layout.py below this line: do not edit ----
 layout(std140) uniform FrameBlock {
     mat4 clip_from_view;
     vec3 global_ambient;

@@ -1,7 +1,7 @@
 // pixel_varying.glsl: the vertex stage of per-pixel shading, shared by the G-buffer pass so
 // both rasterize the same pixels with the same interpolated values.
 // WGSL passes a struct from stage to stage; GLSL's counterpart is an interface block, declared
-// "out" in the vertex stage and "in" in the fragment stage (gl_backend.py compiles each stage
+// "out" in the vertex stage and "in" in the fragment stage (backends/gl.py compiles each stage
 // with VERTEX_STAGE or FRAGMENT_STAGE defined).
 
 #ifdef VERTEX_STAGE

@@ -10,7 +10,7 @@
 //                (WebGPU: [0, 1]); layout.pack_frame builds the projection for the API
 //   NDC          clip.xyz / clip.w
 //   framebuffer  pixels, origin at the BOTTOM left, +y up (WebGPU: top left, +y down), so
-//                gl_backend.py flips rows on readback; pixel centres at half-integers in both
+//                backends/gl.py flips rows on readback; pixel centres at half-integers in both
 //
 // Winding: counter-clockwise triangles as seen by the camera are front faces. A mirroring
 // view_from_local (det < 0) reverses the winding, so object_.mirrored flips the rasterizer's

@@ -1,5 +1,5 @@
 // bindings.wgsl: every @group/@binding and the vertex input, grouped by update rate.
-// The structs are in types.wgsl (generated from wgpu_lighting/layout.py).
+// The structs are in types.wgsl (generated from wgpu_lighting/shading/layout.py).
 
 // group 0: per frame (written when the camera, the lights or the lighting options change)
 @group(0) @binding(0) var<uniform> frame: Frame;

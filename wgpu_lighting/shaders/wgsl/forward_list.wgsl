@@ -5,7 +5,7 @@
 // dispatch's sum_lights forwards here, which spans the whole list (in list order: sorted by
 // kind, as the uniform, so the sum is the forward path's).
 
-// group 2: x = the number of lights in light_list (wgpu_lighting/many_lights.py writes it)
+// group 2: x = the number of lights in light_list (wgpu_lighting/backends/wgpu/light_paths.py writes it)
 @group(2) @binding(0) var<uniform> forward_light_count: vec4<u32>;
 
 fn sum_forward_listed_lights(s: Surface, m: Material) -> vec3<f32> {

@@ -6,7 +6,7 @@
 // stage may read them too (forward_list per_vertex); light_span_index, which maps the span to a
 // list index, is tile_list.wgsl's (through the read_write tile lists) or forward_list.wgsl's.
 
-// group 3: the many-light lists (wgpu_lighting/many_lights.py)
+// group 3: the many-light lists (wgpu_lighting/backends/wgpu/light_paths.py)
 @group(3) @binding(0) var<storage, read> light_list: array<Light>;
 // view-space bounding sphere of each light's reach: xyz = centre, w = radius (< 0: unbounded)
 @group(3) @binding(1) var<storage, read> light_bounds: array<vec4<f32>>;
