@@ -20,8 +20,8 @@ import sys
 import time
 
 T0 = time.perf_counter()
-import wgpu  # noqa: E402
 import numpy as np  # noqa: E402
+import wgpu  # noqa: E402
 
 from wgpu_lighting.backends.wgpu import device as device_module  # noqa: E402
 from wgpu_lighting.backends.wgpu.renderer import Renderer  # noqa: E402
@@ -32,8 +32,10 @@ SIZE = (512, 512)
 
 
 def sphere_scene(segments: int, rings: int) -> Scene:
-    obj = SceneObject(BuiltinMesh.of("uv_sphere", segments=segments, rings=rings),
-                      material=Material(diffuse=(0.8, 0.2, 0.2), specular=(0.6, 0.6, 0.6), shininess=40.0))
+    obj = SceneObject(
+        BuiltinMesh.of("uv_sphere", segments=segments, rings=rings),
+        material=Material(diffuse=(0.8, 0.2, 0.2), specular=(0.6, 0.6, 0.6), shininess=40.0),
+    )
     return Scene(objects=(obj,), lights=(DirectionalLight(direction=(0.4, 0.6, 1.0)),))
 
 
@@ -55,8 +57,13 @@ def steady_samples(renderer: Renderer, scene: Scene, frames: int, **options) -> 
     for _ in range(frames):
         cpu = time.process_time()
         renderer.render(scene, SIZE, **options)
-        out.append((renderer.last_timing.wall_ms, renderer.last_timing.gpu_ms or float("nan"),
-                    (time.process_time() - cpu) * 1e3))
+        out.append(
+            (
+                renderer.last_timing.wall_ms,
+                renderer.last_timing.gpu_ms or float("nan"),
+                (time.process_time() - cpu) * 1e3,
+            )
+        )
     return out
 
 
@@ -80,7 +87,9 @@ def startup() -> dict[str, float]:
     t = time.perf_counter()
     features = [f for f in device_module.OPTIONAL_FEATURES if f in adapter.features]
     dev = adapter.request_device_sync(required_features=features, label="bench device")
-    gpu = device_module.Gpu(adapter, dev, device_module.describe(adapter), adapter.info["backend_type"], frozenset(features))
+    gpu = device_module.Gpu(
+        adapter, dev, device_module.describe(adapter), adapter.info["backend_type"], frozenset(features)
+    )
     renderer = Renderer(gpu=gpu)
     out["device"] = time.perf_counter() - t
     small = sphere_scene(128, 64)
@@ -104,8 +113,9 @@ def startup_processes(count: int) -> dict[str, dict[str, float]]:
                 env["WGPU_LIGHTING_NO_PREPARSE"] = "1"
             else:
                 env.pop("WGPU_LIGHTING_NO_PREPARSE", None)
-            done = subprocess.run([sys.executable, __file__, "--startup-only"], env=env, check=True,
-                                  capture_output=True, text=True)
+            done = subprocess.run(
+                [sys.executable, __file__, "--startup-only"], env=env, check=True, capture_output=True, text=True
+            )
             runs[name].append(json.loads(done.stdout.strip().splitlines()[-1]))
     return {name: {k: statistics.median(r[k] for r in rows) * 1e3 for k in rows[0]} for name, rows in runs.items()}
 
@@ -120,15 +130,21 @@ def main() -> None:
         print(json.dumps(startup()))
         return
 
-    print(f"python {platform.python_version()}, wgpu {wgpu.__version__}, numpy {np.__version__}, "
-          f"{platform.machine()} with {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"python {platform.python_version()}, wgpu {wgpu.__version__}, numpy {np.__version__}, "
+        f"{platform.machine()} with {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}"
+    )
     split = startup_processes(args.processes)
-    for name, text in (("before", "one cffi parse a type string (WGPU_LIGHTING_NO_PREPARSE=1)"),
-                       ("after", "preparse_ffi_types")):
+    for name, text in (
+        ("before", "one cffi parse a type string (WGPU_LIGHTING_NO_PREPARSE=1)"),
+        ("after", "preparse_ffi_types"),
+    ):
         s = split[name]
-        print(f"start-up {name:6s} ({text}), median of {args.processes} processes: import {s['import']:.0f} ms, "
-              f"adapter {s['adapter']:.0f} ms, device {s['device']:.0f} ms, pipeline {s['pipeline']:.0f} ms, "
-              f"first frame {s['first_frame']:.0f} ms, total (without import) {s['total']:.0f} ms")
+        print(
+            f"start-up {name:6s} ({text}), median of {args.processes} processes: import {s['import']:.0f} ms, "
+            f"adapter {s['adapter']:.0f} ms, device {s['device']:.0f} ms, pipeline {s['pipeline']:.0f} ms, "
+            f"first frame {s['first_frame']:.0f} ms, total (without import) {s['total']:.0f} ms"
+        )
 
     renderer = Renderer()
     print(f"adapter: {renderer.gpu.description}; features: {sorted(renderer.gpu.features)}")
@@ -141,8 +157,10 @@ def main() -> None:
             result = alternate(renderer, scene.with_lighting(frequency=frequency), args.frames)
             for cull in (False, True):
                 wall, gpu_ms, cpu = result[cull]
-                print(f"steady {SIZE[0]}x{SIZE[1]} {triangles:7d} triangles {frequency:10s} "
-                      f"{'culled' if cull else 'no cull'}: wall {wall:6.2f} ms, GPU {gpu_ms:6.2f} ms, CPU {cpu:6.2f} ms")
+                print(
+                    f"steady {SIZE[0]}x{SIZE[1]} {triangles:7d} triangles {frequency:10s} "
+                    f"{'culled' if cull else 'no cull'}: wall {wall:6.2f} ms, GPU {gpu_ms:6.2f} ms, CPU {cpu:6.2f} ms"
+                )
 
     scene = sphere_scene(128, 64)
     runs = []
@@ -154,8 +172,10 @@ def main() -> None:
     sg = statistics.median(r[0][1] for r in runs)
     gw = statistics.median(r[1][0] for r in runs)
     gg = statistics.median(r[1][1] for r in runs)
-    print(f"one directional light, blinn_phong per_pixel, 16k triangles, culled: specialised wall {sw:.2f} ms GPU {sg:.2f} ms; "
-          f"all-features wall {gw:.2f} ms GPU {gg:.2f} ms; all-features / specialised = {gw / sw:.2f} (wall), {gg / sg:.2f} (GPU)")
+    print(
+        f"one directional light, blinn_phong per_pixel, 16k triangles, culled: specialised wall {sw:.2f} ms GPU {sg:.2f} ms; "
+        f"all-features wall {gw:.2f} ms GPU {gg:.2f} ms; all-features / specialised = {gw / sw:.2f} (wall), {gg / sg:.2f} (GPU)"
+    )
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 

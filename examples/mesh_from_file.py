@@ -14,8 +14,8 @@ import trimesh
 from PIL import Image
 
 from wgpu_lighting.backends.wgpu.renderer import Renderer
-from wgpu_lighting.scene.model import Camera, Material, MeshFile, PointLight, Scene, SceneObject
 from wgpu_lighting.scene.files import load_scene, save_scene
+from wgpu_lighting.scene.model import Camera, Material, MeshFile, PointLight, Scene, SceneObject
 
 if len(sys.argv) > 1:
     mesh_path = Path(sys.argv[1])
@@ -25,8 +25,13 @@ else:
 out = sys.argv[2] if len(sys.argv) > 2 else "mesh_from_file.png"
 
 scene = Scene(
-    objects=(SceneObject(MeshFile(str(mesh_path.resolve())), normals="angle",
-                         material=Material(diffuse=(0.3, 0.8, 0.4), specular=(0.6, 0.6, 0.6), shininess=32)),),
+    objects=(
+        SceneObject(
+            MeshFile(str(mesh_path.resolve())),
+            normals="angle",
+            material=Material(diffuse=(0.3, 0.8, 0.4), specular=(0.6, 0.6, 0.6), shininess=32),
+        ),
+    ),
     lights=(PointLight(position=(3, 3, 2), attenuation=(1, 0.05, 0)),),
     camera=Camera(eye=(3.2, 1.0, 1.2)),
 )

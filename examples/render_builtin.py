@@ -1,6 +1,6 @@
 """Render a built-in scene with WebGPU (lavapipe by default) and save it as a PNG.
 
-    python examples/render_builtin.py [SCENE] [OUT.png]
+python examples/render_builtin.py [SCENE] [OUT.png]
 """
 
 import sys

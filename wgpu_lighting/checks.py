@@ -7,7 +7,8 @@ Each returns the cleaned value (a tuple of Python floats, a float, ...) or raise
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 from .errors import SceneError
 

@@ -24,7 +24,7 @@ class SceneError(LightingError, ValueError):
         self.rule = rule
         super().__init__(f"{path}: {rule}" if path else rule)
 
-    def under(self, prefix: str) -> "SceneError":
+    def under(self, prefix: str) -> SceneError:
         """The same error seen from a containing value: ``lights[2]`` + ``spot_cutoff``."""
         if not prefix:
             return self

@@ -13,8 +13,8 @@ from dataclasses import replace
 import pytest
 from PIL import Image
 
-from wgpu_lighting.apps.bench import speed_error as bench
 from wgpu_lighting.apps import cli
+from wgpu_lighting.apps.bench import speed_error as bench
 
 
 @pytest.fixture(scope="module")
@@ -84,8 +84,11 @@ def test_csv_json_and_markdown_agree(quick_run):
 
 
 def _dominates(a, b) -> bool:
-    return (bench.cost(a) <= bench.cost(b) and a["rmse_255"] <= b["rmse_255"]
-            and (bench.cost(a) < bench.cost(b) or a["rmse_255"] < b["rmse_255"]))
+    return (
+        bench.cost(a) <= bench.cost(b)
+        and a["rmse_255"] <= b["rmse_255"]
+        and (bench.cost(a) < bench.cost(b) or a["rmse_255"] < b["rmse_255"])
+    )
 
 
 def test_the_pareto_front_is_a_non_dominated_subset(quick_run):
@@ -93,15 +96,21 @@ def test_the_pareto_front_is_a_non_dominated_subset(quick_run):
     by_id = {p["id"]: p for p in report["points"]}
     for scene, front in report["pareto"].items():
         assert front and set(front) <= set(by_id)
-        group = [p for p in report["points"] if p["scene"] == scene
-                 and bench._picture(p) == bench.base_picture(scene, quick=True)]
+        group = [
+            p
+            for p in report["points"]
+            if p["scene"] == scene and bench._picture(p) == bench.base_picture(scene, quick=True)
+        ]
         assert {by_id[i]["scene"] for i in front} == {scene}
         for i in front:
             assert not any(_dominates(other, by_id[i]) for other in group), i
         for p in group:  # and it is complete: everything off the front is beaten by something on it
             if p["id"] not in front:
-                assert any(_dominates(by_id[i], p) or (bench.cost(by_id[i]), by_id[i]["rmse_255"])
-                           == (bench.cost(p), p["rmse_255"]) for i in front), p["id"]
+                assert any(
+                    _dominates(by_id[i], p)
+                    or (bench.cost(by_id[i]), by_id[i]["rmse_255"]) == (bench.cost(p), p["rmse_255"])
+                    for i in front
+                ), p["id"]
     flagged = {p["id"] for p in report["points"] if p["pareto"]}
     assert flagged == {i for front in report["pareto"].values() for i in front}
 
@@ -136,12 +145,14 @@ def test_update_doc_refuses_a_file_without_markers(tmp_path):
 
 
 def test_pareto_front_by_hand():
-    rows = [{"id": "a", "gpu_ms": 1.0, "wall_ms": 2.0, "rmse_255": 5.0},
-            {"id": "b", "gpu_ms": 2.0, "wall_ms": 3.0, "rmse_255": 5.0},   # slower, no better: off
-            {"id": "c", "gpu_ms": 2.0, "wall_ms": 3.0, "rmse_255": 1.0},
-            {"id": "d", "gpu_ms": 3.0, "wall_ms": 9.0, "rmse_255": 2.0},   # beaten by c: off
-            {"id": "e", "gpu_ms": 0.5, "wall_ms": 1.0, "rmse_255": 9.0},
-            {"id": "f", "gpu_ms": None, "wall_ms": 4.0, "rmse_255": 0.5}]  # wall time stands in
+    rows = [
+        {"id": "a", "gpu_ms": 1.0, "wall_ms": 2.0, "rmse_255": 5.0},
+        {"id": "b", "gpu_ms": 2.0, "wall_ms": 3.0, "rmse_255": 5.0},  # slower, no better: off
+        {"id": "c", "gpu_ms": 2.0, "wall_ms": 3.0, "rmse_255": 1.0},
+        {"id": "d", "gpu_ms": 3.0, "wall_ms": 9.0, "rmse_255": 2.0},  # beaten by c: off
+        {"id": "e", "gpu_ms": 0.5, "wall_ms": 1.0, "rmse_255": 9.0},
+        {"id": "f", "gpu_ms": None, "wall_ms": 4.0, "rmse_255": 0.5},
+    ]  # wall time stands in
     assert bench.pareto_front(rows) == ["e", "a", "c", "f"]
 
 
@@ -158,11 +169,13 @@ def test_the_full_plan_covers_every_axis_around_the_base_point():
     for scene in bench.SCENES:
         grid = [p for p in points if p.scene == scene and p.picture == bench.base_picture(scene)]
         assert {(p.frequency, p.tessellation) for p in grid} >= {
-            (f, t) for f in bench.FREQUENCIES for t in bench.tessellations(scene)}
+            (f, t) for f in bench.FREQUENCIES for t in bench.tessellations(scene)
+        }
     triangles = [bench.triangle_count(replace(bench.BASE, tessellation=t))[0] for t in bench.tessellations("sphere")]
     assert triangles[0] <= 120 and triangles[-1] >= 900_000
     # every point off the grid differs from the base point in one axis only (besides frequency)
     for p in base:
-        differs = [f for f in ("lights", "model", "resolution", "msaa", "variant")
-                   if getattr(p, f) != getattr(bench.BASE, f)]
+        differs = [
+            f for f in ("lights", "model", "resolution", "msaa", "variant") if getattr(p, f) != getattr(bench.BASE, f)
+        ]
         assert len(differs) <= 1, p

@@ -18,7 +18,9 @@ from wgpu_lighting.scene.library import SCENES, get_scene, scene_names
 
 def run(*args: str, cwd: str | None = None) -> subprocess.CompletedProcess:
     env = dict(os.environ, NODEVICE_SELECT="1")
-    return subprocess.run([sys.executable, "-m", "wgpu_lighting", *args], capture_output=True, text=True, timeout=120, cwd=cwd, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "wgpu_lighting", *args], capture_output=True, text=True, timeout=120, cwd=cwd, env=env
+    )
 
 
 def test_help_lists_the_commands():
@@ -84,7 +86,9 @@ def test_scene_accepts_a_toml_path_and_writes_with_output(tmp_path, capsys):
 def test_bad_scene_name_exits_2_with_a_message():
     result = run("scene", "defualt")
     assert result.returncode == 2
-    assert result.stderr.startswith("wgpu-lighting: error: unknown scene 'defualt'; did you mean default? known scenes: default, ")
+    assert result.stderr.startswith(
+        "wgpu-lighting: error: unknown scene 'defualt'; did you mean default? known scenes: default, "
+    )
     assert "Traceback" not in result.stderr and result.stdout == ""
 
 

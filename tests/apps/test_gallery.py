@@ -18,9 +18,20 @@ from wgpu_lighting.apps.gallery import figures as gallery
 from wgpu_lighting.scene.library import SCENES
 
 ISSUE_FIGURES = (
-    "components", "lambert_law", "normal_matrix", "face_vs_vertex_normals", "light_kinds", "attenuation",
-    "spot_cutoff", "spot_exponent", "shininess", "phong_vs_blinn", "per_vertex_vs_per_pixel_coarse",
-    "per_vertex_vs_per_pixel_fine", "two_sided", "toon",
+    "components",
+    "lambert_law",
+    "normal_matrix",
+    "face_vs_vertex_normals",
+    "light_kinds",
+    "attenuation",
+    "spot_cutoff",
+    "spot_exponent",
+    "shininess",
+    "phong_vs_blinn",
+    "per_vertex_vs_per_pixel_coarse",
+    "per_vertex_vs_per_pixel_fine",
+    "two_sided",
+    "toon",
 )
 """Issue #5's list: every figure of the lecture."""
 
@@ -45,8 +56,13 @@ class Page(HTMLParser):
         if tag == "body":
             self.status = a.get("data-status")
         if tag == "section" and "data-figure" in a:
-            self._figure = {"status": a["data-status"], "images": {"wgpu": [], "moderngl": [], "diff": []},
-                            "results": [], "metrics": [], "code": {}}
+            self._figure = {
+                "status": a["data-status"],
+                "images": {"wgpu": [], "moderngl": [], "diff": []},
+                "results": [],
+                "metrics": [],
+                "code": {},
+            }
             self.figures[a["data-figure"]] = self._figure
             self._metrics_table = -1
         f = self._figure
@@ -109,17 +125,29 @@ def test_the_panels_change_what_they_say():
         return next(p for p in fig.panels if p.slug == slug).build(fig.id)
 
     ambient_diffuse = built("components", "ambient-diffuse").objects[0].material
-    assert ambient_diffuse.specular == (0.0, 0.0, 0.0) and max(ambient_diffuse.ambient) > 0 and max(ambient_diffuse.diffuse) > 0
+    assert (
+        ambient_diffuse.specular == (0.0, 0.0, 0.0)
+        and max(ambient_diffuse.ambient) > 0
+        and max(ambient_diffuse.diffuse) > 0
+    )
     assert max(built("components", "diffuse-specular").objects[0].material.ambient) == 0.0
     assert built("face_vs_vertex_normals", "sphere-face").objects[0].normals == "face"
     assert built("face_vs_vertex_normals", "sphere-vertex").objects[0].normals == "uniform"
-    assert [s.lights[0].kind for s in (built("light_kinds", k) for k in ("directional", "point", "spot"))] == ["directional", "point", "spot"]
+    assert [s.lights[0].kind for s in (built("light_kinds", k) for k in ("directional", "point", "spot"))] == [
+        "directional",
+        "point",
+        "spot",
+    ]
     assert built("phong_vs_blinn", "phong-16").lighting.model == "phong"
     assert built("phong_vs_blinn", "blinn-64").objects[0].material.shininess == 64.0
     toon = built("toon", "per-vertex")
     assert (toon.lighting.model, toon.lighting.frequency) == ("toon", "per_vertex")
     one, two = built("two_sided", "one-sided"), built("two_sided", "two-sided")
-    assert not one.lighting.two_sided and two.lighting.two_sided and two.objects[0].back_material != two.objects[0].material
+    assert (
+        not one.lighting.two_sided
+        and two.lighting.two_sided
+        and two.objects[0].back_material != two.objects[0].material
+    )
     for figure_id in ("per_vertex_vs_per_pixel_coarse", "per_vertex_vs_per_pixel_fine"):
         frequencies = [p.build(figure_id).lighting.frequency for p in gallery.figure(figure_id).panels]
         assert frequencies == ["per_vertex", "per_pixel"] * 2
@@ -160,8 +188,11 @@ def test_function_source_is_the_whole_function_with_its_comment():
 
 def test_every_figure_passes_and_the_command_says_so(run):
     status, _, report, page = run
-    failing = {f["id"]: [(p["id"], p["failures"]) for p in f["panels"] if not p["passed"]]
-               for f in report["figures"] if not f["passed"]}
+    failing = {
+        f["id"]: [(p["id"], p["failures"]) for p in f["panels"] if not p["passed"]]
+        for f in report["figures"]
+        if not f["passed"]
+    }
     assert not failing
     assert report["passed"] and page.status == "PASS" and status == 0
 
@@ -216,8 +247,12 @@ def test_the_page_agrees_with_report_json(run):
         assert shown["results"] == [(p["id"], "PASS" if p["passed"] else "FAIL") for p in fig["panels"]]
         assert len(shown["metrics"]) == len(fig["panels"])
         for cells, panel in zip(shown["metrics"], fig["panels"]):
-            want = {(comparison, metric): value for comparison, values in panel["metrics"].items()
-                    for metric, value in values.items() if metric != "passed"}
+            want = {
+                (comparison, metric): value
+                for comparison, values in panel["metrics"].items()
+                for metric, value in values.items()
+                if metric != "passed"
+            }
             assert cells == want, (fig["id"], panel["id"])
             assert {"wgpu vs moderngl", "wgpu vs reference", "moderngl vs reference"} <= set(panel["metrics"])
             pair = panel["crosscheck"]["pairs"]["wgpu vs moderngl"]
@@ -226,6 +261,7 @@ def test_the_page_agrees_with_report_json(run):
 
 def test_the_metrics_are_numbers_json_can_hold(run):
     _, out, report, _ = run
+
     def refuse(constant):
         raise AssertionError(f"report.json holds {constant}, which is not JSON")
 
@@ -267,6 +303,8 @@ def test_a_failing_figure_fails_the_command(tmp_path, monkeypatch):
 def test_readme_images(tmp_path):
     written, failures = gallery.write_readme_images(tmp_path, size=64)
     assert not failures
-    assert sorted(p.name for p in written) == sorted([f"{stem}.png" for stem in gallery.README_IMAGES] + [f"{gallery.README_CROSSCHECK[0]}.png"])
+    assert sorted(p.name for p in written) == sorted(
+        [f"{stem}.png" for stem in gallery.README_IMAGES] + [f"{gallery.README_CROSSCHECK[0]}.png"]
+    )
     for path in written:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

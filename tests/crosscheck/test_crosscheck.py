@@ -6,15 +6,14 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
-import numpy as np
 import pytest
 
+from wgpu_lighting import backends
+from wgpu_lighting.errors import BackendUnavailable
+from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.scene.model import FREQUENCIES, REFLECTION_MODELS, PointLight, SpotLight
 from wgpu_lighting.verify import crosscheck as cc
 from wgpu_lighting.verify.metrics import Tolerance
-from wgpu_lighting.errors import BackendUnavailable
-from wgpu_lighting.scene.model import FREQUENCIES, REFLECTION_MODELS, PointLight, SpotLight
-from wgpu_lighting.scene.library import get_scene
-from wgpu_lighting import backends
 
 SIZE = (128, 128)
 LIGHT_KINDS = ("directional", "point", "spot")
@@ -48,8 +47,9 @@ def matrix_scene(model: str, frequency: str, kind: str, two_sided: bool):
 MATRIX = [(m, f, k, t) for m in REFLECTION_MODELS for f in FREQUENCIES for k in LIGHT_KINDS for t in (False, True)]
 
 
-@pytest.mark.parametrize("model,frequency,kind,two_sided", MATRIX,
-                         ids=[f"{m}-{f}-{k}-{'two' if t else 'one'}" for m, f, k, t in MATRIX])
+@pytest.mark.parametrize(
+    "model,frequency,kind,two_sided", MATRIX, ids=[f"{m}-{f}-{k}-{'two' if t else 'one'}" for m, f, k, t in MATRIX]
+)
 def test_wgpu_and_moderngl_agree_with_each_other_and_the_reference(model, frequency, kind, two_sided, tmp_path):
     scene = matrix_scene(model, frequency, kind, two_sided)
     assert scene.light_kinds == {kind}
@@ -88,9 +88,18 @@ def test_report_to_dict_and_files(tmp_path):
     assert data["backends"]["moderngl"]["vs_reference"]["passed"] is True
     written = cc.write_report(report, tmp_path, json_path=tmp_path / "r.json")
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == sorted(["two_sided-wgpu.png", "two_sided-moderngl.png", "two_sided-reference-on-wgpu.png",
-                            "two_sided-reference-on-moderngl.png", "two_sided-diff-wgpu-vs-reference.png",
-                            "two_sided-diff-moderngl-vs-reference.png", "two_sided-diff-wgpu-vs-moderngl.png", "r.json"])
+    assert names == sorted(
+        [
+            "two_sided-wgpu.png",
+            "two_sided-moderngl.png",
+            "two_sided-reference-on-wgpu.png",
+            "two_sided-reference-on-moderngl.png",
+            "two_sided-diff-wgpu-vs-reference.png",
+            "two_sided-diff-moderngl-vs-reference.png",
+            "two_sided-diff-wgpu-vs-moderngl.png",
+            "r.json",
+        ]
+    )
     assert json.loads(written["json"].read_text())["scene"] == "two_sided"
 
 
@@ -99,7 +108,9 @@ def test_an_unavailable_backend_is_reported_and_the_rest_still_compared(monkeypa
 
     def no_gl(name):
         if name == "moderngl":
-            raise BackendUnavailable("cannot create a headless OpenGL context; apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri")
+            raise BackendUnavailable(
+                "cannot create a headless OpenGL context; apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
+            )
         return real(name)
 
     monkeypatch.setattr(backends, "_RENDERERS", {})
@@ -145,8 +156,20 @@ def test_the_cli_compare_command(tmp_path, capsys):
     from wgpu_lighting.apps.cli import main
 
     out = tmp_path / "out"
-    status = main(["compare", "default", "--backends", "wgpu,moderngl", "--size", "64x48", "--out", str(out),
-                   "--json", str(tmp_path / "report.json")])
+    status = main(
+        [
+            "compare",
+            "default",
+            "--backends",
+            "wgpu,moderngl",
+            "--size",
+            "64x48",
+            "--out",
+            str(out),
+            "--json",
+            str(tmp_path / "report.json"),
+        ]
+    )
     printed = capsys.readouterr().out
     assert status == 0, printed
     assert "wgpu vs moderngl" in printed and "overall: PASS" in printed

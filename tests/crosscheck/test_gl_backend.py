@@ -10,17 +10,17 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wgpu_lighting.backends import gl as gl_backend
-from wgpu_lighting.shading import layout
-from wgpu_lighting.verify.metrics import assert_images_match, compare
 from wgpu_lighting.backends import get_renderer
+from wgpu_lighting.backends import gl as gl_backend
 from wgpu_lighting.errors import BackendUnavailable, RenderError
 from wgpu_lighting.geometry.mesh import Mesh
-from wgpu_lighting.scene.model import Camera, DirectionalLight, Material, Scene, SceneObject
 from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.scene.model import Camera, DirectionalLight, Material, Scene, SceneObject
+from wgpu_lighting.shaders import shader_text
 from wgpu_lighting.shaders.variants import FILE_ORDER, all_keys, iter_functions
 from wgpu_lighting.shaders.variants import module_text as wgsl_text
-from wgpu_lighting.shaders import shader_text
+from wgpu_lighting.shading import layout
+from wgpu_lighting.verify.metrics import assert_images_match, compare
 
 SIZE = (96, 80)  # not square and not a power of two: catches swapped axes and row pitch
 
@@ -37,6 +37,7 @@ def wgpu_renderer():
 
 # --- the GLSL mirrors the WGSL ------------------------------------------------------------------
 
+
 def _glsl_functions(text: str) -> list[str]:
     names = re.findall(r"^(?:[A-Za-z_][A-Za-z0-9_]*)\s+([A-Za-z_][A-Za-z0-9_]*)\s*\([^;{]*\)\s*\{", text, re.M)
     return [n for n in names if n != "main"]
@@ -48,15 +49,26 @@ def _glsl_functions(text: str) -> list[str]:
 # G-buffer, wgpu_lighting/backends/wgpu/light_paths.py) are wgpu only too: the OpenGL port has no compute path. So is
 # forward_list (light_span, light_list, forward_list: the forward pass reading that storage
 # list; the OpenGL port keeps the uniform, at most MAX_LIGHTS).
-WGPU_ONLY_FILES = ("<dispatch>", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred",
-                   "tiled")
+WGPU_ONLY_FILES = (
+    "<dispatch>",
+    "vertex_check",
+    "light_span",
+    "light_list",
+    "tile_list",
+    "forward_list",
+    "deferred",
+    "tiled",
+)
 MIRRORED = [name for name in FILE_ORDER if name not in WGPU_ONLY_FILES and not name.startswith("approx_")]
 
 
 def _gl_keys() -> list:
     """The variants the OpenGL port draws: exact, render passes, lights from the uniform."""
-    return [k for k in all_keys() if k.pass_name in ("colour", "gbuffer") and k.lights != "list"
-            and k.approximation == "exact"]
+    return [
+        k
+        for k in all_keys()
+        if k.pass_name in ("colour", "gbuffer") and k.lights != "list" and k.approximation == "exact"
+    ]
 
 
 @pytest.mark.parametrize("name", MIRRORED)
@@ -96,13 +108,16 @@ def test_compute_variants_are_refused_clearly():
         key = next(k for k in all_keys() if k.pass_name == pass_name)
         with pytest.raises(RenderError, match="no compute shaders"):
             gl_backend.stage_source(key, "vertex")
-    for key in (next(k for k in all_keys() if k.lights == "list" and k.pass_name == "colour"),
-                next(k for k in all_keys() if k.approximation != "exact")):
+    for key in (
+        next(k for k in all_keys() if k.lights == "list" and k.pass_name == "colour"),
+        next(k for k in all_keys() if k.approximation != "exact"),
+    ):
         with pytest.raises(RenderError, match="wgpu only"):
             gl_backend.stage_source(key, "vertex")
 
 
 # --- images -------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ["default", "multi_object", "two_sided", "teapot_toon", "coarse_sphere_per_vertex"])
 def test_images_match_wgpu(gl, wgpu_renderer, name, tmp_path):
@@ -127,7 +142,9 @@ def test_gbuffer_matches_wgpu(gl, wgpu_renderer):
 
 
 def test_float_output_is_unclamped_and_matches_wgpu(gl, wgpu_renderer):
-    bright = replace(get_scene("default"), lights=(DirectionalLight(direction=(0.2, 0.3, 1.0), diffuse=(3.0, 3.0, 3.0)),))
+    bright = replace(
+        get_scene("default"), lights=(DirectionalLight(direction=(0.2, 0.3, 1.0), diffuse=(3.0, 3.0, 3.0)),)
+    )
     a, b = wgpu_renderer.render_float(bright, SIZE), gl.render_float(bright, SIZE)
     assert b.dtype == np.float32 and b.max() > 1.5
     assert np.abs(a - b).max() < 1e-5 * max(1.0, float(a.max()))
@@ -155,13 +172,18 @@ def test_bad_input_is_a_clear_error(gl):
 
 # --- the API differences, one test each (docs/api-differences.md) ---------------------------------
 
+
 def _asymmetric_scene() -> Scene:
     """A small sphere in the upper left: wrong row order or a wrong projection moves it."""
-    from wgpu_lighting.scene.library import compose, scale, translate, SPHERE, RED_PLASTIC, KEY_LIGHT
+    from wgpu_lighting.scene.library import KEY_LIGHT, RED_PLASTIC, SPHERE, compose, scale, translate
 
     model = compose(translate(-0.9, 0.7, 0.0), scale(0.4, 0.4, 0.4))
-    return Scene(objects=(SceneObject(SPHERE, model=model, material=RED_PLASTIC),), lights=(KEY_LIGHT,),
-                 camera=Camera(eye=(0.0137, 0.0093, 4.0), target=(0.0137, 0.0093, 0.0)), background=(0.05, 0.05, 0.08, 1.0))
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=RED_PLASTIC),),
+        lights=(KEY_LIGHT,),
+        camera=Camera(eye=(0.0137, 0.0093, 4.0), target=(0.0137, 0.0093, 0.0)),
+        background=(0.05, 0.05, 0.08, 1.0),
+    )
 
 
 def test_row_order_opengl_reads_bottom_row_first(gl, wgpu_renderer):
@@ -199,9 +221,12 @@ def _square(y_edges: tuple[float, float]) -> Scene:
     y0, y1 = y_edges
     positions = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
     mesh = Mesh(positions, np.array([[0, 1, 2], [0, 2, 3]]), np.tile([0.0, 0.0, 1.0], (4, 1)), "square")
-    return Scene(objects=(SceneObject(mesh, material=Material(emission=(1.0, 1.0, 1.0))),), lights=(DirectionalLight(),),
-                 camera=Camera(eye=(0.0, 0.0, 2.0), projection="orthographic", ortho_height=2.0),
-                 background=(0.0, 0.0, 0.0, 1.0))
+    return Scene(
+        objects=(SceneObject(mesh, material=Material(emission=(1.0, 1.0, 1.0))),),
+        lights=(DirectionalLight(),),
+        camera=Camera(eye=(0.0, 0.0, 2.0), projection="orthographic", ortho_height=2.0),
+        background=(0.0, 0.0, 0.0, 1.0),
+    )
 
 
 def test_fill_rule_horizontal_edges_on_pixel_centres_go_to_opposite_sides(gl, wgpu_renderer):
@@ -213,8 +238,11 @@ def test_fill_rule_horizontal_edges_on_pixel_centres_go_to_opposite_sides(gl, wg
     assert np.nonzero(b.any(axis=1))[0].tolist() == [3, 4, 5]  # OpenGL the bottom one (its y is up)
     assert (a.any(axis=0) == b.any(axis=0)).all()  # vertical edges: both keep the left one
     # the harness counts such pixels as one-sided coverage, apart from colour differences
-    result = compare(a[..., None].repeat(4, 2).astype(np.uint8) * 255, b[..., None].repeat(4, 2).astype(np.uint8) * 255,
-                     background=(0, 0, 0, 0))
+    result = compare(
+        a[..., None].repeat(4, 2).astype(np.uint8) * 255,
+        b[..., None].repeat(4, 2).astype(np.uint8) * 255,
+        background=(0, 0, 0, 0),
+    )
     assert result.only_a == 3 and result.only_b == 3 and result.max_abs == 0.0
     # off the pixel centres (as every built-in scene's camera offset ensures) they agree
     off = _square((-0.37, 0.38))
@@ -277,8 +305,10 @@ def test_another_egl_user_leaves_its_context_current():
 
 # --- built-in functions: one expression in GLSL and in WGSL --------------------------------------
 
-_EVAL_VS = "#version 330 core\nvoid main() { vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);" \
-           " gl_Position = vec4(p, 0.0, 1.0); }\n"
+_EVAL_VS = (
+    "#version 330 core\nvoid main() { vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);"
+    " gl_Position = vec4(p, 0.0, 1.0); }\n"
+)
 _EVAL_FS = "#version 330 core\nuniform vec4 u;\nout vec4 result;\n{library}\nvoid main() {{ result = vec4({expr}, 0.0, 0.0, 0.0); }}\n"
 
 
@@ -297,17 +327,22 @@ def glsl_eval(gl, expr: str, a: float, b: float, library: str = "") -> float:
 def wgsl_eval(expr: str, a: float, b: float, library: str = "") -> float:
     """``expr`` of storage values u.x = a, u.y = b in a compute shader on lavapipe."""
     import wgpu
+
     from wgpu_lighting.backends.wgpu.device import open_gpu
 
     device = open_gpu().device
-    source = (f"@group(0) @binding(0) var<storage, read_write> io: array<vec4<f32>, 2>;\n{library}\n"
-              f"@compute @workgroup_size(1) fn main() {{ let u = io[0]; io[1] = vec4<f32>({expr}, 0.0, 0.0, 0.0); }}\n")
-    pipeline = device.create_compute_pipeline(layout="auto", compute={
-        "module": device.create_shader_module(code=source), "entry_point": "main"})
+    source = (
+        f"@group(0) @binding(0) var<storage, read_write> io: array<vec4<f32>, 2>;\n{library}\n"
+        f"@compute @workgroup_size(1) fn main() {{ let u = io[0]; io[1] = vec4<f32>({expr}, 0.0, 0.0, 0.0); }}\n"
+    )
+    pipeline = device.create_compute_pipeline(
+        layout="auto", compute={"module": device.create_shader_module(code=source), "entry_point": "main"}
+    )
     data = np.array([a, b, 0, 0, 0, 0, 0, 0], dtype=np.float32)
     buffer = device.create_buffer_with_data(data=data, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0),
-                                     entries=[{"binding": 0, "resource": {"buffer": buffer}}])
+    group = device.create_bind_group(
+        layout=pipeline.get_bind_group_layout(0), entries=[{"binding": 0, "resource": {"buffer": buffer}}]
+    )
     encoder = device.create_command_encoder()
     compute = encoder.begin_compute_pass()
     compute.set_pipeline(pipeline)
@@ -354,7 +389,7 @@ def test_uniform_bytes_are_the_layouts(gl):
     with gl._current():
         assert gl._frame.read() == layout.pack_frame(scene, 1.0, "negative_one_to_one")
         assert gl._lights.read() == layout.pack_lights(scene)
-        assert gl._objects.read()[:layout.OBJECT.size] == layout.pack_object(scene, scene.objects[0], 0)
+        assert gl._objects.read()[: layout.OBJECT.size] == layout.pack_object(scene, scene.objects[0], 0)
     clip = struct.unpack_from("16f", layout.pack_frame(scene, 1.0, "negative_one_to_one"))
     # column 2, row 2 of the projection: (f + n) / (n - f) for OpenGL, f / (n - f) for WebGPU
     n, f = scene.camera.near, scene.camera.far
@@ -362,6 +397,7 @@ def test_uniform_bytes_are_the_layouts(gl):
 
 
 # --- when OpenGL is missing ---------------------------------------------------------------------
+
 
 def test_missing_egl_says_what_to_install(monkeypatch):
     import moderngl

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from wgpu_lighting.apps import cli
-from wgpu_lighting.verify import hardcases
-from wgpu_lighting.shading import reference
-from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.errors import BackendUnavailable, SceneError
+from wgpu_lighting.scene import library as scenes
+from wgpu_lighting.shading import reference
+from wgpu_lighting.verify import hardcases
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "hard-cases.md"
 
@@ -59,17 +59,29 @@ def test_every_case_says_what_fails_what_guards_and_what_to_expect():
 
 def test_nan_cannot_reach_a_backend_through_the_reference_either():
     with pytest.raises(SceneError, match="p_view"):
-        reference.shade(np.array([[np.nan, 0.0, -1.0]]), np.array([[0.0, 0.0, 1.0]]), (), scenes.GOLD,
-                        scenes.get_scene("default").lighting)
+        reference.shade(
+            np.array([[np.nan, 0.0, -1.0]]),
+            np.array([[0.0, 0.0, 1.0]]),
+            (),
+            scenes.GOLD,
+            scenes.get_scene("default").lighting,
+        )
 
 
 NO_GATE = "float specular_gate(float n_dot_l) { return 1.0; }\n"
 
 
-@pytest.mark.parametrize("case, overrides, symptom", [
-    ("light_behind", {"specular": NO_GATE}, "behind_err"),
-    ("grazing", {"specular": "float specular_gate(float n_dot_l) { return n_dot_l >= 0.0 ? 1.0 : 0.0; }\n"}, "float_rel"),
-])
+@pytest.mark.parametrize(
+    "case, overrides, symptom",
+    [
+        ("light_behind", {"specular": NO_GATE}, "behind_err"),
+        (
+            "grazing",
+            {"specular": "float specular_gate(float n_dot_l) { return n_dot_l >= 0.0 ? 1.0 : 0.0; }\n"},
+            "float_rel",
+        ),
+    ],
+)
 def test_the_suite_catches_a_dropped_guard(gl, case, overrides, symptom):
     """A GLSL port with a guard removed fails its case (the NaN or the leak reaches the float output)."""
     from wgpu_lighting.backends.gl import GLRenderer
@@ -85,8 +97,21 @@ def test_the_suite_catches_a_dropped_guard(gl, case, overrides, symptom):
 
 def test_cli_prints_the_table_and_writes_json_and_markdown(tmp_path, capsys):
     json_path, md_path = tmp_path / "report.json", tmp_path / "hard.md"
-    status = cli.main(["hardcases", "--backends", "wgpu", "--case", "shininess_0", "--case", "nan_colour",
-                       "--json", str(json_path), "--markdown", str(md_path)])
+    status = cli.main(
+        [
+            "hardcases",
+            "--backends",
+            "wgpu",
+            "--case",
+            "shininess_0",
+            "--case",
+            "nan_colour",
+            "--json",
+            str(json_path),
+            "--markdown",
+            str(md_path),
+        ]
+    )
     out = capsys.readouterr().out
     assert status == 0, out
     assert "PASS  shininess_0" in out and "2/2 cases pass" in out

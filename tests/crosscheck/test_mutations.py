@@ -9,10 +9,10 @@ from dataclasses import replace
 
 import pytest
 
-from wgpu_lighting.verify import crosscheck as cc
 from wgpu_lighting.backends.gl import GLRenderer, module_text
-from wgpu_lighting.scene.model import DirectionalLight
 from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.scene.model import DirectionalLight
+from wgpu_lighting.verify import crosscheck as cc
 
 SIZE = (128, 128)
 
@@ -66,7 +66,9 @@ NO_GATE = "float specular_gate(float n_dot_l) {\n    return 1.0;\n}"
 @pytest.mark.parametrize("frequency", ["per_pixel", "per_vertex"])
 def test_a_port_without_the_specular_gate_fails(mutant, model, frequency):
     scene = replace(get_scene("default"), lights=(BACK_LIGHT,))
-    scene = replace(scene, objects=(replace(scene.objects[0], material=replace(scene.objects[0].material, shininess=4.0)),))
+    scene = replace(
+        scene, objects=(replace(scene.objects[0], material=replace(scene.objects[0].material, shininess=4.0)),)
+    )
     scene = scene.with_lighting(model=model, frequency=frequency)
     renderer = mutant(specular=replace_function("specular", "specular_gate", NO_GATE))
     report = check(scene, renderer)
@@ -116,8 +118,10 @@ def test_plain_pow_fails_where_shininess_is_zero(mutant):
 
 def test_a_swapped_spot_condition_fails(mutant):
     # WGSL select(f, t, c) ported as c ? f : t (the operand order trap): the cone turns inside out.
-    swapped = ("float spot_effect(vec3 l_view, Light light) {\n"
-               "    float cos_angle = dot(-l_view, light.spot_direction);\n"
-               "    return cos_angle >= light.cos_cutoff ? 0.0 : safe_pow(cos_angle, light.spot_exponent);\n}")
+    swapped = (
+        "float spot_effect(vec3 l_view, Light light) {\n"
+        "    float cos_angle = dot(-l_view, light.spot_direction);\n"
+        "    return cos_angle >= light.cos_cutoff ? 0.0 : safe_pow(cos_angle, light.spot_exponent);\n}"
+    )
     renderer = mutant(light_spot=replace_function("light_spot", "spot_effect", swapped))
     assert_caught_and_attributed(check(get_scene("light_spot"), renderer))

@@ -47,8 +47,21 @@ GLSL_ONLY_STATEMENTS = {
     ("gbuffer", "fs_gbuffer"): "triangle_index = vec4(float(gl_PrimitiveID + 1), 0.0, 0.0, 1.0);",
 }
 
-GLSL_KEYWORDS = {"return", "if", "else", "for", "while", "do", "switch", "case", "default", "break",
-                 "continue", "discard", "const"}
+GLSL_KEYWORDS = {
+    "return",
+    "if",
+    "else",
+    "for",
+    "while",
+    "do",
+    "switch",
+    "case",
+    "default",
+    "break",
+    "continue",
+    "discard",
+    "const",
+}
 
 # --- reading functions ---------------------------------------------------------------------------
 
@@ -66,7 +79,7 @@ def _closing(text: str, start: int, pair: str) -> int:
         depth += {pair[0]: 1, pair[1]: -1}.get(text[i], 0)
         if depth == 0:
             return i
-    raise ValueError(f"unbalanced {pair} from {text[start:start + 40]!r}")
+    raise ValueError(f"unbalanced {pair} from {text[start : start + 40]!r}")
 
 
 def wgsl_functions(text: str) -> dict[str, tuple[str, str, str]]:
@@ -76,8 +89,8 @@ def wgsl_functions(text: str) -> dict[str, tuple[str, str, str]]:
     for match in re.finditer(r"\bfn\s+(\w+)\s*\(", text):
         close = _closing(text, match.end() - 1, "()")
         brace = text.index("{", close)
-        returns = text[close + 1:brace].strip().removeprefix("->").strip()
-        found[match.group(1)] = (text[match.end():close], returns, text[brace + 1:_closing(text, brace, "{}")])
+        returns = text[close + 1 : brace].strip().removeprefix("->").strip()
+        found[match.group(1)] = (text[match.end() : close], returns, text[brace + 1 : _closing(text, brace, "{}")])
     return found
 
 
@@ -88,11 +101,12 @@ def glsl_functions(text: str) -> dict[str, tuple[str, str, str]]:
     found = {}
     for match in re.finditer(r"^(\w+)\s+(\w+)\s*\(([^;{)]*)\)\s*\{", text, re.M):
         brace = match.end() - 1
-        found[match.group(2)] = (match.group(3), match.group(1), text[brace + 1:_closing(text, brace, "{}")])
+        found[match.group(2)] = (match.group(3), match.group(1), text[brace + 1 : _closing(text, brace, "{}")])
     return found
 
 
 # --- the common form -----------------------------------------------------------------------------
+
 
 def wgsl_type(text: str) -> str:
     text = re.sub(r"\bvec([234])<f32>", r"vec\1", text)
@@ -131,8 +145,13 @@ def _select_to_conditional(toks: list[str]) -> list[str]:
     while i < len(toks):
         if toks[i] == "select" and i + 1 < len(toks) and toks[i + 1] == "(":
             (if_false, if_true, condition), close = _arguments(toks, i + 1)
-            out += _select_to_conditional(condition) + ["?"] + _select_to_conditional(if_true) + [":"] \
+            out += (
+                _select_to_conditional(condition)
+                + ["?"]
+                + _select_to_conditional(if_true)
+                + [":"]
                 + _select_to_conditional(if_false)
+            )
             i = close + 1
         else:
             out.append(toks[i])
@@ -147,11 +166,16 @@ def _wgsl_switch(toks: list[str]) -> list[str]:
         t = toks[i]
         if t == "switch" and toks[i + 1] != "(":
             brace = toks.index("{", i)
-            out += ["switch", "("] + toks[i + 1:brace] + [")"]
+            out += ["switch", "("] + toks[i + 1 : brace] + [")"]
             i = brace
             continue
-        if t == ":" and i + 1 < len(toks) and toks[i + 1] == "{" and out and (
-                "case" in out[-3:] or out[-1] == "default"):
+        if (
+            t == ":"
+            and i + 1 < len(toks)
+            and toks[i + 1] == "{"
+            and out
+            and ("case" in out[-3:] or out[-1] == "default")
+        ):
             depth, j = 0, i + 1
             while True:
                 depth += {"{": 1, "}": -1}.get(toks[j], 0)
@@ -186,8 +210,14 @@ def _glsl_declarations(toks: list[str]) -> list[str]:
     out, i = [], 0
     while i < len(toks):
         starts = not out or out[-1] in ("{", "}", ";", "(")
-        if (starts and i + 2 < len(toks) and re.fullmatch(r"\w+", toks[i]) and re.fullmatch(r"\w+", toks[i + 1])
-                and toks[i] not in GLSL_KEYWORDS and toks[i + 2] in ("=", ";")):
+        if (
+            starts
+            and i + 2 < len(toks)
+            and re.fullmatch(r"\w+", toks[i])
+            and re.fullmatch(r"\w+", toks[i + 1])
+            and toks[i] not in GLSL_KEYWORDS
+            and toks[i + 2] in ("=", ";")
+        ):
             out += ["decl", toks[i + 1]]
             i += 2
             continue
@@ -229,9 +259,9 @@ def _stage_interface(toks: list[str], parameters: str, returns: str) -> list[str
             outputs = STAGE_OUTPUTS[wgsl_type(returns)]
             if len(outputs) == 1:  # a fragment's colour
                 end = toks.index(";", i)
-                values = [toks[i + 1:end]]
+                values = [toks[i + 1 : end]]
             else:
-                assert toks[i + 1] == returns and toks[i + 2] == "(", toks[i:i + 3]
+                assert toks[i + 1] == returns and toks[i + 2] == "(", toks[i : i + 3]
                 values, close = _arguments(toks, i + 2)
                 end = close + 1
             assert len(values) == len(outputs), (returns, values)
@@ -275,12 +305,13 @@ def normal_glsl(stem: str, name: str, function: tuple[str, str, str]) -> list[st
 
 def _remove(toks: list[str], part: list[str], where: str) -> list[str]:
     for i in range(len(toks) - len(part) + 1):
-        if toks[i:i + len(part)] == part:
-            return toks[:i] + toks[i + len(part):]
+        if toks[i : i + len(part)] == part:
+            return toks[:i] + toks[i + len(part) :]
     raise AssertionError(f"{where} no longer holds its listed GLSL-only statement {' '.join(part)!r}: update the list")
 
 
 # --- the tests -----------------------------------------------------------------------------------
+
 
 def _pairs() -> list[tuple[str, str]]:
     return [(stem, name) for stem in TWINS for name in wgsl_functions(shader_text("wgsl", stem))]
@@ -308,7 +339,11 @@ def _compare_mutated(stem: str, name: str, old: str, new: str) -> bool:
 
 def test_one_changed_operator_or_swapped_select_is_a_difference():
     assert not _compare_mutated("attenuation", "attenuation", "k.y * distance", "k.y / distance")
-    assert not _compare_mutated("light_spot", "spot_effect", "safe_pow(cos_angle, light.spot_exponent) : 0.0",
-                                "0.0 : safe_pow(cos_angle, light.spot_exponent)")  # WGSL's operand order, kept
+    assert not _compare_mutated(
+        "light_spot",
+        "spot_effect",
+        "safe_pow(cos_angle, light.spot_exponent) : 0.0",
+        "0.0 : safe_pow(cos_angle, light.spot_exponent)",
+    )  # WGSL's operand order, kept
     assert not _compare_mutated("blinn_phong", "half_vector", "normalize_per_light(l + v)", "normalize_or_zero(l + v)")
     assert not _compare_mutated("per_pixel", "fs_per_pixel", "object_.front", "object_.back")

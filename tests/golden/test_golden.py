@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wgpu_lighting.verify.metrics import Tolerance, assert_images_match
 from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.verify.metrics import Tolerance, assert_images_match
 
 FOLDER = Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("golden_update", FOLDER / "update.py")
@@ -32,6 +32,13 @@ def test_scene_looks_as_committed(renderer, name, tmp_path):
     expected = np.asarray(Image.open(FOLDER / f"{name}.png").convert("RGBA"))
     image = renderer.render(get_scene(name), golden.SIZE)
     # Same adapter, same code: the images should be identical; allow one level for a Mesa update.
-    assert_images_match(image, expected, name, tmp_path, labels=("now", "committed"),
-                        tolerance=Tolerance(max_abs=1 / 255, small=0.5 / 255, max_share_above_small=0.0,
-                                            max_share_coverage_mismatch=0.0))
+    assert_images_match(
+        image,
+        expected,
+        name,
+        tmp_path,
+        labels=("now", "committed"),
+        tolerance=Tolerance(
+            max_abs=1 / 255, small=0.5 / 255, max_share_above_small=0.0, max_share_coverage_mismatch=0.0
+        ),
+    )

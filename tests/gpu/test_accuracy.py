@@ -22,12 +22,20 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wgpu_lighting.scene import library as scenes
+from wgpu_lighting.scene.meshes import resolve_mesh
+from wgpu_lighting.scene.model import (
+    REFLECTION_MODELS,
+    BuiltinMesh,
+    Camera,
+    DirectionalLight,
+    Material,
+    PointLight,
+    Scene,
+    SceneObject,
+)
 from wgpu_lighting.shading import layout, reference
 from wgpu_lighting.verify import metrics
-from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.scene.model import REFLECTION_MODELS
-from wgpu_lighting.scene.model import PointLight, SceneObject, BuiltinMesh, Camera, Material, Scene, DirectionalLight
-from wgpu_lighting.scene.meshes import resolve_mesh
 
 SIZE = (128, 96)
 FLOAT_RELATIVE = 1e-5
@@ -75,7 +83,10 @@ def check_per_vertex(renderer, scene):
             want = reference.toon_intensity(p_view, n_view, parts["lights"][0])
             assert np.abs(front[:, 0] - want).max() <= VERTEX_ABSOLUTE
             if scene.lighting.two_sided:
-                assert np.abs(back[:, 0] - reference.toon_intensity(p_view, -n_view, parts["lights"][0])).max() <= VERTEX_ABSOLUTE
+                assert (
+                    np.abs(back[:, 0] - reference.toon_intensity(p_view, -n_view, parts["lights"][0])).max()
+                    <= VERTEX_ABSOLUTE
+                )
         else:
             want_front, want_back = reference.shade_vertices(p_view, n_view, **parts)
             assert np.abs(front - want_front).max() <= VERTEX_ABSOLUTE
@@ -103,26 +114,39 @@ def test_every_model_on_hard_scenes(renderer, name, model):
 def test_far_from_the_origin(renderer):
     """An object 1e5 units out, the camera beside it: view_from_local is multiplied in float64."""
     far = 1.0e5
-    obj = SceneObject(BuiltinMesh.of("uv_sphere", segments=32, rings=16),
-                      model=((1.0, 0.0, 0.0, far), (0.0, 1.0, 0.0, far), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0)),
-                      material=Material(specular=(0.6, 0.6, 0.6), shininess=40.0))
-    scene = Scene(objects=(obj,), lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
-                  camera=Camera(eye=(far + 0.013, far + 0.021, 4.0), target=(far, far, 0.0)))
+    obj = SceneObject(
+        BuiltinMesh.of("uv_sphere", segments=32, rings=16),
+        model=((1.0, 0.0, 0.0, far), (0.0, 1.0, 0.0, far), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0)),
+        material=Material(specular=(0.6, 0.6, 0.6), shininess=40.0),
+    )
+    scene = Scene(
+        objects=(obj,),
+        lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
+        camera=Camera(eye=(far + 0.013, far + 0.021, 4.0), target=(far, far, 0.0)),
+    )
     check_per_pixel(renderer, scene)
 
 
 def test_hard_lighting_cases(renderer):
     """Shininess 0 and huge, a light on the surface (d = 0) and behind it, spot cutoff 90."""
     base = scenes.get_scene("lights_all_kinds")
-    materials = [Material(specular=(1.0, 1.0, 1.0), shininess=0.0), Material(specular=(1.0, 1.0, 1.0), shininess=2000.0)]
+    materials = [
+        Material(specular=(1.0, 1.0, 1.0), shininess=0.0),
+        Material(specular=(1.0, 1.0, 1.0), shininess=2000.0),
+    ]
     for material in materials:
         objects = tuple(replace(o, material=material) for o in base.objects)
         # x^s turns the float32 rounding of dot(N, H) (~6e-8) into s * 6e-8 relative: with
         # s = 2000 the float target can only be 1.2e-4 close (measured 8.4e-5), whatever the code.
         bound = max(FLOAT_RELATIVE, material.shininess * 6e-8)
         check_per_pixel(renderer, replace(base, objects=objects), float_relative=bound)
-    on_surface = replace(base, lights=(PointLight(position=(0.0, 0.0, 1.0), attenuation=(0.0, 0.0, 1.0)),
-                                       DirectionalLight(direction=(0.0, 0.0, -1.0))))
+    on_surface = replace(
+        base,
+        lights=(
+            PointLight(position=(0.0, 0.0, 1.0), attenuation=(0.0, 0.0, 1.0)),
+            DirectionalLight(direction=(0.0, 0.0, -1.0)),
+        ),
+    )
     # 1 / d^2 near the light: d = |light - P| cancels in float32 (relative error ~ 6e-8 |P| / d),
     # measured 9.2e-5 at the pixels next to the light; rgba8 is still within 1/255.
     check_per_pixel(renderer, on_surface, float_relative=2e-4)

@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 import wgpu
 
-from wgpu_lighting.shading import reference
+from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.errors import RenderError
 from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.shaders import variants
-from wgpu_lighting.errors import RenderError
-from wgpu_lighting.backends.wgpu.renderer import Renderer
 from wgpu_lighting.shaders.variants import APPROXIMATIONS, ShaderKey, all_keys, iter_functions, module_text
+from wgpu_lighting.shading import reference
 
 SIZE = (128, 96)
 APPROXIMATE = APPROXIMATIONS[1:]
@@ -34,8 +34,9 @@ SCENES = ("coarse_sphere_per_pixel", "lights_all_kinds", "shininess_sphere", "tw
 
 
 def with_shininess(scene, shininess):
-    return replace(scene, objects=tuple(replace(o, material=replace(o.material, shininess=shininess))
-                                        for o in scene.objects))
+    return replace(
+        scene, objects=tuple(replace(o, material=replace(o.material, shininess=shininess)) for o in scene.objects)
+    )
 
 
 def test_the_hook_the_benchmark_looks_for(renderer):
@@ -56,15 +57,22 @@ def test_the_exact_variants_hold_no_approximation_code():
         source = key.source()
         held = {a for a, f in FUNCTION.items() if f in set(iter_functions(source))}
         assert held == ({key.approximation} - {"exact"}), key.label
-        assert not any(f"wgsl/{variants._APPROXIMATION_FILE[a]}.wgsl" in source for a in set(APPROXIMATE) - held), key.label
+        assert not any(f"wgsl/{variants._APPROXIMATION_FILE[a]}.wgsl" in source for a in set(APPROXIMATE) - held), (
+            key.label
+        )
         assert (variants.F16_DIRECTIVE in source) == (key.approximation == "f16"), key.label
         if key.approximation == "f16":
             assert source.startswith(variants.F16_DIRECTIVE + "\n")
 
 
 def test_approximations_are_for_lit_colour_variants():
-    assert ShaderKey("lambert", "per_pixel", ("point",), False, approximation="schlick_specular").approximation == "exact"
-    assert ShaderKey("lambert", "per_pixel", ("point",), False, approximation="inverse_sqrt").approximation == "inverse_sqrt"
+    assert (
+        ShaderKey("lambert", "per_pixel", ("point",), False, approximation="schlick_specular").approximation == "exact"
+    )
+    assert (
+        ShaderKey("lambert", "per_pixel", ("point",), False, approximation="inverse_sqrt").approximation
+        == "inverse_sqrt"
+    )
     assert ShaderKey("toon", "per_pixel", (), False, approximation="f16").approximation == "exact"
     assert ShaderKey("none", "per_pixel", (), False, pass_name="gbuffer", approximation="f16").approximation == "exact"
     with pytest.raises(ValueError):
@@ -92,14 +100,18 @@ def test_an_approximation_is_its_own_pipeline(renderer):
 def _before_the_forwarders(key: ShaderKey) -> str:
     """The exact variant's source as it was before specular_power and normalize_per_light
     existed: the forwarders' targets called directly, the forwarders gone."""
-    lines = [line for line in key.source().splitlines()
-             if not line.startswith(("fn specular_power(", "fn normalize_per_light("))]
+    lines = [
+        line
+        for line in key.source().splitlines()
+        if not line.startswith(("fn specular_power(", "fn normalize_per_light("))
+    ]
     text = "\n".join(lines) + "\n"
     return text.replace("specular_power(", "safe_pow(").replace("normalize_per_light(", "normalize_or_zero(")
 
 
-@pytest.mark.parametrize("name", ["default", "lights_all_kinds", "sphere_phong_per_vertex", "two_sided",
-                                  "coarse_spot_per_vertex"])
+@pytest.mark.parametrize(
+    "name", ["default", "lights_all_kinds", "sphere_phong_per_vertex", "two_sided", "coarse_spot_per_vertex"]
+)
 def test_exact_is_bit_identical_to_before(renderer, name):
     scene = scenes.get_scene(name)
     default = renderer.render(scene, SIZE)
@@ -151,14 +163,21 @@ def test_schlick_differs_most_where_shininess_is_high(renderer):
     schlick = renderer.render_float(scene, SIZE, approximation="schlick_specular")
     dull = with_shininess(scene, 1.0)
     # at n = 1 Schlick's formula is x / (1 - x + x) = x: exact up to rounding
-    assert np.abs(renderer.render_float(dull, SIZE, approximation="schlick_specular")
-                  - renderer.render_float(dull, SIZE)).max() < 1e-5
+    assert (
+        np.abs(
+            renderer.render_float(dull, SIZE, approximation="schlick_specular") - renderer.render_float(dull, SIZE)
+        ).max()
+        < 1e-5
+    )
     assert np.abs(schlick - exact).max() > 0.05
 
 
 def run_compute(device, library: str, body: str, inputs: np.ndarray) -> np.ndarray:
     """``fn evaluate(v: vec4<f32>) -> vec4<f32>`` over the rows of ``inputs`` on the device."""
-    source = library + body + """
+    source = (
+        library
+        + body
+        + """
 @group(0) @binding(0) var<storage, read> unit_in: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read_write> unit_out: array<vec4<f32>>;
 @compute @workgroup_size(64)
@@ -166,16 +185,24 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x < arrayLength(&unit_in)) { unit_out[id.x] = evaluate(unit_in[id.x]); }
 }
 """
+    )
     module = device.create_shader_module(label="approximation unit test", code=source)
-    pipeline = device.create_compute_pipeline(label="approximation unit test", layout="auto",
-                                              compute={"module": module, "entry_point": "main"})
+    pipeline = device.create_compute_pipeline(
+        label="approximation unit test", layout="auto", compute={"module": module, "entry_point": "main"}
+    )
     data = np.ascontiguousarray(inputs, dtype=np.float32)
     src = device.create_buffer_with_data(label="unit inputs", data=data.tobytes(), usage=wgpu.BufferUsage.STORAGE)
-    dst = device.create_buffer(label="unit outputs", size=data.nbytes,
-                               usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-    group = device.create_bind_group(label="unit bind group", layout=pipeline.get_bind_group_layout(0), entries=[
-        {"binding": 0, "resource": {"buffer": src, "offset": 0, "size": src.size}},
-        {"binding": 1, "resource": {"buffer": dst, "offset": 0, "size": dst.size}}])
+    dst = device.create_buffer(
+        label="unit outputs", size=data.nbytes, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+    )
+    group = device.create_bind_group(
+        label="unit bind group",
+        layout=pipeline.get_bind_group_layout(0),
+        entries=[
+            {"binding": 0, "resource": {"buffer": src, "offset": 0, "size": src.size}},
+            {"binding": 1, "resource": {"buffer": dst, "offset": 0, "size": dst.size}},
+        ],
+    )
     encoder = device.create_command_encoder(label="unit test")
     compute = encoder.begin_compute_pass(label="unit test pass")
     compute.set_pipeline(pipeline)
@@ -195,9 +222,12 @@ def _power_cases() -> np.ndarray:
 
 def test_schlick_power_matches_numpy(renderer):
     cases = _power_cases()
-    got = run_compute(renderer.device, module_text("approx_schlick"),
-                      "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(schlick_power(v.x, v.y), 0.0, 0.0, 0.0); }",
-                      cases)[:, 0]
+    got = run_compute(
+        renderer.device,
+        module_text("approx_schlick"),
+        "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(schlick_power(v.x, v.y), 0.0, 0.0, 0.0); }",
+        cases,
+    )[:, 0]
     x, n = np.clip(cases[:, 0].astype(np.float64), 0.0, 1.0), cases[:, 1].astype(np.float64)
     with np.errstate(invalid="ignore"):
         want = np.where(n == 0.0, 1.0, x / (n - n * x + x))
@@ -211,9 +241,12 @@ def test_schlick_power_matches_numpy(renderer):
 
 def test_power_f16_rounds_to_half_precision(renderer):
     cases = _power_cases()
-    got = run_compute(renderer.device, variants.F16_DIRECTIVE + "\n" + module_text("approx_f16"),
-                      "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(power_f16(v.x, v.y), 0.0, 0.0, 0.0); }",
-                      cases)[:, 0]
+    got = run_compute(
+        renderer.device,
+        variants.F16_DIRECTIVE + "\n" + module_text("approx_f16"),
+        "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(power_f16(v.x, v.y), 0.0, 0.0, 0.0); }",
+        cases,
+    )[:, 0]
     x, n = np.clip(cases[:, 0], 0.0, 1.0).astype(np.float16), cases[:, 1].astype(np.float16)
     want = np.where(n == 0.0, 1.0, np.power(x.astype(np.float64), n.astype(np.float64)))
     assert np.isfinite(got).all()
@@ -225,9 +258,12 @@ def test_normalize_inverse_sqrt_matches_numpy(renderer):
     rng = np.random.default_rng(7)
     v = np.concatenate([rng.normal(size=(200, 3)) * 10.0 ** rng.uniform(-6, 6, size=(200, 1)), np.zeros((1, 3))])
     cases = np.concatenate([v, np.zeros((len(v), 1))], axis=1)
-    got = run_compute(renderer.device, module_text("approx_inverse_sqrt"),
-                      "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(normalize_inverse_sqrt(v.xyz), 0.0); }",
-                      cases)[:, :3]
+    got = run_compute(
+        renderer.device,
+        module_text("approx_inverse_sqrt"),
+        "fn evaluate(v: vec4<f32>) -> vec4<f32> { return vec4<f32>(normalize_inverse_sqrt(v.xyz), 0.0); }",
+        cases,
+    )[:, :3]
     want = reference.normalize_or_zero(cases[:, :3].astype(np.float32).astype(np.float64))
     np.testing.assert_allclose(got, want, atol=1e-6)
     assert not got[-1].any()  # the zero vector stays zero, as with normalize_or_zero

@@ -12,13 +12,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgpu_lighting.shading import reference
-from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.shaders import variants
-from wgpu_lighting.errors import RenderError
 from wgpu_lighting.backends.wgpu.light_paths import LightPaths
+from wgpu_lighting.errors import RenderError
+from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.scene.library import light_scene, many_lights
+from wgpu_lighting.shaders import variants
 from wgpu_lighting.shaders.variants import ShaderKey
+from wgpu_lighting.shading import reference
 
 SIZE = (64, 48)
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.errors import RenderError
 from wgpu_lighting.backends.wgpu.light_paths import LightPaths
+from wgpu_lighting.errors import RenderError
+from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.scene.library import many_lights
 from wgpu_lighting.scene.model import MAX_LIGHTS
 from wgpu_lighting.shaders.variants import ShaderKey
@@ -62,8 +62,11 @@ def test_forward_list_equals_uniform_forward(renderer, paths, name):
 def test_per_vertex_forward_list_variant_reuses_the_gouraud_entry_points():
     scene = scenes.get_scene("two_sided").with_lighting(frequency="per_vertex")
     key = ShaderKey.for_scene(scene, lights="list")
-    assert key.entry_points == ShaderKey.for_scene(scene).entry_points == ("vs_per_vertex_two_sided",
-                                                                           "fs_per_vertex_two_sided")
+    assert (
+        key.entry_points
+        == ShaderKey.for_scene(scene).entry_points
+        == ("vs_per_vertex_two_sided", "fs_per_vertex_two_sided")
+    )
     assert {"per_vertex_two_sided", "light_span", "light_list", "forward_list"} <= set(key.modules)
     assert not {"tile_list", "pixel_varying", "deferred"} & set(key.modules)
     source = key.source()
@@ -71,10 +74,15 @@ def test_per_vertex_forward_list_variant_reuses_the_gouraud_entry_points():
     assert source.count("fn vertex_value(") == source.count("fn sum_listed_lights(") == 1
 
 
-@pytest.mark.parametrize("scene", [scenes.get_scene(n) for n in PER_VERTEX_SCENES]
-                         + [scenes.get_scene("two_sided").with_lighting(frequency="per_vertex"),
-                            many_lights(8, seed=2).scene.with_lighting(frequency="per_vertex")],
-                         ids=PER_VERTEX_SCENES + ["two_sided_per_vertex", "many_lights_8_per_vertex"])
+@pytest.mark.parametrize(
+    "scene",
+    [scenes.get_scene(n) for n in PER_VERTEX_SCENES]
+    + [
+        scenes.get_scene("two_sided").with_lighting(frequency="per_vertex"),
+        many_lights(8, seed=2).scene.with_lighting(frequency="per_vertex"),
+    ],
+    ids=PER_VERTEX_SCENES + ["two_sided_per_vertex", "many_lights_8_per_vertex"],
+)
 def test_per_vertex_forward_list_equals_uniform_forward(renderer, paths, scene):
     assert scene.lighting.frequency == "per_vertex" and len(scene.lights) <= MAX_LIGHTS
     forward = paths.render(scene, SIZE, path="forward").astype(int)
@@ -116,8 +124,9 @@ def test_toon_forward_holds_max_lights(paths):
     lit = many_lights(9)
     for frequency in ("per_pixel", "per_vertex"):
         with pytest.raises(RenderError, match="forward path holds"):
-            paths.render(lit.scene.with_lighting(model="toon", frequency=frequency), SIZE, path="forward",
-                         lights=lit.lights)
+            paths.render(
+                lit.scene.with_lighting(model="toon", frequency=frequency), SIZE, path="forward", lights=lit.lights
+            )
     with pytest.raises(RenderError, match="forward_list"):
         paths.render(lit.scene.with_lighting(model="toon"), SIZE, path="forward_list", lights=lit.lights)
 

@@ -29,8 +29,8 @@ from hypothesis import strategies as st
 from wgpu_lighting import geometry
 from wgpu_lighting.backends.wgpu import gpu_normals
 from wgpu_lighting.backends.wgpu.device import open_gpu
-from wgpu_lighting.errors import BackendUnavailable, RenderError, SceneError
 from wgpu_lighting.backends.wgpu.gpu_normals import gpu_vertex_normals, vertex_adjacency, with_gpu_normals
+from wgpu_lighting.errors import BackendUnavailable, RenderError, SceneError
 from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.shading import layout
 
@@ -158,7 +158,9 @@ def test_matches_numpy_on_smooth_meshes(gpu, name, weighting):
 
 
 @pytest.mark.parametrize("weighting", geometry.WEIGHTINGS)
-@pytest.mark.parametrize("offset, scale", [(1e6, 1.0), (-3e4, 1e-3), (0.0, 1e-30), (0.0, 1e30), (0.0, 1e-300), (0.0, 1.5e308)])
+@pytest.mark.parametrize(
+    "offset, scale", [(1e6, 1.0), (-3e4, 1e-3), (0.0, 1e-30), (0.0, 1e30), (0.0, 1e-300), (0.0, 1.5e308)]
+)
 def test_far_tiny_and_huge_meshes(gpu, weighting, offset, scale):
     # float32 alone would lose the edges of a sphere 1e6 from the origin (ULP 0.06), flush a
     # 1e-30 one to zero and overflow the cross products of a 1e30 one; recentring, a power-of-two scale and hi + lo
@@ -194,16 +196,17 @@ def test_degenerate_triangles_contribute_nothing(gpu, weighting):
     direction = rng.normal(size=3)
     positions = np.array(
         [
-            [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0],  # 0-2 a real triangle
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],  # 0-2 a real triangle
             [0.0, 0.0, 0.0],  # 3 a copy of vertex 0's position
-            [2.0, 2.0, 2.0], [3.0, 3.0, 3.0],  # 4-5 on a line through vertex 0
+            [2.0, 2.0, 2.0],
+            [3.0, 3.0, 3.0],  # 4-5 on a line through vertex 0
             *(0.1 * k * direction + 0.3 for k in (1, 2, 7)),  # 6-8 collinear up to rounding
             [5.0, 5.0, 5.0],  # 9 used by no triangle
         ]
     )
-    indices = np.array(
-        [[0, 1, 2], [0, 0, 1], [0, 3, 2], [0, 4, 5], [6, 7, 8], [1, 1, 1], [4, 5, 4]]
-    )
+    indices = np.array([[0, 1, 2], [0, 0, 1], [0, 3, 2], [0, 4, 5], [6, 7, 8], [1, 1, 1], [4, 5, 4]])
     normals = gpu_vertex_normals((positions, indices), weighting, gpu)
     expected = geometry.vertex_normals(positions, indices, weighting)
     assert np.isfinite(normals).all()
@@ -292,7 +295,11 @@ def test_binding_limit_is_a_clear_error():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 50).flatmap(lambda n: st.tuples(st.just(n), st.lists(st.integers(0, n - 1), min_size=3, max_size=300))))
+@given(
+    st.integers(1, 50).flatmap(
+        lambda n: st.tuples(st.just(n), st.lists(st.integers(0, n - 1), min_size=3, max_size=300))
+    )
+)
 def test_adjacency_lists_every_corner_once_by_vertex(case):
     n_vertices, flat = case
     indices = np.array(flat[: len(flat) // 3 * 3], dtype=np.uint32).reshape(-1, 3)

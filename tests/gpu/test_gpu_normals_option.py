@@ -8,16 +8,18 @@ import numpy as np
 import trimesh
 
 from wgpu_lighting import geometry
-from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.backends.wgpu.renderer import Renderer
-from wgpu_lighting.scene.model import Material, MeshFile, PointLight, Scene, SceneObject
+from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.scene.files import save_scene
 from wgpu_lighting.scene.meshes import resolve_mesh
+from wgpu_lighting.scene.model import Material, MeshFile, PointLight, Scene, SceneObject
 
 
 def _scene(mesh) -> Scene:
-    return Scene(objects=(SceneObject(mesh, material=Material(specular=(1, 1, 1), shininess=32)),),
-                 lights=(PointLight(position=(2, 2, 3)),))
+    return Scene(
+        objects=(SceneObject(mesh, material=Material(specular=(1, 1, 1), shininess=32)),),
+        lights=(PointLight(position=(2, 2, 3)),),
+    )
 
 
 def test_a_mesh_without_normals_is_lit_with_gpu_normals(renderer):
@@ -39,7 +41,22 @@ def test_the_render_command_takes_gpu_normals(tmp_path):
     box.export(path)
     save_scene(_scene(MeshFile(str(path))), tmp_path / "ball.toml")
     out = tmp_path / "ball.png"
-    done = subprocess.run([sys.executable, "-m", "wgpu_lighting", "render", str(tmp_path / "ball.toml"), "-o", str(out),
-                           "--size", "64x64", "--gpu-normals"], capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "wgpu_lighting",
+            "render",
+            str(tmp_path / "ball.toml"),
+            "-o",
+            str(out),
+            "--size",
+            "64x64",
+            "--gpu-normals",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
     assert out.exists()

@@ -79,19 +79,27 @@ def test_shader_reads_packed_fields(renderer, struct):
 
     leaves = list(_leaves(struct, "u"))
     body = "\n".join(
-        f"    out[{i}u] = {'bitcast<u32>(' + e + ')' if kind != 'u32' else e};" for i, (e, kind) in enumerate(leaves))
-    code = (layout.wgsl_types()
-            + f"@group(0) @binding(0) var<uniform> u: {struct.name};\n"
-            + "@group(0) @binding(1) var<storage, read_write> out: array<u32>;\n"
-            + "@compute @workgroup_size(1)\nfn main() {\n" + body + "\n}\n")
+        f"    out[{i}u] = {'bitcast<u32>(' + e + ')' if kind != 'u32' else e};" for i, (e, kind) in enumerate(leaves)
+    )
+    code = (
+        layout.wgsl_types()
+        + f"@group(0) @binding(0) var<uniform> u: {struct.name};\n"
+        + "@group(0) @binding(1) var<storage, read_write> out: array<u32>;\n"
+        + "@compute @workgroup_size(1)\nfn main() {\n"
+        + body
+        + "\n}\n"
+    )
     record = _fill(struct, seed=len(struct.name))
     device = renderer.device
     uniform = device.create_buffer_with_data(data=record.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
     out = device.create_buffer(size=4 * len(leaves), usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-    pipeline = device.create_compute_pipeline(layout="auto", compute={
-        "module": device.create_shader_module(code=code), "entry_point": "main"})
-    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=[
-        {"binding": 0, "resource": {"buffer": uniform}}, {"binding": 1, "resource": {"buffer": out}}])
+    pipeline = device.create_compute_pipeline(
+        layout="auto", compute={"module": device.create_shader_module(code=code), "entry_point": "main"}
+    )
+    group = device.create_bind_group(
+        layout=pipeline.get_bind_group_layout(0),
+        entries=[{"binding": 0, "resource": {"buffer": uniform}}, {"binding": 1, "resource": {"buffer": out}}],
+    )
     encoder = device.create_command_encoder()
     compute = encoder.begin_compute_pass()
     compute.set_pipeline(pipeline)
@@ -101,8 +109,13 @@ def test_shader_reads_packed_fields(renderer, struct):
     device.queue.submit([encoder.finish()])
     got = np.frombuffer(device.queue.read_buffer(out), dtype=np.uint32)
     want_values = list(_numpy_leaves(struct, record))
-    want = np.array([np.asarray(v).astype(v.dtype).view(np.uint32) if np.asarray(v).dtype.itemsize == 4 else v
-                     for v in want_values], dtype=np.uint32)
+    want = np.array(
+        [
+            np.asarray(v).astype(v.dtype).view(np.uint32) if np.asarray(v).dtype.itemsize == 4 else v
+            for v in want_values
+        ],
+        dtype=np.uint32,
+    )
     assert len(want) == len(got)
     mismatched = [leaves[i][0] for i in np.flatnonzero(want != got)]
     assert not mismatched, f"fields read differently on the GPU: {mismatched[:5]}"

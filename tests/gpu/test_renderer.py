@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from wgpu_lighting.backends.wgpu import readback
-from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.errors import RenderError
 from wgpu_lighting.backends.wgpu.renderer import Renderer
+from wgpu_lighting.errors import RenderError
+from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.scene.model import BuiltinMesh, Lighting, Material, Scene, SceneObject
 
 SIZE = (96, 80)
@@ -66,7 +66,12 @@ def test_steady_frames_create_nothing(renderer):
     renderer.render(scenes.get_scene("multi_object"), SIZE)  # a rebuilt scene: same meshes, same bytes
     after = renderer.stats
     assert (after.pipelines, after.shader_modules, after.mesh_uploads, after.targets, after.uniform_writes) == (
-        before.pipelines, before.shader_modules, before.mesh_uploads, before.targets, before.uniform_writes)
+        before.pipelines,
+        before.shader_modules,
+        before.mesh_uploads,
+        before.targets,
+        before.uniform_writes,
+    )
     # a change of one light re-writes the lights only
     moved = replace(scene, lights=(replace(scene.lights[0], diffuse=(0.5, 0.5, 0.5)),) + scene.lights[1:])
     renderer.render(moved, SIZE)
@@ -107,8 +112,9 @@ def test_msaa_differs_only_along_edges(renderer):
 
 
 def test_float_output_is_unclamped(renderer):
-    bright = replace(scenes.get_scene("default"),
-                     lights=(replace(scenes.get_scene("default").lights[0], diffuse=(3.0, 3.0, 3.0)),))
+    bright = replace(
+        scenes.get_scene("default"), lights=(replace(scenes.get_scene("default").lights[0], diffuse=(3.0, 3.0, 3.0)),)
+    )
     f32 = renderer.render_float(bright, SIZE)
     f16 = renderer.render_float(bright, SIZE, format="rgba16float")
     assert f32.dtype == np.float32 and f32.shape == (80, 96, 4)
@@ -119,9 +125,12 @@ def test_float_output_is_unclamped(renderer):
 
 def test_mirrored_object_keeps_its_faces(renderer):
     back = Material(ambient=(0.0, 0.0, 0.0), diffuse=(0.0, 0.0, 1.0))
-    sphere = SceneObject(BuiltinMesh.of("uv_sphere", segments=24, rings=12), model=(
-        (-1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0)),
-        material=Material(ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 0.0, 0.0)), back_material=back)
+    sphere = SceneObject(
+        BuiltinMesh.of("uv_sphere", segments=24, rings=12),
+        model=((-1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0)),
+        material=Material(ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 0.0, 0.0)),
+        back_material=back,
+    )
     scene = Scene(objects=(sphere,), lighting=Lighting(two_sided=True))
     gbuffer = renderer.render_gbuffer(scene, SIZE)
     assert gbuffer.facing[gbuffer.covered].all()

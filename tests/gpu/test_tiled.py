@@ -8,11 +8,22 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from wgpu_lighting.shading import reference
+from wgpu_lighting.backends.wgpu.light_paths import (
+    AUTO_DEFERRED_FROM,
+    AUTO_TILED_FROM,
+    LightPaths,
+    choose_path,
+    colour_bound,
+    epsilon_for_budget,
+    light_bounds,
+    light_reach,
+    material_bound,
+    sorted_view_lights,
+)
 from wgpu_lighting.scene import library as scenes
-from wgpu_lighting.backends.wgpu.light_paths import AUTO_DEFERRED_FROM, AUTO_TILED_FROM, LightPaths, choose_path, colour_bound, epsilon_for_budget, light_bounds, light_reach, material_bound, sorted_view_lights
 from wgpu_lighting.scene.library import many_lights
 from wgpu_lighting.scene.model import Material, PointLight, SpotLight
+from wgpu_lighting.shading import reference
 
 SIZE = (80, 56)  # not a multiple of the 16-pixel tile
 
@@ -48,7 +59,7 @@ def test_culling_error_is_bounded_by_epsilon(paths, projection):
     for epsilon in (1 / 255, 8 / 255):
         tiled = paths.render(lit, SIZE, path="tiled", epsilon=epsilon, float_output=True)
         counts = paths.tile_counts()
-        culled = np.kron(500 - counts, np.ones((16, 16)))[:SIZE[1], :SIZE[0]]
+        culled = np.kron(500 - counts, np.ones((16, 16)))[: SIZE[1], : SIZE[0]]
         error = np.abs(tiled - every)[..., :3].max(-1)
         assert (error <= culled * epsilon + 1e-5).all()
         assert counts.max() < 500  # culling did something
@@ -70,8 +81,23 @@ def test_cli_takes_an_error_budget(tmp_path):
     from wgpu_lighting.apps import cli
 
     out = tmp_path / "b.png"
-    assert cli.main(["render", "many_lights:100:2", "-o", str(out), "--size", "40x30", "--path", "tiled",
-                     "--error-budget", "0.004"]) == 0
+    assert (
+        cli.main(
+            [
+                "render",
+                "many_lights:100:2",
+                "-o",
+                str(out),
+                "--size",
+                "40x30",
+                "--path",
+                "tiled",
+                "--error-budget",
+                "0.004",
+            ]
+        )
+        == 0
+    )
     assert out.stat().st_size > 0
 
 
@@ -80,12 +106,22 @@ def _random_lights(rng, count):
     for i in range(count):
         k = rng.uniform(0, 1, 3) * rng.integers(0, 2, 3)
         k[rng.integers(0, 3)] += rng.uniform(0.01, 2.0)
-        common = dict(position=tuple(rng.uniform(-2, 2, 3)), attenuation=tuple(k),
-                      ambient=tuple(rng.uniform(-0.2, 0.5, 3)), diffuse=tuple(rng.uniform(0, 3, 3)),
-                      specular=tuple(rng.uniform(0, 2, 3)))
+        common = dict(
+            position=tuple(rng.uniform(-2, 2, 3)),
+            attenuation=tuple(k),
+            ambient=tuple(rng.uniform(-0.2, 0.5, 3)),
+            diffuse=tuple(rng.uniform(0, 3, 3)),
+            specular=tuple(rng.uniform(0, 2, 3)),
+        )
         if i % 2:
-            lights.append(SpotLight(spot_direction=tuple(rng.normal(size=3)), spot_cutoff=float(rng.uniform(0, 90)),
-                                    spot_exponent=float(rng.uniform(0, 10)), **common))
+            lights.append(
+                SpotLight(
+                    spot_direction=tuple(rng.normal(size=3)),
+                    spot_cutoff=float(rng.uniform(0, 90)),
+                    spot_exponent=float(rng.uniform(0, 10)),
+                    **common,
+                )
+            )
         else:
             lights.append(PointLight(**common))
     return lights
@@ -95,7 +131,10 @@ def test_reach_is_conservative_against_brute_force():
     """No light adding more than epsilon to any channel at any point is outside its sphere."""
     rng = np.random.default_rng(11)
     material = Material(ambient=(0.3, 0.1, 0.2), diffuse=(0.9, 0.5, 0.1), specular=(1.0, 1.0, 1.0), shininess=8.0)
-    scene = replace(scenes.get_scene("default"), objects=tuple(replace(o, material=material) for o in scenes.get_scene("default").objects))
+    scene = replace(
+        scenes.get_scene("default"),
+        objects=tuple(replace(o, material=material) for o in scenes.get_scene("default").objects),
+    )
     lights = sorted_view_lights(_random_lights(rng, 60), scene.camera)
     p = rng.uniform(-3, 3, (20000, 3))
     n = reference.normalize_or_zero(rng.normal(size=(20000, 3)))
@@ -113,13 +152,13 @@ def test_reach_is_conservative_against_brute_force():
 
 
 def test_reach_cases():
-    assert light_reach((1, 0, 0), 1.0, 0.0) == math.inf      # epsilon 0: exact
-    assert light_reach((0.5, 0, 0), 1.0, 0.01) == math.inf   # constant attenuation never falls
-    assert light_reach((200, 0, 0), 1.0, 0.01) == 0.0        # never above epsilon
+    assert light_reach((1, 0, 0), 1.0, 0.0) == math.inf  # epsilon 0: exact
+    assert light_reach((0.5, 0, 0), 1.0, 0.01) == math.inf  # constant attenuation never falls
+    assert light_reach((200, 0, 0), 1.0, 0.01) == 0.0  # never above epsilon
     assert light_reach((1, 2, 0), 1.0, 0.01) == pytest.approx(49.5)
     d = light_reach((1, 0.5, 3), 2.0, 0.01)
     assert 1 + 0.5 * d + 3 * d * d == pytest.approx(200)
-    assert light_reach((1, 0, 1), 0.0, 0.01) == 0.0          # a black light
+    assert light_reach((1, 0, 1), 0.0, 0.01) == 0.0  # a black light
 
 
 def test_colour_bound_covers_every_material():
@@ -158,7 +197,39 @@ def test_cli_render_paths(tmp_path):
     # forward beyond 8 lights draws from the storage list; per_vertex too (it used to exit 2, when
     # the list was per_pixel only: now the vertex stage reads it)
     assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 0
-    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward",
-                     "--frequency", "per_vertex"]) == 0
-    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward",
-                     "--frequency", "per_vertex", "--model", "toon"]) == 2  # toon holds one light's worth
+    assert (
+        cli.main(
+            [
+                "render",
+                "many_lights:9",
+                "-o",
+                str(out),
+                "--size",
+                "40x30",
+                "--path",
+                "forward",
+                "--frequency",
+                "per_vertex",
+            ]
+        )
+        == 0
+    )
+    assert (
+        cli.main(
+            [
+                "render",
+                "many_lights:9",
+                "-o",
+                str(out),
+                "--size",
+                "40x30",
+                "--path",
+                "forward",
+                "--frequency",
+                "per_vertex",
+                "--model",
+                "toon",
+            ]
+        )
+        == 2
+    )  # toon holds one light's worth

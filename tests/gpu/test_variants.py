@@ -56,9 +56,14 @@ def test_every_key_is_a_row_of_the_table():
     assert {key.combination for key in keys} == set(COMBINATIONS), "every row has variants"
     assert {key.label.split(":")[0] for key in keys} == {row.name for row in COMBINATIONS}
     # the rows the constructor refuses: each pass takes only its own light sources and models
-    for refused in (dict(model="toon", lights="list"), dict(model="phong", pass_name="deferred", lights="uniform"),
-                    dict(model="toon", pass_name="tiled"), dict(model="phong", pass_name="vertices"),
-                    dict(model="all", pass_name="deferred"), dict(model="phong", lights="none")):
+    for refused in (
+        dict(model="toon", lights="list"),
+        dict(model="phong", pass_name="deferred", lights="uniform"),
+        dict(model="toon", pass_name="tiled"),
+        dict(model="phong", pass_name="vertices"),
+        dict(model="all", pass_name="deferred"),
+        dict(model="phong", lights="none"),
+    ):
         model = refused.pop("model")
         with pytest.raises(ValueError):
             ShaderKey(model, "per_pixel", (), False, **refused)
@@ -155,8 +160,17 @@ def test_toon_does_not_loop_over_lights():
 
 def test_all_features_holds_everything():
     fns = _functions(ShaderKey.all_features())
-    for name in ("attenuation", "spot_effect", "specular_phong", "specular_blinn_phong", "toon_band",
-                 "fs_per_pixel_two_sided", "directional_light", "point_light", "spot_light"):
+    for name in (
+        "attenuation",
+        "spot_effect",
+        "specular_phong",
+        "specular_blinn_phong",
+        "toon_band",
+        "fs_per_pixel_two_sided",
+        "directional_light",
+        "point_light",
+        "spot_light",
+    ):
         assert name in fns
 
 

@@ -14,13 +14,24 @@ import pytest
 import wgpu
 
 from wgpu_lighting import geometry
-from wgpu_lighting.shading import reference
-from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.errors import SceneError
+from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.shaders.variants import module_text
+from wgpu_lighting.shading import reference
 
-MODULES = ("types", "bindings", "math", "surface", "lights", "attenuation", "light_spot",
-           "reflection", "specular", "phong", "blinn_phong")
+MODULES = (
+    "types",
+    "bindings",
+    "math",
+    "surface",
+    "lights",
+    "attenuation",
+    "light_spot",
+    "reflection",
+    "specular",
+    "phong",
+    "blinn_phong",
+)
 
 PRELUDE = """
 // light_spot's loop calls the dispatch's light_contribution; the tests only call spot_effect
@@ -49,19 +60,26 @@ def run_kernel(device, body: str, inputs: np.ndarray, rows_in: int, rows_out: in
     and writes rows_out vec4s at guard_out[i * rows_out]."""
     source = "\n".join(f"// ---- wgsl/{m}.wgsl\n" + module_text(m) for m in MODULES) + PRELUDE + body + ENTRY
     module = device.create_shader_module(label="guard test", code=source)
-    pipeline = device.create_compute_pipeline(label="guard test", layout="auto",
-                                              compute={"module": module, "entry_point": "main"})
+    pipeline = device.create_compute_pipeline(
+        label="guard test", layout="auto", compute={"module": module, "entry_point": "main"}
+    )
     data = np.ascontiguousarray(inputs, dtype=np.float32).reshape(-1, rows_in, 4)
     count = len(data)
     out_size = count * rows_out * 16
     src = device.create_buffer_with_data(label="guard inputs", data=data.tobytes(), usage=wgpu.BufferUsage.STORAGE)
-    dst = device.create_buffer(label="guard outputs", size=out_size,
-                               usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-    down = device.create_buffer(label="guard readback", size=out_size,
-                                usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-    group = device.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=[
-        {"binding": 8, "resource": {"buffer": src, "offset": 0, "size": src.size}},
-        {"binding": 9, "resource": {"buffer": dst, "offset": 0, "size": out_size}}])
+    dst = device.create_buffer(
+        label="guard outputs", size=out_size, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+    )
+    down = device.create_buffer(
+        label="guard readback", size=out_size, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
+    )
+    group = device.create_bind_group(
+        layout=pipeline.get_bind_group_layout(0),
+        entries=[
+            {"binding": 8, "resource": {"buffer": src, "offset": 0, "size": src.size}},
+            {"binding": 9, "resource": {"buffer": dst, "offset": 0, "size": out_size}},
+        ],
+    )
     encoder = device.create_command_encoder()
     compute = encoder.begin_compute_pass()
     compute.set_pipeline(pipeline)
@@ -88,6 +106,7 @@ def close(got, want, tol=1e-6):
 
 # --- safe_pow -----------------------------------------------------------------------------------
 
+
 def test_safe_pow_against_pow(device):
     cases = np.array([[0.0, 0.0], [0.5, 0.0], [0.0, 2.0], [-0.5, 2.0], [-0.5, 0.0], [0.25, 0.5], [0.9, 128.0]])
     inputs = np.zeros((len(cases), 4))
@@ -106,6 +125,7 @@ fn evaluate(i: u32) {
 
 
 # --- normalize_or_zero --------------------------------------------------------------------------
+
 
 def test_normalize_or_zero_against_normalize(device):
     vectors = np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [1e-20, 0.0, 0.0], [1e-30, -2e-30, 2e-30], [1e30, 1e30, 0.0]])
@@ -126,6 +146,7 @@ fn evaluate(i: u32) {
 
 # --- half vector (V = -L) and d = 0 ------------------------------------------------------------
 
+
 def test_half_vector_of_opposite_vectors(device):
     pairs = np.array([[[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]], [[0.6, 0.0, 0.8], [0.0, 0.0, 1.0]]])
     inputs = np.zeros((len(pairs), 2, 4))
@@ -141,14 +162,20 @@ fn evaluate(i: u32) {
     out = run_kernel(device, body, inputs, 2, 2)
     want = reference.half_vector(pairs[:, 0], pairs[:, 1])
     assert close(out[:, 0, :3], want)
-    assert close(out[:, 0, 3], reference.specular_blinn_phong(np.array([0.0, 0.0, 1.0]), pairs[:, 0], pairs[:, 1], 8.0), 1e-5)
+    assert close(
+        out[:, 0, 3], reference.specular_blinn_phong(np.array([0.0, 0.0, 1.0]), pairs[:, 0], pairs[:, 1], 8.0), 1e-5
+    )
     assert not np.isfinite(out[0, 1, :3]).all(), "naive H for V = -L is NaN"
 
 
 def test_towards_light_at_the_surface_point(device):
     # (p, n, light position) per case; the first has the light exactly at p
-    cases = np.array([[[0.5, -0.25, -3.0], [0.0, 0.6, 0.8], [0.5, -0.25, -3.0]],
-                      [[0.5, -0.25, -3.0], [0.0, 0.6, 0.8], [1.5, 0.75, -2.0]]])
+    cases = np.array(
+        [
+            [[0.5, -0.25, -3.0], [0.0, 0.6, 0.8], [0.5, -0.25, -3.0]],
+            [[0.5, -0.25, -3.0], [0.0, 0.6, 0.8], [1.5, 0.75, -2.0]],
+        ]
+    )
     inputs = np.zeros((len(cases), 3, 4))
     inputs[:, :, :3] = cases
     body = """
@@ -161,14 +188,18 @@ fn evaluate(i: u32) {
     guard_out[2u * i + 1u] = vec4<f32>(normalize(light - p), length(light - p));
 }"""
     out = run_kernel(device, body, inputs, 3, 2)
-    want = np.where(np.linalg.norm(cases[:, 2] - cases[:, 0], axis=1)[:, None] > 0,
-                    reference.normalize_or_zero(cases[:, 2] - cases[:, 0]), cases[:, 1])
+    want = np.where(
+        np.linalg.norm(cases[:, 2] - cases[:, 0], axis=1)[:, None] > 0,
+        reference.normalize_or_zero(cases[:, 2] - cases[:, 0]),
+        cases[:, 1],
+    )
     assert close(out[:, 0, :3], want)
     assert out[0, 0, 3] == 0.0
     assert not np.isfinite(out[0, 1, :3]).all(), "naive L at d = 0 is NaN"
 
 
 # --- attenuation ---------------------------------------------------------------------------------
+
 
 def test_attenuation_floor(device):
     cases = np.array([[0.0, 0.0, 0.0, 1.0], [1e-20, 0.0, 0.0, 1.0], [3.0, 0.0, 0.0, 1e-12], [2.0, 1.0, 0.1, 0.05]])
@@ -186,10 +217,11 @@ fn evaluate(i: u32) {
 
 # --- the specular gate ---------------------------------------------------------------------------
 
+
 def test_specular_gate_stops_a_leak_from_behind(device):
     n = np.array([0.0, 0.0, 1.0])
-    l = reference.normalize_or_zero(np.array([0.99, 0.0, -0.14]))   # behind the surface
-    v = reference.normalize_or_zero(np.array([-0.99, 0.0, 0.14]))   # in front, opposite side
+    l = reference.normalize_or_zero(np.array([0.99, 0.0, -0.14]))  # behind the surface
+    v = reference.normalize_or_zero(np.array([-0.99, 0.0, 0.14]))  # in front, opposite side
     inputs = np.zeros((1, 3, 4))
     inputs[0, :, :3] = (n, l, v)
     body = """
@@ -205,6 +237,7 @@ fn evaluate(i: u32) {
 
 
 # --- the spot cone's edge ------------------------------------------------------------------------
+
 
 def test_spot_edge_is_inside(device):
     # (l_view, cos_cutoff, exponent); dot(-l, axis) equals cos_cutoff exactly in float32
@@ -223,12 +256,13 @@ fn evaluate(i: u32) {
 }"""
     out = run_kernel(device, body, inputs.reshape(len(cases), 2, 4), 2, 1)[:, 0]
     assert np.array_equal(out[:, 2], cases[:, 3].astype(np.float32)), "the inputs are not exactly on the edge"
-    want = [0.8 ** 0 if e == 0 else 0.8 ** e for e in cases[:, 4]]
+    want = [0.8**0 if e == 0 else 0.8**e for e in cases[:, 4]]
     assert close(out[:, 0], [1.0, 1.0, 0.64], 1e-6) and want[0] == 1.0
     assert (out[:, 1] == 0.0).all(), "`>` puts the edge outside (and pow(0, 0) = 0 at 90 degrees)"
 
 
 # --- CPU-side guards ----------------------------------------------------------------------------
+
 
 def test_singular_normal_matrix():
     m = np.diag([1.0, 0.0, 1.0])
@@ -246,7 +280,9 @@ def test_mirrored_normal_matrix_points_outwards():
     n_local = np.array([0.6, 0.0, 0.8])
     want = reference.normalize_or_zero(np.linalg.inv(m).T @ n_local)
     assert np.allclose(reference.normalize_or_zero(geometry.normal_matrix(m) @ n_local), want)
-    assert np.allclose(reference.normalize_or_zero(geometry.cofactor(m) @ n_local), -want), "the unsigned cofactor points inwards"
+    assert np.allclose(reference.normalize_or_zero(geometry.cofactor(m) @ n_local), -want), (
+        "the unsigned cofactor points inwards"
+    )
 
 
 @pytest.mark.parametrize("s", [1e-10, 1e10])

@@ -14,13 +14,31 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from wgpu_lighting import geometry
-from wgpu_lighting.geometry import newell_teapot as teapot_module
 from wgpu_lighting.errors import SceneError
-from wgpu_lighting.geometry import BUILTIN_MESHES, FALLBACK_NORMAL, build_builtin, cofactor, cube, face_areas, face_normals, flat_shaded, icosphere, inverse_transpose, is_mirrored, normal_matrix, plane, teapot, torus, uv_sphere, vertex_normals
-from wgpu_lighting.scene.meshes import resolve_mesh
+from wgpu_lighting.geometry import (
+    BUILTIN_MESHES,
+    FALLBACK_NORMAL,
+    build_builtin,
+    cofactor,
+    cube,
+    face_areas,
+    face_normals,
+    flat_shaded,
+    icosphere,
+    inverse_transpose,
+    is_mirrored,
+    normal_matrix,
+    plane,
+    teapot,
+    torus,
+    uv_sphere,
+    vertex_normals,
+)
+from wgpu_lighting.geometry import newell_teapot as teapot_module
 from wgpu_lighting.geometry.mesh import Mesh
-from wgpu_lighting.scene.model import BuiltinMesh, MeshFile, SceneObject
 from wgpu_lighting.geometry.teapot_data import PATCHES, POINTS
+from wgpu_lighting.scene.meshes import resolve_mesh
+from wgpu_lighting.scene.model import BuiltinMesh, MeshFile, SceneObject
 
 # --- helpers ----------------------------------------------------------------------------------
 
@@ -546,7 +564,9 @@ def test_bad_matrix_shape_is_rejected():
 
 
 matrices = hnp.arrays(np.float64, (3, 3), elements=st.floats(-10, 10, allow_nan=False, allow_infinity=False))
-vectors = hnp.arrays(np.float64, 3, elements=st.floats(-1, 1, allow_nan=False)).filter(lambda v: np.linalg.norm(v) > 0.1)
+vectors = hnp.arrays(np.float64, 3, elements=st.floats(-1, 1, allow_nan=False)).filter(
+    lambda v: np.linalg.norm(v) > 0.1
+)
 
 
 @settings(max_examples=200, deadline=None)
@@ -617,8 +637,12 @@ def test_resolve_obj_keeps_its_own_normals(tmp_path):
 
 def test_resolve_gltf_scene_is_concatenated(tmp_path):
     scene = trimesh.Scene()
-    scene.add_geometry(trimesh.creation.box(), node_name="a", transform=trimesh.transformations.translation_matrix([-2, 0, 0]))
-    scene.add_geometry(trimesh.creation.box(), node_name="b", transform=trimesh.transformations.translation_matrix([2, 0, 0]))
+    scene.add_geometry(
+        trimesh.creation.box(), node_name="a", transform=trimesh.transformations.translation_matrix([-2, 0, 0])
+    )
+    scene.add_geometry(
+        trimesh.creation.box(), node_name="b", transform=trimesh.transformations.translation_matrix([2, 0, 0])
+    )
     scene.export(tmp_path / "two.glb")
     mesh = resolve_mesh(SceneObject(MeshFile("two.glb"), normals="face"), base_dir=str(tmp_path))
     assert mesh.triangle_count == 24

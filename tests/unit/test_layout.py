@@ -8,8 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from wgpu_lighting.shading import layout
 from wgpu_lighting.shaders import generated, shader_text
+from wgpu_lighting.shading import layout
 
 
 def test_the_normals_shader_declares_its_params_once():
@@ -21,8 +21,12 @@ def test_the_normals_shader_declares_its_params_once():
 
 def test_the_compute_passes_take_their_sizes_from_the_layout():
     # No shader spells a workgroup size: each names the constant layout generates.
-    for stem, size in (("deferred", "TILE_SIZE, TILE_SIZE"), ("tiled", "TILE_SIZE, TILE_SIZE"),
-                       ("vertex_check", "VERTEX_CHECK_WORKGROUP_SIZE"), ("normals", "NORMALS_WORKGROUP_SIZE")):
+    for stem, size in (
+        ("deferred", "TILE_SIZE, TILE_SIZE"),
+        ("tiled", "TILE_SIZE, TILE_SIZE"),
+        ("vertex_check", "VERTEX_CHECK_WORKGROUP_SIZE"),
+        ("normals", "NORMALS_WORKGROUP_SIZE"),
+    ):
         sizes = re.findall(r"@workgroup_size\(([^)]*)\)", shader_text("wgsl", stem))
         assert sizes and set(sizes) == {size}, stem
     for name in ("TILE_SIZE", "VERTEX_CHECK_WORKGROUP_SIZE"):
@@ -33,8 +37,16 @@ def test_the_compute_passes_take_their_sizes_from_the_layout():
 
 def test_sizes_and_offsets_are_pinned():
     assert {s.name: s.size for s in layout.STRUCTS + layout.COMPUTE_STRUCTS + (layout.NORMALS_PARAMS,)} == {
-        "Material": 64, "Light": 96, "Lights": 784, "Frame": 96, "ToonBand": 16, "Toon": 144, "Object": 256,
-        "Deferred": 48, "NormalsParams": 48}
+        "Material": 64,
+        "Light": 96,
+        "Lights": 784,
+        "Frame": 96,
+        "ToonBand": 16,
+        "Toon": 144,
+        "Object": 256,
+        "Deferred": 48,
+        "NormalsParams": 48,
+    }
     assert layout.FRAME.offset_of("global_ambient") == 64
     assert layout.FRAME.offset_of("local_viewer") == 76  # a scalar fills the vec3's last 4 bytes
     assert layout.LIGHTS.offset_of("items") == 16
@@ -48,9 +60,10 @@ def test_sizes_and_offsets_are_pinned():
 
 
 def test_pack_functions_write_the_scene():
-    from wgpu_lighting.scene.model import DirectionalLight, PointLight, SpotLight
-    from wgpu_lighting.scene.library import get_scene
     from dataclasses import replace
+
+    from wgpu_lighting.scene.library import get_scene
+    from wgpu_lighting.scene.model import DirectionalLight, PointLight, SpotLight
 
     scene = get_scene("lights_all_kinds")
     scene = replace(scene, lights=(SpotLight(position=(1, 2, 3)), DirectionalLight(), PointLight()))

@@ -9,7 +9,16 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wgpu_lighting.verify.metrics import Tolerance, as_uint8, assert_images_match, compare, coverage_from_background, diff_heatmap, side_by_side, write_png
+from wgpu_lighting.verify.metrics import (
+    Tolerance,
+    as_uint8,
+    assert_images_match,
+    compare,
+    coverage_from_background,
+    diff_heatmap,
+    side_by_side,
+    write_png,
+)
 
 
 def flat(value, shape=(10, 20)):

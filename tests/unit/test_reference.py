@@ -15,9 +15,19 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from wgpu_lighting.shading import reference as ref
 from wgpu_lighting.errors import SceneError
-from wgpu_lighting.scene.model import BuiltinMesh, Camera, DirectionalLight, Lighting, Material, PointLight, Scene, SceneObject, SpotLight
+from wgpu_lighting.scene.model import (
+    BuiltinMesh,
+    Camera,
+    DirectionalLight,
+    Lighting,
+    Material,
+    PointLight,
+    Scene,
+    SceneObject,
+    SpotLight,
+)
+from wgpu_lighting.shading import reference as ref
 from wgpu_lighting.shading.transforms import ViewLight, view_light, view_lights
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
@@ -45,9 +55,16 @@ def towards(degrees: float) -> tuple[float, float, float]:
 def colour_at(p, n, lights, material, *, clamp=False, facing=None, back_material=None, **lighting) -> np.ndarray:
     """RGBA at one point, unclamped unless asked; no global ambient unless given."""
     options = {"global_ambient": BLACK, "local_viewer": False, **lighting}
-    return ref.shade(np.array([p], dtype=float), np.array([n], dtype=float), [eye(l) for l in lights], material,
-                     Lighting(**options), back_material,
-                     facing=None if facing is None else np.array([facing]), clamp=clamp)[0]
+    return ref.shade(
+        np.array([p], dtype=float),
+        np.array([n], dtype=float),
+        [eye(l) for l in lights],
+        material,
+        Lighting(**options),
+        back_material,
+        facing=None if facing is None else np.array([facing]),
+        clamp=clamp,
+    )[0]
 
 
 def rgb(value) -> np.ndarray:
@@ -131,12 +148,15 @@ def test_phong_and_blinn_phong_differ():
 # --- attenuation --------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("k, expected", [
-    ((2.0, 0.0, 0.0), 1.0 / 2.0),              # k0
-    ((0.0, 3.0, 0.0), 1.0 / (3.0 * 2.0)),      # k1 d, d = 2
-    ((0.0, 0.0, 0.5), 1.0 / (0.5 * 2.0 ** 2)),  # k2 d^2
-    ((1.0, 1.0, 1.0), 1.0 / (1.0 + 2.0 + 4.0)),
-])
+@pytest.mark.parametrize(
+    "k, expected",
+    [
+        ((2.0, 0.0, 0.0), 1.0 / 2.0),  # k0
+        ((0.0, 3.0, 0.0), 1.0 / (3.0 * 2.0)),  # k1 d, d = 2
+        ((0.0, 0.0, 0.5), 1.0 / (0.5 * 2.0**2)),  # k2 d^2
+        ((1.0, 1.0, 1.0), 1.0 / (1.0 + 2.0 + 4.0)),
+    ],
+)
 def test_attenuation_k0_k1_k2(k, expected):
     light = PointLight(position=(0.0, 0.0, -1.0), attenuation=k)  # 2 above the point, along n
     out = colour_at(ORIGIN_AHEAD, UP, [light], DIFFUSE_ONLY)
@@ -148,7 +168,7 @@ def test_attenuation_scales_light_ambient_but_not_global_ambient():
     material = Material(ambient=(0.5, 0.5, 0.5), diffuse=BLACK)
     light = PointLight(position=(0.0, 0.0, -1.0), attenuation=(0.0, 0.0, 1.0), ambient=WHITE)
     out = colour_at(ORIGIN_AHEAD, UP, [light], material, global_ambient=(0.2, 0.2, 0.2))
-    np.testing.assert_allclose(rgb(out), [0.5 * 0.2 + 0.5 * 1.0 / 2.0 ** 2] * 3)
+    np.testing.assert_allclose(rgb(out), [0.5 * 0.2 + 0.5 * 1.0 / 2.0**2] * 3)
 
 
 def test_point_light_direction_and_distance():
@@ -176,21 +196,34 @@ def test_spot_inside_the_cone():
 
 def test_spot_outside_the_cone():
     # cos = 5 / sqrt(50) = cos 45 < cos 30
-    out = colour_at((5.0, 0.0, -3.0), UP, [spot_above(spot_cutoff=30.0, ambient=WHITE)],
-                    Material(ambient=WHITE, diffuse=(0.8, 0.8, 0.8)))
+    out = colour_at(
+        (5.0, 0.0, -3.0),
+        UP,
+        [spot_above(spot_cutoff=30.0, ambient=WHITE)],
+        Material(ambient=WHITE, diffuse=(0.8, 0.8, 0.8)),
+    )
     np.testing.assert_allclose(rgb(out), BLACK)  # the light's ambient is spotted too
 
 
 def test_spot_exponent():
     out = colour_at((1.0, 0.0, -3.0), UP, [spot_above(spot_cutoff=30.0, spot_exponent=4.0)], DIFFUSE_ONLY)
     cos = 5.0 / math.sqrt(26.0)
-    np.testing.assert_allclose(rgb(out), [0.8 * cos * cos ** 4] * 3)
+    np.testing.assert_allclose(rgb(out), [0.8 * cos * cos**4] * 3)
 
 
 def exact_spot(cos_cutoff: float, exponent: float = 0.0, position=(0.0, 0.0, 0.0)) -> ViewLight:
     """A spot pointing down -z with an exact cos(cutoff), made in view space directly."""
-    return ViewLight("spot", np.array([*position, 1.0]), np.array([0.0, 0.0, -1.0]), cos_cutoff, exponent,
-                    np.array([1.0, 0.0, 0.0]), np.zeros(3), np.ones(3), np.ones(3))
+    return ViewLight(
+        "spot",
+        np.array([*position, 1.0]),
+        np.array([0.0, 0.0, -1.0]),
+        cos_cutoff,
+        exponent,
+        np.array([1.0, 0.0, 0.0]),
+        np.zeros(3),
+        np.ones(3),
+        np.ones(3),
+    )
 
 
 def test_spot_exactly_on_the_cone_edge_is_inside():
@@ -216,8 +249,9 @@ def test_spot_exponent_zero_on_the_edge_of_a_90_degree_cone_is_one():
 
 
 def test_spot_cutoff_180_is_a_point_light_everywhere():
-    light = SpotLight(position=(0.0, 0.0, -1.0), spot_direction=(0.0, 0.0, 1.0), spot_cutoff=180.0,
-                      spot_exponent=50.0)  # pointing away from the surface: irrelevant at 180
+    light = SpotLight(
+        position=(0.0, 0.0, -1.0), spot_direction=(0.0, 0.0, 1.0), spot_cutoff=180.0, spot_exponent=50.0
+    )  # pointing away from the surface: irrelevant at 180
     out = colour_at(ORIGIN_AHEAD, UP, [light], DIFFUSE_ONLY)
     np.testing.assert_allclose(rgb(out), [0.8] * 3)
     assert eye(light).kind == "point"
@@ -250,7 +284,7 @@ def test_each_light_kind():
     cos60 = math.cos(math.radians(60.0))
     np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [directional], DIFFUSE_ONLY)), [0.8 * cos60] * 3)
     np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [point], DIFFUSE_ONLY)), [0.8 / (0.25 * 4.0)] * 3)
-    np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [spot], DIFFUSE_ONLY)), [0.8 * 1.0 * 1.0 ** 1] * 3)
+    np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [spot], DIFFUSE_ONLY)), [0.8 * 1.0 * 1.0**1] * 3)
 
 
 def test_local_and_infinite_viewer_differ():
@@ -291,8 +325,15 @@ def test_one_sided_ignores_facing():
 def test_two_sided_mixed_facing_per_point():
     p = np.array([ORIGIN_AHEAD, ORIGIN_AHEAD])
     n = np.array([UP, UP])
-    out = ref.shade(p, n, [eye(FROM_BEHIND)], FRONT, Lighting(global_ambient=BLACK, two_sided=True), BACK,
-                    facing=np.array([True, False]))
+    out = ref.shade(
+        p,
+        n,
+        [eye(FROM_BEHIND)],
+        FRONT,
+        Lighting(global_ambient=BLACK, two_sided=True),
+        BACK,
+        facing=np.array([True, False]),
+    )
     np.testing.assert_allclose(out, [[0.0, 0.0, 0.0, 0.9], [0.0, 1.0, 0.0, 0.4]])
 
 
@@ -336,7 +377,7 @@ def test_light_just_above_the_horizon_passes_the_gate():
     out = colour_at(ORIGIN_AHEAD, UP, [light], material, model="blinn_phong")
     np.testing.assert_allclose(rgb(out), [math.cos(math.radians(89.9 / 2.0)) ** 1] * 3)
     flat = Material(ambient=BLACK, diffuse=BLACK, specular=WHITE, shininess=0.0)
-    np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [light], flat)), [1.0 ** 0] * 3)
+    np.testing.assert_allclose(rgb(colour_at(ORIGIN_AHEAD, UP, [light], flat)), [1.0**0] * 3)
 
 
 def test_safe_pow_zero_to_the_zero_is_one():
@@ -376,10 +417,13 @@ def test_v_equals_minus_l_is_finite():
     np.testing.assert_array_equal(ref.half_vector(np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])), BLACK)
 
 
-@pytest.mark.parametrize("light", [
-    PointLight(position=ORIGIN_AHEAD, attenuation=(1.0, 0.0, 0.0)),
-    SpotLight(position=ORIGIN_AHEAD, spot_direction=(0.0, 0.0, -1.0), spot_cutoff=90.0),
-])
+@pytest.mark.parametrize(
+    "light",
+    [
+        PointLight(position=ORIGIN_AHEAD, attenuation=(1.0, 0.0, 0.0)),
+        SpotLight(position=ORIGIN_AHEAD, spot_direction=(0.0, 0.0, -1.0), spot_cutoff=90.0),
+    ],
+)
 def test_light_at_the_surface_point_lights_it_head_on(light):
     # d = 0: L = n, attenuation 1 / k0; the spot sees -n = (0, 0, -1), on its axis.
     material = Material(ambient=BLACK, diffuse=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5), shininess=16.0)
@@ -396,8 +440,7 @@ def test_light_at_the_surface_point_without_constant_attenuation_is_finite():
 
 
 def test_zero_normal_gets_only_emission_and_ambient():
-    material = Material(emission=(0.1, 0.0, 0.0), ambient=(0.5, 0.5, 0.5), diffuse=WHITE, specular=WHITE,
-                        shininess=0.0)
+    material = Material(emission=(0.1, 0.0, 0.0), ambient=(0.5, 0.5, 0.5), diffuse=WHITE, specular=WHITE, shininess=0.0)
     light = PointLight(position=(0.0, 0.0, 0.0), ambient=(0.2, 0.2, 0.2))  # d = 3, k = (1, 0, 0)
     out = colour_at(ORIGIN_AHEAD, (0.0, 0.0, 0.0), [light], material, global_ambient=(0.2, 0.2, 0.2))
     np.testing.assert_allclose(rgb(out), [0.1 + 0.5 * 0.2 + 0.5 * 0.2, 0.5 * 0.2 + 0.5 * 0.2, 0.5 * 0.2 + 0.5 * 0.2])
@@ -414,16 +457,19 @@ def test_normals_are_renormalised():
 DEFAULT_BANDS = Lighting()
 
 
-@pytest.mark.parametrize("intensity, expected", [
-    (1.0, (1.0, 0.5, 0.5)),
-    (0.96, (1.0, 0.5, 0.5)),
-    (0.95, (0.6, 0.3, 0.3)),  # strict: exactly on a threshold gives the band below
-    (0.7, (0.6, 0.3, 0.3)),
-    (0.5, (0.4, 0.2, 0.2)),
-    (0.3, (0.4, 0.2, 0.2)),
-    (0.25, (0.2, 0.1, 0.1)),
-    (-1.0, (0.2, 0.1, 0.1)),
-])
+@pytest.mark.parametrize(
+    "intensity, expected",
+    [
+        (1.0, (1.0, 0.5, 0.5)),
+        (0.96, (1.0, 0.5, 0.5)),
+        (0.95, (0.6, 0.3, 0.3)),  # strict: exactly on a threshold gives the band below
+        (0.7, (0.6, 0.3, 0.3)),
+        (0.5, (0.4, 0.2, 0.2)),
+        (0.3, (0.4, 0.2, 0.2)),
+        (0.25, (0.2, 0.1, 0.1)),
+        (-1.0, (0.2, 0.1, 0.1)),
+    ],
+)
 def test_toon_bands(intensity, expected):
     band = ref.toon_band(np.array([intensity]), DEFAULT_BANDS.toon_thresholds, DEFAULT_BANDS.toon_colours)
     np.testing.assert_array_equal(band, [expected])
@@ -475,8 +521,10 @@ def test_colours_above_one_clamped_and_unclamped():
 
 
 def test_negative_light_colours_subtract():
-    lights = [DirectionalLight(direction=UP, diffuse=(1.0, 1.0, 1.0)),
-              DirectionalLight(direction=UP, diffuse=(-0.5, -2.0, 0.0))]
+    lights = [
+        DirectionalLight(direction=UP, diffuse=(1.0, 1.0, 1.0)),
+        DirectionalLight(direction=UP, diffuse=(-0.5, -2.0, 0.0)),
+    ]
     raw = colour_at(ORIGIN_AHEAD, UP, lights, DIFFUSE_ONLY)
     np.testing.assert_allclose(rgb(raw), [0.8 * 0.5, 0.8 * -1.0, 0.8 * 1.0])
     clamped = colour_at(ORIGIN_AHEAD, UP, lights, DIFFUSE_ONLY, clamp=True)
@@ -497,22 +545,33 @@ def random_surface(rng: np.random.Generator, count: int):
 
 def test_lambert_is_blinn_phong_without_specular():
     p, n = random_surface(np.random.default_rng(1), 200)
-    lights = [eye(DirectionalLight(direction=(1.0, 2.0, 3.0))), eye(PointLight(position=(1.0, 1.0, 0.0))),
-              eye(spot_above(spot_cutoff=60.0, spot_exponent=3.0))]
+    lights = [
+        eye(DirectionalLight(direction=(1.0, 2.0, 3.0))),
+        eye(PointLight(position=(1.0, 1.0, 0.0))),
+        eye(spot_above(spot_cutoff=60.0, spot_exponent=3.0)),
+    ]
     material = Material(emission=(0.1, 0.0, 0.0), specular=(0.7, 0.7, 0.7), shininess=20.0)
     lambert = ref.shade(p, n, lights, material, Lighting(model="lambert"), clamp=False)
     blinn = ref.shade(p, n, lights, material, Lighting(model="blinn_phong"), clamp=False)
-    no_spec = ref.shade(p, n, lights, Material(emission=(0.1, 0.0, 0.0), specular=BLACK, shininess=20.0),
-                        Lighting(model="blinn_phong"), clamp=False)
+    no_spec = ref.shade(
+        p,
+        n,
+        lights,
+        Material(emission=(0.1, 0.0, 0.0), specular=BLACK, shininess=20.0),
+        Lighting(model="blinn_phong"),
+        clamp=False,
+    )
     np.testing.assert_allclose(lambert, no_spec, atol=1e-15)
     assert (blinn[:, :3] - lambert[:, :3] >= -1e-15).all() and (blinn - lambert).max() > 0.1
 
 
 def test_several_lights_sum():
     p, n = random_surface(np.random.default_rng(2), 100)
-    lights = [eye(DirectionalLight(direction=(1.0, 2.0, 3.0), ambient=(0.1, 0.1, 0.1))),
-              eye(PointLight(position=(1.0, 1.0, 0.0), attenuation=(1.0, 0.1, 0.01))),
-              eye(spot_above(spot_cutoff=60.0, spot_exponent=3.0))]
+    lights = [
+        eye(DirectionalLight(direction=(1.0, 2.0, 3.0), ambient=(0.1, 0.1, 0.1))),
+        eye(PointLight(position=(1.0, 1.0, 0.0), attenuation=(1.0, 0.1, 0.01))),
+        eye(spot_above(spot_cutoff=60.0, spot_exponent=3.0)),
+    ]
     material = Material(emission=(0.1, 0.0, 0.0), specular=(0.7, 0.7, 0.7), shininess=20.0)
     lighting = Lighting(global_ambient=(0.3, 0.3, 0.3))
     base = ref.shade(p, n, [], material, lighting, clamp=False)
@@ -527,7 +586,11 @@ def test_several_lights_sum():
 
 def test_shapes_follow_the_input():
     lights = [eye(DirectionalLight())]
-    assert ref.shade(np.zeros((4, 5, 3)) - [0, 0, 1], np.ones((4, 5, 3)), lights, Material(), Lighting()).shape == (4, 5, 4)
+    assert ref.shade(np.zeros((4, 5, 3)) - [0, 0, 1], np.ones((4, 5, 3)), lights, Material(), Lighting()).shape == (
+        4,
+        5,
+        4,
+    )
     assert ref.shade([0.0, 0.0, -1.0], [0.0, 0.0, 1.0], lights, Material(), Lighting()).shape == (4,)
 
 
@@ -537,8 +600,9 @@ def test_many_points_in_chunks_match_one_by_one():
     lighting = Lighting(two_sided=True)
     facing = np.arange(len(p)) % 3 == 0
     whole = ref.shade(p, n, lights, Material(specular=WHITE, shininess=9.0), lighting, BACK, facing=facing)
-    tail = ref.shade(p[-20:], n[-20:], lights, Material(specular=WHITE, shininess=9.0), lighting, BACK,
-                     facing=facing[-20:])
+    tail = ref.shade(
+        p[-20:], n[-20:], lights, Material(specular=WHITE, shininess=9.0), lighting, BACK, facing=facing[-20:]
+    )
     np.testing.assert_array_equal(whole[-20:], tail)
 
 
@@ -562,9 +626,12 @@ class _GBuffer:
 def test_shade_gbuffer_moves_lights_into_view_space():
     camera = Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 0.0))  # view = world shifted by -4 in z
     back = Material(diffuse=(0.0, 0.5, 0.0))
-    scene = Scene(objects=(SceneObject(BuiltinMesh("plane"), back_material=back),),
-                  lights=(PointLight(position=(0.0, 0.0, 1.0), attenuation=(0.0, 1.0, 0.0)),), camera=camera,
-                  lighting=Lighting(global_ambient=BLACK, two_sided=True))
+    scene = Scene(
+        objects=(SceneObject(BuiltinMesh("plane"), back_material=back),),
+        lights=(PointLight(position=(0.0, 0.0, 1.0), attenuation=(0.0, 1.0, 0.0)),),
+        camera=camera,
+        lighting=Lighting(global_ambient=BLACK, two_sided=True),
+    )
     out = ref.shade_gbuffer(scene, _GBuffer(), clamp=False)[0]
     np.testing.assert_allclose(out[0], [0.8 * 1.0 / (1.0 * 1.0)] * 3 + [1.0])  # d = 1, L = n
     np.testing.assert_allclose(out[1], [0.0, 0.0, 0.0, 1.0])  # back side: flipped normal faces away
@@ -592,9 +659,15 @@ nonzero_vector = vector.filter(lambda v: max(map(abs, v)) > 1e-100)  # what the 
 colour = st.tuples(*[st.floats(-10.0, 10.0)] * 3)
 attenuations = st.tuples(*[st.floats(0.0, 1e3)] * 3).filter(any)
 
-materials = st.builds(Material, emission=colour, ambient=colour, diffuse=colour, specular=colour,
-                      shininess=st.one_of(st.sampled_from([0.0, 1.0, 128.0, 10000.0]), st.floats(0.0, 1e4)),
-                      alpha=st.floats(0.0, 1.0))
+materials = st.builds(
+    Material,
+    emission=colour,
+    ambient=colour,
+    diffuse=colour,
+    specular=colour,
+    shininess=st.one_of(st.sampled_from([0.0, 1.0, 128.0, 10000.0]), st.floats(0.0, 1e4)),
+    alpha=st.floats(0.0, 1.0),
+)
 
 
 @st.composite
@@ -608,8 +681,14 @@ def scene_lights(draw, points):
     if kind == "point":
         return PointLight(position=position, attenuation=draw(attenuations), **colours)
     cutoff = draw(st.one_of(st.sampled_from([0.0, 90.0, 180.0]), st.floats(0.0, 90.0)))
-    return SpotLight(position=position, spot_direction=draw(nonzero_vector), spot_cutoff=cutoff,
-                     spot_exponent=draw(st.floats(0.0, 128.0)), attenuation=draw(attenuations), **colours)
+    return SpotLight(
+        position=position,
+        spot_direction=draw(nonzero_vector),
+        spot_cutoff=cutoff,
+        spot_exponent=draw(st.floats(0.0, 128.0)),
+        attenuation=draw(attenuations),
+        **colours,
+    )
 
 
 @st.composite
@@ -618,11 +697,22 @@ def random_cases(draw):
     points = draw(st.lists(vector, min_size=count, max_size=count))
     normals = draw(st.lists(st.one_of(st.just((0.0, 0.0, 0.0)), vector), min_size=count, max_size=count))
     lights = draw(st.lists(scene_lights(points), min_size=1, max_size=3))
-    lighting = Lighting(model=draw(st.sampled_from(["lambert", "phong", "blinn_phong", "toon"])),
-                        local_viewer=draw(st.booleans()), two_sided=draw(st.booleans()), global_ambient=draw(colour))
+    lighting = Lighting(
+        model=draw(st.sampled_from(["lambert", "phong", "blinn_phong", "toon"])),
+        local_viewer=draw(st.booleans()),
+        two_sided=draw(st.booleans()),
+        global_ambient=draw(colour),
+    )
     facing = draw(st.lists(st.booleans(), min_size=count, max_size=count))
-    return (np.array(points), np.array(normals), [eye(l) for l in lights], draw(materials), lighting, draw(materials),
-            np.array(facing))
+    return (
+        np.array(points),
+        np.array(normals),
+        [eye(l) for l in lights],
+        draw(materials),
+        lighting,
+        draw(materials),
+        np.array(facing),
+    )
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -647,26 +737,54 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
 
 def rotated(light: ViewLight, rotation: np.ndarray) -> ViewLight:
     position = np.append(rotation @ light.position[:3], light.position[3])
-    return ViewLight(light.kind, position, rotation @ light.spot_direction, light.cos_cutoff, light.spot_exponent,
-                    light.attenuation, light.ambient, light.diffuse, light.specular)
+    return ViewLight(
+        light.kind,
+        position,
+        rotation @ light.spot_direction,
+        light.cos_cutoff,
+        light.spot_exponent,
+        light.attenuation,
+        light.ambient,
+        light.diffuse,
+        light.specular,
+    )
 
 
 @settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2 ** 32 - 1), model=st.sampled_from(["lambert", "phong", "blinn_phong", "toon"]),
-       two_sided=st.booleans())
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    model=st.sampled_from(["lambert", "phong", "blinn_phong", "toon"]),
+    two_sided=st.booleans(),
+)
 def test_rotating_everything_about_the_eye_changes_nothing(seed, model, two_sided):
     # Only with a local viewer: the infinite viewer's V = +z is fixed to the camera.
     rng = np.random.default_rng(seed)
     p, n = random_surface(rng, 50)
-    lights = [eye(DirectionalLight(direction=tuple(rng.normal(size=3)), specular=(0.5, 0.5, 0.5))),
-              eye(PointLight(position=tuple(rng.normal(size=3) * 3), attenuation=(0.5, 0.2, 0.05))),
-              eye(SpotLight(position=tuple(rng.normal(size=3) * 3), spot_direction=tuple(rng.normal(size=3)),
-                            spot_cutoff=float(rng.uniform(10, 90)), spot_exponent=float(rng.uniform(0, 10))))]
+    lights = [
+        eye(DirectionalLight(direction=tuple(rng.normal(size=3)), specular=(0.5, 0.5, 0.5))),
+        eye(PointLight(position=tuple(rng.normal(size=3) * 3), attenuation=(0.5, 0.2, 0.05))),
+        eye(
+            SpotLight(
+                position=tuple(rng.normal(size=3) * 3),
+                spot_direction=tuple(rng.normal(size=3)),
+                spot_cutoff=float(rng.uniform(10, 90)),
+                spot_exponent=float(rng.uniform(0, 10)),
+            )
+        ),
+    ]
     material = Material(emission=(0.05, 0.0, 0.0), specular=(0.6, 0.6, 0.6), shininess=float(rng.uniform(0, 64)))
     lighting = Lighting(model=model, local_viewer=True, two_sided=two_sided)
     facing = rng.random(50) > 0.5
     rotation = random_rotation(rng)
     before = ref.shade(p, n, lights, material, lighting, BACK, facing=facing, clamp=False)
-    after = ref.shade(p @ rotation.T, n @ rotation.T, [rotated(l, rotation) for l in lights], material, lighting,
-                      BACK, facing=facing, clamp=False)
+    after = ref.shade(
+        p @ rotation.T,
+        n @ rotation.T,
+        [rotated(l, rotation) for l in lights],
+        material,
+        lighting,
+        BACK,
+        facing=facing,
+        clamp=False,
+    )
     np.testing.assert_allclose(after, before, rtol=1e-9, atol=1e-9)

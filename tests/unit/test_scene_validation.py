@@ -11,8 +11,19 @@ import pytest
 
 from wgpu_lighting.errors import SceneError
 from wgpu_lighting.geometry.mesh import Mesh
-from wgpu_lighting.scene.model import MAX_LIGHTS, BuiltinMesh, Camera, DirectionalLight, Lighting, Material, PointLight, Scene, SceneObject, SpotLight
 from wgpu_lighting.scene.files import loads_scene
+from wgpu_lighting.scene.model import (
+    MAX_LIGHTS,
+    BuiltinMesh,
+    Camera,
+    DirectionalLight,
+    Lighting,
+    Material,
+    PointLight,
+    Scene,
+    SceneObject,
+    SpotLight,
+)
 
 NAN, INF = math.nan, math.inf
 SPHERE = SceneObject(BuiltinMesh.of("uv_sphere"))
@@ -240,11 +251,14 @@ def test_with_lighting_reports_under_lighting():
 # --- scene --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("background, message", [
-    ((0.0, 0.0, 0.0, 2.0), "background[3]: 2 is not in [0, 1]"),
-    ((0.0, -0.5, 0.0, 1.0), "background[1]: -0.5 is not in [0, 1]"),
-    ((0.0, 0.0, 0.0), "background: has 3 components; it needs 4"),
-])
+@pytest.mark.parametrize(
+    "background, message",
+    [
+        ((0.0, 0.0, 0.0, 2.0), "background[3]: 2 is not in [0, 1]"),
+        ((0.0, -0.5, 0.0, 1.0), "background[1]: -0.5 is not in [0, 1]"),
+        ((0.0, 0.0, 0.0), "background: has 3 components; it needs 4"),
+    ],
+)
 def test_background_out_of_range(background, message):
     with rejects(message):
         Scene(objects=(SPHERE,), background=background)
@@ -334,33 +348,56 @@ def test_mesh_normals_must_match_positions():
 # --- scene files: unknown keys at every depth ------------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, message", [
-    ('nmae = "x"\n' + OBJECT_TOML,
-     "nmae: unknown key; known: objects, lights, camera, lighting, background, name, description; did you mean name?"),
-    ("[camera]\nfovy = 30\n" + OBJECT_TOML,
-     "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far; did you mean fov_y?"),
-    ("[lighting]\ntwo_side = true\n" + OBJECT_TOML,
-     "lighting.two_side: unknown key; known: model, frequency, local_viewer, two_sided, global_ambient, toon_thresholds, "
-     "toon_colours; did you mean two_sided?"),
-    ('[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutof = 20\n' + OBJECT_TOML,
-     "lights[1].spot_cutof: unknown key; known: kind, position, spot_direction, spot_cutoff, spot_exponent, attenuation, "
-     "ambient, diffuse, specular; did you mean spot_cutoff?"),
-    ('[[lights]]\nkind = "directional"\nposition = [1, 2, 3]\n' + OBJECT_TOML,
-     "lights[0].position: unknown key; known: kind, direction, ambient, diffuse, specular"),
-    (OBJECT_TOML + "colour = 3\n",
-     "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name"),
-    (OBJECT_TOML + "[objects.material]\nshinyness = 3\n",
-     "objects[0].material.shinyness: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
-     "did you mean shininess?"),
-    (OBJECT_TOML + OBJECT_TOML + "[objects.back_material]\nspecularity = 3\n",
-     "objects[1].back_material.specularity: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
-     "did you mean specular?"),
-    ('[[objects]]\nmesh = { path = "a.obj", scale = 2 }\n', "objects[0].mesh.scale: unknown key; known: path"),
-    ('[[objects]]\nmesh = { builtin = "uv_sphere", segmnets = 8 }\n',
-     "objects[0].mesh.segmnets: unknown key; known: builtin, radius, segments, rings; did you mean segments?"),
-    ('[[objects]]\nmesh = { builtin = "torus", radius = 3 }\n',
-     "objects[0].mesh.radius: unknown key; known: builtin, major_radius, minor_radius, segments, sides; did you mean minor_radius?"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            'nmae = "x"\n' + OBJECT_TOML,
+            "nmae: unknown key; known: objects, lights, camera, lighting, background, name, description; did you mean name?",
+        ),
+        (
+            "[camera]\nfovy = 30\n" + OBJECT_TOML,
+            "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far; did you mean fov_y?",
+        ),
+        (
+            "[lighting]\ntwo_side = true\n" + OBJECT_TOML,
+            "lighting.two_side: unknown key; known: model, frequency, local_viewer, two_sided, global_ambient, toon_thresholds, "
+            "toon_colours; did you mean two_sided?",
+        ),
+        (
+            '[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutof = 20\n' + OBJECT_TOML,
+            "lights[1].spot_cutof: unknown key; known: kind, position, spot_direction, spot_cutoff, spot_exponent, attenuation, "
+            "ambient, diffuse, specular; did you mean spot_cutoff?",
+        ),
+        (
+            '[[lights]]\nkind = "directional"\nposition = [1, 2, 3]\n' + OBJECT_TOML,
+            "lights[0].position: unknown key; known: kind, direction, ambient, diffuse, specular",
+        ),
+        (
+            OBJECT_TOML + "colour = 3\n",
+            "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name",
+        ),
+        (
+            OBJECT_TOML + "[objects.material]\nshinyness = 3\n",
+            "objects[0].material.shinyness: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
+            "did you mean shininess?",
+        ),
+        (
+            OBJECT_TOML + OBJECT_TOML + "[objects.back_material]\nspecularity = 3\n",
+            "objects[1].back_material.specularity: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
+            "did you mean specular?",
+        ),
+        ('[[objects]]\nmesh = { path = "a.obj", scale = 2 }\n', "objects[0].mesh.scale: unknown key; known: path"),
+        (
+            '[[objects]]\nmesh = { builtin = "uv_sphere", segmnets = 8 }\n',
+            "objects[0].mesh.segmnets: unknown key; known: builtin, radius, segments, rings; did you mean segments?",
+        ),
+        (
+            '[[objects]]\nmesh = { builtin = "torus", radius = 3 }\n',
+            "objects[0].mesh.radius: unknown key; known: builtin, major_radius, minor_radius, segments, sides; did you mean minor_radius?",
+        ),
+    ],
+)
 def test_toml_unknown_keys(text, message):
     with rejects(message):
         loads_scene(text)
@@ -369,37 +406,69 @@ def test_toml_unknown_keys(text, message):
 # --- scene files: wrong types --------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, message", [
-    (OBJECT_TOML + '[objects.material]\nshininess = "high"\n', "objects[0].material.shininess: 'high' is not a number"),
-    (OBJECT_TOML + "[objects.material]\ndiffuse = 0.5\n", "objects[0].material.diffuse: 0.5 is not a sequence of 3 numbers"),
-    (OBJECT_TOML + "[objects.material]\ndiffuse = { r = 1 }\n",
-     "objects[0].material.diffuse: {'r': 1} is not a sequence of 3 numbers"),
-    (OBJECT_TOML + "[objects.material]\nalpha = 1979-05-27\n",
-     "objects[0].material.alpha: datetime.date(1979, 5, 27) is not a number"),
-    ("[lighting]\nlocal_viewer = 1\n" + OBJECT_TOML, "lighting.local_viewer: 1 is not true or false"),
-    ("[lighting]\ntoon_thresholds = 0.5\n" + OBJECT_TOML, "lighting.toon_thresholds: 0.5 is not a sequence"),
-    ("camera = 5\n" + OBJECT_TOML, "camera: 5 is not a table"),
-    ("name = 5\n" + OBJECT_TOML, "name: 5 is not a string"),
-    ('description = ["a"]\n' + OBJECT_TOML, "description: ['a'] is not a string"),
-    ('[lights]\nkind = "point"\n' + OBJECT_TOML, "lights: is a table; write one [[lights]] table per item"),
-    ("lights = 3\n" + OBJECT_TOML, "lights: 3 is not an array of tables ([[lights]])"),
-    ("lights = [1]\n" + OBJECT_TOML, "lights[0]: 1 is not a table"),
-    ("[[lights]]\ndirection = [1, 2, 3]\n" + OBJECT_TOML, "lights[0].kind: missing; one of 'directional', 'point', 'spot'"),
-    ('[[lights]]\nkind = "sun"\n' + OBJECT_TOML, "lights[0].kind: 'sun' is not one of 'directional', 'point', 'spot'"),
-    ("objects = 3\n", "objects: 3 is not an array of tables ([[objects]])"),
-    ("", "objects: the scene has no objects to draw"),
-    ('[[objects]]\nname = "x"\n', 'objects[0].mesh: missing; write mesh = { builtin = "uv_sphere" } or mesh = { path = "file.obj" }'),
-    ('[[objects]]\nmesh = "cube"\n',
-     "objects[0].mesh: 'cube' is not a table; write { builtin = \"uv_sphere\" } or { path = \"file.obj\" }"),
-    ('[[objects]]\nmesh = { path = "a.obj", builtin = "cube" }\n',
-     "objects[0].mesh: needs exactly one of builtin (a built-in mesh name) or path (a mesh file)"),
-    ("[[objects]]\nmesh = { builtin = 3 }\n", "objects[0].mesh.builtin: 3 is not a mesh name"),
-    ("[[objects]]\nmesh = { path = 3 }\n", "objects[0].mesh.path: 3 is not a file path"),
-    ('[[objects]]\nmesh = { builtin = "uv_sphere", segments = "many" }\n', "objects[0].mesh.segments: 'many' is not a number"),
-    (OBJECT_TOML + 'model = "identity"\n', "objects[0].model: 'identity' is not a 4x4 matrix"),
-    (OBJECT_TOML + "model = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]\n", "objects[0].model: has 3 rows; a 4x4 matrix needs 4"),
-    (OBJECT_TOML + "name = 3\n", "objects[0].name: 3 is not a string"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            OBJECT_TOML + '[objects.material]\nshininess = "high"\n',
+            "objects[0].material.shininess: 'high' is not a number",
+        ),
+        (
+            OBJECT_TOML + "[objects.material]\ndiffuse = 0.5\n",
+            "objects[0].material.diffuse: 0.5 is not a sequence of 3 numbers",
+        ),
+        (
+            OBJECT_TOML + "[objects.material]\ndiffuse = { r = 1 }\n",
+            "objects[0].material.diffuse: {'r': 1} is not a sequence of 3 numbers",
+        ),
+        (
+            OBJECT_TOML + "[objects.material]\nalpha = 1979-05-27\n",
+            "objects[0].material.alpha: datetime.date(1979, 5, 27) is not a number",
+        ),
+        ("[lighting]\nlocal_viewer = 1\n" + OBJECT_TOML, "lighting.local_viewer: 1 is not true or false"),
+        ("[lighting]\ntoon_thresholds = 0.5\n" + OBJECT_TOML, "lighting.toon_thresholds: 0.5 is not a sequence"),
+        ("camera = 5\n" + OBJECT_TOML, "camera: 5 is not a table"),
+        ("name = 5\n" + OBJECT_TOML, "name: 5 is not a string"),
+        ('description = ["a"]\n' + OBJECT_TOML, "description: ['a'] is not a string"),
+        ('[lights]\nkind = "point"\n' + OBJECT_TOML, "lights: is a table; write one [[lights]] table per item"),
+        ("lights = 3\n" + OBJECT_TOML, "lights: 3 is not an array of tables ([[lights]])"),
+        ("lights = [1]\n" + OBJECT_TOML, "lights[0]: 1 is not a table"),
+        (
+            "[[lights]]\ndirection = [1, 2, 3]\n" + OBJECT_TOML,
+            "lights[0].kind: missing; one of 'directional', 'point', 'spot'",
+        ),
+        (
+            '[[lights]]\nkind = "sun"\n' + OBJECT_TOML,
+            "lights[0].kind: 'sun' is not one of 'directional', 'point', 'spot'",
+        ),
+        ("objects = 3\n", "objects: 3 is not an array of tables ([[objects]])"),
+        ("", "objects: the scene has no objects to draw"),
+        (
+            '[[objects]]\nname = "x"\n',
+            'objects[0].mesh: missing; write mesh = { builtin = "uv_sphere" } or mesh = { path = "file.obj" }',
+        ),
+        (
+            '[[objects]]\nmesh = "cube"\n',
+            'objects[0].mesh: \'cube\' is not a table; write { builtin = "uv_sphere" } or { path = "file.obj" }',
+        ),
+        (
+            '[[objects]]\nmesh = { path = "a.obj", builtin = "cube" }\n',
+            "objects[0].mesh: needs exactly one of builtin (a built-in mesh name) or path (a mesh file)",
+        ),
+        ("[[objects]]\nmesh = { builtin = 3 }\n", "objects[0].mesh.builtin: 3 is not a mesh name"),
+        ("[[objects]]\nmesh = { path = 3 }\n", "objects[0].mesh.path: 3 is not a file path"),
+        (
+            '[[objects]]\nmesh = { builtin = "uv_sphere", segments = "many" }\n',
+            "objects[0].mesh.segments: 'many' is not a number",
+        ),
+        (OBJECT_TOML + 'model = "identity"\n', "objects[0].model: 'identity' is not a 4x4 matrix"),
+        (
+            OBJECT_TOML + "model = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]\n",
+            "objects[0].model: has 3 rows; a 4x4 matrix needs 4",
+        ),
+        (OBJECT_TOML + "name = 3\n", "objects[0].name: 3 is not a string"),
+    ],
+)
 def test_toml_wrong_types(text, message):
     with rejects(message):
         loads_scene(text)
@@ -408,41 +477,76 @@ def test_toml_wrong_types(text, message):
 # --- scene files: every rule comes back under its path ---------------------------------------------------------
 
 
-@pytest.mark.parametrize("text, message", [
-    ('[[lights]]\nkind = "point"\n[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutoff = 120\n' + OBJECT_TOML,
-     "lights[2].spot_cutoff: 120 is not in [0, 90] and not 180"),
-    (OBJECT_TOML + OBJECT_TOML + "[objects.material]\nshininess = -1\n", "objects[1].material.shininess: -1 is negative; it must be >= 0"),
-    (OBJECT_TOML + "[objects.back_material]\nalpha = 2\n", "objects[0].back_material.alpha: 2 is not in [0, 1]"),
-    (OBJECT_TOML + "model = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [inf, 0, 0, 1]]\n",
-     "objects[0].model[3][0]: inf is not allowed (values must be finite)"),
-    (OBJECT_TOML + "[objects.material]\nemission = [0, nan, 0]\n", "objects[0].material.emission[1]: NaN is not allowed"),
-    ('[[lights]]\nkind = "point"\nattenuation = [0, 0, 0]\n' + OBJECT_TOML,
-     "lights[0].attenuation: (0, 0, 0) divides by zero; at least one of k0, k1, k2 must be > 0"),
-    ('[[lights]]\nkind = "point"\nattenuation = [1, -1, 0]\n' + OBJECT_TOML,
-     "lights[0].attenuation[1]: -1 is negative; k0, k1, k2 must be >= 0"),
-    ('[[lights]]\nkind = "spot"\nspot_direction = [0, 0, 0]\n' + OBJECT_TOML,
-     "lights[0].spot_direction: (0, 0, 0) has zero length; a direction must be non-zero"),
-    ('[[lights]]\nkind = "directional"\ndiffuse = [1, -inf, 1]\n' + OBJECT_TOML,
-     "lights[0].diffuse[1]: -inf is not allowed (values must be finite)"),
-    ("[camera]\nnear = 0\n" + OBJECT_TOML, "camera.near: 0 must be > 0"),
-    ("[camera]\neye = [0, 0, 0]\n" + OBJECT_TOML, "camera.target: equals eye; the camera has no view direction"),
-    ('[lighting]\nmodel = "pbr"\n' + OBJECT_TOML, "lighting.model: 'pbr' is not one of 'lambert', 'phong', 'blinn_phong', 'toon'"),
-    ("[lighting]\ntoon_colours = [[1, 1, 1], [1, nan, 1], [0, 0, 0], [0, 0, 0]]\n" + OBJECT_TOML,
-     "lighting.toon_colours[1][1]: NaN is not allowed"),
-    ("background = [0, 0, 0, 2]\n" + OBJECT_TOML, "background[3]: 2 is not in [0, 1]"),
-    ("lights = [" + ", ".join(['{ kind = "point" }'] * 9) + "]\n" + OBJECT_TOML, "lights: has 9 lights; at most 8 are supported"),
-    ('lights = []\n[lighting]\nmodel = "toon"\n' + OBJECT_TOML, "lighting.model: toon needs at least one light for its intensity"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            '[[lights]]\nkind = "point"\n[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutoff = 120\n'
+            + OBJECT_TOML,
+            "lights[2].spot_cutoff: 120 is not in [0, 90] and not 180",
+        ),
+        (
+            OBJECT_TOML + OBJECT_TOML + "[objects.material]\nshininess = -1\n",
+            "objects[1].material.shininess: -1 is negative; it must be >= 0",
+        ),
+        (OBJECT_TOML + "[objects.back_material]\nalpha = 2\n", "objects[0].back_material.alpha: 2 is not in [0, 1]"),
+        (
+            OBJECT_TOML + "model = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [inf, 0, 0, 1]]\n",
+            "objects[0].model[3][0]: inf is not allowed (values must be finite)",
+        ),
+        (
+            OBJECT_TOML + "[objects.material]\nemission = [0, nan, 0]\n",
+            "objects[0].material.emission[1]: NaN is not allowed",
+        ),
+        (
+            '[[lights]]\nkind = "point"\nattenuation = [0, 0, 0]\n' + OBJECT_TOML,
+            "lights[0].attenuation: (0, 0, 0) divides by zero; at least one of k0, k1, k2 must be > 0",
+        ),
+        (
+            '[[lights]]\nkind = "point"\nattenuation = [1, -1, 0]\n' + OBJECT_TOML,
+            "lights[0].attenuation[1]: -1 is negative; k0, k1, k2 must be >= 0",
+        ),
+        (
+            '[[lights]]\nkind = "spot"\nspot_direction = [0, 0, 0]\n' + OBJECT_TOML,
+            "lights[0].spot_direction: (0, 0, 0) has zero length; a direction must be non-zero",
+        ),
+        (
+            '[[lights]]\nkind = "directional"\ndiffuse = [1, -inf, 1]\n' + OBJECT_TOML,
+            "lights[0].diffuse[1]: -inf is not allowed (values must be finite)",
+        ),
+        ("[camera]\nnear = 0\n" + OBJECT_TOML, "camera.near: 0 must be > 0"),
+        ("[camera]\neye = [0, 0, 0]\n" + OBJECT_TOML, "camera.target: equals eye; the camera has no view direction"),
+        (
+            '[lighting]\nmodel = "pbr"\n' + OBJECT_TOML,
+            "lighting.model: 'pbr' is not one of 'lambert', 'phong', 'blinn_phong', 'toon'",
+        ),
+        (
+            "[lighting]\ntoon_colours = [[1, 1, 1], [1, nan, 1], [0, 0, 0], [0, 0, 0]]\n" + OBJECT_TOML,
+            "lighting.toon_colours[1][1]: NaN is not allowed",
+        ),
+        ("background = [0, 0, 0, 2]\n" + OBJECT_TOML, "background[3]: 2 is not in [0, 1]"),
+        (
+            "lights = [" + ", ".join(['{ kind = "point" }'] * 9) + "]\n" + OBJECT_TOML,
+            "lights: has 9 lights; at most 8 are supported",
+        ),
+        (
+            'lights = []\n[lighting]\nmodel = "toon"\n' + OBJECT_TOML,
+            "lighting.model: toon needs at least one light for its intensity",
+        ),
+    ],
+)
 def test_toml_errors_are_reported_under_their_path(text, message):
     with rejects(message):
         loads_scene(text)
 
 
 def test_toml_unknown_builtin_mesh():
-    with rejects("objects[0].mesh.builtin: 'sphere' is not a built-in mesh; known: uv_sphere, icosphere, cube, torus, plane, teapot"):
+    with rejects(
+        "objects[0].mesh.builtin: 'sphere' is not a built-in mesh; known: uv_sphere, icosphere, cube, torus, plane, teapot"
+    ):
         loads_scene('[[objects]]\nmesh = { builtin = "sphere" }\n')
 
 
 def test_toml_syntax_error_names_the_line():
     with rejects("invalid TOML: Invalid value (at line 2, column 8)"):
-        loads_scene('background = [0, 0, 0, 1]\nname = \n' + OBJECT_TOML)
+        loads_scene("background = [0, 0, 0, 1]\nname = \n" + OBJECT_TOML)

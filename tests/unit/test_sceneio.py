@@ -15,10 +15,18 @@ from hypothesis import strategies as st
 
 from wgpu_lighting.errors import SceneError
 from wgpu_lighting.geometry.mesh import Mesh
-from wgpu_lighting.scene.model import FREQUENCIES, REFLECTION_MODELS, BuiltinMesh, Material, MeshFile, Scene, SceneObject
 from wgpu_lighting.scene.files import SceneFileError, dumps_scene, load_scene, loads_scene, save_scene, scene_to_dict
 from wgpu_lighting.scene.library import get_scene, scene_names
 from wgpu_lighting.scene.meshes import resolve_mesh
+from wgpu_lighting.scene.model import (
+    FREQUENCIES,
+    REFLECTION_MODELS,
+    BuiltinMesh,
+    Material,
+    MeshFile,
+    Scene,
+    SceneObject,
+)
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "scene-files.md"
 
@@ -40,8 +48,12 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(colour=st.tuples(finite, finite, finite), shininess=st.floats(min_value=0, allow_infinity=False),
-       segments=st.integers(min_value=3, max_value=10**12), radius=st.floats(min_value=1e-300, max_value=1e300))
+@given(
+    colour=st.tuples(finite, finite, finite),
+    shininess=st.floats(min_value=0, allow_infinity=False),
+    segments=st.integers(min_value=3, max_value=10**12),
+    radius=st.floats(min_value=1e-300, max_value=1e300),
+)
 def test_any_float_round_trips_with_repr_precision(colour, shininess, segments, radius):
     mesh = BuiltinMesh.of("uv_sphere", segments=segments, radius=radius)
     scene = Scene(objects=(SceneObject(mesh, material=Material(diffuse=colour, shininess=shininess)),))
@@ -100,7 +112,9 @@ def test_the_documented_example_loads():
 
 def _write_obj(path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], faces=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).export(path)
+    trimesh.Trimesh(
+        vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], faces=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    ).export(path)
     return path
 
 
@@ -179,8 +193,10 @@ def _in_memory_scene() -> Scene:
     return Scene(objects=(SceneObject(BuiltinMesh.of("cube")), SceneObject(mesh)))
 
 
-IN_MEMORY_MESSAGE = ("objects[1].mesh: an in-memory Mesh ('tri', 3 vertices) cannot be written to TOML; "
-                     "export it to a file (e.g. OBJ with trimesh) and use MeshFile(path)")
+IN_MEMORY_MESSAGE = (
+    "objects[1].mesh: an in-memory Mesh ('tri', 3 vertices) cannot be written to TOML; "
+    "export it to a file (e.g. OBJ with trimesh) and use MeshFile(path)"
+)
 
 
 def test_an_in_memory_mesh_cannot_be_written():
@@ -237,7 +253,11 @@ def test_file_errors_name_the_file_and_keep_path_and_rule(tmp_path):
     with pytest.raises(SceneFileError) as caught:
         load_scene(bad)
     assert str(caught.value) == f"{bad}: lights[0].spot_cutoff: 120 is not in [0, 90] and not 180"
-    assert (caught.value.file, caught.value.path, caught.value.rule) == (str(bad), "lights[0].spot_cutoff", "120 is not in [0, 90] and not 180")
+    assert (caught.value.file, caught.value.path, caught.value.rule) == (
+        str(bad),
+        "lights[0].spot_cutoff",
+        "120 is not in [0, 90] and not 180",
+    )
     assert isinstance(caught.value, SceneError)
 
 
@@ -283,14 +303,23 @@ def test_registry_covers_every_model_and_frequency():
 
 
 def test_registry_has_the_scenes_the_project_needs():
-    kinds = {name: get_scene(name).light_kinds for name in ("light_directional", "light_point", "light_spot", "lights_all_kinds")}
-    assert kinds == {"light_directional": {"directional"}, "light_point": {"point"}, "light_spot": {"spot"},
-                     "lights_all_kinds": {"directional", "point", "spot"}}
+    kinds = {
+        name: get_scene(name).light_kinds
+        for name in ("light_directional", "light_point", "light_spot", "lights_all_kinds")
+    }
+    assert kinds == {
+        "light_directional": {"directional"},
+        "light_point": {"point"},
+        "light_spot": {"spot"},
+        "lights_all_kinds": {"directional", "point", "spot"},
+    }
     default = get_scene("default")
     assert (default.lighting.model, default.objects[0].mesh.name) == ("blinn_phong", "uv_sphere")
     two_sided = get_scene("two_sided")
     assert two_sided.lighting.two_sided and all(o.back_material not in (None, o.material) for o in two_sided.objects)
-    assert get_scene("teapot_toon").lighting.model == "toon" and get_scene("teapot_toon").objects[0].mesh.name == "teapot"
+    assert (
+        get_scene("teapot_toon").lighting.model == "toon" and get_scene("teapot_toon").objects[0].mesh.name == "teapot"
+    )
     assert get_scene("coarse_sphere_per_vertex").lighting.frequency == "per_vertex"
     assert len(get_scene("multi_object").objects) >= 3
     model = np.array(get_scene("nonuniform_scale").objects[0].model)[:3, :3]
@@ -309,5 +338,7 @@ def test_every_registered_scene_is_described_and_drawable(name):
 
 
 def test_unknown_scene_name_lists_the_close_matches():
-    with pytest.raises(SceneError, match=r"^unknown scene 'two_side'; did you mean two_sided\? known scenes: default, "):
+    with pytest.raises(
+        SceneError, match=r"^unknown scene 'two_side'; did you mean two_sided\? known scenes: default, "
+    ):
         get_scene("two_side")

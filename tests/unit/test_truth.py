@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from wgpu_lighting import geometry
-from wgpu_lighting.shading import reference
-from wgpu_lighting.verify import truth
-from wgpu_lighting.scene.model import BuiltinMesh, Camera, Material, PointLight, Scene, SceneObject
 from wgpu_lighting.scene.library import compose, rotate, scale, translate
-from wgpu_lighting.shading.transforms import view_lights, model_matrix, view_from_world
+from wgpu_lighting.scene.model import BuiltinMesh, Camera, Material, PointLight, Scene, SceneObject
+from wgpu_lighting.shading import reference
+from wgpu_lighting.shading.transforms import model_matrix, view_from_world, view_lights
+from wgpu_lighting.verify import truth
 
 MATERIAL = Material(diffuse=(0.7, 0.5, 0.3), specular=(0.6, 0.6, 0.6), shininess=20.0)
 LIGHT = PointLight(position=(1.0, 1.5, 3.0))
@@ -43,8 +43,9 @@ def test_centre_pixel_of_the_sphere_is_the_nearest_point():
     np.testing.assert_allclose(hits.position[0, 32, 32], [0.0, 0.0, -3.0], atol=1e-12)
     np.testing.assert_allclose(hits.normal[0, 32, 32], [0.0, 0.0, 1.0], atol=1e-12)
     image = truth.analytic_truth(scene, size, coverage_samples=None).image
-    expected = reference.shade(np.array([0.0, 0.0, -3.0]), np.array([0.0, 0.0, 1.0]), view_lights(scene), MATERIAL,
-                               scene.lighting)
+    expected = reference.shade(
+        np.array([0.0, 0.0, -3.0]), np.array([0.0, 0.0, 1.0]), view_lights(scene), MATERIAL, scene.lighting
+    )
     np.testing.assert_allclose(image[32, 32], expected, atol=1e-12)
 
 

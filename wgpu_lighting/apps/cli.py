@@ -21,7 +21,8 @@ import argparse
 import json
 import os
 import sys
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from .. import __version__, atomic
 from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
@@ -76,7 +77,9 @@ def print_json(data: Any) -> None:
 
 
 def add_scene_argument(parser: argparse.ArgumentParser, dest: str = "scene") -> None:
-    parser.add_argument(dest, metavar="SCENE", help="a built-in scene name (see `wgpu-lighting scenes`) or a scene .toml file")
+    parser.add_argument(
+        dest, metavar="SCENE", help="a built-in scene name (see `wgpu-lighting scenes`) or a scene .toml file"
+    )
 
 
 def scene_from_argument(text: str) -> Scene:
@@ -133,7 +136,9 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def add_scenes(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("scenes", help="list the built-in scenes", description="List the built-in scenes, one a line.")
+    parser = subparsers.add_parser(
+        "scenes", help="list the built-in scenes", description="List the built-in scenes, one a line."
+    )
     parser.add_argument("--json", action="store_true", help="print name, description and tags as JSON")
     parser.set_defaults(run=run_scenes)
 
@@ -155,7 +160,9 @@ def add_scene(subparsers: argparse._SubParsersAction) -> None:
         description="Print a scene as TOML (every key written; see docs/scene-files.md), or save it with -o.",
     )
     add_scene_argument(parser)
-    parser.add_argument("-o", "--output", metavar="FILE", help="write the TOML to FILE (mesh paths relative to its folder)")
+    parser.add_argument(
+        "-o", "--output", metavar="FILE", help="write the TOML to FILE (mesh paths relative to its folder)"
+    )
     parser.set_defaults(run=run_scene)
 
 
@@ -197,30 +204,54 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
     parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
     parser.add_argument("--msaa", type=int, choices=(1, 4), default=1, help="samples per pixel (1 or 4)")
-    parser.add_argument("--float", metavar="OUT.npy", dest="float_output",
-                        help="also write the unclamped rgba32float image as a .npy (H x W x 4, top row first)")
+    parser.add_argument(
+        "--float",
+        metavar="OUT.npy",
+        dest="float_output",
+        help="also write the unclamped rgba32float image as a .npy (H x W x 4, top row first)",
+    )
     parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
-    parser.add_argument("--backend", choices=BACKENDS, default="wgpu",
-                        help="wgpu (default), moderngl (the OpenGL cross-check renderer) or wgpu-gl (wgpu on its "
-                        "OpenGL adapter); --adapter is for wgpu only")
-    parser.add_argument("--gpu-normals", action="store_true",
-                        help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals")
-    parser.add_argument("--path", choices=("forward", "forward_list", "deferred", "tiled", "auto"), default="auto",
-                        help="forward (lights in a uniform up to 8, more from a storage list; not toon), forward_list "
-                        "(always the storage list), deferred (G-buffer + compute), tiled "
-                        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31 "
-                        "(per_vertex: any count), then deferred, tiled from 64 lights; see docs/many-lights.md). "
-                        "SCENE may be many_lights:COUNT[:SEED]")
-    parser.add_argument("--epsilon", type=float, default=1 / 255,
-                        help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)")
-    parser.add_argument("--error-budget", type=float, metavar="E",
-                        help="tiled: instead of --epsilon, keep the whole image within E of the exact result "
-                             "(epsilon = E / number of lights)")
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="wgpu",
+        help="wgpu (default), moderngl (the OpenGL cross-check renderer) or wgpu-gl (wgpu on its "
+        "OpenGL adapter); --adapter is for wgpu only",
+    )
+    parser.add_argument(
+        "--gpu-normals",
+        action="store_true",
+        help="compute averaged vertex normals in a compute shader (wgpu) for meshes without normals",
+    )
+    parser.add_argument(
+        "--path",
+        choices=("forward", "forward_list", "deferred", "tiled", "auto"),
+        default="auto",
+        help="forward (lights in a uniform up to 8, more from a storage list; not toon), forward_list "
+        "(always the storage list), deferred (G-buffer + compute), tiled "
+        "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31 "
+        "(per_vertex: any count), then deferred, tiled from 64 lights; see docs/many-lights.md). "
+        "SCENE may be many_lights:COUNT[:SEED]",
+    )
+    parser.add_argument(
+        "--epsilon",
+        type=float,
+        default=1 / 255,
+        help="tiled: cull a light where it adds at most this to a channel (default 1/255; 0: exact)",
+    )
+    parser.add_argument(
+        "--error-budget",
+        type=float,
+        metavar="E",
+        help="tiled: instead of --epsilon, keep the whole image within E of the exact result "
+        "(epsilon = E / number of lights)",
+    )
     parser.set_defaults(run=run_render)
 
 
 def run_render(args: argparse.Namespace) -> int:
     from ..backends.wgpu.light_paths import LightPaths, epsilon_for_budget
+
     lit = _many_lights_argument(args.scene)
     scene = lit.scene if lit else scene_from_argument(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
@@ -235,8 +266,15 @@ def run_render(args: argparse.Namespace) -> int:
         paths = LightPaths(renderer)
 
         def draw(float_output: bool = False) -> Any:
-            return paths.render(scene, args.size, path=args.path, lights=lights, epsilon=epsilon, base_dir=base_dir,
-                                float_output=float_output)
+            return paths.render(
+                scene,
+                args.size,
+                path=args.path,
+                lights=lights,
+                epsilon=epsilon,
+                base_dir=base_dir,
+                float_output=float_output,
+            )
 
         timing = lambda: paths.last_timing  # noqa: E731
         how = ""  # set after the draw: the path LightPaths chose
@@ -257,7 +295,9 @@ def run_render(args: argparse.Namespace) -> int:
     if args.backend in WGPU_BACKENDS and args.msaa == 1:
         how = f"{paths.last_path} path, {len(lights)} light{'' if len(lights) == 1 else 's'}, "
     atomic.write_png(args.output, image)
-    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {timing().wall_ms:.1f} ms)")
+    print(
+        f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {timing().wall_ms:.1f} ms)"
+    )
     if args.float_output:
         atomic.write_npy(args.float_output, draw(float_output=True))
         print(f"wrote {args.float_output}")
@@ -323,8 +363,12 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
         "G-buffer. Prints a table; exits 1 when a comparison fails.",
     )
     add_scene_argument(parser)
-    parser.add_argument("--backends", default="wgpu,moderngl,wgpu-gl", metavar="B,B",
-                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: all three)")
+    parser.add_argument(
+        "--backends",
+        default="wgpu,moderngl,wgpu-gl",
+        metavar="B,B",
+        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: all three)",
+    )
     parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
     parser.add_argument("--out", metavar="DIR", help="write each image, the references and magnified diffs to DIR")
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
@@ -363,27 +407,44 @@ def add_bench(subparsers: argparse._SubParsersAction) -> None:
         "results.json, results.md and error-against-time plots into --out (see docs/benchmark.md).",
     )
     parser.add_argument("--quick", action="store_true", help="a tiny subset that finishes in well under a minute")
-    parser.add_argument("--out", metavar="DIR", default="bench-results", help="the folder to write into (default: bench-results)")
-    parser.add_argument("--doc", metavar="FILE", help="also rewrite the generated section of this Markdown file "
-                        "(docs/benchmark.md)")
-    parser.add_argument("--no-side-by-side", dest="side_by_side", action="store_false",
-                        help="skip the wgpu against moderngl timing")
-    parser.add_argument("--no-progress", dest="progress", action="store_false", default=None,
-                        help="no progress bar (it is shown on a terminal by default)")
+    parser.add_argument(
+        "--out", metavar="DIR", default="bench-results", help="the folder to write into (default: bench-results)"
+    )
+    parser.add_argument(
+        "--doc", metavar="FILE", help="also rewrite the generated section of this Markdown file (docs/benchmark.md)"
+    )
+    parser.add_argument(
+        "--no-side-by-side", dest="side_by_side", action="store_false", help="skip the wgpu against moderngl timing"
+    )
+    parser.add_argument(
+        "--no-progress",
+        dest="progress",
+        action="store_false",
+        default=None,
+        help="no progress bar (it is shown on a terminal by default)",
+    )
     parser.set_defaults(run=run_bench)
 
 
 def run_bench(args: argparse.Namespace) -> int:
     from .bench import speed_error as bench
 
-    command = " ".join([PROG, "bench"] + (["--quick"] if args.quick else []) + ["--out", args.out]
-                       + (["--doc", args.doc] if args.doc else []) + ([] if args.side_by_side else ["--no-side-by-side"]))
-    report = bench.run(args.out, quick=args.quick, progress=args.progress, side=args.side_by_side, doc=args.doc,
-                       command=command)
+    command = " ".join(
+        [PROG, "bench"]
+        + (["--quick"] if args.quick else [])
+        + ["--out", args.out]
+        + (["--doc", args.doc] if args.doc else [])
+        + ([] if args.side_by_side else ["--no-side-by-side"])
+    )
+    report = bench.run(
+        args.out, quick=args.quick, progress=args.progress, side=args.side_by_side, doc=args.doc, command=command
+    )
     for line in bench.summary_lines(report):
         print(line)
-    print(f"wrote {', '.join(bench.RESULT_FILES)} and {len(report['pareto'])} plots to {args.out}"
-          + (f"; updated {args.doc}" if args.doc else ""))
+    print(
+        f"wrote {', '.join(bench.RESULT_FILES)} and {len(report['pareto'])} plots to {args.out}"
+        + (f"; updated {args.doc}" if args.doc else "")
+    )
     return 0
 
 
@@ -401,9 +462,17 @@ def add_gallery(subparsers: argparse._SubParsersAction) -> None:
         "DIR/index.html (opens from disk), DIR/report.json and the PNGs. Exit status 1 if a figure fails.",
     )
     parser.add_argument("--out", metavar="DIR", default="out/gallery", help="output folder (default: out/gallery)")
-    parser.add_argument("--size", metavar="N", type=int, default=DEFAULT_SIZE, help=f"image side in pixels (default: {DEFAULT_SIZE})")
-    parser.add_argument("--figure", metavar="ID", action="append", choices=FIGURE_IDS, dest="figures",
-                        help="render only this figure (repeatable); one of: " + ", ".join(FIGURE_IDS))
+    parser.add_argument(
+        "--size", metavar="N", type=int, default=DEFAULT_SIZE, help=f"image side in pixels (default: {DEFAULT_SIZE})"
+    )
+    parser.add_argument(
+        "--figure",
+        metavar="ID",
+        action="append",
+        choices=FIGURE_IDS,
+        dest="figures",
+        help="render only this figure (repeatable); one of: " + ", ".join(FIGURE_IDS),
+    )
     parser.add_argument("--readme-images", metavar="DIR", help="instead, write the README's composite PNGs into DIR")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(run=run_gallery)
@@ -425,12 +494,16 @@ def run_gallery(args: argparse.Namespace) -> int:
     width = max(len(f["id"]) for f in report["figures"])
     for fig in report["figures"]:
         worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)
-        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {'PASS' if fig['passed'] else 'FAIL'}")
+        print(
+            f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {'PASS' if fig['passed'] else 'FAIL'}"
+        )
         for panel in fig["panels"]:
             for failure in panel["failures"]:
                 print(f"  {panel['id']}: {failure}")
     verdict = "PASS" if report["passed"] else "FAIL"
-    print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}")
+    print(
+        f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}"
+    )
     return 0 if report["passed"] else 1
 
 
@@ -446,12 +519,18 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
         "the origin, NaN inputs, ...) on each backend: no NaN or Inf in the float output, the error against the "
         "float64 reference within each case's bound. Prints a table; exits 1 when a case fails.",
     )
-    parser.add_argument("--backends", default="wgpu,moderngl", metavar="B,B",
-                        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: wgpu,moderngl)")
+    parser.add_argument(
+        "--backends",
+        default="wgpu,moderngl",
+        metavar="B,B",
+        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: wgpu,moderngl)",
+    )
     parser.add_argument("--size", type=_size, default=None, metavar="WxH", help="image size (default 96x96)")
     parser.add_argument("--case", action="append", dest="cases", metavar="NAME", help="run only this case (repeatable)")
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="also write the report as JSON to FILE")
-    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown to FILE (docs/hard-cases.md)")
+    parser.add_argument(
+        "--markdown", metavar="FILE", help="also write the table as Markdown to FILE (docs/hard-cases.md)"
+    )
     parser.set_defaults(run=run_hardcases)
 
 
@@ -466,9 +545,12 @@ def run_hardcases(args: argparse.Namespace) -> int:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
         print(f"wrote {args.json_output}")
     if args.markdown:
-        command = " ".join([PROG, "hardcases", "--backends", ",".join(backends)]
-                           + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
-                           + [f"--case {c}" for c in args.cases or []] + ["--markdown", args.markdown])
+        command = " ".join(
+            [PROG, "hardcases", "--backends", ",".join(backends)]
+            + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
+            + [f"--case {c}" for c in args.cases or []]
+            + ["--markdown", args.markdown]
+        )
         atomic.write_text(args.markdown, hardcases.markdown(report, command))
         print(f"wrote {args.markdown}")
     return 0 if report.passed else 1
@@ -484,6 +566,7 @@ def _numbers(kind):
             return tuple(kind(v) for v in text.split(",") if v.strip())
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+
     return parse
 
 
@@ -498,15 +581,28 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
         "(every light at every pixel: the exact result) and tiled paths (at each epsilon), alternating rounds; "
         "print median GPU and wall times and tiled's error against deferred. See docs/many-lights.md.",
     )
-    parser.add_argument("--counts", type=_numbers(int), default=lights_bench.COUNTS, metavar="N,N,...",
-                        help=f"light counts (default {','.join(map(str, lights_bench.COUNTS))})")
-    parser.add_argument("--epsilons", type=_numbers(float), metavar="E,E,...",
-                        default=tuple(e * 255 for e in lights_bench.EPSILONS),
-                        help="tiled epsilons in 1/255 steps (default 0,1,4,16)")
-    parser.add_argument("--paths", type=lambda t: tuple(t.split(",")),
-                        default=("forward", "forward_list", "deferred", "tiled"), metavar="P,P,...",
-                        help="which of forward,forward_list,deferred,tiled to time (forward: the uniform, <= 8 lights; "
-                        "forward_list: the storage list, any count; deferred is always drawn: it is the exact reference)")
+    parser.add_argument(
+        "--counts",
+        type=_numbers(int),
+        default=lights_bench.COUNTS,
+        metavar="N,N,...",
+        help=f"light counts (default {','.join(map(str, lights_bench.COUNTS))})",
+    )
+    parser.add_argument(
+        "--epsilons",
+        type=_numbers(float),
+        metavar="E,E,...",
+        default=tuple(e * 255 for e in lights_bench.EPSILONS),
+        help="tiled epsilons in 1/255 steps (default 0,1,4,16)",
+    )
+    parser.add_argument(
+        "--paths",
+        type=lambda t: tuple(t.split(",")),
+        default=("forward", "forward_list", "deferred", "tiled"),
+        metavar="P,P,...",
+        help="which of forward,forward_list,deferred,tiled to time (forward: the uniform, <= 8 lights; "
+        "forward_list: the storage list, any count; deferred is always drawn: it is the exact reference)",
+    )
     parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3); medians are reported")
     parser.add_argument("--seed", type=int, default=0, help="many_lights seed (default 0)")
@@ -528,9 +624,15 @@ def run_bench_lights(args: argparse.Namespace) -> int:
         raise SceneError("--counts", "needs at least one count, each >= 1")
     if min(args.epsilons, default=0) < 0:
         raise SceneError("--epsilons", f"{min(args.epsilons):g} is negative; each must be >= 0")
-    rows = lights_bench.run(args.counts, tuple(e / 255 for e in args.epsilons), size=args.size, rounds=args.rounds,
-                            paths=args.paths, seed=args.seed,
-                            progress=lambda r: print(f"  {r.count} {r.path} {r.epsilon} ...", file=sys.stderr))
+    rows = lights_bench.run(
+        args.counts,
+        tuple(e / 255 for e in args.epsilons),
+        size=args.size,
+        rounds=args.rounds,
+        paths=args.paths,
+        seed=args.seed,
+        progress=lambda r: print(f"  {r.count} {r.path} {r.epsilon} ...", file=sys.stderr),
+    )
     print(lights_bench.report(rows, args.size, args.rounds))
     if args.json:
         atomic.write_text(args.json, json.dumps(lights_bench.rows_as_dicts(rows), indent=1))
@@ -544,7 +646,16 @@ def run_bench_lights(args: argparse.Namespace) -> int:
 
 
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    add_info, add_scenes, add_scene, add_render, add_shader, add_compare, add_bench, add_gallery, add_hardcases, add_bench_lights,
+    add_info,
+    add_scenes,
+    add_scene,
+    add_render,
+    add_shader,
+    add_compare,
+    add_bench,
+    add_gallery,
+    add_hardcases,
+    add_bench_lights,
 ]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 

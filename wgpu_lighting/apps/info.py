@@ -15,7 +15,18 @@ from typing import Any
 
 from .. import __version__
 
-PACKAGES = ("wgpu", "numpy", "PyGLM", "trimesh", "Pillow", "moderngl", "tomli-w", "flip-evaluator", "matplotlib", "tqdm")
+PACKAGES = (
+    "wgpu",
+    "numpy",
+    "PyGLM",
+    "trimesh",
+    "Pillow",
+    "moderngl",
+    "tomli-w",
+    "flip-evaluator",
+    "matplotlib",
+    "tqdm",
+)
 """Distribution names, as pip knows them."""
 
 VULKAN_HINT = "install Mesa's lavapipe software Vulkan driver: apt-get install mesa-vulkan-drivers"
@@ -26,8 +37,12 @@ def gather() -> dict[str, Any]:
     """Everything ``info`` reports, as a dict of plain values."""
     report: dict[str, Any] = {
         "wgpu_lighting": __version__,
-        "python": {"version": platform.python_version(), "implementation": platform.python_implementation(),
-                   "executable": sys.executable, "platform": platform.platform()},
+        "python": {
+            "version": platform.python_version(),
+            "implementation": platform.python_implementation(),
+            "executable": sys.executable,
+            "platform": platform.platform(),
+        },
         "packages": package_versions(),
         "wgpu": wgpu_adapters(),
         "opengl": opengl_context(),
@@ -62,14 +77,16 @@ def wgpu_adapters() -> dict[str, Any]:
     found = []
     for adapter in adapters:
         info = adapter.info
-        found.append({
-            "summary": adapter.summary,
-            "device": info.get("device", ""),
-            "description": info.get("description", ""),
-            "vendor": info.get("vendor", ""),
-            "backend_type": info.get("backend_type", ""),
-            "adapter_type": info.get("adapter_type", ""),
-        })
+        found.append(
+            {
+                "summary": adapter.summary,
+                "device": info.get("device", ""),
+                "description": info.get("description", ""),
+                "vendor": info.get("vendor", ""),
+                "backend_type": info.get("backend_type", ""),
+                "adapter_type": info.get("adapter_type", ""),
+            }
+        )
     result: dict[str, Any] = {"adapters": found, "error": None, "hint": None}
     if not any(a["backend_type"] == "Vulkan" for a in found):
         result["error"] = "no Vulkan adapter"
@@ -86,11 +103,22 @@ def opengl_context() -> dict[str, Any]:
     try:
         ctx = moderngl.create_standalone_context(backend="egl", require=330)
     except Exception as error:
-        return {"renderer": None, "version": None, "vendor": None, "error": f"{type(error).__name__}: {error}", "hint": EGL_HINT}
+        return {
+            "renderer": None,
+            "version": None,
+            "vendor": None,
+            "error": f"{type(error).__name__}: {error}",
+            "hint": EGL_HINT,
+        }
     try:
         info = ctx.info
-        return {"renderer": info["GL_RENDERER"], "version": info["GL_VERSION"], "vendor": info["GL_VENDOR"],
-                "error": None, "hint": None}
+        return {
+            "renderer": info["GL_RENDERER"],
+            "version": info["GL_VERSION"],
+            "vendor": info["GL_VENDOR"],
+            "error": None,
+            "hint": None,
+        }
     finally:
         ctx.release()
 
@@ -98,7 +126,12 @@ def opengl_context() -> dict[str, Any]:
 def format_report(report: dict[str, Any]) -> str:
     """The report as the lines ``wgpu-lighting info`` prints."""
     py = report["python"]
-    lines = [f"wgpu-lighting {report['wgpu_lighting']}", f"Python {py['version']} ({py['implementation']}) on {py['platform']}", "", "Packages:"]
+    lines = [
+        f"wgpu-lighting {report['wgpu_lighting']}",
+        f"Python {py['version']} ({py['implementation']}) on {py['platform']}",
+        "",
+        "Packages:",
+    ]
     width = max(map(len, report["packages"]))
     for name, version in report["packages"].items():
         lines.append(f"  {name:<{width}}  {version or 'MISSING'}")
@@ -111,7 +144,11 @@ def format_report(report: dict[str, Any]) -> str:
     if gl["error"]:
         lines.append(f"  problem: {gl['error']}")
     else:
-        lines += [f"  GL_RENDERER  {gl['renderer']}", f"  GL_VERSION   {gl['version']}", f"  GL_VENDOR    {gl['vendor']}"]
+        lines += [
+            f"  GL_RENDERER  {gl['renderer']}",
+            f"  GL_VERSION   {gl['version']}",
+            f"  GL_VENDOR    {gl['vendor']}",
+        ]
     if report["hints"]:
         lines += ["", "To fix:"] + [f"  {hint}" for hint in report["hints"]]
     return "\n".join(lines)

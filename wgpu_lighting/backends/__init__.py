@@ -46,5 +46,3 @@ def get_renderer(name: str):
 def forget_renderer(name: str) -> None:
     """Drop the shared renderer of a backend (after it failed), so the next use makes a new one."""
     _RENDERERS.pop(name, None)
-
-

@@ -26,19 +26,20 @@ moderngl and EGL are loaded lazily; without them :class:`GLRenderer` raises
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from ..shading import layout
 from ..errors import BackendUnavailable, RenderError, image_size
 from ..geometry.mesh import Mesh
 from ..scene.model import Scene, SceneObject
-from ..shaders import shader_text, shown_path, source_folder
+from ..shaders import shader_text, shown_path
 from ..shaders.variants import ShaderKey, dispatch_glsl
+from ..shading import layout
 
 GLSL_VERSION = "#version 330 core"
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -90,6 +91,7 @@ def stage_source(key: ShaderKey, stage: str, overrides: Mapping[str, str] | None
 
 # --- the renderer -------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class GLGBuffer:
     """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row first), plus
@@ -140,7 +142,8 @@ class GLRenderer:
         except Exception as error:  # moderngl raises plain Exceptions for EGL failures
             raise BackendUnavailable(
                 f"cannot create a headless OpenGL 3.3 context through EGL ({error}); "
-                f"install Mesa's EGL and GL drivers: {INSTALL_EGL}") from None
+                f"install Mesa's EGL and GL drivers: {INSTALL_EGL}"
+            ) from None
         self.overrides = dict(overrides or {})
         self.description = f"{self.ctx.info['GL_RENDERER']} ({self.ctx.info['GL_VERSION']})"
         # WebGPU takes flat-interpolated values from a triangle's first vertex; OpenGL's default
@@ -167,7 +170,7 @@ class GLRenderer:
             ctx.__enter__()  # release this context's objects, not those of whichever is current
             ctx.release()
 
-    def __enter__(self) -> "GLRenderer":
+    def __enter__(self) -> GLRenderer:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -222,8 +225,11 @@ class GLRenderer:
             normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
             interleaved = np.ascontiguousarray(np.hstack([mesh.positions, normals]).astype(np.float32))
             ctx = self._live()
-            entry = (mesh, ctx.buffer(interleaved.tobytes()),
-                     ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes()))
+            entry = (
+                mesh,
+                ctx.buffer(interleaved.tobytes()),
+                ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes()),
+            )
             if len(self._meshes) >= MESH_CACHE_SIZE:
                 old_key = next(iter(self._meshes))
                 _, vbo, ibo = self._meshes.pop(old_key)
@@ -243,8 +249,9 @@ class GLRenderer:
             attributes = [a for a in ("p_local", "n_local") if a in program]
             formats = {"p_local": "3f", "n_local": "3f"}
             layout_text = " ".join(formats[a] if a in attributes else "12x" for a in ("p_local", "n_local"))
-            vao = self._live().vertex_array(program, [(vbo, layout_text, *attributes)], index_buffer=ibo,
-                                             index_element_size=4)
+            vao = self._live().vertex_array(
+                program, [(vbo, layout_text, *attributes)], index_buffer=ibo, index_element_size=4
+            )
             self._vaos[vao_key] = vao
         return vao
 
@@ -258,7 +265,9 @@ class GLRenderer:
             read = ctx.framebuffer(color_attachments=resolved, depth_attachment=ctx.depth_renderbuffer(size))
             if msaa > 1:
                 colour = [ctx.renderbuffer(size, 4, samples=msaa, dtype=d) for d in dtypes]
-                draw = ctx.framebuffer(color_attachments=colour, depth_attachment=ctx.depth_renderbuffer(size, samples=msaa))
+                draw = ctx.framebuffer(
+                    color_attachments=colour, depth_attachment=ctx.depth_renderbuffer(size, samples=msaa)
+                )
             else:
                 draw = read
             fbos = (draw, read)
@@ -277,8 +286,16 @@ class GLRenderer:
 
     # --- drawing ------------------------------------------------------------------------------
 
-    def _draw(self, scene: Scene, size, key: ShaderKey, dtypes: tuple[str, ...], msaa: int,
-              clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
+    def _draw(
+        self,
+        scene: Scene,
+        size,
+        key: ShaderKey,
+        dtypes: tuple[str, ...],
+        msaa: int,
+        clear: tuple[float, float, float, float],
+        base_dir,
+    ) -> list[np.ndarray]:
         # Make the context current first: anything else in the process that touches EGL (wgpu
         # enumerating its OpenGL adapter, for one) leaves its own context current on this thread.
         start = time.perf_counter()
@@ -287,8 +304,16 @@ class GLRenderer:
         self.last_timing = Timing((time.perf_counter() - start) * 1e3)
         return images
 
-    def _draw_current(self, scene: Scene, size, key: ShaderKey, dtypes: tuple[str, ...], msaa: int,
-                      clear: tuple[float, float, float, float], base_dir) -> list[np.ndarray]:
+    def _draw_current(
+        self,
+        scene: Scene,
+        size,
+        key: ShaderKey,
+        dtypes: tuple[str, ...],
+        msaa: int,
+        clear: tuple[float, float, float, float],
+        base_dir,
+    ) -> list[np.ndarray]:
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
         width, height = image_size(size, int(self._live().info["GL_MAX_TEXTURE_SIZE"]), "GL_MAX_TEXTURE_SIZE")
@@ -308,8 +333,9 @@ class GLRenderer:
         self._lights.bind_to_uniform_block(BLOCK_BINDINGS["LightsBlock"])
         self._toon.bind_to_uniform_block(BLOCK_BINDINGS["ToonBlock"])
         for i, vao in enumerate(vaos):
-            self._objects.bind_to_uniform_block(BLOCK_BINDINGS["ObjectBlock"], offset=i * layout.OBJECT_STRIDE,
-                                                size=layout.OBJECT.size)
+            self._objects.bind_to_uniform_block(
+                BLOCK_BINDINGS["ObjectBlock"], offset=i * layout.OBJECT_STRIDE, size=layout.OBJECT.size
+            )
             vao.render(self._mgl.TRIANGLES)
         if msaa > 1:
             ctx.copy_framebuffer(read, draw)  # resolves the samples, as WebGPU's resolve target
@@ -324,16 +350,31 @@ class GLRenderer:
             raise RenderError(f"OpenGL reported {err} while drawing {key.label}")
         return images
 
-    def render(self, scene: Scene, size: Sequence[int] = (256, 256), *, msaa: int = 1,
-               base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
+    def render(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+        all_features: bool = False,
+    ) -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
         _check_scene(scene)
         key = ShaderKey.for_scene(scene, all_features=all_features)
         (image,) = self._draw(scene, size, key, ("f1",), msaa, tuple(scene.background), base_dir)
         return image
 
-    def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, format: str = "rgba32float",
-                     msaa: int = 1, base_dir: str | Path | None = None, all_features: bool = False) -> np.ndarray:
+    def render_float(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        format: str = "rgba32float",
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+        all_features: bool = False,
+    ) -> np.ndarray:
         """The scene as (H, W, 4) float32 from an RGBA32F (or RGBA16F) target, unclamped like the
         wgpu one."""
         _check_scene(scene)
@@ -343,16 +384,22 @@ class GLRenderer:
         (image,) = self._draw(scene, size, key, (FLOAT_FORMATS[format],), msaa, tuple(scene.background), base_dir)
         return image
 
-    def render_gbuffer(self, scene: Scene, size: Sequence[int] = (256, 256), *,
-                       base_dir: str | Path | None = None) -> GLGBuffer:
+    def render_gbuffer(
+        self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
+    ) -> GLGBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades, plus the
         triangle index (see :class:`GLGBuffer`)."""
         _check_scene(scene)
         key = ShaderKey.gbuffer()
-        position_object, normal_facing, triangle = self._draw(scene, size, key, ("f4", "f4", "f4"), 1,
-                                                              (0.0, 0.0, 0.0, 0.0), base_dir)
+        position_object, normal_facing, triangle = self._draw(
+            scene, size, key, ("f4", "f4", "f4"), 1, (0.0, 0.0, 0.0, 0.0), base_dir
+        )
         covered = position_object[..., 3] > 0.0
-        return GLGBuffer(position=position_object[..., :3], normal=normal_facing[..., :3],
-                         facing=normal_facing[..., 3] > 0.0, covered=covered,
-                         object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
-                         triangle=np.where(covered, triangle[..., 0].astype(np.int64) - 1, -1))
+        return GLGBuffer(
+            position=position_object[..., :3],
+            normal=normal_facing[..., :3],
+            facing=normal_facing[..., 3] > 0.0,
+            covered=covered,
+            object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
+            triangle=np.where(covered, triangle[..., 0].astype(np.int64) - 1, -1),
+        )

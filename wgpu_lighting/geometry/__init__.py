@@ -9,8 +9,9 @@ This package re-exports their public names, so ``geometry.uv_sphere`` reads as b
 
 from __future__ import annotations
 
-from .mesh import Mesh
 from .builtin import BUILTIN_MESHES, build_builtin, cube, icosphere, plane, torus, uv_sphere
+from .mesh import Mesh
+from .newell_teapot import teapot
 from .normal_matrix import SINGULAR_DET, cofactor, inverse_transpose, is_mirrored, normal_matrix
 from .normals import (
     CANCELLED,
@@ -22,7 +23,6 @@ from .normals import (
     flat_shaded,
     vertex_normals,
 )
-from .newell_teapot import teapot
 from .topology import closed_outward
 
 __all__ = [

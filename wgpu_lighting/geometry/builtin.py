@@ -11,12 +11,13 @@ import functools
 import inspect
 import itertools
 import math
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from ..errors import SceneError
 from .. import checks
+from ..errors import SceneError
 from .mesh import Mesh
 from .normals import FALLBACK_NORMAL
 

@@ -79,5 +79,5 @@ class Mesh:
     def triangle_count(self) -> int:
         return len(self.indices)
 
-    def with_normals(self, normals: np.ndarray) -> "Mesh":
+    def with_normals(self, normals: np.ndarray) -> Mesh:
         return Mesh(self.positions, self.indices, normals, self.name)

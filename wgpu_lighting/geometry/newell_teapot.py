@@ -1,12 +1,11 @@
-"""Newell's teapot: 32 bicubic Bezier patches tessellated, seams welded, analytic normals.
-"""
+"""Newell's teapot: 32 bicubic Bezier patches tessellated, seams welded, analytic normals."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from .builtin import grid_quads, register_builtin
 from .mesh import Mesh
-from .builtin import register_builtin, grid_quads
 from .normals import vertex_normals
 from .teapot_data import PATCH_PARTS, PATCHES, POINTS
 

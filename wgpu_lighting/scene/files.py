@@ -186,7 +186,9 @@ def _light(path: str, table: dict[str, Any]) -> Any:
 def _object(path: str, table: dict[str, Any], base_dir: PathLike | None) -> SceneObject:
     _known_keys(path, table, field_names(SceneObject))
     if "mesh" not in table:
-        raise SceneError(_join(path, "mesh"), 'missing; write mesh = { builtin = "uv_sphere" } or mesh = { path = "file.obj" }')
+        raise SceneError(
+            _join(path, "mesh"), 'missing; write mesh = { builtin = "uv_sphere" } or mesh = { path = "file.obj" }'
+        )
     kwargs = dict(table)
     kwargs["mesh"] = _mesh(_join(path, "mesh"), table["mesh"], base_dir)
     for key in ("material", "back_material"):
@@ -197,7 +199,9 @@ def _object(path: str, table: dict[str, Any], base_dir: PathLike | None) -> Scen
 
 def _mesh(path: str, value: Any, base_dir: PathLike | None) -> BuiltinMesh | MeshFile:
     if not isinstance(value, dict):
-        raise SceneError(path, f'{value!r} is not a table; write {{ builtin = "uv_sphere" }} or {{ path = "file.obj" }}')
+        raise SceneError(
+            path, f'{value!r} is not a table; write {{ builtin = "uv_sphere" }} or {{ path = "file.obj" }}'
+        )
     if ("builtin" in value) == ("path" in value):
         raise SceneError(path, "needs exactly one of builtin (a built-in mesh name) or path (a mesh file)")
     if "path" in value:

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -45,7 +45,17 @@ from .model import (
     SpotLight,
 )
 
-__all__ = ["SCENES", "LightScene", "SceneEntry", "light_scene", "many_lights", "get_scene", "grid_scene_name", "scene_names", "scenes_tagged"]
+__all__ = [
+    "SCENES",
+    "LightScene",
+    "SceneEntry",
+    "light_scene",
+    "many_lights",
+    "get_scene",
+    "grid_scene_name",
+    "scene_names",
+    "scenes_tagged",
+]
 
 
 @dataclass(frozen=True)
@@ -155,7 +165,9 @@ CAMERA_OFFSET = (0.0137, 0.0093, 0.0)
 """Added to every built-in camera's eye and target: keeps edges off exact pixel centres."""
 
 
-def offset_camera(eye: tuple[float, float, float], target: tuple[float, float, float] = (0.0, 0.0, 0.0), **kwargs) -> Camera:
+def offset_camera(
+    eye: tuple[float, float, float], target: tuple[float, float, float] = (0.0, 0.0, 0.0), **kwargs
+) -> Camera:
     """A camera at ``eye`` looking at ``target``, both moved by CAMERA_OFFSET (rounded to 10
     digits, so that scene files show short numbers)."""
     shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
@@ -227,7 +239,9 @@ for _model in REFLECTION_MODELS:
 del _model, _frequency
 
 
-@_register("light_directional", "A sphere on a floor under one directional light: no attenuation, one direction", "light-kind")
+@_register(
+    "light_directional", "A sphere on a floor under one directional light: no attenuation, one direction", "light-kind"
+)
 def _light_directional() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
@@ -237,7 +251,9 @@ def _light_directional() -> Scene:
     )
 
 
-@_register("light_point", "A sphere on a floor under a nearby point light with linear and quadratic attenuation", "light-kind")
+@_register(
+    "light_point", "A sphere on a floor under a nearby point light with linear and quadratic attenuation", "light-kind"
+)
 def _light_point() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
@@ -247,38 +263,61 @@ def _light_point() -> Scene:
     )
 
 
-@_register("light_spot", "A sphere on a floor under a spot light (cutoff 25 degrees, exponent 8) from above", "light-kind")
+@_register(
+    "light_spot", "A sphere on a floor under a spot light (cutoff 25 degrees, exponent 8) from above", "light-kind"
+)
 def _light_spot() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=BLUE_PLASTIC, name="sphere"), _floor()),
         lights=(
-            SpotLight(position=(0.9, 3.2, 1.6), spot_direction=(-0.3, -1.0, -0.55), spot_cutoff=25.0, spot_exponent=8.0),
+            SpotLight(
+                position=(0.9, 3.2, 1.6), spot_direction=(-0.3, -1.0, -0.55), spot_cutoff=25.0, spot_exponent=8.0
+            ),
         ),
         camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
 
-@_register("lights_all_kinds", "A sphere on a floor under a dim blue directional, a warm point and a white spot light", "light-kind")
+@_register(
+    "lights_all_kinds",
+    "A sphere on a floor under a dim blue directional, a warm point and a white spot light",
+    "light-kind",
+)
 def _lights_all_kinds() -> Scene:
     return Scene(
         objects=(SceneObject(SPHERE, material=WHITE_CERAMIC, name="sphere"), _floor()),
         lights=(
             DirectionalLight(direction=(-0.6, 0.7, 0.3), diffuse=(0.2, 0.25, 0.45), specular=(0.2, 0.25, 0.45)),
-            PointLight(position=(-1.5, 0.0, 1.4), attenuation=(1.0, 0.3, 0.15), diffuse=(1.0, 0.6, 0.3), specular=(1.0, 0.7, 0.4)),
-            SpotLight(position=(1.2, 3.0, 1.0), spot_direction=(-0.4, -1.0, -0.3), spot_cutoff=20.0, spot_exponent=12.0),
+            PointLight(
+                position=(-1.5, 0.0, 1.4),
+                attenuation=(1.0, 0.3, 0.15),
+                diffuse=(1.0, 0.6, 0.3),
+                specular=(1.0, 0.7, 0.4),
+            ),
+            SpotLight(
+                position=(1.2, 3.0, 1.0), spot_direction=(-0.4, -1.0, -0.3), spot_cutoff=20.0, spot_exponent=12.0
+            ),
         ),
         camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
         background=BACKGROUND,
     )
 
 
-@_register("two_sided", "Two planes with orange fronts and teal backs, the right one turned away; two-sided lighting", "two-sided")
+@_register(
+    "two_sided",
+    "Two planes with orange fronts and teal backs, the right one turned away; two-sided lighting",
+    "two-sided",
+)
 def _two_sided() -> Scene:
     # The plane faces +z, the camera: the left one stays turned towards it, the right one is
     # turned away (its back towards the viewer); both are tilted so that no light grazes them.
-    facing = compose(translate(-1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 25.0), rotate((1.0, 0.0, 0.0), -15.0), scale(0.8, 0.8, 1.0))
-    turned = compose(translate(1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 155.0), rotate((1.0, 0.0, 0.0), 15.0), scale(0.8, 0.8, 1.0))
+    facing = compose(
+        translate(-1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 25.0), rotate((1.0, 0.0, 0.0), -15.0), scale(0.8, 0.8, 1.0)
+    )
+    turned = compose(
+        translate(1.1, 0.0, 0.0), rotate((0.0, 1.0, 0.0), 155.0), rotate((1.0, 0.0, 0.0), 15.0), scale(0.8, 0.8, 1.0)
+    )
     return Scene(
         objects=(
             SceneObject(PLANE, model=facing, material=ORANGE_FRONT, back_material=TEAL_BACK, name="front"),
@@ -297,7 +336,11 @@ def _two_sided() -> Scene:
 @_register("teapot_toon", "The lecture's toon teapot: intensity per vertex, four bands per fragment", "lecture")
 def _teapot_toon() -> Scene:
     return Scene(
-        objects=(SceneObject(BuiltinMesh.of("teapot"), model=rotate((0.0, 1.0, 0.0), -30.0), material=RED_PLASTIC, name="teapot"),),
+        objects=(
+            SceneObject(
+                BuiltinMesh.of("teapot"), model=rotate((0.0, 1.0, 0.0), -30.0), material=RED_PLASTIC, name="teapot"
+            ),
+        ),
         lights=(DirectionalLight(direction=(0.4, 0.7, 0.6)),),
         camera=offset_camera((0.0, 1.0, 2.7)),
         lighting=Lighting(model="toon", frequency="per_vertex"),
@@ -315,17 +358,29 @@ def _coarse_sphere(frequency: Frequency) -> Scene:
     )
 
 
-@_register("coarse_sphere_per_vertex", "The lecture's figure: a 10-segment sphere, a close point light, lit per vertex (Gouraud)", "lecture")
+@_register(
+    "coarse_sphere_per_vertex",
+    "The lecture's figure: a 10-segment sphere, a close point light, lit per vertex (Gouraud)",
+    "lecture",
+)
 def _coarse_sphere_per_vertex() -> Scene:
     return _coarse_sphere("per_vertex")
 
 
-@_register("coarse_sphere_per_pixel", "The same coarse sphere and close point light lit per pixel: the highlight survives", "lecture")
+@_register(
+    "coarse_sphere_per_pixel",
+    "The same coarse sphere and close point light lit per pixel: the highlight survives",
+    "lecture",
+)
 def _coarse_sphere_per_pixel() -> Scene:
     return _coarse_sphere("per_pixel")
 
 
-@_register("nonuniform_scale", "A sphere squashed to an ellipsoid (scale 1.7, 0.6, 1) and tilted: needs the normal matrix", "normals")
+@_register(
+    "nonuniform_scale",
+    "A sphere squashed to an ellipsoid (scale 1.7, 0.6, 1) and tilted: needs the normal matrix",
+    "normals",
+)
 def _nonuniform_scale() -> Scene:
     model = compose(rotate((0.0, 0.0, 1.0), 30.0), rotate((1.0, 0.0, 0.0), 20.0), scale(1.7, 0.6, 1.0))
     return Scene(
@@ -336,7 +391,11 @@ def _nonuniform_scale() -> Scene:
     )
 
 
-@_register("multi_object", "A cube, a torus, an icosphere and a sphere on a floor under a key light and a point light", "multi-object")
+@_register(
+    "multi_object",
+    "A cube, a torus, an icosphere and a sphere on a floor under a key light and a point light",
+    "multi-object",
+)
 def _multi_object() -> Scene:
     return Scene(
         objects=(
@@ -359,7 +418,12 @@ def _multi_object() -> Scene:
                 material=GREEN_PLASTIC,
                 name="icosphere",
             ),
-            SceneObject(SPHERE, model=compose(translate(0.3, 0.0, -1.6), scale(0.6, 0.6, 0.6)), material=BLUE_PLASTIC, name="sphere"),
+            SceneObject(
+                SPHERE,
+                model=compose(translate(0.3, 0.0, -1.6), scale(0.6, 0.6, 0.6)),
+                material=BLUE_PLASTIC,
+                name="sphere",
+            ),
         ),
         lights=(KEY_LIGHT, PointLight(position=(1.0, 1.2, 1.8), attenuation=(1.0, 0.1, 0.05), diffuse=(0.6, 0.6, 0.6))),
         camera=offset_camera((0.4, 1.7, 5.2), (0.0, -0.3, -0.4)),
@@ -387,13 +451,19 @@ SMALL_SPHERE_ASIDE = compose(translate(-0.5, -0.45, -0.15), scale(0.55, 0.55, 0.
 
 def _aimed_spot(position, target, **kwargs) -> SpotLight:
     """A spot light at ``position`` whose axis passes through ``target``."""
-    return SpotLight(position=position, spot_direction=tuple(round(t - p, 10) for t, p in zip(target, position)), **kwargs)
+    return SpotLight(
+        position=position, spot_direction=tuple(round(t - p, 10) for t, p in zip(target, position)), **kwargs
+    )
 
 
-SPOT_FROM_ABOVE = _aimed_spot((0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=25.0, spot_exponent=0.0, attenuation=(1.0, 0.0, 0.01))
+SPOT_FROM_ABOVE = _aimed_spot(
+    (0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=25.0, spot_exponent=0.0, attenuation=(1.0, 0.0, 0.01)
+)
 
 
-def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting(), sphere_model=SMALL_SPHERE_ASIDE) -> Scene:
+def _floor_scene(
+    lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighting(), sphere_model=SMALL_SPHERE_ASIDE
+) -> Scene:
     """A blue sphere on a floor, seen from the front and above: the light-kind family's camera."""
     return Scene(
         objects=(SceneObject(sphere, model=sphere_model, material=BLUE_PLASTIC, name="sphere"), _floor(mesh=floor)),
@@ -404,7 +474,12 @@ def _floor_scene(lights, sphere=SPHERE, floor=PLANE, lighting: Lighting = Lighti
     )
 
 
-@_register("components", "The components figure: a teapot with ambient, diffuse and specular terms all on", "gallery", "lecture")
+@_register(
+    "components",
+    "The components figure: a teapot with ambient, diffuse and specular terms all on",
+    "gallery",
+    "lecture",
+)
 def _components() -> Scene:
     return Scene(
         objects=(SceneObject(TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=TERRACOTTA, name="teapot"),),
@@ -414,13 +489,20 @@ def _components() -> Scene:
     )
 
 
-@_register("lambert_wall", "Lambert's law: a wall facing the camera and a ball, light 60 degrees off the wall's normal", "gallery", "lecture")
+@_register(
+    "lambert_wall",
+    "Lambert's law: a wall facing the camera and a ball, light 60 degrees off the wall's normal",
+    "gallery",
+    "lecture",
+)
 def _lambert_wall() -> Scene:
     wall = scale(1.45, 1.45, 1.0)
     ball = compose(translate(0.0, 0.0, 0.55), scale(0.5, 0.5, 0.5))
     return Scene(
-        objects=(SceneObject(PLANE, model=wall, material=MATTE_WHITE, name="wall"),
-                 SceneObject(SPHERE, model=ball, material=MATTE_WHITE, name="ball")),
+        objects=(
+            SceneObject(PLANE, model=wall, material=MATTE_WHITE, name="wall"),
+            SceneObject(SPHERE, model=ball, material=MATTE_WHITE, name="ball"),
+        ),
         lights=(DirectionalLight(direction=(math.sin(math.radians(60.0)), 0.0, math.cos(math.radians(60.0)))),),
         camera=offset_camera((0.0, 0.0, 4.3)),
         lighting=Lighting(model="lambert", global_ambient=(0.0, 0.0, 0.0)),
@@ -428,7 +510,12 @@ def _lambert_wall() -> Scene:
     )
 
 
-@_register("flattened_sphere", "A sphere flattened to a lens (scale 1.5, 0.35, 1.5) and tilted: the normal matrix's test", "gallery", "normals")
+@_register(
+    "flattened_sphere",
+    "A sphere flattened to a lens (scale 1.5, 0.35, 1.5) and tilted: the normal matrix's test",
+    "gallery",
+    "normals",
+)
 def _flattened_sphere() -> Scene:
     model = compose(rotate((0.0, 0.0, 1.0), 20.0), rotate((1.0, 0.0, 0.0), 25.0), scale(1.5, 0.35, 1.5))
     return Scene(
@@ -449,19 +536,31 @@ def _faceted_sphere() -> Scene:
     )
 
 
-@_register("faceted_teapot", "A coarse teapot (tessellation 3) with a normal per face (flat shading)", "gallery", "normals")
+@_register(
+    "faceted_teapot", "A coarse teapot (tessellation 3) with a normal per face (flat shading)", "gallery", "normals"
+)
 def _faceted_teapot() -> Scene:
     return Scene(
-        objects=(SceneObject(COARSE_TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=GOLD, normals="face", name="teapot"),),
+        objects=(
+            SceneObject(
+                COARSE_TEAPOT, model=rotate((0.0, 1.0, 0.0), -25.0), material=GOLD, normals="face", name="teapot"
+            ),
+        ),
         lights=(KEY_LIGHT,),
         camera=offset_camera((0.0, 0.9, 2.9), (0.0, 0.05, 0.0)),
         background=BACKGROUND,
     )
 
 
-@_register("attenuation_floor", "A point light low over a floor, attenuation (1, 0.2, 0.2): the pool of light shrinks", "gallery")
+@_register(
+    "attenuation_floor",
+    "A point light low over a floor, attenuation (1, 0.2, 0.2): the pool of light shrinks",
+    "gallery",
+)
 def _attenuation_floor() -> Scene:
-    return _floor_scene([PointLight(position=(0.35, -0.25, 0.55), attenuation=(1.0, 0.2, 0.2), diffuse=(1.3, 1.3, 1.3))])
+    return _floor_scene(
+        [PointLight(position=(0.35, -0.25, 0.55), attenuation=(1.0, 0.2, 0.2), diffuse=(1.3, 1.3, 1.3))]
+    )
 
 
 @_register("spot_floor", "A spot light from above on a floor and a sphere, cutoff 25 degrees, exponent 0", "gallery")
@@ -469,7 +568,9 @@ def _spot_floor() -> Scene:
     return _floor_scene([SPOT_FROM_ABOVE], lighting=Lighting(global_ambient=(0.1, 0.1, 0.1)))
 
 
-@_register("shininess_sphere", "A red plastic sphere under a directional light, Phong, shininess 32", "gallery", "lecture")
+@_register(
+    "shininess_sphere", "A red plastic sphere under a directional light, Phong, shininess 32", "gallery", "lecture"
+)
 def _shininess_sphere() -> Scene:
     material = replace(RED_PLASTIC, shininess=32.0, specular=(0.8, 0.8, 0.8))
     return Scene(
@@ -482,12 +583,20 @@ def _shininess_sphere() -> Scene:
 
 
 def _coarse_spot(sphere: BuiltinMesh, floor: BuiltinMesh) -> Scene:
-    spot = _aimed_spot((0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=22.0, spot_exponent=2.0, attenuation=(1.0, 0.0, 0.01))
-    return _floor_scene([spot], sphere=sphere, floor=floor,
-                        lighting=Lighting(frequency="per_vertex", global_ambient=(0.1, 0.1, 0.1)))
+    spot = _aimed_spot(
+        (0.9, 2.8, 1.5), (0.55, -1.0, 0.65), spot_cutoff=22.0, spot_exponent=2.0, attenuation=(1.0, 0.0, 0.01)
+    )
+    return _floor_scene(
+        [spot], sphere=sphere, floor=floor, lighting=Lighting(frequency="per_vertex", global_ambient=(0.1, 0.1, 0.1))
+    )
 
 
-@_register("coarse_spot_per_vertex", "The lecture's figure: a spot light on a coarse floor and sphere, lit per vertex", "gallery", "lecture")
+@_register(
+    "coarse_spot_per_vertex",
+    "The lecture's figure: a spot light on a coarse floor and sphere, lit per vertex",
+    "gallery",
+    "lecture",
+)
 def _coarse_spot_per_vertex() -> Scene:
     return _coarse_spot(COARSE_SPHERE, COARSE_FLOOR)
 
@@ -497,12 +606,21 @@ def _fine_point_per_vertex() -> Scene:
     return replace(_coarse_sphere("per_vertex"), objects=(SceneObject(SPHERE, material=WHITE_CERAMIC, name="sphere"),))
 
 
-@_register("fine_spot_per_vertex", "The coarse spot light scene on a 64x64 floor and a 64-segment sphere, lit per vertex", "gallery")
+@_register(
+    "fine_spot_per_vertex",
+    "The coarse spot light scene on a 64x64 floor and a 64-segment sphere, lit per vertex",
+    "gallery",
+)
 def _fine_spot_per_vertex() -> Scene:
     return _coarse_spot(SPHERE, FINE_FLOOR)
 
 
-@_register("toon_bands_teapot", "The toon teapot lit from the upper left so all four bands show; intensity per vertex", "gallery", "lecture")
+@_register(
+    "toon_bands_teapot",
+    "The toon teapot lit from the upper left so all four bands show; intensity per vertex",
+    "gallery",
+    "lecture",
+)
 def _toon_bands_teapot() -> Scene:
     return replace(_teapot_toon(), lights=(DirectionalLight(direction=(-0.6, 0.6, 0.5)),))
 
@@ -517,6 +635,7 @@ def _toon_bands_teapot() -> Scene:
 # exactly, so view space is world space shifted by exact amounts and a value meant to be
 # exact (L + V = 0, dot(N, L) = 1) stays exact on the GPU.
 
+
 def _exact_camera(z: float = 4.0, **kwargs) -> Camera:
     return Camera(eye=(0.25, 0.125, z), target=(0.25, 0.125, 0.0), **kwargs)
 
@@ -527,88 +646,151 @@ def _tilted_plane(material: Material = GOLD, size: float = 1.6) -> SceneObject:
     return SceneObject(BuiltinMesh.of("plane", divisions=8), model=model, material=material, name="plane")
 
 
-@_register("hard_sliver_triangles", "A sphere of 1024 x 3 sliver triangles with a normal per face (flat shading)", "hard-case")
+@_register(
+    "hard_sliver_triangles", "A sphere of 1024 x 3 sliver triangles with a normal per face (flat shading)", "hard-case"
+)
 def _hard_sliver_triangles() -> Scene:
     mesh = BuiltinMesh.of("uv_sphere", segments=1024, rings=3)
-    return Scene(objects=(SceneObject(mesh, material=GOLD, normals="face", name="slivers"),),
-                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(mesh, material=GOLD, normals="face", name="slivers"),),
+        lights=(KEY_LIGHT,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_nonuniform_scale", "A sphere scaled (1, 0.01, 100) into a long blade: the normal matrix's extreme", "hard-case")
+@_register(
+    "hard_nonuniform_scale",
+    "A sphere scaled (1, 0.01, 100) into a long blade: the normal matrix's extreme",
+    "hard-case",
+)
 def _hard_nonuniform_scale() -> Scene:
     model = compose(rotate((0.0, 1.0, 0.0), 70.0), rotate((1.0, 0.0, 0.0), 50.0), scale(1.0, 0.01, 100.0))
-    return Scene(objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="blade"),),
-                 lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05))),
-                 camera=offset_camera((0.2, 0.3, 4.6)), background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="blade"),),
+        lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05))),
+        camera=offset_camera((0.2, 0.3, 4.6)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_mirror", "A sphere mirrored by scale (-1, 1, 1), two-sided with a teal back: winding must flip", "hard-case")
+@_register(
+    "hard_mirror", "A sphere mirrored by scale (-1, 1, 1), two-sided with a teal back: winding must flip", "hard-case"
+)
 def _hard_mirror() -> Scene:
     model = compose(rotate((0.0, 1.0, 0.0), 30.0), scale(-1.0, 1.0, 1.0))
-    return Scene(objects=(SceneObject(SPHERE, model=model, material=ORANGE_FRONT, back_material=TEAL_BACK, name="mirrored"),),
-                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), lighting=Lighting(two_sided=True),
-                 background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=ORANGE_FRONT, back_material=TEAL_BACK, name="mirrored"),),
+        lights=(KEY_LIGHT,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        lighting=Lighting(two_sided=True),
+        background=BACKGROUND,
+    )
 
 
 @_register("hard_singular_matrix", "A sphere scaled by 0 on y (a disc): a model matrix with no inverse", "hard-case")
 def _hard_singular_matrix() -> Scene:
     model = compose(rotate((0.0, 0.0, 1.0), 10.0), scale(1.0, 0.0, 1.0))
-    return Scene(objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc"),),
-                 lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),), camera=offset_camera((0.2, 2.6, 2.9)),
-                 background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc"),),
+        lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),),
+        camera=offset_camera((0.2, 2.6, 2.9)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_shininess", "Blinn-Phong under a low side light: the base of the shininess 0 and 10000 cases", "hard-case")
+@_register(
+    "hard_shininess", "Blinn-Phong under a low side light: the base of the shininess 0 and 10000 cases", "hard-case"
+)
 def _hard_shininess() -> Scene:
     material = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.5, 0.5, 0.5), specular=(0.6, 0.6, 0.6), shininess=32.0)
-    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),),
-                 lights=(DirectionalLight(direction=(1.0, 0.15, -0.35)),), camera=offset_camera((0.3, 0.45, 3.9)),
-                 background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, material=material, name="sphere"),),
+        lights=(DirectionalLight(direction=(1.0, 0.15, -0.35)),),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_light_behind", "Phong, light from behind the sphere: R.V > 0 where N.L < 0, yet no highlight", "hard-case")
+@_register(
+    "hard_light_behind", "Phong, light from behind the sphere: R.V > 0 where N.L < 0, yet no highlight", "hard-case"
+)
 def _hard_light_behind() -> Scene:
-    return Scene(objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
-                 lights=(DirectionalLight(direction=(0.35, 0.25, -1.0)),), camera=offset_camera((0.3, 0.45, 3.9)),
-                 lighting=Lighting(model="phong"), background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
+        lights=(DirectionalLight(direction=(0.35, 0.25, -1.0)),),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        lighting=Lighting(model="phong"),
+        background=BACKGROUND,
+    )
 
 
 @_register("hard_v_minus_l", "Light straight from behind, eye at infinity: V = -L everywhere, L + V = 0", "hard-case")
 def _hard_v_minus_l() -> Scene:
-    return Scene(objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
-                 lights=(DirectionalLight(direction=(0.0, 0.0, -1.0)),), camera=_exact_camera(),
-                 lighting=Lighting(local_viewer=False), background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, material=RED_PLASTIC, name="sphere"),),
+        lights=(DirectionalLight(direction=(0.0, 0.0, -1.0)),),
+        camera=_exact_camera(),
+        lighting=Lighting(local_viewer=False),
+        background=BACKGROUND,
+    )
 
 
 @_register("hard_light_on_surface", "A point light lying on a plane (d = 0 at its vertex), lit per vertex", "hard-case")
 def _hard_light_on_surface() -> Scene:
     # exact camera, identity model: the plane's centre vertex and the light are the same float32 point
     plane = SceneObject(BuiltinMesh.of("plane", size=3.0, divisions=8), material=GOLD, name="plane")
-    return Scene(objects=(plane,), lights=(PointLight(position=(0.0, 0.0, 0.0), attenuation=(1.0, 0.5, 0.5)),),
-                 camera=_exact_camera(3.0), lighting=Lighting(frequency="per_vertex"), background=BACKGROUND)
+    return Scene(
+        objects=(plane,),
+        lights=(PointLight(position=(0.0, 0.0, 0.0), attenuation=(1.0, 0.5, 0.5)),),
+        camera=_exact_camera(3.0),
+        lighting=Lighting(frequency="per_vertex"),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_attenuation_tiny", "Point light with attenuation (0, 0, 1e-12) and colour 1e-6: the factor is capped at 1e6", "hard-case")
+@_register(
+    "hard_attenuation_tiny",
+    "Point light with attenuation (0, 0, 1e-12) and colour 1e-6: the factor is capped at 1e6",
+    "hard-case",
+)
 def _hard_attenuation_tiny() -> Scene:
     # light colours of 1e-6 bring the capped factor 1e6 back to a visible 1: without the cap the
     # sphere would be 1e5 bright, and float32's error of N.L is not multiplied by 1e6
-    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12), diffuse=(1e-6, 1e-6, 1e-6),
-                       specular=(1e-6, 1e-6, 1e-6))
-    return Scene(objects=(SceneObject(SPHERE, material=GOLD, name="sphere"),), lights=(light,),
-                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+    light = PointLight(
+        position=(1.0, 1.2, 2.0), attenuation=(0.0, 0.0, 1e-12), diffuse=(1e-6, 1e-6, 1e-6), specular=(1e-6, 1e-6, 1e-6)
+    )
+    return Scene(
+        objects=(SceneObject(SPHERE, material=GOLD, name="sphere"),),
+        lights=(light,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_attenuation_huge", "Point light with attenuation (1e6, 0, 0): only emission and ambient remain", "hard-case")
+@_register(
+    "hard_attenuation_huge", "Point light with attenuation (1e6, 0, 0): only emission and ambient remain", "hard-case"
+)
 def _hard_attenuation_huge() -> Scene:
     light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1e6, 0.0, 0.0), ambient=(1.0, 1.0, 1.0))
     material = replace(GOLD, emission=(0.05, 0.02, 0.0))
-    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
-                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+    return Scene(
+        objects=(SceneObject(SPHERE, material=material, name="sphere"),),
+        lights=(light,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
 
 
 def _spot_scene(cutoff: float, exponent: float, position=(0.4, 1.5, 0.9), target=(0.0, -1.0, 0.0)) -> Scene:
-    spot = _aimed_spot(position, target, spot_cutoff=cutoff, spot_exponent=exponent, attenuation=(1.0, 0.0, 0.01),
-                       ambient=(0.2, 0.2, 0.2))
+    spot = _aimed_spot(
+        position,
+        target,
+        spot_cutoff=cutoff,
+        spot_exponent=exponent,
+        attenuation=(1.0, 0.0, 0.01),
+        ambient=(0.2, 0.2, 0.2),
+    )
     return _floor_scene([spot], lighting=Lighting(global_ambient=(0.1, 0.1, 0.1)))
 
 
@@ -617,7 +799,9 @@ def _hard_spot_cutoff_0() -> Scene:
     return _spot_scene(0.0, 0.0)
 
 
-@_register("hard_spot_cutoff_90", "A spot light with cutoff 90 degrees: a half-space, cos(cutoff) exactly 0", "hard-case")
+@_register(
+    "hard_spot_cutoff_90", "A spot light with cutoff 90 degrees: a half-space, cos(cutoff) exactly 0", "hard-case"
+)
 def _hard_spot_cutoff_90() -> Scene:
     return _spot_scene(90.0, 2.0, position=(0.4, -0.2, 0.9), target=(-0.6, -0.2, 0.9))
 
@@ -627,28 +811,40 @@ def _hard_spot_cutoff_180() -> Scene:
     return _spot_scene(180.0, 10.0)
 
 
-@_register("hard_spot_exponent_0", "A spot light with cutoff 90 and exponent 0 from above: uniform, cos^0 = 1", "hard-case")
+@_register(
+    "hard_spot_exponent_0", "A spot light with cutoff 90 and exponent 0 from above: uniform, cos^0 = 1", "hard-case"
+)
 def _hard_spot_exponent_0() -> Scene:
     return _spot_scene(90.0, 0.0)
 
 
-@_register("hard_spot_exponent_128", "A spot light with exponent 128: a tight falloff inside a 40-degree cone", "hard-case")
+@_register(
+    "hard_spot_exponent_128", "A spot light with exponent 128: a tight falloff inside a 40-degree cone", "hard-case"
+)
 def _hard_spot_exponent_128() -> Scene:
     return _spot_scene(40.0, 128.0)
 
 
-@_register("hard_spot_cone_edge", "A spot whose cone edge crosses floor and sphere: points on the edge are inside", "hard-case")
+@_register(
+    "hard_spot_cone_edge", "A spot whose cone edge crosses floor and sphere: points on the edge are inside", "hard-case"
+)
 def _hard_spot_cone_edge() -> Scene:
     return _spot_scene(30.0, 0.0)
 
 
-@_register("hard_grazing", "A directional light exactly in a plane's plane: dot(N, L) = 0 exactly in float32", "hard-case")
+@_register(
+    "hard_grazing", "A directional light exactly in a plane's plane: dot(N, L) = 0 exactly in float32", "hard-case"
+)
 def _hard_grazing() -> Scene:
     # exact camera, identity model: n = (0, 0, 1) and L = (1, 0, 0) exactly, so N.L is exactly 0
     plane = SceneObject(BuiltinMesh.of("plane", size=2.5, divisions=4), material=GOLD, name="plane")
     fill = DirectionalLight(direction=(0.3, 0.4, 1.0), diffuse=(0.4, 0.4, 0.4), specular=(0.0, 0.0, 0.0))
-    return Scene(objects=(plane,), lights=(DirectionalLight(direction=(1.0, 0.0, 0.0)), fill),
-                 camera=_exact_camera(3.0), background=BACKGROUND)
+    return Scene(
+        objects=(plane,),
+        lights=(DirectionalLight(direction=(1.0, 0.0, 0.0)), fill),
+        camera=_exact_camera(3.0),
+        background=BACKGROUND,
+    )
 
 
 FAR_AWAY = 1.0e5
@@ -660,17 +856,21 @@ def _hard_far_from_origin() -> Scene:
     far = FAR_AWAY
     dx, dy, _ = CAMERA_OFFSET
     obj = SceneObject(SPHERE, model=translate(far, far, 0.0), material=WHITE_CERAMIC, name="sphere")
-    return Scene(objects=(obj,), lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
-                 camera=Camera(eye=(far + dx, far + dy + 0.45, 3.9), target=(far + dx, far + dy, 0.0)),
-                 background=BACKGROUND)
+    return Scene(
+        objects=(obj,),
+        lights=(PointLight(position=(far + 1.5, far + 1.0, 2.0), attenuation=(1.0, 0.1, 0.0)),),
+        camera=Camera(eye=(far + dx, far + dy + 0.45, 3.9), target=(far + dx, far + dy, 0.0)),
+        background=BACKGROUND,
+    )
 
 
 def _scaled_scene(s: float) -> Scene:
     """light_point with every length multiplied by ``s`` (attenuation rescaled to match)."""
     obj = SceneObject(SPHERE, model=scale(s, s, s), material=BLUE_PLASTIC, name="sphere")
     light = PointLight(position=(1.0 * s, 1.0 * s, 2.0 * s), attenuation=(1.0, 0.1 / s, 0.08 / (s * s)))
-    camera = Camera(eye=(0.313713 * s, 0.4593 * s, 3.9 * s), target=(0.013713 * s, 0.0093 * s, 0.0),
-                    near=0.1 * s, far=100.0 * s)
+    camera = Camera(
+        eye=(0.313713 * s, 0.4593 * s, 3.9 * s), target=(0.013713 * s, 0.0093 * s, 0.0), near=0.1 * s, far=100.0 * s
+    )
     return Scene(objects=(obj,), lights=(light, KEY_LIGHT), camera=camera, background=BACKGROUND)
 
 
@@ -684,26 +884,48 @@ def _hard_scale_huge() -> Scene:
     return _scaled_scene(1e4)
 
 
-@_register("hard_toon_threshold", "Toon on a plane facing the light (intensity exactly 1.0, the first threshold) and a ball", "hard-case")
+@_register(
+    "hard_toon_threshold",
+    "Toon on a plane facing the light (intensity exactly 1.0, the first threshold) and a ball",
+    "hard-case",
+)
 def _hard_toon_threshold() -> Scene:
     # exact camera, identity model, light along +z: n = L = (0, 0, 1) exactly, dot = 1 = threshold
     # (a sphere beside it gives intensities off the thresholds too)
     plane = SceneObject(BuiltinMesh.of("plane", size=2.5), material=RED_PLASTIC, name="plane")
-    ball = SceneObject(MEDIUM_SPHERE, model=compose(translate(0.7, 0.55, 0.6), scale(0.45, 0.45, 0.45)),
-                       material=RED_PLASTIC, name="ball")
-    return Scene(objects=(plane, ball), lights=(DirectionalLight(direction=(0.0, 0.0, 1.0)),), camera=_exact_camera(),
-                 lighting=Lighting(model="toon", toon_thresholds=(1.0, 0.5, 0.25)), background=BACKGROUND)
+    ball = SceneObject(
+        MEDIUM_SPHERE,
+        model=compose(translate(0.7, 0.55, 0.6), scale(0.45, 0.45, 0.45)),
+        material=RED_PLASTIC,
+        name="ball",
+    )
+    return Scene(
+        objects=(plane, ball),
+        lights=(DirectionalLight(direction=(0.0, 0.0, 1.0)),),
+        camera=_exact_camera(),
+        lighting=Lighting(model="toon", toon_thresholds=(1.0, 0.5, 0.25)),
+        background=BACKGROUND,
+    )
 
 
-@_register("hard_bright_colours", "Light colours of 3 and emission 0.6: sums above 1, clamped in rgba8 only", "hard-case")
+@_register(
+    "hard_bright_colours", "Light colours of 3 and emission 0.6: sums above 1, clamped in rgba8 only", "hard-case"
+)
 def _hard_bright_colours() -> Scene:
     material = replace(GOLD, emission=(0.6, 0.3, 0.1))
-    light = PointLight(position=(1.0, 1.2, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(3.0, 3.0, 3.0), specular=(2.0, 2.0, 2.0))
-    return Scene(objects=(SceneObject(SPHERE, material=material, name="sphere"),), lights=(light,),
-                 camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND)
+    light = PointLight(
+        position=(1.0, 1.2, 2.0), attenuation=(1.0, 0.1, 0.05), diffuse=(3.0, 3.0, 3.0), specular=(2.0, 2.0, 2.0)
+    )
+    return Scene(
+        objects=(SceneObject(SPHERE, material=material, name="sphere"),),
+        lights=(light,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+    )
 
 
 # --- scenes with many lights -----------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class LightScene:
@@ -717,8 +939,9 @@ class LightScene:
     def forward_scene(self) -> Scene:
         """The same scene for the forward path; only when it has at most MAX_LIGHTS lights."""
         if len(self.lights) > MAX_LIGHTS:
-            raise RenderError(f"{len(self.lights)} lights: the forward path holds at most {MAX_LIGHTS}; "
-                              "use path deferred or tiled")
+            raise RenderError(
+                f"{len(self.lights)} lights: the forward path holds at most {MAX_LIGHTS}; use path deferred or tiled"
+            )
         return replace(self.scene, lights=self.lights)
 
 
@@ -727,8 +950,9 @@ def light_scene(scene: Scene, lights: Sequence[Light] | None = None) -> LightSce
     return LightScene(replace(scene, lights=lights[:MAX_LIGHTS]), lights)
 
 
-def many_lights(count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "spot"),
-                model: ReflectionModel = "blinn_phong") -> LightScene:
+def many_lights(
+    count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "spot"), model: ReflectionModel = "blinn_phong"
+) -> LightScene:
     """``count`` coloured point and spot lights (alternating by ``kinds``) scattered over a
     floor with three spheres, seeded. Their attenuation (1, 0, k2) scales with the spacing of
     the lights, so each lights a patch about 7 spacings wide at epsilon 1/255: the situation
@@ -737,7 +961,7 @@ def many_lights(count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "
         raise ValueError(f"count {count} must be at least 1")
     rng = np.random.default_rng(seed)
     spacing = 8.0 / math.sqrt(count)
-    k2 = 16.0 / spacing ** 2
+    k2 = 16.0 / spacing**2
     height = min(max(0.5 * spacing, 0.1), 1.5)
     lights: list[Light] = []
     for i in range(count):
@@ -750,25 +974,49 @@ def many_lights(count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "
         attenuation = (1.0, 0.0, float(k2))
         if kind == "spot":
             tilt = rng.normal(0.0, 0.3, 2)
-            lights.append(SpotLight(position=position, attenuation=attenuation, diffuse=colour, specular=colour,
-                                    spot_direction=(float(tilt[0]), -1.0, float(tilt[1])),
-                                    spot_cutoff=float(rng.uniform(20.0, 60.0)), spot_exponent=float(rng.uniform(0.0, 8.0))))
+            lights.append(
+                SpotLight(
+                    position=position,
+                    attenuation=attenuation,
+                    diffuse=colour,
+                    specular=colour,
+                    spot_direction=(float(tilt[0]), -1.0, float(tilt[1])),
+                    spot_cutoff=float(rng.uniform(20.0, 60.0)),
+                    spot_exponent=float(rng.uniform(0.0, 8.0)),
+                )
+            )
         else:
             lights.append(PointLight(position=position, attenuation=attenuation, diffuse=colour, specular=colour))
     floor = compose(translate(0.0, -1.0, 0.0), rotate((1.0, 0.0, 0.0), -90.0), scale(4.0, 4.0, 1.0))
     sphere = BuiltinMesh.of("uv_sphere", segments=32, rings=16)
     objects = (
         SceneObject(BuiltinMesh.of("plane", divisions=8), model=floor, material=FLOOR, name="floor"),
-        SceneObject(sphere, model=compose(translate(-1.2, -0.4, 0.0), scale(0.6, 0.6, 0.6)),
-                    material=BLUE_PLASTIC, name="blue sphere"),
-        SceneObject(sphere, model=compose(translate(0.9, -0.55, -0.8), scale(0.45, 0.45, 0.45)),
-                    material=GOLD, name="gold sphere"),
-        SceneObject(sphere, model=compose(translate(0.4, -0.7, 1.2), scale(0.3, 0.3, 0.3)),
-                    material=WHITE_CERAMIC, name="white sphere"),
+        SceneObject(
+            sphere,
+            model=compose(translate(-1.2, -0.4, 0.0), scale(0.6, 0.6, 0.6)),
+            material=BLUE_PLASTIC,
+            name="blue sphere",
+        ),
+        SceneObject(
+            sphere,
+            model=compose(translate(0.9, -0.55, -0.8), scale(0.45, 0.45, 0.45)),
+            material=GOLD,
+            name="gold sphere",
+        ),
+        SceneObject(
+            sphere,
+            model=compose(translate(0.4, -0.7, 1.2), scale(0.3, 0.3, 0.3)),
+            material=WHITE_CERAMIC,
+            name="white sphere",
+        ),
     )
-    scene = Scene(objects=objects, lights=tuple(lights[:MAX_LIGHTS]),
-                  camera=Camera(eye=(0.0137, 3.2093, 6.0), target=(0.0137, -0.9907, 0.0)),
-                  lighting=Lighting(model=model, local_viewer=True),
-                  background=BACKGROUND, name=f"many_lights_{count}_{seed}",
-                  description=f"{count} point and spot lights over a floor (seed {seed})")
+    scene = Scene(
+        objects=objects,
+        lights=tuple(lights[:MAX_LIGHTS]),
+        camera=Camera(eye=(0.0137, 3.2093, 6.0), target=(0.0137, -0.9907, 0.0)),
+        lighting=Lighting(model=model, local_viewer=True),
+        background=BACKGROUND,
+        name=f"many_lights_{count}_{seed}",
+        description=f"{count} point and spot lights over a floor (seed {seed})",
+    )
     return LightScene(scene, tuple(lights))

@@ -5,8 +5,9 @@ normals its ``normals`` field asks for.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -120,8 +121,9 @@ def _builtin_with_normals(spec: BuiltinMesh, source: str, averaged: AveragedNorm
     return _with_normals(build_builtin(spec.name, spec.params), source, averaged)
 
 
-def resolve_mesh(obj: SceneObject, base_dir: str | Path | None = None, *,
-                 averaged_normals: AveragedNormals | None = None) -> Mesh:
+def resolve_mesh(
+    obj: SceneObject, base_dir: str | Path | None = None, *, averaged_normals: AveragedNormals | None = None
+) -> Mesh:
     """The mesh a SceneObject draws, with the normals its ``normals`` field asks for.
 
     A BuiltinMesh is built (and cached with its normals), a MeshFile is read (a relative path

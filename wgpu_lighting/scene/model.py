@@ -192,7 +192,9 @@ class Camera:
         near = checks.positive("near", self.near)
         far = checks.real("far", self.far)
         if near >= far:
-            raise SceneError("far", f"{checks.format_number(far)} must be greater than near ({checks.format_number(near)})")
+            raise SceneError(
+                "far", f"{checks.format_number(far)} must be greater than near ({checks.format_number(near)})"
+            )
         _set(self, "near", near)
         _set(self, "far", far)
 
@@ -216,7 +218,7 @@ class BuiltinMesh:
         _set(self, "params", tuple(sorted(params.items())))
 
     @classmethod
-    def of(cls, name: str, **params: Any) -> "BuiltinMesh":
+    def of(cls, name: str, **params: Any) -> BuiltinMesh:
         return cls(name, tuple(params.items()))
 
 
@@ -299,14 +301,23 @@ class Lighting:
         checks.boolean("two_sided", self.two_sided)
         _set(self, "global_ambient", checks.vector("global_ambient", self.global_ambient, 3))
         thresholds = tuple(
-            checks.real(f"toon_thresholds[{i}]", t) for i, t in enumerate(checks.sequence("toon_thresholds", self.toon_thresholds))
+            checks.real(f"toon_thresholds[{i}]", t)
+            for i, t in enumerate(checks.sequence("toon_thresholds", self.toon_thresholds))
         )
         for i in range(1, len(thresholds)):
             if thresholds[i] >= thresholds[i - 1]:
-                raise SceneError(f"toon_thresholds[{i}]", f"{checks.format_number(thresholds[i])} is not below the one before; thresholds must decrease")
-        colours = tuple(checks.vector(f"toon_colours[{i}]", c, 3) for i, c in enumerate(checks.sequence("toon_colours", self.toon_colours)))
+                raise SceneError(
+                    f"toon_thresholds[{i}]",
+                    f"{checks.format_number(thresholds[i])} is not below the one before; thresholds must decrease",
+                )
+        colours = tuple(
+            checks.vector(f"toon_colours[{i}]", c, 3)
+            for i, c in enumerate(checks.sequence("toon_colours", self.toon_colours))
+        )
         if len(colours) != len(thresholds) + 1:
-            raise SceneError("toon_colours", f"has {len(colours)} colours; {len(thresholds)} thresholds need {len(thresholds) + 1}")
+            raise SceneError(
+                "toon_colours", f"has {len(colours)} colours; {len(thresholds)} thresholds need {len(thresholds) + 1}"
+            )
         if len(colours) > self.MAX_TOON_BANDS:
             raise SceneError("toon_colours", f"has {len(colours)} bands; at most {self.MAX_TOON_BANDS} are supported")
         _set(self, "toon_thresholds", thresholds)
@@ -360,7 +371,7 @@ class Scene:
         checks.text("name", self.name)
         checks.text("description", self.description)
 
-    def with_lighting(self, **changes: Any) -> "Scene":
+    def with_lighting(self, **changes: Any) -> Scene:
         """A copy with some lighting options changed, e.g. ``scene.with_lighting(model="phong")``."""
         try:
             return replace(self, lighting=replace(self.lighting, **changes))

@@ -7,7 +7,7 @@ editable install and the gallery all find them the same way.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib.resources import files
 from pathlib import Path
 
@@ -20,7 +20,7 @@ def _check(language: str) -> None:
         raise ValueError(f"language {language!r} is not one of {LANGUAGES}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def shader_text(language: str, stem: str) -> str:
     """The text of ``<language>/<stem>.<language>``."""
     _check(language)

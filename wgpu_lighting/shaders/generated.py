@@ -49,7 +49,7 @@ def _whole(text: str) -> Callable[[str], str]:
 def _between_markers(block: str) -> Callable[[str], str]:
     def replace(current: str) -> str:
         start = current.index(BLOCK_BEGIN) + len(BLOCK_BEGIN)
-        return current[:start] + block + current[current.index(BLOCK_END, start):]
+        return current[:start] + block + current[current.index(BLOCK_END, start) :]
 
     return replace
 
@@ -75,8 +75,11 @@ def expected_text(language: str, stem: str) -> str:
 
 def stale_files() -> list[str]:
     """``language/stem`` of each generated file that differs from the layout's declaration."""
-    return [f"{language}/{stem}" for language, stem in generated_files()
-            if shader_text(language, stem) != expected_text(language, stem)]
+    return [
+        f"{language}/{stem}"
+        for language, stem in generated_files()
+        if shader_text(language, stem) != expected_text(language, stem)
+    ]
 
 
 def write_all() -> list[Path]:

@@ -62,13 +62,17 @@ _APPROXIMATION_FILE = {"schlick_specular": "approx_schlick", "f16": "approx_f16"
 # What the dispatch's specular_power(x, n) and normalize_per_light(v) forward to.
 _SPECULAR_POWER = {"schlick_specular": "schlick_power", "f16": "power_f16"}
 _NORMALIZE_PER_LIGHT = {"inverse_sqrt": "normalize_inverse_sqrt"}
-_APPROXIMATED_MODELS = {"schlick_specular": ("phong", "blinn_phong"), "f16": ("phong", "blinn_phong"),
-                        "inverse_sqrt": LIT_MODELS}
+_APPROXIMATED_MODELS = {
+    "schlick_specular": ("phong", "blinn_phong"),
+    "f16": ("phong", "blinn_phong"),
+    "inverse_sqrt": LIT_MODELS,
+}
 F16_DIRECTIVE = "enable f16;"
 """The first line of the variants that evaluate in half precision (needs the shader-f16 feature)."""
 
 
 # --- the valid combinations -----------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Combination:
@@ -120,12 +124,41 @@ def combination(pass_name: str, lights: str | None, model: str) -> Combination:
 
 
 FILE_ORDER = (
-    "types", "bindings", "spaces", "math", "approx_schlick", "approx_f16", "approx_inverse_sqrt", "surface",
-    "lights", "attenuation", "light_directional", "light_point", "light_spot",
-    "reflection", "lambert", "specular", "phong", "blinn_phong", "lit", "toon",
-    "<dispatch>", "all_features",
-    "pixel_varying", "per_pixel", "per_pixel_two_sided", "per_vertex", "per_vertex_two_sided",
-    "gbuffer", "vertex_check", "light_span", "light_list", "tile_list", "forward_list", "deferred", "tiled",
+    "types",
+    "bindings",
+    "spaces",
+    "math",
+    "approx_schlick",
+    "approx_f16",
+    "approx_inverse_sqrt",
+    "surface",
+    "lights",
+    "attenuation",
+    "light_directional",
+    "light_point",
+    "light_spot",
+    "reflection",
+    "lambert",
+    "specular",
+    "phong",
+    "blinn_phong",
+    "lit",
+    "toon",
+    "<dispatch>",
+    "all_features",
+    "pixel_varying",
+    "per_pixel",
+    "per_pixel_two_sided",
+    "per_vertex",
+    "per_vertex_two_sided",
+    "gbuffer",
+    "vertex_check",
+    "light_span",
+    "light_list",
+    "tile_list",
+    "forward_list",
+    "deferred",
+    "tiled",
 )
 """Every WGSL module in the order a variant joins them; ``<dispatch>`` is the generated part."""
 
@@ -136,9 +169,11 @@ _PASS_FILES = {
     "tiled": ("light_span", "deferred", "tiled"),
 }
 """The entry points' files of every pass but colour (whose files are by frequency and sides)."""
-_LIST_FILES = {"colour": ("light_span", "light_list", "forward_list"),
-               "deferred": ("light_span", "light_list", "tile_list"),
-               "tiled": ("light_span", "light_list", "tile_list")}
+_LIST_FILES = {
+    "colour": ("light_span", "light_list", "forward_list"),
+    "deferred": ("light_span", "light_list", "tile_list"),
+    "tiled": ("light_span", "light_list", "tile_list"),
+}
 """The storage list's files, by pass: a render pass never holds tile_list.wgsl's read_write
 tile lists (vertex stages may not bind read_write storage)."""
 
@@ -180,8 +215,10 @@ class ShaderKey:
         if len(row.frequencies) == 1 and self.pass_name != "vertices":
             object.__setattr__(self, "frequency", row.frequencies[0])
         if self.frequency not in row.frequencies:
-            raise ValueError(f"the {self.pass_name} pass reads the {row.frequencies[0]} stage: "
-                             f"frequency must be {row.frequencies[0]}")
+            raise ValueError(
+                f"the {self.pass_name} pass reads the {row.frequencies[0]} stage: "
+                f"frequency must be {row.frequencies[0]}"
+            )
         if self.model in ("toon", NONE) or row.light_kinds == "none":
             kinds = ()
         elif self.model == ALL or row.light_kinds == "every":
@@ -199,16 +236,24 @@ class ShaderKey:
             object.__setattr__(self, "approximation", "exact")
             return
         if self.approximation not in row.approximations or self.model == ALL:
-            raise ValueError(f"approximation {self.approximation!r} is for specialised colour variants, "
-                             f"not {row.name}:{self.model}")
+            raise ValueError(
+                f"approximation {self.approximation!r} is for specialised colour variants, not {row.name}:{self.model}"
+            )
         if self.model not in _APPROXIMATED_MODELS[self.approximation]:
             object.__setattr__(self, "approximation", "exact")
 
     # --- construction -----------------------------------------------------------------------
 
     @classmethod
-    def for_scene(cls, scene: Scene, pass_name: str = "colour", *, lights: str | None = None,
-                  all_features: bool = False, approximation: str = "exact") -> ShaderKey:
+    def for_scene(
+        cls,
+        scene: Scene,
+        pass_name: str = "colour",
+        *,
+        lights: str | None = None,
+        all_features: bool = False,
+        approximation: str = "exact",
+    ) -> ShaderKey:
         """The variant that draws ``scene`` in ``pass_name``, its lights from ``lights`` (None:
         the pass's first source in COMBINATIONS for the scene's model; ``list`` in the colour
         pass is the forward pass over the storage list)."""
@@ -221,8 +266,15 @@ class ShaderKey:
             return cls.all_features(lighting.frequency, pass_name)
         frequency = "per_vertex" if pass_name == "vertices" else lighting.frequency
         lights = combination(pass_name, lights, lighting.model).lights
-        return cls(lighting.model, frequency, tuple(effective_light_kinds(scene)), lighting.two_sided,
-                   pass_name=pass_name, lights=lights, approximation=approximation)
+        return cls(
+            lighting.model,
+            frequency,
+            tuple(effective_light_kinds(scene)),
+            lighting.two_sided,
+            pass_name=pass_name,
+            lights=lights,
+            approximation=approximation,
+        )
 
     @classmethod
     def gbuffer(cls) -> ShaderKey:
@@ -319,13 +371,21 @@ def all_keys() -> tuple[ShaderKey, ...]:
                 for frequency in row.frequencies:
                     for kinds in kinds_of_row[row.light_kinds]:
                         for two_sided in row.sides:
-                            key = ShaderKey(model, frequency, kinds, two_sided, pass_name=row.pass_name,
-                                            lights=row.lights, approximation=approximation)
+                            key = ShaderKey(
+                                model,
+                                frequency,
+                                kinds,
+                                two_sided,
+                                pass_name=row.pass_name,
+                                lights=row.lights,
+                                approximation=approximation,
+                            )
                             keys[key] = None
     return tuple(keys)
 
 
 # --- the dispatch: one table, two languages -------------------------------------------------
+
 
 @dataclass(frozen=True)
 class DispatchFunction:
@@ -337,8 +397,9 @@ class DispatchFunction:
 
 
 _SURFACE_MATERIAL = (("s", "Surface"), ("m", "Material"))
-LIGHT_CONTRIBUTION = DispatchFunction("light_contribution", "vec3<f32>",
-                                      (("light", "Light"), ("incident", "Incident")) + _SURFACE_MATERIAL)
+LIGHT_CONTRIBUTION = DispatchFunction(
+    "light_contribution", "vec3<f32>", (("light", "Light"), ("incident", "Incident")) + _SURFACE_MATERIAL
+)
 SHADE_SURFACE = DispatchFunction("shade_surface", "vec4<f32>", _SURFACE_MATERIAL)
 VERTEX_VALUE = DispatchFunction("vertex_value", "vec4<f32>", _SURFACE_MATERIAL)
 COLOUR_FROM_VERTEX_VALUE = DispatchFunction("colour_from_vertex_value", "vec4<f32>", (("value", "vec4<f32>"),))
@@ -368,14 +429,22 @@ def dispatch(key: ShaderKey) -> tuple[Forward, ...]:
     forwards: list[Forward] = []
     if key.model != ALL and lit:
         (model,) = lit
-        forwards += [Forward(LIGHT_CONTRIBUTION, f"contribution_{model}"), Forward(SHADE_SURFACE, "shade_lit"),
-                     Forward(VERTEX_VALUE, "vertex_value_lit"), Forward(COLOUR_FROM_VERTEX_VALUE, value="value")]
+        forwards += [
+            Forward(LIGHT_CONTRIBUTION, f"contribution_{model}"),
+            Forward(SHADE_SURFACE, "shade_lit"),
+            Forward(VERTEX_VALUE, "vertex_value_lit"),
+            Forward(COLOUR_FROM_VERTEX_VALUE, value="value"),
+        ]
     elif key.models == ("toon",):
-        forwards += [Forward(SHADE_SURFACE, "shade_toon"), Forward(VERTEX_VALUE, "vertex_value_toon"),
-                     Forward(COLOUR_FROM_VERTEX_VALUE, "colour_from_toon_value")]
+        forwards += [
+            Forward(SHADE_SURFACE, "shade_toon"),
+            Forward(VERTEX_VALUE, "vertex_value_toon"),
+            Forward(COLOUR_FROM_VERTEX_VALUE, "colour_from_toon_value"),
+        ]
     if lit and key.lights == "list":
-        forwards.append(Forward(SUM_LIGHTS, "sum_forward_listed_lights" if key.pass_name == "colour"
-                                else "sum_listed_lights"))
+        forwards.append(
+            Forward(SUM_LIGHTS, "sum_forward_listed_lights" if key.pass_name == "colour" else "sum_listed_lights")
+        )
     elif lit:
         forwards.append(Forward(SUM_LIGHTS, sum_of=tuple(f"sum_{kind}_lights" for kind in key.light_kinds)))
     # The compute passes' entry points always ask; a one-sided render pass's never do.
@@ -412,8 +481,11 @@ def _forward_text(forward: Forward, language: str) -> list[str]:
         return [f"{head} {{ return {forward.value or f'{forward.call}({arguments})'}; }}"]
     returns = forward.function.returns if language == "wgsl" else glsl_type(forward.function.returns)
     zero = f"var total = {returns}(0.0);" if language == "wgsl" else f"{returns} total = {returns}(0.0);"
-    return ([f"{head} {{", f"    {zero}"] + [f"    total = total + {call}({arguments});" for call in forward.sum_of]
-            + ["    return total;", "}"])
+    return (
+        [f"{head} {{", f"    {zero}"]
+        + [f"    total = total + {call}({arguments});" for call in forward.sum_of]
+        + ["    return total;", "}"]
+    )
 
 
 def dispatch_source(key: ShaderKey, language: str = "wgsl") -> str:
@@ -436,6 +508,7 @@ def dispatch_glsl(key: ShaderKey) -> str:
 
 
 # --- the source -----------------------------------------------------------------------------
+
 
 def module_text(name: str) -> str:
     """One WGSL file of this package's ``wgsl/``."""

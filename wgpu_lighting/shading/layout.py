@@ -41,8 +41,9 @@ where the scene's first light went (toon's intensity comes from it).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence, Union
+from typing import Union
 
 import numpy as np
 
@@ -57,8 +58,10 @@ LIGHT_KINDS = ("directional", "point", "spot")
 """The order lights are stored in, and the kind codes (index) ``Light.kind`` holds."""
 MODEL_CODES = {"lambert": 0, "phong": 1, "blinn_phong": 2, "toon": 3}
 """``Frame.model``: the reflection model the all-features variant picks at run time."""
-SHADER_CODES = {**{f"MODEL_{model.upper()}": code for model, code in MODEL_CODES.items()},
-                **{f"LIGHT_{kind.upper()}": code for code, kind in enumerate(LIGHT_KINDS)}}
+SHADER_CODES = {
+    **{f"MODEL_{model.upper()}": code for model, code in MODEL_CODES.items()},
+    **{f"LIGHT_{kind.upper()}": code for code, kind in enumerate(LIGHT_KINDS)},
+}
 """The u32 codes the shaders compare, by the names they compare them with (``Frame.model``,
 ``Light.kind``): ``const`` in types.wgsl, ``#define`` in glsl/types.glsl. No shader spells a code."""
 
@@ -83,7 +86,7 @@ _SCALARS = {
 class Array:
     """A fixed-size array; in the uniform address space its stride rounds up to 16."""
 
-    element: Union[str, "Struct"]
+    element: str | Struct
     count: int
 
 
@@ -160,12 +163,14 @@ class Struct:
 
     @property
     def dtype(self) -> np.dtype:
-        return np.dtype({
-            "names": [f.name for f in self.fields],
-            "formats": [_np_type(f.type) for f in self.fields],
-            "offsets": list(self.offsets),
-            "itemsize": self.size,
-        })
+        return np.dtype(
+            {
+                "names": [f.name for f in self.fields],
+                "formats": [_np_type(f.type) for f in self.fields],
+                "offsets": list(self.offsets),
+                "itemsize": self.size,
+            }
+        )
 
     def zeros(self) -> np.ndarray:
         """One zeroed record of this struct, to fill field by field and pass to ``to_bytes``."""
@@ -204,96 +209,131 @@ class Struct:
 # ------------------------------------------------------------------------------------------
 # The declarations. Spaces: "view" is eye space (SPEC.md section 2), where all lighting happens.
 
-MATERIAL = Struct("Material", (
-    Field("emission", "vec3<f32>", "e_m"),
-    Field("alpha", "f32", "the fragment's alpha (SPEC.md: the diffuse material's alpha)"),
-    Field("ambient", "vec3<f32>", "a_m"),
-    Field("shininess", "f32", "the specular exponent"),
-    Field("diffuse", "vec3<f32>", "d_m"),
-    Field("_pad0", "f32"),
-    Field("specular", "vec3<f32>", "s_m"),
-    Field("_pad1", "f32"),
-), doc="glMaterial: the colours one side of a surface reflects.")
+MATERIAL = Struct(
+    "Material",
+    (
+        Field("emission", "vec3<f32>", "e_m"),
+        Field("alpha", "f32", "the fragment's alpha (SPEC.md: the diffuse material's alpha)"),
+        Field("ambient", "vec3<f32>", "a_m"),
+        Field("shininess", "f32", "the specular exponent"),
+        Field("diffuse", "vec3<f32>", "d_m"),
+        Field("_pad0", "f32"),
+        Field("specular", "vec3<f32>", "s_m"),
+        Field("_pad1", "f32"),
+    ),
+    doc="glMaterial: the colours one side of a surface reflects.",
+)
 
-LIGHT = Struct("Light", (
-    Field("position", "vec4<f32>", "view space: xyz = position (w = 1) or unit direction TO the light (w = 0)"),
-    Field("spot_direction", "vec3<f32>", "view space, unit: the cone's axis"),
-    Field("cos_cutoff", "f32", "cos(spot_cutoff); -1 for non-spots"),
-    Field("attenuation", "vec3<f32>", "k0, k1, k2"),
-    Field("spot_exponent", "f32"),
-    Field("ambient", "vec3<f32>", "a_l"),
-    Field("kind", "u32", "LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT (the index in LIGHT_KINDS)"),
-    Field("diffuse", "vec3<f32>", "d_l"),
-    Field("_pad0", "f32"),
-    Field("specular", "vec3<f32>", "s_l"),
-    Field("_pad1", "f32"),
-), doc="glLight, moved into view space on the CPU in float64.")
+LIGHT = Struct(
+    "Light",
+    (
+        Field("position", "vec4<f32>", "view space: xyz = position (w = 1) or unit direction TO the light (w = 0)"),
+        Field("spot_direction", "vec3<f32>", "view space, unit: the cone's axis"),
+        Field("cos_cutoff", "f32", "cos(spot_cutoff); -1 for non-spots"),
+        Field("attenuation", "vec3<f32>", "k0, k1, k2"),
+        Field("spot_exponent", "f32"),
+        Field("ambient", "vec3<f32>", "a_l"),
+        Field("kind", "u32", "LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT (the index in LIGHT_KINDS)"),
+        Field("diffuse", "vec3<f32>", "d_l"),
+        Field("_pad0", "f32"),
+        Field("specular", "vec3<f32>", "s_l"),
+        Field("_pad1", "f32"),
+    ),
+    doc="glLight, moved into view space on the CPU in float64.",
+)
 
-LIGHTS = Struct("Lights", (
-    Field("directional_end", "u32", "items[0, directional_end) are directional"),
-    Field("point_end", "u32", "items[directional_end, point_end) are point lights"),
-    Field("spot_end", "u32", "items[point_end, spot_end) are spots; spot_end = light count"),
-    Field("toon_light", "u32", "where the scene's first light is: toon takes its intensity from it"),
-    Field("items", Array(LIGHT, MAX_LIGHTS)),
-), doc="The scene's lights sorted by kind, one contiguous range per kind.")
+LIGHTS = Struct(
+    "Lights",
+    (
+        Field("directional_end", "u32", "items[0, directional_end) are directional"),
+        Field("point_end", "u32", "items[directional_end, point_end) are point lights"),
+        Field("spot_end", "u32", "items[point_end, spot_end) are spots; spot_end = light count"),
+        Field("toon_light", "u32", "where the scene's first light is: toon takes its intensity from it"),
+        Field("items", Array(LIGHT, MAX_LIGHTS)),
+    ),
+    doc="The scene's lights sorted by kind, one contiguous range per kind.",
+)
 
-FRAME = Struct("Frame", (
-    Field("clip_from_view", "mat4x4<f32>", "this API's projection (WebGPU: depth zero_to_one)"),
-    Field("global_ambient", "vec3<f32>", "a_s"),
-    Field("local_viewer", "u32", "1: V = normalize(-P); 0: V = (0, 0, 1)"),
-    Field("model", "u32", "MODEL_CODES; read only by the all-features variant"),
-    Field("two_sided", "u32", "1: back faces use the back material; read only by the all-features variant"),
-    Field("_pad0", "u32"),
-    Field("_pad1", "u32"),
-), doc="Per frame: camera projection and scene-wide lighting options.")
+FRAME = Struct(
+    "Frame",
+    (
+        Field("clip_from_view", "mat4x4<f32>", "this API's projection (WebGPU: depth zero_to_one)"),
+        Field("global_ambient", "vec3<f32>", "a_s"),
+        Field("local_viewer", "u32", "1: V = normalize(-P); 0: V = (0, 0, 1)"),
+        Field("model", "u32", "MODEL_CODES; read only by the all-features variant"),
+        Field("two_sided", "u32", "1: back faces use the back material; read only by the all-features variant"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="Per frame: camera projection and scene-wide lighting options.",
+)
 
-TOON_BAND = Struct("ToonBand", (
-    Field("colour", "vec3<f32>"),
-    Field("threshold", "f32", "this band is picked when intensity > threshold (the last band: always)"),
-))
+TOON_BAND = Struct(
+    "ToonBand",
+    (
+        Field("colour", "vec3<f32>"),
+        Field("threshold", "f32", "this band is picked when intensity > threshold (the last band: always)"),
+    ),
+)
 
-TOON = Struct("Toon", (
-    Field("band_count", "u32"),
-    Field("_pad0", "u32"),
-    Field("_pad1", "u32"),
-    Field("_pad2", "u32"),
-    Field("bands", Array(TOON_BAND, MAX_TOON_BANDS)),
-), doc="Toon shading (SPEC.md section 4): the first band whose threshold the intensity exceeds.")
+TOON = Struct(
+    "Toon",
+    (
+        Field("band_count", "u32"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+        Field("bands", Array(TOON_BAND, MAX_TOON_BANDS)),
+    ),
+    doc="Toon shading (SPEC.md section 4): the first band whose threshold the intensity exceeds.",
+)
 
-OBJECT = Struct("Object", (
-    Field("view_from_local", "mat4x4<f32>", "model-view, multiplied in float64 on the CPU"),
-    Field("normal_matrix", "mat3x3<f32>", "view-space normals: sign(det) * cofactor of view_from_local's 3x3"),
-    Field("front", MATERIAL),
-    Field("back", MATERIAL, "two-sided lighting's back material (= front when the object has none)"),
-    Field("mirrored", "u32", "1 when det(view_from_local) < 0: the winding, so front_facing, is flipped"),
-    Field("object_index", "u32", "the object's index in scene.objects (G-buffer)"),
-    Field("_pad0", "u32"),
-    Field("_pad1", "u32"),
-), doc="Per object: where it is and what it is made of.")
+OBJECT = Struct(
+    "Object",
+    (
+        Field("view_from_local", "mat4x4<f32>", "model-view, multiplied in float64 on the CPU"),
+        Field("normal_matrix", "mat3x3<f32>", "view-space normals: sign(det) * cofactor of view_from_local's 3x3"),
+        Field("front", MATERIAL),
+        Field("back", MATERIAL, "two-sided lighting's back material (= front when the object has none)"),
+        Field("mirrored", "u32", "1 when det(view_from_local) < 0: the winding, so front_facing, is flipped"),
+        Field("object_index", "u32", "the object's index in scene.objects (G-buffer)"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="Per object: where it is and what it is made of.",
+)
 
-DEFERRED = Struct("Deferred", (
-    Field("background", "vec4<f32>", "written where the G-buffer holds no object"),
-    Field("width", "u32", "the image size in pixels"),
-    Field("height", "u32"),
-    Field("light_count", "u32", "lights in light_list (the many-light storage buffer)"),
-    Field("tiles_x", "u32", "tiles per row (tiled path)"),
-    Field("tile_capacity", "u32", "entries reserved per tile in tile_lights (= light_count)"),
-    Field("_pad0", "u32"),
-    Field("_pad1", "u32"),
-    Field("_pad2", "u32"),
-), doc="Per frame, the compute passes of the deferred and tiled paths (backends/wgpu/light_paths.py).")
+DEFERRED = Struct(
+    "Deferred",
+    (
+        Field("background", "vec4<f32>", "written where the G-buffer holds no object"),
+        Field("width", "u32", "the image size in pixels"),
+        Field("height", "u32"),
+        Field("light_count", "u32", "lights in light_list (the many-light storage buffer)"),
+        Field("tiles_x", "u32", "tiles per row (tiled path)"),
+        Field("tile_capacity", "u32", "entries reserved per tile in tile_lights (= light_count)"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+        Field("_pad2", "u32"),
+    ),
+    doc="Per frame, the compute passes of the deferred and tiled paths (backends/wgpu/light_paths.py).",
+)
 
-NORMALS_PARAMS = Struct("NormalsParams", (
-    Field("fallback_normal", "vec4<f32>", "xyz: geometry.FALLBACK_NORMAL"),
-    Field("triangle_count", "u32"),
-    Field("vertex_count", "u32"),
-    Field("triangle_row", "u32", "invocations in one row of a 2D dispatch (a row holds at most 65535 workgroups)"),
-    Field("vertex_row", "u32"),
-    Field("degenerate_flatness", "f32", "degenerate: |cross(e1, e2)| <= degenerate_flatness * (longest edge)^2"),
-    Field("cancelled", "f32", "cancelled: |sum w n_t| <= max(cancelled, (k + 4) u) * sum w, k corners counted"),
-    Field("_pad0", "u32"),
-    Field("_pad1", "u32"),
-), doc="The vertex-normal compute passes' parameters (backends/wgpu/gpu_normals.py).")
+NORMALS_PARAMS = Struct(
+    "NormalsParams",
+    (
+        Field("fallback_normal", "vec4<f32>", "xyz: geometry.FALLBACK_NORMAL"),
+        Field("triangle_count", "u32"),
+        Field("vertex_count", "u32"),
+        Field("triangle_row", "u32", "invocations in one row of a 2D dispatch (a row holds at most 65535 workgroups)"),
+        Field("vertex_row", "u32"),
+        Field("degenerate_flatness", "f32", "degenerate: |cross(e1, e2)| <= degenerate_flatness * (longest edge)^2"),
+        Field("cancelled", "f32", "cancelled: |sum w n_t| <= max(cancelled, (k + 4) u) * sum w, k corners counted"),
+        Field("_pad0", "u32"),
+        Field("_pad1", "u32"),
+    ),
+    doc="The vertex-normal compute passes' parameters (backends/wgpu/gpu_normals.py).",
+)
 
 STRUCTS: tuple[Struct, ...] = (MATERIAL, LIGHT, LIGHTS, FRAME, TOON_BAND, TOON, OBJECT)
 """In dependency order: the order of the WGSL and GLSL text."""
@@ -328,10 +368,8 @@ def _wgsl_u32(name: str, value: int, note: str = "") -> str:
 def wgsl_types() -> str:
     """The WGSL text of every struct and shared constant, as ``wgsl/types.wgsl`` holds it after
     its header."""
-    consts = (
-        f"const MAX_LIGHTS: u32 = {MAX_LIGHTS}u;\n"
-        f"const MAX_TOON_BANDS: u32 = {MAX_TOON_BANDS}u;\n"
-        + "".join(_wgsl_u32(name, code) for name, code in SHADER_CODES.items())
+    consts = f"const MAX_LIGHTS: u32 = {MAX_LIGHTS}u;\nconst MAX_TOON_BANDS: u32 = {MAX_TOON_BANDS}u;\n" + "".join(
+        _wgsl_u32(name, code) for name, code in SHADER_CODES.items()
     )
     consts += _wgsl_u32("TILE_SIZE", TILE_SIZE, "pixels per tile side; the compute passes run a workgroup per tile")
     consts += _wgsl_u32("VERTEX_CHECK_WORKGROUP_SIZE", VERTEX_CHECK_WORKGROUP_SIZE, "cs_vertex_values, a vertex each")
@@ -340,6 +378,7 @@ def wgsl_types() -> str:
 
 # ------------------------------------------------------------------------------------------
 # Packing: scene values into the bytes above. float64 math happens before the cast to f32.
+
 
 def _columns(m: np.ndarray, rows: int) -> np.ndarray:
     """A numpy matrix as GPU columns, each padded to 4 floats."""
@@ -450,22 +489,53 @@ def pack_objects(scene: Scene) -> bytes:
     """Every object's bytes at OBJECT_STRIDE intervals, for one buffer with dynamic offsets."""
     out = bytearray(OBJECT_STRIDE * len(scene.objects))
     for i, obj in enumerate(scene.objects):
-        out[i * OBJECT_STRIDE:i * OBJECT_STRIDE + OBJECT.size] = pack_object(scene, obj, i)
+        out[i * OBJECT_STRIDE : i * OBJECT_STRIDE + OBJECT.size] = pack_object(scene, obj, i)
     return bytes(out)
 
 
 def read_record(struct: Struct, data: bytes | memoryview | np.ndarray) -> np.ndarray:
     """Bytes back into a record of ``struct`` (tests and debugging)."""
-    return np.frombuffer(bytes(data)[:struct.size], dtype=struct.dtype)[0]
+    return np.frombuffer(bytes(data)[: struct.size], dtype=struct.dtype)[0]
 
 
 __all__ = [
-    "Array", "Field", "Struct", "MATERIAL", "LIGHT", "LIGHTS", "FRAME", "TOON_BAND", "TOON", "OBJECT",
-    "DEFERRED", "NORMALS_PARAMS", "STRUCTS", "COMPUTE_STRUCTS", "BINDINGS", "OBJECT_STRIDE", "LIGHT_KINDS",
-    "MODEL_CODES", "SHADER_CODES", "MAX_TOON_BANDS",
-    "TILE_SIZE", "VERTEX_CHECK_WORKGROUP_SIZE", "NORMALS_WORKGROUP_SIZE",
-    "wgsl_types", "normals_wgsl", "glsl_types", "glsl_bindings", "GLSL_INSTANCE_NAMES", "pack_frame", "pack_lights",
-    "pack_toon", "pack_object", "pack_objects", "pack_light_list", "pack_materials", "sorted_lights", "read_record",
+    "Array",
+    "Field",
+    "Struct",
+    "MATERIAL",
+    "LIGHT",
+    "LIGHTS",
+    "FRAME",
+    "TOON_BAND",
+    "TOON",
+    "OBJECT",
+    "DEFERRED",
+    "NORMALS_PARAMS",
+    "STRUCTS",
+    "COMPUTE_STRUCTS",
+    "BINDINGS",
+    "OBJECT_STRIDE",
+    "LIGHT_KINDS",
+    "MODEL_CODES",
+    "SHADER_CODES",
+    "MAX_TOON_BANDS",
+    "TILE_SIZE",
+    "VERTEX_CHECK_WORKGROUP_SIZE",
+    "NORMALS_WORKGROUP_SIZE",
+    "wgsl_types",
+    "normals_wgsl",
+    "glsl_types",
+    "glsl_bindings",
+    "GLSL_INSTANCE_NAMES",
+    "pack_frame",
+    "pack_lights",
+    "pack_toon",
+    "pack_object",
+    "pack_objects",
+    "pack_light_list",
+    "pack_materials",
+    "sorted_lights",
+    "read_record",
 ]
 
 
@@ -476,9 +546,9 @@ GLSL reserves for a future keyword."""
 
 def glsl_types() -> str:
     """The GLSL of every constant and of the structs nested in the uniform blocks."""
-    consts = (f"#define MAX_LIGHTS {MAX_LIGHTS}\n"
-              f"#define MAX_TOON_BANDS {MAX_TOON_BANDS}\n"
-              + "".join(f"#define {name} {code}u\n" for name, code in SHADER_CODES.items()))
+    consts = f"#define MAX_LIGHTS {MAX_LIGHTS}\n#define MAX_TOON_BANDS {MAX_TOON_BANDS}\n" + "".join(
+        f"#define {name} {code}u\n" for name, code in SHADER_CODES.items()
+    )
     nested = [s for s in STRUCTS if s not in {b[2] for b in BINDINGS}]
     return consts + "\n" + "\n".join(s.glsl() for s in nested)
 

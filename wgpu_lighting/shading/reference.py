@@ -58,7 +58,8 @@ rasterization out of every comparison with a backend.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Mapping, NamedTuple, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -74,6 +75,7 @@ INFINITE_VIEWER = np.array([0.0, 0.0, 1.0])
 
 
 # --- vector helpers -----------------------------------------------------------------------------
+
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """dot(a, b) over the last axis, broadcasting the rest."""
@@ -109,6 +111,7 @@ def safe_pow(base: Any, exponent: Any) -> np.ndarray:
 
 
 # --- the terms ----------------------------------------------------------------------------------
+
 
 def attenuation(distance: Any, k: Any) -> np.ndarray:
     """1 / (k0 + k1 d + k2 d^2), the lecture's distance attenuation; the denominator is floored
@@ -185,6 +188,7 @@ def toon_band(intensity: Any, thresholds: Sequence[float], colours: Sequence[Seq
 
 # --- lights: one function per kind, one contract ------------------------------------------------
 
+
 def _towards_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> tuple[np.ndarray, np.ndarray]:
     """(L, d) for a positional light; L = N where d = 0 (the light sits on the point)."""
     to_light = np.asarray(light.position[:3], dtype=np.float64) - p_view
@@ -230,6 +234,7 @@ def incident_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> 
 
 # --- materials per point ------------------------------------------------------------------------
 
+
 class SurfaceMaterial(NamedTuple):
     """A material as arrays that broadcast against the points: colours (..., 3) or (3,),
     shininess and alpha (...) or scalars. Two-sided lighting picks front or back per point."""
@@ -242,11 +247,11 @@ class SurfaceMaterial(NamedTuple):
     alpha: np.ndarray
 
     @classmethod
-    def of(cls, material: Material) -> "SurfaceMaterial":
+    def of(cls, material: Material) -> SurfaceMaterial:
         return cls(*(np.asarray(getattr(material, name), dtype=np.float64) for name in cls._fields))
 
     @classmethod
-    def two_sided(cls, front: Material, back: Material, facing: np.ndarray) -> "SurfaceMaterial":
+    def two_sided(cls, front: Material, back: Material, facing: np.ndarray) -> SurfaceMaterial:
         if back == front:
             return cls.of(front)
         f, b = cls.of(front), cls.of(back)
@@ -260,8 +265,15 @@ def _surface(material: Material | SurfaceMaterial) -> SurfaceMaterial:
 
 # --- one light, all points ----------------------------------------------------------------------
 
-def light_contribution(p_view: np.ndarray, n_view: np.ndarray, v_view: np.ndarray, light: ViewLight,
-                       material: Material | SurfaceMaterial, model: str = "blinn_phong") -> np.ndarray:
+
+def light_contribution(
+    p_view: np.ndarray,
+    n_view: np.ndarray,
+    v_view: np.ndarray,
+    light: ViewLight,
+    material: Material | SurfaceMaterial,
+    model: str = "blinn_phong",
+) -> np.ndarray:
     """att * spot * (a_m a_l + diff d_m d_l + spec s_m s_l) of one light, shape (..., 3).
 
     ``n_view`` must already be unit or zero (see :func:`normalize_or_zero`); ``model`` is
@@ -300,13 +312,16 @@ def toon_colour(intensity: Any, lighting: Lighting, alpha: Any = 1.0, *, clamp: 
 
 # --- the whole equation -------------------------------------------------------------------------
 
+
 def _points(name: str, values: Any) -> np.ndarray:
     array = np.asarray(values, dtype=np.float64)
     if array.ndim == 0 or array.shape[-1] != 3:
         raise ValueError(f"{name} has shape {array.shape}; expected (..., 3)")
     if not np.isfinite(array).all():
         bad = np.argwhere(~np.isfinite(array))[0]
-        raise SceneError(name, f"holds {array[tuple(bad)]} at index {tuple(int(i) for i in bad)}; values must be finite")
+        raise SceneError(
+            name, f"holds {array[tuple(bad)]} at index {tuple(int(i) for i in bad)}; values must be finite"
+        )
     return array
 
 
@@ -324,8 +339,9 @@ def view_vector(p_view: np.ndarray, local_viewer: bool) -> np.ndarray:
     return INFINITE_VIEWER
 
 
-def _lit_colour(p_view: np.ndarray, n_view: np.ndarray, lights: Sequence[ViewLight],
-                m: SurfaceMaterial, lighting: Lighting) -> np.ndarray:
+def _lit_colour(
+    p_view: np.ndarray, n_view: np.ndarray, lights: Sequence[ViewLight], m: SurfaceMaterial, lighting: Lighting
+) -> np.ndarray:
     """e_m + a_m a_s + sum of the lights, unclamped; n_view unit or zero."""
     if lighting.model == "toon":
         if not lights:
@@ -340,8 +356,17 @@ def _lit_colour(p_view: np.ndarray, n_view: np.ndarray, lights: Sequence[ViewLig
     return colour
 
 
-def shade(p_view: Any, n_view: Any, lights: Sequence[ViewLight], material: Material, lighting: Lighting,
-          back_material: Material | None = None, *, facing: Any = None, clamp: bool = True) -> np.ndarray:
+def shade(
+    p_view: Any,
+    n_view: Any,
+    lights: Sequence[ViewLight],
+    material: Material,
+    lighting: Lighting,
+    back_material: Material | None = None,
+    *,
+    facing: Any = None,
+    clamp: bool = True,
+) -> np.ndarray:
     """The colour at eye-space points, shape (..., 4) RGBA float64: SPEC.md section 2 with the
     normal re-normalised first (per-pixel shading; also the value at any single point).
 
@@ -380,11 +405,19 @@ def _in_chunks(evaluate: Callable[..., np.ndarray], *arrays: np.ndarray) -> np.n
     count = arrays[0].shape[0]
     if count <= CHUNK_POINTS:
         return evaluate(*arrays)
-    return np.concatenate([evaluate(*(a[i:i + CHUNK_POINTS] for a in arrays)) for i in range(0, count, CHUNK_POINTS)])
+    return np.concatenate([evaluate(*(a[i : i + CHUNK_POINTS] for a in arrays)) for i in range(0, count, CHUNK_POINTS)])
 
 
-def shade_vertices(p_view: Any, n_view: Any, lights: Sequence[ViewLight], material: Material, lighting: Lighting,
-                   back_material: Material | None = None, *, clamp: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def shade_vertices(
+    p_view: Any,
+    n_view: Any,
+    lights: Sequence[ViewLight],
+    material: Material,
+    lighting: Lighting,
+    back_material: Material | None = None,
+    *,
+    clamp: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-vertex (Gouraud) colours, (front_rgba, back_rgba), each (..., 4), clamped to [0, 1]
     (unless ``clamp=False``) before the caller interpolates them, as fixed-function OpenGL did.
 
@@ -392,8 +425,9 @@ def shade_vertices(p_view: Any, n_view: Any, lights: Sequence[ViewLight], materi
     one-sided lighting returns the front array twice, so a caller can always pick per fragment
     by facing. Toon per vertex interpolates :func:`toon_intensity` instead, so it is refused."""
     if lighting.model == "toon":
-        raise ValueError("per-vertex toon interpolates the intensity: use toon_intensity() per vertex "
-                         "and toon_colour() per fragment")
+        raise ValueError(
+            "per-vertex toon interpolates the intensity: use toon_intensity() per vertex and toon_colour() per fragment"
+        )
     front = shade(p_view, n_view, lights, material, lighting, clamp=clamp)
     if not lighting.two_sided:
         return front, front
@@ -405,11 +439,16 @@ def scene_parts(scene: Scene, obj_index: int) -> dict[str, Any]:
     """The keyword arguments of :func:`shade` / :func:`shade_vertices` for one object of a scene:
     lights in view space, the object's materials and the scene's lighting."""
     obj = scene.objects[obj_index]
-    return {"lights": view_lights(scene), "material": obj.material, "back_material": obj.back_material,
-            "lighting": scene.lighting}
+    return {
+        "lights": view_lights(scene),
+        "material": obj.material,
+        "back_material": obj.back_material,
+        "lighting": scene.lighting,
+    }
 
 
 # --- on a backend's G-buffer: the pixels it shaded ------------------------------------------------
+
 
 def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """(..., 3) weights of a, b, c for points p in their triangles' planes (least squares);
@@ -427,19 +466,20 @@ def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
 class _PixelTriangles(NamedTuple):
     """One object's vertices in view space and, for each of its pixels, the triangle under it."""
 
-    p_view: np.ndarray   # (V, 3) vertex positions
-    n_view: np.ndarray   # (V, 3) vertex normals, as the vertex stage computes them
+    p_view: np.ndarray  # (V, 3) vertex positions
+    n_view: np.ndarray  # (V, 3) vertex normals, as the vertex stage computes them
     corners: np.ndarray  # (K, 3) vertex indices of each pixel's triangle
     weights: np.ndarray  # (K, 3) the pixel's barycentric weights in it
-    valid: np.ndarray    # (K,) False where the triangle index is not one of the mesh's
+    valid: np.ndarray  # (K,) False where the triangle index is not one of the mesh's
 
     def interpolate(self, values: np.ndarray) -> np.ndarray:
         """Per-vertex ``values`` (V, ...) at each pixel, as the rasterizer interpolates them."""
         return np.einsum("kc,kc...->k...", self.weights, values[self.corners])
 
 
-def _pixel_triangles(scene: Scene, obj: SceneObject, p_pixels: np.ndarray, triangles: np.ndarray,
-                     base_dir: str | os.PathLike | None) -> _PixelTriangles:
+def _pixel_triangles(
+    scene: Scene, obj: SceneObject, p_pixels: np.ndarray, triangles: np.ndarray, base_dir: str | os.PathLike | None
+) -> _PixelTriangles:
     from ..scene.meshes import resolve_mesh  # mesh files and built-in meshes: only per vertex needs them
 
     mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
@@ -452,8 +492,9 @@ def _pixel_triangles(scene: Scene, obj: SceneObject, p_pixels: np.ndarray, trian
     return _PixelTriangles(p_view, normals @ normal_matrix.T, corners, weights, valid)
 
 
-def _interpolated_toon_intensity(vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray,
-                                 two_sided: bool) -> np.ndarray:
+def _interpolated_toon_intensity(
+    vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray, two_sided: bool
+) -> np.ndarray:
     """Per-vertex toon: the intensity at the vertices (of -N for the back side), interpolated."""
     front = vertices.interpolate(toon_intensity(vertices.p_view, vertices.n_view, light))
     if not two_sided:
@@ -475,13 +516,27 @@ def _gbuffer_objects(scene: Scene, gbuffer: Any, lights: Sequence[Light] | None)
     for index in range(len(scene.objects)):
         pixels = covered & (object_index == index)
         if pixels.any():
-            parts.append((index, pixels, np.asarray(gbuffer.position, dtype=np.float64)[pixels],
-                          np.asarray(gbuffer.normal, dtype=np.float64)[pixels], np.asarray(gbuffer.facing)[pixels]))
+            parts.append(
+                (
+                    index,
+                    pixels,
+                    np.asarray(gbuffer.position, dtype=np.float64)[pixels],
+                    np.asarray(gbuffer.normal, dtype=np.float64)[pixels],
+                    np.asarray(gbuffer.facing)[pixels],
+                )
+            )
     return eye, parts
 
 
-def shade_gbuffer(scene: Scene, gbuffer: Any, *, lights: Sequence[Light] | None = None, clamp: bool = True,
-                  triangles: np.ndarray | None = None, base_dir: str | os.PathLike | None = None) -> np.ndarray:
+def shade_gbuffer(
+    scene: Scene,
+    gbuffer: Any,
+    *,
+    lights: Sequence[Light] | None = None,
+    clamp: bool = True,
+    triangles: np.ndarray | None = None,
+    base_dir: str | os.PathLike | None = None,
+) -> np.ndarray:
     """The reference on exactly the pixels a backend shaded, (H, W, 4) float64: its G-buffer's
     view-space positions, normals, facing and object index (any object with those fields and
     ``covered``: wgpu's and moderngl's G-buffers both serve); background where nothing is covered.
@@ -501,27 +556,35 @@ def shade_gbuffer(scene: Scene, gbuffer: Any, *, lights: Sequence[Light] | None 
     for index, pixels, p_view, n_view, facing in parts:
         obj = scene.objects[index]
         if triangles is None:
-            out[pixels] = shade(p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing,
-                                clamp=clamp)
+            out[pixels] = shade(
+                p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing, clamp=clamp
+            )
             continue
         vertices = _pixel_triangles(scene, obj, p_view, np.asarray(triangles)[pixels], base_dir)
         lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
         if lighting.model == "toon":
             intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
-            colour = toon_colour(intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha),
-                                 clamp=clamp)
+            colour = toon_colour(
+                intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp
+            )
         else:
-            front, back = shade_vertices(vertices.p_view, vertices.n_view, eye, obj.material, lighting,
-                                         obj.back_material, clamp=clamp)
+            front, back = shade_vertices(
+                vertices.p_view, vertices.n_view, eye, obj.material, lighting, obj.back_material, clamp=clamp
+            )
             colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
         colour[~vertices.valid] = np.nan
         out[pixels] = colour
     return out
 
 
-def toon_intensity_gbuffer(scene: Scene, gbuffer: Any, *, lights: Sequence[Light] | None = None,
-                           triangles: np.ndarray | None = None,
-                           base_dir: str | os.PathLike | None = None) -> np.ndarray:
+def toon_intensity_gbuffer(
+    scene: Scene,
+    gbuffer: Any,
+    *,
+    lights: Sequence[Light] | None = None,
+    triangles: np.ndarray | None = None,
+    base_dir: str | os.PathLike | None = None,
+) -> np.ndarray:
     """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
     (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
     at P and the lit side's N, or per vertex (``triangles``) interpolated from the vertices'.

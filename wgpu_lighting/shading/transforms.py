@@ -99,15 +99,23 @@ def view_light(light: Light, view_from_world_: np.ndarray) -> ViewLight:
     colours = {name: np.array(getattr(light, name), dtype=np.float64) for name in ("ambient", "diffuse", "specular")}
     if isinstance(light, DirectionalLight):
         direction = _unit(view_from_world_3x3 @ _unit(np.array(light.direction, dtype=np.float64)))
-        return ViewLight("directional", np.append(direction, 0.0), np.array([0.0, 0.0, -1.0]), -1.0, 0.0,
-                        np.array([1.0, 0.0, 0.0]), **colours)
-    position = (view_from_world_ @ np.append(np.array(light.position, dtype=np.float64), 1.0))
+        return ViewLight(
+            "directional",
+            np.append(direction, 0.0),
+            np.array([0.0, 0.0, -1.0]),
+            -1.0,
+            0.0,
+            np.array([1.0, 0.0, 0.0]),
+            **colours,
+        )
+    position = view_from_world_ @ np.append(np.array(light.position, dtype=np.float64), 1.0)
     position[3] = 1.0
     attenuation = np.array(light.attenuation, dtype=np.float64)
     if isinstance(light, SpotLight) and light.spot_cutoff != 180.0:
         axis = _unit(view_from_world_3x3 @ _unit(np.array(light.spot_direction, dtype=np.float64)))
-        return ViewLight("spot", position, axis, cos_degrees(light.spot_cutoff), light.spot_exponent,
-                        attenuation, **colours)
+        return ViewLight(
+            "spot", position, axis, cos_degrees(light.spot_cutoff), light.spot_exponent, attenuation, **colours
+        )
     assert isinstance(light, (PointLight, SpotLight))
     return ViewLight("point", position, np.array([0.0, 0.0, -1.0]), -1.0, 0.0, attenuation, **colours)
 

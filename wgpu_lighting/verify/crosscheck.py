@@ -26,18 +26,19 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from . import metrics
-from ..shading import reference
-from .metrics import Comparison, Tolerance
-from ..backends import BACKENDS, get_renderer, forget_renderer
+from ..backends import BACKENDS, forget_renderer, get_renderer
 from ..errors import LightingError
 from ..scene.model import Scene
+from ..shading import reference
+from . import metrics
+from .metrics import Comparison, Tolerance
 
 DEFAULT_BACKENDS = BACKENDS
 GBUFFER_FALLBACK = ("wgpu", "moderngl")
@@ -48,6 +49,7 @@ _NO_GBUFFER: dict[str, str] = {}  # backend -> why its render_gbuffer cannot wor
 
 # --- results ------------------------------------------------------------------------------------
 
+
 @dataclass
 class BackendRun:
     """One backend's part of a cross-check."""
@@ -55,14 +57,14 @@ class BackendRun:
     name: str
     available: bool
     description: str = ""
-    error: str | None = None              # why it is unavailable or failed
-    image: np.ndarray | None = None       # (H, W, 4) uint8, top row first
-    covered: np.ndarray | None = None     # (H, W) bool from the G-buffer used
-    gbuffer_source: str | None = None     # whose G-buffer judged it (its own name when it has one)
-    gbuffer_note: str | None = None       # why it is not its own
-    reference: np.ndarray | None = None   # (H, W, 4) float64 reference on that G-buffer
+    error: str | None = None  # why it is unavailable or failed
+    image: np.ndarray | None = None  # (H, W, 4) uint8, top row first
+    covered: np.ndarray | None = None  # (H, W) bool from the G-buffer used
+    gbuffer_source: str | None = None  # whose G-buffer judged it (its own name when it has one)
+    gbuffer_note: str | None = None  # why it is not its own
+    reference: np.ndarray | None = None  # (H, W, 4) float64 reference on that G-buffer
     reference_mask: np.ndarray | None = None
-    ambiguous: int = 0                    # pixels left out: toon near a threshold, or no valid triangle
+    ambiguous: int = 0  # pixels left out: toon near a threshold, or no valid triangle
     vs_reference: Comparison | None = None
     seconds: float = 0.0
 
@@ -104,8 +106,11 @@ class CrossCheckReport:
     @property
     def failures(self) -> list[str]:
         out = [f"{a} vs {b}: {'; '.join(c.failures)}" for (a, b), c in self.pairs.items() if not c.passed]
-        out += [f"{name} vs reference: {'; '.join(r.vs_reference.failures)}"
-                for name, r in self.runs.items() if r.vs_reference is not None and not r.vs_reference.passed]
+        out += [
+            f"{name} vs reference: {'; '.join(r.vs_reference.failures)}"
+            for name, r in self.runs.items()
+            if r.vs_reference is not None and not r.vs_reference.passed
+        ]
         out += [f"{name}: {r.error}" for name, r in self.runs.items() if r.available and r.error]
         if not self.comparisons:
             out.append("nothing was compared: fewer than two backends ran and none had a reference")
@@ -133,14 +138,19 @@ class CrossCheckReport:
     def table(self) -> str:
         """A plain-text table: one row per pair and per backend against the reference."""
         head = f"{'comparison':<44} {'max/255':>8} {'>1/255':>9} {'one-sided':>9} {'PSNR dB':>8} {'FLIP':>8}  result"
-        lines = [f"scene {self.scene} ({self.model}, {self.frequency}) at {self.size[0]}x{self.size[1]}", head,
-                 "-" * len(head)]
+        lines = [
+            f"scene {self.scene} ({self.model}, {self.frequency}) at {self.size[0]}x{self.size[1]}",
+            head,
+            "-" * len(head),
+        ]
 
         def row(label: str, c: Comparison) -> str:
             psnr = "inf" if np.isinf(c.psnr) else f"{c.psnr:.1f}"
             flip = "n/a" if c.flip_mean is None else f"{c.flip_mean:.5f}"
-            return (f"{label:<44} {c.max_abs_255:>8.2f} {c.share_above_small:>9.4%} {c.only_a + c.only_b:>9d} "
-                    f"{psnr:>8} {flip:>8}  {'PASS' if c.passed else 'FAIL'}")
+            return (
+                f"{label:<44} {c.max_abs_255:>8.2f} {c.share_above_small:>9.4%} {c.only_a + c.only_b:>9d} "
+                f"{psnr:>8} {flip:>8}  {'PASS' if c.passed else 'FAIL'}"
+            )
 
         for (a, b), c in self.pairs.items():
             lines.append(row(f"{a} vs {b}", c))
@@ -156,16 +166,20 @@ class CrossCheckReport:
             elif run.gbuffer_note:
                 lines.append(f"{name:<44} note: {run.gbuffer_note}")
         if self.excluded:
-            lines.append(f"{self.excluded} toon pixels within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold "
-                         "were left out")
+            lines.append(
+                f"{self.excluded} toon pixels within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold "
+                "were left out"
+            )
         lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
 
 
 # --- the reference on a G-buffer ----------------------------------------------------------------
 
-def judged_reference(scene: Scene, gbuffer: Any, triangles: np.ndarray | None = None,
-                     base_dir: str | Path | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+
+def judged_reference(
+    scene: Scene, gbuffer: Any, triangles: np.ndarray | None = None, base_dir: str | Path | None = None
+) -> tuple[np.ndarray, np.ndarray, int]:
     """The float64 reference on a G-buffer's pixels (reference.shade_gbuffer: (H, W, 4),
     background elsewhere), the mask of pixels it judges, and how many covered pixels it leaves
     out: toon pixels near a band threshold (metrics.near_toon_threshold) and, per vertex, pixels
@@ -187,7 +201,10 @@ def judged_reference(scene: Scene, gbuffer: Any, triangles: np.ndarray | None = 
 
 # --- the cross-check ----------------------------------------------------------------------------
 
-def _render_run(name: str, scene: Scene, size: tuple[int, int], renderer: Any | None, base_dir) -> tuple[BackendRun, Any]:
+
+def _render_run(
+    name: str, scene: Scene, size: tuple[int, int], renderer: Any | None, base_dir
+) -> tuple[BackendRun, Any]:
     start = time.perf_counter()
     try:
         renderer = renderer if renderer is not None else get_renderer(name)
@@ -216,10 +233,17 @@ def _render_run(name: str, scene: Scene, size: tuple[int, int], renderer: Any | 
     return run, gbuffer
 
 
-def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: Sequence[int] = (256, 256), *,
-               tolerance: Tolerance = Tolerance(), reference_tolerance: Tolerance = Tolerance.reference(),
-               renderers: Mapping[str, Any] | None = None, base_dir: str | Path | None = None,
-               with_reference: bool = True) -> CrossCheckReport:
+def crosscheck(
+    scene: Scene,
+    backends: Sequence[str] = DEFAULT_BACKENDS,
+    size: Sequence[int] = (256, 256),
+    *,
+    tolerance: Tolerance = Tolerance(),
+    reference_tolerance: Tolerance = Tolerance.reference(),
+    renderers: Mapping[str, Any] | None = None,
+    base_dir: str | Path | None = None,
+    with_reference: bool = True,
+) -> CrossCheckReport:
     """Render ``scene`` with each backend, compare every pair on the pixels both cover (masks
     from their G-buffers where they have them, else from the background colour) and each
     backend with the reference on its G-buffer pixels. ``renderers`` maps backend names to
@@ -248,8 +272,15 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
                 source = next(iter(gbuffers), None)
             if source is not None:
                 run.covered, run.gbuffer_source = gbuffers[source].covered, source
-    report = CrossCheckReport(scene.name or "scene", size, scene.lighting.frequency, scene.lighting.model, runs,
-                              tolerance=tolerance, reference_tolerance=reference_tolerance)
+    report = CrossCheckReport(
+        scene.name or "scene",
+        size,
+        scene.lighting.frequency,
+        scene.lighting.model,
+        runs,
+        tolerance=tolerance,
+        reference_tolerance=reference_tolerance,
+    )
     images = [(name, run) for name, run in runs.items() if run.image is not None]
     if with_reference:
         triangles_from = next((n for n, g in gbuffers.items() if hasattr(g, "triangle")), None)
@@ -265,8 +296,9 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
                 triangles = gbuffers[triangles_from].triangle
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
             run.reference, run.reference_mask = ref, judged
-            run.vs_reference = metrics.compare(ref, run.image, mask_a=judged, mask_b=judged & run.covered,
-                                               tolerance=reference_tolerance)
+            run.vs_reference = metrics.compare(
+                ref, run.image, mask_a=judged, mask_b=judged & run.covered, tolerance=reference_tolerance
+            )
     # Toon pixels on a band threshold may fall either way in float32 in either backend: leave
     # the ones the reference flagged out of the pair comparisons too (report.excluded counts them).
     ambiguous = np.zeros((height, width), dtype=bool)
@@ -275,7 +307,7 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
             ambiguous |= run.covered & ~run.reference_mask
     report.excluded = int(ambiguous.sum())
     for i, (a, run_a) in enumerate(images):
-        for b, run_b in images[i + 1:]:
+        for b, run_b in images[i + 1 :]:
             if run_a.covered is not None and run_b.covered is not None:
                 kwargs = {"mask_a": run_a.covered & ~ambiguous, "mask_b": run_b.covered & ~ambiguous}
             else:
@@ -286,7 +318,10 @@ def crosscheck(scene: Scene, backends: Sequence[str] = DEFAULT_BACKENDS, size: S
 
 # --- writing a report ---------------------------------------------------------------------------
 
-def write_report(report: CrossCheckReport, folder: str | Path, *, json_path: str | Path | None = None) -> dict[str, Path]:
+
+def write_report(
+    report: CrossCheckReport, folder: str | Path, *, json_path: str | Path | None = None
+) -> dict[str, Path]:
     """Each backend's image, the reference, magnified difference heat maps of every pair and of
     each backend against the reference, and report.json, all written atomically into ``folder``."""
     folder = Path(folder)
@@ -298,11 +333,12 @@ def write_report(report: CrossCheckReport, folder: str | Path, *, json_path: str
         written[name] = metrics.write_png(folder / f"{stem}-{name}.png", run.image)
         if run.reference is not None:
             written[f"{name}-reference"] = metrics.write_png(folder / f"{stem}-reference-on-{name}.png", run.reference)
-            heat = metrics.diff_heatmap(run.reference, run.image, mask_a=run.reference_mask,
-                                        mask_b=run.reference_mask & run.covered)
+            heat = metrics.diff_heatmap(
+                run.reference, run.image, mask_a=run.reference_mask, mask_b=run.reference_mask & run.covered
+            )
             heat[~run.reference_mask] = (0, 0, 0, 255)
             written[f"{name}-vs-reference"] = metrics.write_png(folder / f"{stem}-diff-{name}-vs-reference.png", heat)
-    for (a, b) in report.pairs:
+    for a, b in report.pairs:
         run_a, run_b = report.runs[a], report.runs[b]
         heat = metrics.diff_heatmap(run_a.image, run_b.image, mask_a=run_a.covered, mask_b=run_b.covered)
         written[f"{a}-vs-{b}"] = metrics.write_png(folder / f"{stem}-diff-{a}-vs-{b}.png", heat)

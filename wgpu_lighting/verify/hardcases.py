@@ -29,19 +29,20 @@ the result (``wgpu-lighting hardcases``; docs/hard-cases.md is that command's ou
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from .. import geometry
-from . import metrics
-from ..shading import reference
 from ..errors import LightingError, SceneError
 from ..geometry.mesh import Mesh
-from ..scene.model import Lighting, Scene, SceneObject
-from ..shading.transforms import object_matrices, view_lights, view_from_world
 from ..scene.meshes import resolve_mesh
+from ..scene.model import Lighting, Scene, SceneObject
+from ..shading import reference
+from ..shading.transforms import object_matrices, view_from_world, view_lights
+from . import metrics
 
 SIZE = (96, 96)
 """Image size of every case: small, as the suite runs in the tests."""
@@ -57,6 +58,7 @@ SPOT_EDGE_AMBIGUITY = 1e-5
 
 # --- what a case is ---------------------------------------------------------------------------
 
+
 @dataclass
 class Context:
     """What a case's expectation sees on one backend."""
@@ -66,10 +68,10 @@ class Context:
     scene: Scene
     size: tuple[int, int]
     gbuffer: Any
-    image: np.ndarray          # float output, (H, W, 4) float32
-    unorm: np.ndarray          # rgba8 output, (H, W, 4) uint8
-    reference: np.ndarray      # unclamped float64 reference on gbuffer pixels
-    judged: np.ndarray         # pixels compared with the reference
+    image: np.ndarray  # float output, (H, W, 4) float32
+    unorm: np.ndarray  # rgba8 output, (H, W, 4) uint8
+    reference: np.ndarray  # unclamped float64 reference on gbuffer pixels
+    judged: np.ndarray  # pixels compared with the reference
 
 
 Expectation = Callable[[Context], tuple[dict[str, float], list[str]]]
@@ -130,8 +132,13 @@ class BackendResult:
         return ", ".join(parts)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"passed": self.passed, "measured": self.measured, "failures": self.failures, "note": self.note,
-                "seconds": round(self.seconds, 3)}
+        return {
+            "passed": self.passed,
+            "measured": self.measured,
+            "failures": self.failures,
+            "note": self.note,
+            "seconds": round(self.seconds, 3),
+        }
 
 
 def _fmt(value: float) -> str:
@@ -143,6 +150,7 @@ def _fmt(value: float) -> str:
 
 
 # --- reference on a G-buffer ------------------------------------------------------------------
+
 
 def reference_on(scene: Scene, gbuffer: Any) -> np.ndarray:
     """Unclamped float64 reference (per pixel) on a G-buffer; background where nothing is drawn."""
@@ -180,6 +188,7 @@ def toon_threshold_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
 
 # --- the case-specific expectations -----------------------------------------------------------
 
+
 def _sphere_local_normals(ctx: Context) -> tuple[np.ndarray, ...]:
     """(mask, gpu n_view, exact sphere normal in view space by the inverse transpose, exact local
     normal, upper 3x3 of view_from_local) for object 0, a unit sphere: the local normal at a
@@ -195,7 +204,9 @@ def _sphere_local_normals(ctx: Context) -> tuple[np.ndarray, ...]:
 
 
 def _angle_degrees(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.degrees(np.arccos(np.clip(reference.dot(reference.normalize_or_zero(a), reference.normalize_or_zero(b)), -1, 1)))
+    return np.degrees(
+        np.arccos(np.clip(reference.dot(reference.normalize_or_zero(a), reference.normalize_or_zero(b)), -1, 1))
+    )
 
 
 def expect_normals_follow_inverse_transpose(limit_degrees: float):
@@ -205,16 +216,23 @@ def expect_normals_follow_inverse_transpose(limit_degrees: float):
         n_gpu_local = n_gpu @ m3  # M^T n_view (row form)
         ours = np.percentile(_angle_degrees(n_gpu_local, n_local), 99)
         naive = np.percentile(_angle_degrees(n_local @ m3.T, exact), 99)  # n transformed by M itself
-        failures = [] if ours <= limit_degrees else [f"normals off by {ours:.2f} deg (99th percentile) > {limit_degrees}"]
+        failures = (
+            [] if ours <= limit_degrees else [f"normals off by {ours:.2f} deg (99th percentile) > {limit_degrees}"]
+        )
         return {"normal_deg_p99": ours, "naive_M_deg_p99": naive}, failures
+
     return check
 
 
 def expect_mirror_faces_outwards(ctx: Context):
     mask = ctx.gbuffer.covered
     front = float(ctx.gbuffer.facing[mask].mean())
-    towards_eye = float((reference.dot(ctx.gbuffer.normal[mask].astype(np.float64),
-                                       -ctx.gbuffer.position[mask].astype(np.float64)) > 0).mean())
+    towards_eye = float(
+        (
+            reference.dot(ctx.gbuffer.normal[mask].astype(np.float64), -ctx.gbuffer.position[mask].astype(np.float64))
+            > 0
+        ).mean()
+    )
     failures = []
     if front < 0.999:
         failures.append(f"only {front:.2%} of the mirrored sphere's pixels are front faces")
@@ -261,14 +279,20 @@ def expect_no_leak(ctx: Context):
     l_view = light.position[:3]
     behind = reference.dot(n, l_view) <= 0
     v = reference.view_vector(p, True)
-    leak = reference.safe_pow(reference.dot(reference.reflect_vector(n, np.broadcast_to(l_view, n.shape)), v),
-                              obj.material.shininess) * max(obj.material.specular)
-    ambient_only = np.asarray(obj.material.emission) + np.asarray(obj.material.ambient) * np.asarray(ctx.scene.lighting.global_ambient)
+    leak = reference.safe_pow(
+        reference.dot(reference.reflect_vector(n, np.broadcast_to(l_view, n.shape)), v), obj.material.shininess
+    ) * max(obj.material.specular)
+    ambient_only = np.asarray(obj.material.emission) + np.asarray(obj.material.ambient) * np.asarray(
+        ctx.scene.lighting.global_ambient
+    )
     got = ctx.image[mask][behind][:, :3]
     worst = float(np.abs(got - ambient_only).max()) if behind.any() else 0.0
     failures = [] if worst <= 1e-6 else [f"pixels behind the light differ from ambient by {worst:.2e}"]
-    return {"behind_px": int(behind.sum()), "naive_leak": float(leak[behind].max()) if behind.any() else 0.0,
-            "behind_err": worst}, failures
+    return {
+        "behind_px": int(behind.sum()),
+        "naive_leak": float(leak[behind].max()) if behind.any() else 0.0,
+        "behind_err": worst,
+    }, failures
 
 
 def expect_half_vector_zero(ctx: Context):
@@ -304,7 +328,9 @@ def expect_attenuation_capped(ctx: Context):
 
 def expect_only_emission_and_ambient(ctx: Context):
     obj = ctx.scene.objects[0]
-    base = np.asarray(obj.material.emission) + np.asarray(obj.material.ambient) * np.asarray(ctx.scene.lighting.global_ambient)
+    base = np.asarray(obj.material.emission) + np.asarray(obj.material.ambient) * np.asarray(
+        ctx.scene.lighting.global_ambient
+    )
     worst = float(np.abs(ctx.image[ctx.gbuffer.covered][:, :3] - base).max())
     failures = [] if worst <= 3e-6 else [f"{worst:.2e} away from emission + global ambient"]
     return {"from_e+a": worst}, failures
@@ -336,7 +362,9 @@ def expect_on_surface(ctx: Context):
         measured["vertex_err"] = float(np.abs(got - per_vertex)[judged].max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
     if measured.get("vertex_err", 0.0) > 1e-5 or measured.get("vertex_nonfinite", 0):
-        failures.append(f"per-vertex values off by {measured.get('vertex_err')} (nonfinite {measured.get('vertex_nonfinite')})")
+        failures.append(
+            f"per-vertex values off by {measured.get('vertex_err')} (nonfinite {measured.get('vertex_nonfinite')})"
+        )
     return measured, failures
 
 
@@ -346,6 +374,7 @@ def expect_toon_band(band: int):
         got = ctx.image[ctx.gbuffer.covered & (ctx.gbuffer.object_index == 0)][:, :3]
         share = float((got == colour).all(axis=1).mean())
         return {"exact_band_share": share}, ([] if share == 1.0 else [f"only {share:.2%} of pixels in band {band}"])
+
     return check
 
 
@@ -385,10 +414,16 @@ def world_space_float32(scene: Scene, gbuffer: Any) -> np.ndarray:
     k = np.asarray(light.attenuation, dtype=f)
     att = f(1) / (k[0] + k[1] * d + k[2] * d * d)
     spec = np.where(n_dot_l > 0, np.maximum((n_w * h).sum(-1), 0) ** f(m.shininess), 0).astype(f)
-    colour = (np.asarray(m.emission, f) + np.asarray(m.ambient, f) * np.asarray(scene.lighting.global_ambient, f)
-              + att[:, None] * (np.asarray(m.ambient, f) * np.asarray(light.ambient, f)
-                                + np.maximum(n_dot_l, 0)[:, None] * np.asarray(m.diffuse, f) * np.asarray(light.diffuse, f)
-                                + spec[:, None] * np.asarray(m.specular, f) * np.asarray(light.specular, f)))
+    colour = (
+        np.asarray(m.emission, f)
+        + np.asarray(m.ambient, f) * np.asarray(scene.lighting.global_ambient, f)
+        + att[:, None]
+        * (
+            np.asarray(m.ambient, f) * np.asarray(light.ambient, f)
+            + np.maximum(n_dot_l, 0)[:, None] * np.asarray(m.diffuse, f) * np.asarray(light.diffuse, f)
+            + spec[:, None] * np.asarray(m.specular, f) * np.asarray(light.specular, f)
+        )
+    )
     out = np.zeros(gbuffer.covered.shape + (3,), np.float32)
     out[mask] = colour
     return out
@@ -400,11 +435,16 @@ def expect_eye_space_wins(ctx: Context):
     want = ctx.reference[..., :3]
     world_err = float((np.abs(world - want) / np.maximum(1.0, np.abs(want)))[mask].max())
     ours = float((np.abs(ctx.image[..., :3] - want) / np.maximum(1.0, np.abs(want)))[mask].max())
-    failures = [] if world_err >= 10 * ours else [f"world-space float32 ({world_err:.1e}) is not clearly worse than ours ({ours:.1e})"]
+    failures = (
+        []
+        if world_err >= 10 * ours
+        else [f"world-space float32 ({world_err:.1e}) is not clearly worse than ours ({ours:.1e})"]
+    )
     return {"world_f32_rel": world_err}, failures
 
 
 # --- scenes the registry cannot hold ----------------------------------------------------------
+
 
 def degenerate_mesh() -> Mesh:
     """A 6 x 6 grid on z = 0 with degenerate triangles woven in: repeated corners, collinear
@@ -417,11 +457,16 @@ def degenerate_mesh() -> Mesh:
 
 
 def _scene_with(mesh: Mesh, normals: str, **kwargs) -> Scene:
-    from ..scene.library import GOLD, KEY_LIGHT, BACKGROUND, offset_camera, compose, rotate
+    from ..scene.library import BACKGROUND, GOLD, KEY_LIGHT, compose, offset_camera, rotate
 
     model = compose(rotate((1.0, 0.0, 0.0), -30.0), rotate((0.0, 1.0, 0.0), 15.0))
-    return Scene(objects=(SceneObject(mesh, model=model, material=GOLD, normals=normals, name=mesh.name),),
-                 lights=(KEY_LIGHT,), camera=offset_camera((0.3, 0.45, 3.9)), background=BACKGROUND, **kwargs)
+    return Scene(
+        objects=(SceneObject(mesh, model=model, material=GOLD, normals=normals, name=mesh.name),),
+        lights=(KEY_LIGHT,),
+        camera=offset_camera((0.3, 0.45, 3.9)),
+        background=BACKGROUND,
+        **kwargs,
+    )
 
 
 def degenerate_scene() -> Scene:
@@ -440,8 +485,9 @@ def cancelling_mesh() -> Mesh:
 
 
 def cancelling_scene() -> Scene:
-    return replace(_scene_with(cancelling_mesh(), "uniform", lighting=Lighting(two_sided=True)),
-                   name="hard_cancelling_normals")
+    return replace(
+        _scene_with(cancelling_mesh(), "uniform", lighting=Lighting(two_sided=True)), name="hard_cancelling_normals"
+    )
 
 
 def expect_mesh_normals_finite(ctx: Context):
@@ -470,6 +516,7 @@ def expect_cancelled_normals(ctx: Context):
 
 # --- NaN and Inf inputs: validation -------------------------------------------------------------
 
+
 def _expect_error(path: str, action: Callable[[], Any]) -> Callable[[], tuple[str, str]]:
     def run() -> tuple[str, str]:
         try:
@@ -477,6 +524,7 @@ def _expect_error(path: str, action: Callable[[], Any]) -> Callable[[], tuple[st
         except SceneError as error:
             return path, str(error)
         return path, ""
+
     return run
 
 
@@ -510,155 +558,277 @@ def _inf_normals() -> Any:
 
 # --- the cases --------------------------------------------------------------------------------
 
+
 def _shininess(value: float) -> Callable[[Scene], Scene]:
     def derive(scene: Scene) -> Scene:
         objects = tuple(replace(o, material=replace(o.material, shininess=value)) for o in scene.objects)
         return replace(scene, objects=objects, name=f"{scene.name}_{value:g}")
+
     return derive
 
 
 CASES: tuple[HardCase, ...] = (
-    HardCase("degenerate_triangles", None,
-             "normalize(cross) of a zero-area triangle is NaN; summed into vertex normals, NaN spreads",
-             "geometry: degenerate faces get the zero normal and no weight; normalize_or_zero in the shaders",
-             "Finite unit vertex normals; the degenerate triangles draw nothing; the grid lit as without them.",
-             build=degenerate_scene, expect=expect_mesh_normals_finite),
-    HardCase("degenerate_faces", None,
-             "flat shading gives a zero-area triangle the NaN (or zero) face normal",
-             "geometry.flat_shaded: FALLBACK_NORMAL (0, 0, 1) for degenerate faces",
-             "Finite normals everywhere; the image equals the reference.",
-             build=degenerate_face_scene, expect=expect_mesh_normals_finite),
-    HardCase("sliver_triangles", "hard_sliver_triangles",
-             "cross products of float32 edges of 1024-to-1 slivers lose digits: wrong flat normals",
-             "face normals in float64 from edges divided by their largest component",
-             "Flat-shaded slivers as lit as a smooth sphere would be, face by face.",
-             expect=expect_mesh_normals_finite),
-    HardCase("cancelling_normals", None,
-             "a vertex whose face normals sum to zero: normalize(0) is NaN",
-             "geometry.vertex_normals: sums below CANCELLED fall back to the largest face's normal",
-             "Every vertex gets +z (the first, largest face); the sheet is lit two-sided, finite.",
-             build=cancelling_scene, expect=expect_cancelled_normals),
-    HardCase("nonuniform_scale", "hard_nonuniform_scale",
-             "normals moved by M itself lean towards the stretched axis (tens of degrees off)",
-             "normal matrix = sign(det) cofactor(M), rescaled to norm sqrt(3) (no inverse, no overflow)",
-             "Normals follow the inverse transpose to within the tessellation's own error.",
-             expect=expect_normals_follow_inverse_transpose(3.0)),
-    HardCase("mirror", "hard_mirror",
-             "det < 0 flips the winding: front faces read as back (teal) and the cofactor points inwards",
-             "Object.mirrored flips is_front; sign(det) fixes the cofactor's direction",
-             "The mirrored sphere shows its orange front, normals towards the eye.",
-             expect=expect_mirror_faces_outwards),
-    HardCase("singular_matrix", "hard_singular_matrix",
-             "inverse transpose of a matrix with det 0: division by zero, Inf and NaN normals",
-             "cofactor matrix: finite for singular M; here every normal is the disc's",
-             "A flat disc lit with the disc's normal, finite.",
-             expect=expect_singular_disc_normal),
-    HardCase("shininess_0", "hard_shininess",
-             "pow(0, 0) is 0 on llvmpipe: the highlight vanishes where N.H <= 0",
-             "safe_pow: exponent 0 gives 1 (x^0 = 1 for x >= 0)",
-             "The highlight is s_m s_l wherever N.L > 0 (the gate still holds).",
-             derive=_shininess(0.0), expect=expect_shininess_zero),
-    HardCase("shininess_10000", "hard_shininess",
-             "x^s multiplies the float32 error of N.H by s",
-             "safe_pow; nothing can guard float32 itself, so the bound is s * 6e-8",
-             "A pin-point highlight; finite; error within s times float32's epsilon.",
-             float_bound=10000 * 6e-8, bound_note="s * 6e-8", derive=_shininess(10000.0)),
-    HardCase("light_behind", "hard_light_behind",
-             "without the gate, Phong adds max(R.V, 0)^s where the light is behind the surface",
-             "specular_gate: f = 1 only if N.L > 0",
-             "Pixels facing away from the light hold exactly emission + ambient.",
-             expect=expect_no_leak),
-    HardCase("v_equals_minus_l", "hard_v_minus_l",
-             "H = normalize(L + V) = normalize(0) is NaN",
-             "half_vector uses normalize_or_zero: H = 0, so N.H = 0",
-             "No highlight (0^s = 0); silhouette pixels with N.L > 0 stay finite.",
-             expect=expect_half_vector_zero),
-    HardCase("light_on_surface", "hard_light_on_surface",
-             "d = 0: L = normalize(0) is NaN, and 1/(k0 + k1 d + k2 d^2) divides by zero when k0 = 0",
-             "towards_light: L = N at d = 0; attenuation's floor 1e-6",
-             "The vertex under the light gets full diffuse, finite; per-vertex values match the reference.",
-             expect=expect_on_surface),
-    HardCase("attenuation_tiny", "hard_attenuation_tiny",
-             "k = (0, 0, 1e-12): 1 / (1e-12 d^2) is 1e11 here and Inf as d -> 0",
-             "attenuation: denominator floored at 1e-6 (factor <= 1e6)",
-             "Factor exactly 1e6 (light colour 1e-6 brings it back to ~1); uncapped it would be 1e5 bright.",
-             expect=expect_attenuation_capped),
-    HardCase("attenuation_huge", "hard_attenuation_huge",
-             "none numerically; the check is that the light really vanishes (factor 1e-6)",
-             "attenuation scales the light's ambient too (SPEC.md section 2)",
-             "Emission + global ambient only, within 3e-6.",
-             expect=expect_only_emission_and_ambient),
-    HardCase("spot_cutoff_0", "hard_spot_cutoff_0",
-             "cos(0) = 1: only the axis is inside; dot(-L, axis) rounds to either side of 1",
-             "the cone test uses >=, so the axis itself stays inside",
-             "The floor is dark but for the axis; no NaN.", ambiguous=spot_edge_pixels),
-    HardCase("spot_cutoff_90", "hard_spot_cutoff_90",
-             "math.cos(90 deg) = 6e-17, not 0: points 90 deg off the axis fall outside",
-             "transforms.cos_degrees gives exactly 0 at 90",
-             "A half-space lit; the edge pixels are ambiguous and counted.", ambiguous=spot_edge_pixels),
-    HardCase("spot_cutoff_180", "hard_spot_cutoff_180",
-             "treated as a cone, cos(180) = -1 would still apply the exponent",
-             "cutoff 180 is a point light (effective kind 'point', no spot term)",
-             "Lit like a point light: exponent ignored."),
-    HardCase("spot_exponent_0", "hard_spot_exponent_0",
-             "pow(cos, 0) with cos = 0 at the cone's edge is 0 on llvmpipe",
-             "safe_pow: exponent 0 gives 1",
-             "Uniform light inside the cone.", ambiguous=spot_edge_pixels),
-    HardCase("spot_exponent_128", "hard_spot_exponent_128",
-             "cos^128 multiplies float32's error of the cosine by 128",
-             "safe_pow (base clamped at 0)",
-             "A smooth tight falloff within 1e-5."),
-    HardCase("spot_cone_edge", "hard_spot_cone_edge",
-             "points exactly on the edge: `>` puts them outside, and float32 rounds either way",
-             "spot_effect tests cos >= cos(cutoff): the edge is inside (tests/gpu/test_wgsl_guards.py)",
-             "Hard-edged pool; pixels within 1e-5 of the edge are ambiguous and counted.",
-             ambiguous=spot_edge_pixels),
-    HardCase("grazing", "hard_grazing",
-             "N.L = 0 exactly: a non-strict gate (N.L >= 0) lights a full (N.H)^s highlight",
-             "strict specular_gate (N.L > 0); diffuse max(N.L, 0) is 0",
-             "The grazing light adds exactly nothing; the fill light alone shows the plane.",
-             expect=expect_grazing),
-    HardCase("far_from_origin", "hard_far_from_origin",
-             "positions 1e5 out keep 0.008 units in float32: world-space L and V lose their digits",
-             "view_from_local multiplied in float64 on the CPU; lighting in eye space, near the camera",
-             "Eye space is as exact as at the origin; world-space float32 is not.",
-             expect=expect_eye_space_wins),
-    HardCase("scale_tiny", "hard_scale_tiny",
-             "lengths 1e-4: |v|^2 ~ 1e-8 (1e-38 at 1e-19 scale) nears the denormals llvmpipe flushes",
-             "normalize_or_zero divides by the largest component first; normal matrix rescaled",
-             "The same picture as at scale 1, within 1e-5."),
-    HardCase("scale_huge", "hard_scale_huge",
-             "lengths 1e4: the cofactor grows as scale^2 (1e8), squared again in |n|^2",
-             "normal_matrix rescaled to norm sqrt(3); normalize_or_zero scales first",
-             "The same picture as at scale 1, within 1e-5."),
-    HardCase("toon_threshold", "hard_toon_threshold",
-             "intensity exactly 1.0 = threshold: `>=` picks the top band",
-             "toon_band uses strict > (the lecture's if chain); n = L exact in float32",
-             "Every pixel of the plane gets the second band exactly; the ball its bands.",
-             expect=expect_toon_band(1), ambiguous=toon_threshold_pixels),
-    HardCase("colours_above_1", "hard_bright_colours",
-             "clamping in the shader loses HDR values; NaN would show as 0 in rgba8",
-             "no clamp in per-pixel fragments: rgba8 clamps on write, float keeps the sum",
-             "Float output above 1 (kept); rgba8 equals the clamped reference.",
-             expect=expect_kept_above_one),
-    HardCase("nan_vertex", None, "NaN positions rasterize to nothing or everything; NaN in the G-buffer",
-             "Mesh validation", "SceneError naming mesh.positions[row][col].",
-             validate=_expect_error("plane.positions[2][1]", _nan_positions)),
-    HardCase("inf_normal", None, "an Inf normal normalises to NaN", "Mesh validation",
-             "SceneError naming the normal's row and column.",
-             validate=_expect_error("plane.normals[3][0]", _inf_normals)),
-    HardCase("nan_colour", None, "a NaN colour makes the whole object NaN (black in rgba8)", "Material validation",
-             "SceneError naming objects[0].material.diffuse[1].",
-             validate=_expect_error("objects[0].material.diffuse[1]",
-                                    _toml(_TOML_OBJECT + "[objects.material]\ndiffuse = [0.5, nan, 0.5]\n"))),
-    HardCase("inf_matrix", None, "an Inf in the model matrix makes every vertex NaN", "matrix4 validation",
-             "SceneError naming objects[0].model[0][3].",
-             validate=_expect_error("objects[0].model[0][3]", _toml(
-                 _TOML_OBJECT + "model = [[1.0, 0.0, 0.0, inf], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]\n"))),
-    HardCase("nan_light", None, "a NaN light position makes L NaN everywhere", "light validation",
-             "SceneError naming lights[0].position[0].",
-             validate=_expect_error("lights[0].position[0]", _toml(
-                 _TOML_OBJECT + '[[lights]]\nkind = "point"\nposition = [nan, 1.0, 2.0]\n'))),
+    HardCase(
+        "degenerate_triangles",
+        None,
+        "normalize(cross) of a zero-area triangle is NaN; summed into vertex normals, NaN spreads",
+        "geometry: degenerate faces get the zero normal and no weight; normalize_or_zero in the shaders",
+        "Finite unit vertex normals; the degenerate triangles draw nothing; the grid lit as without them.",
+        build=degenerate_scene,
+        expect=expect_mesh_normals_finite,
+    ),
+    HardCase(
+        "degenerate_faces",
+        None,
+        "flat shading gives a zero-area triangle the NaN (or zero) face normal",
+        "geometry.flat_shaded: FALLBACK_NORMAL (0, 0, 1) for degenerate faces",
+        "Finite normals everywhere; the image equals the reference.",
+        build=degenerate_face_scene,
+        expect=expect_mesh_normals_finite,
+    ),
+    HardCase(
+        "sliver_triangles",
+        "hard_sliver_triangles",
+        "cross products of float32 edges of 1024-to-1 slivers lose digits: wrong flat normals",
+        "face normals in float64 from edges divided by their largest component",
+        "Flat-shaded slivers as lit as a smooth sphere would be, face by face.",
+        expect=expect_mesh_normals_finite,
+    ),
+    HardCase(
+        "cancelling_normals",
+        None,
+        "a vertex whose face normals sum to zero: normalize(0) is NaN",
+        "geometry.vertex_normals: sums below CANCELLED fall back to the largest face's normal",
+        "Every vertex gets +z (the first, largest face); the sheet is lit two-sided, finite.",
+        build=cancelling_scene,
+        expect=expect_cancelled_normals,
+    ),
+    HardCase(
+        "nonuniform_scale",
+        "hard_nonuniform_scale",
+        "normals moved by M itself lean towards the stretched axis (tens of degrees off)",
+        "normal matrix = sign(det) cofactor(M), rescaled to norm sqrt(3) (no inverse, no overflow)",
+        "Normals follow the inverse transpose to within the tessellation's own error.",
+        expect=expect_normals_follow_inverse_transpose(3.0),
+    ),
+    HardCase(
+        "mirror",
+        "hard_mirror",
+        "det < 0 flips the winding: front faces read as back (teal) and the cofactor points inwards",
+        "Object.mirrored flips is_front; sign(det) fixes the cofactor's direction",
+        "The mirrored sphere shows its orange front, normals towards the eye.",
+        expect=expect_mirror_faces_outwards,
+    ),
+    HardCase(
+        "singular_matrix",
+        "hard_singular_matrix",
+        "inverse transpose of a matrix with det 0: division by zero, Inf and NaN normals",
+        "cofactor matrix: finite for singular M; here every normal is the disc's",
+        "A flat disc lit with the disc's normal, finite.",
+        expect=expect_singular_disc_normal,
+    ),
+    HardCase(
+        "shininess_0",
+        "hard_shininess",
+        "pow(0, 0) is 0 on llvmpipe: the highlight vanishes where N.H <= 0",
+        "safe_pow: exponent 0 gives 1 (x^0 = 1 for x >= 0)",
+        "The highlight is s_m s_l wherever N.L > 0 (the gate still holds).",
+        derive=_shininess(0.0),
+        expect=expect_shininess_zero,
+    ),
+    HardCase(
+        "shininess_10000",
+        "hard_shininess",
+        "x^s multiplies the float32 error of N.H by s",
+        "safe_pow; nothing can guard float32 itself, so the bound is s * 6e-8",
+        "A pin-point highlight; finite; error within s times float32's epsilon.",
+        float_bound=10000 * 6e-8,
+        bound_note="s * 6e-8",
+        derive=_shininess(10000.0),
+    ),
+    HardCase(
+        "light_behind",
+        "hard_light_behind",
+        "without the gate, Phong adds max(R.V, 0)^s where the light is behind the surface",
+        "specular_gate: f = 1 only if N.L > 0",
+        "Pixels facing away from the light hold exactly emission + ambient.",
+        expect=expect_no_leak,
+    ),
+    HardCase(
+        "v_equals_minus_l",
+        "hard_v_minus_l",
+        "H = normalize(L + V) = normalize(0) is NaN",
+        "half_vector uses normalize_or_zero: H = 0, so N.H = 0",
+        "No highlight (0^s = 0); silhouette pixels with N.L > 0 stay finite.",
+        expect=expect_half_vector_zero,
+    ),
+    HardCase(
+        "light_on_surface",
+        "hard_light_on_surface",
+        "d = 0: L = normalize(0) is NaN, and 1/(k0 + k1 d + k2 d^2) divides by zero when k0 = 0",
+        "towards_light: L = N at d = 0; attenuation's floor 1e-6",
+        "The vertex under the light gets full diffuse, finite; per-vertex values match the reference.",
+        expect=expect_on_surface,
+    ),
+    HardCase(
+        "attenuation_tiny",
+        "hard_attenuation_tiny",
+        "k = (0, 0, 1e-12): 1 / (1e-12 d^2) is 1e11 here and Inf as d -> 0",
+        "attenuation: denominator floored at 1e-6 (factor <= 1e6)",
+        "Factor exactly 1e6 (light colour 1e-6 brings it back to ~1); uncapped it would be 1e5 bright.",
+        expect=expect_attenuation_capped,
+    ),
+    HardCase(
+        "attenuation_huge",
+        "hard_attenuation_huge",
+        "none numerically; the check is that the light really vanishes (factor 1e-6)",
+        "attenuation scales the light's ambient too (SPEC.md section 2)",
+        "Emission + global ambient only, within 3e-6.",
+        expect=expect_only_emission_and_ambient,
+    ),
+    HardCase(
+        "spot_cutoff_0",
+        "hard_spot_cutoff_0",
+        "cos(0) = 1: only the axis is inside; dot(-L, axis) rounds to either side of 1",
+        "the cone test uses >=, so the axis itself stays inside",
+        "The floor is dark but for the axis; no NaN.",
+        ambiguous=spot_edge_pixels,
+    ),
+    HardCase(
+        "spot_cutoff_90",
+        "hard_spot_cutoff_90",
+        "math.cos(90 deg) = 6e-17, not 0: points 90 deg off the axis fall outside",
+        "transforms.cos_degrees gives exactly 0 at 90",
+        "A half-space lit; the edge pixels are ambiguous and counted.",
+        ambiguous=spot_edge_pixels,
+    ),
+    HardCase(
+        "spot_cutoff_180",
+        "hard_spot_cutoff_180",
+        "treated as a cone, cos(180) = -1 would still apply the exponent",
+        "cutoff 180 is a point light (effective kind 'point', no spot term)",
+        "Lit like a point light: exponent ignored.",
+    ),
+    HardCase(
+        "spot_exponent_0",
+        "hard_spot_exponent_0",
+        "pow(cos, 0) with cos = 0 at the cone's edge is 0 on llvmpipe",
+        "safe_pow: exponent 0 gives 1",
+        "Uniform light inside the cone.",
+        ambiguous=spot_edge_pixels,
+    ),
+    HardCase(
+        "spot_exponent_128",
+        "hard_spot_exponent_128",
+        "cos^128 multiplies float32's error of the cosine by 128",
+        "safe_pow (base clamped at 0)",
+        "A smooth tight falloff within 1e-5.",
+    ),
+    HardCase(
+        "spot_cone_edge",
+        "hard_spot_cone_edge",
+        "points exactly on the edge: `>` puts them outside, and float32 rounds either way",
+        "spot_effect tests cos >= cos(cutoff): the edge is inside (tests/gpu/test_wgsl_guards.py)",
+        "Hard-edged pool; pixels within 1e-5 of the edge are ambiguous and counted.",
+        ambiguous=spot_edge_pixels,
+    ),
+    HardCase(
+        "grazing",
+        "hard_grazing",
+        "N.L = 0 exactly: a non-strict gate (N.L >= 0) lights a full (N.H)^s highlight",
+        "strict specular_gate (N.L > 0); diffuse max(N.L, 0) is 0",
+        "The grazing light adds exactly nothing; the fill light alone shows the plane.",
+        expect=expect_grazing,
+    ),
+    HardCase(
+        "far_from_origin",
+        "hard_far_from_origin",
+        "positions 1e5 out keep 0.008 units in float32: world-space L and V lose their digits",
+        "view_from_local multiplied in float64 on the CPU; lighting in eye space, near the camera",
+        "Eye space is as exact as at the origin; world-space float32 is not.",
+        expect=expect_eye_space_wins,
+    ),
+    HardCase(
+        "scale_tiny",
+        "hard_scale_tiny",
+        "lengths 1e-4: |v|^2 ~ 1e-8 (1e-38 at 1e-19 scale) nears the denormals llvmpipe flushes",
+        "normalize_or_zero divides by the largest component first; normal matrix rescaled",
+        "The same picture as at scale 1, within 1e-5.",
+    ),
+    HardCase(
+        "scale_huge",
+        "hard_scale_huge",
+        "lengths 1e4: the cofactor grows as scale^2 (1e8), squared again in |n|^2",
+        "normal_matrix rescaled to norm sqrt(3); normalize_or_zero scales first",
+        "The same picture as at scale 1, within 1e-5.",
+    ),
+    HardCase(
+        "toon_threshold",
+        "hard_toon_threshold",
+        "intensity exactly 1.0 = threshold: `>=` picks the top band",
+        "toon_band uses strict > (the lecture's if chain); n = L exact in float32",
+        "Every pixel of the plane gets the second band exactly; the ball its bands.",
+        expect=expect_toon_band(1),
+        ambiguous=toon_threshold_pixels,
+    ),
+    HardCase(
+        "colours_above_1",
+        "hard_bright_colours",
+        "clamping in the shader loses HDR values; NaN would show as 0 in rgba8",
+        "no clamp in per-pixel fragments: rgba8 clamps on write, float keeps the sum",
+        "Float output above 1 (kept); rgba8 equals the clamped reference.",
+        expect=expect_kept_above_one,
+    ),
+    HardCase(
+        "nan_vertex",
+        None,
+        "NaN positions rasterize to nothing or everything; NaN in the G-buffer",
+        "Mesh validation",
+        "SceneError naming mesh.positions[row][col].",
+        validate=_expect_error("plane.positions[2][1]", _nan_positions),
+    ),
+    HardCase(
+        "inf_normal",
+        None,
+        "an Inf normal normalises to NaN",
+        "Mesh validation",
+        "SceneError naming the normal's row and column.",
+        validate=_expect_error("plane.normals[3][0]", _inf_normals),
+    ),
+    HardCase(
+        "nan_colour",
+        None,
+        "a NaN colour makes the whole object NaN (black in rgba8)",
+        "Material validation",
+        "SceneError naming objects[0].material.diffuse[1].",
+        validate=_expect_error(
+            "objects[0].material.diffuse[1]", _toml(_TOML_OBJECT + "[objects.material]\ndiffuse = [0.5, nan, 0.5]\n")
+        ),
+    ),
+    HardCase(
+        "inf_matrix",
+        None,
+        "an Inf in the model matrix makes every vertex NaN",
+        "matrix4 validation",
+        "SceneError naming objects[0].model[0][3].",
+        validate=_expect_error(
+            "objects[0].model[0][3]",
+            _toml(
+                _TOML_OBJECT
+                + "model = [[1.0, 0.0, 0.0, inf], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]\n"
+            ),
+        ),
+    ),
+    HardCase(
+        "nan_light",
+        None,
+        "a NaN light position makes L NaN everywhere",
+        "light validation",
+        "SceneError naming lights[0].position[0].",
+        validate=_expect_error(
+            "lights[0].position[0]", _toml(_TOML_OBJECT + '[[lights]]\nkind = "point"\nposition = [nan, 1.0, 2.0]\n')
+        ),
+    ),
 )
 """Every hard case, in the order the table lists them."""
 
@@ -675,6 +845,7 @@ def get_case(name: str) -> HardCase:
 
 
 # --- running ----------------------------------------------------------------------------------
+
 
 def _validation_result(case: HardCase, backend: str) -> BackendResult:
     path, message = case.validate()
@@ -752,16 +923,32 @@ class Report:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "size": list(self.size), "backends": list(self.backends), "passed": self.passed,
+            "size": list(self.size),
+            "backends": list(self.backends),
+            "passed": self.passed,
             "unavailable": self.unavailable,
-            "cases": {c.name: {"scene": c.scene, "naive": c.naive, "guard": c.guard, "expected": c.expected,
-                               "bound": c.bound, "results": {b: r.to_dict() for b, r in self.results[c.name].items()}}
-                      for c in CASES if c.name in self.results},
+            "cases": {
+                c.name: {
+                    "scene": c.scene,
+                    "naive": c.naive,
+                    "guard": c.guard,
+                    "expected": c.expected,
+                    "bound": c.bound,
+                    "results": {b: r.to_dict() for b, r in self.results[c.name].items()},
+                }
+                for c in CASES
+                if c.name in self.results
+            },
         }
 
 
-def run_all(backends: Sequence[str] = BACKENDS, size: Sequence[int] = SIZE, *,
-            renderers: Mapping[str, Any] | None = None, cases: Sequence[str] | None = None) -> Report:
+def run_all(
+    backends: Sequence[str] = BACKENDS,
+    size: Sequence[int] = SIZE,
+    *,
+    renderers: Mapping[str, Any] | None = None,
+    cases: Sequence[str] | None = None,
+) -> Report:
     """Every case (or the named ones) on every backend; ``renderers`` overrides the shared ones."""
     from ..backends import get_renderer
     from ..errors import BackendUnavailable
@@ -782,6 +969,7 @@ def run_all(backends: Sequence[str] = BACKENDS, size: Sequence[int] = SIZE, *,
 
 
 # --- printing ---------------------------------------------------------------------------------
+
 
 def _rows(report: Report) -> list[list[str]]:
     rows = []
@@ -818,7 +1006,11 @@ def markdown(report: Report, command: str = "wgpu-lighting hardcases --markdown 
     def cell(text: str) -> str:
         return text.replace("|", "\\|").replace("\n", " ")
 
-    head = ["case", "what goes wrong naively", "what the project does", "bound"] + [f"{b} (measured)" for b in report.backends] + ["result"]
+    head = (
+        ["case", "what goes wrong naively", "what the project does", "bound"]
+        + [f"{b} (measured)" for b in report.backends]
+        + ["result"]
+    )
     out = [
         "# Hard cases",
         "",

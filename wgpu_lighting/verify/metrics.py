@@ -74,14 +74,14 @@ class Tolerance:
     max_flip_mean: float | None = None
 
     @classmethod
-    def reference(cls) -> "Tolerance":
+    def reference(cls) -> Tolerance:
         """GPU (float32, unorm8) against the float64 reference on the GPU's own G-buffer pixels:
         the same bounds, and no one-sided pixels, since both sides use one G-buffer's coverage.
         Measured on the built-in scenes: at most 0.5/255, the unorm8 rounding itself."""
         return cls(max_share_coverage_mismatch=0.0)
 
     @classmethod
-    def exact(cls) -> "Tolerance":
+    def exact(cls) -> Tolerance:
         return cls(max_abs=0.0, small=0.0, max_share_above_small=0.0, max_share_coverage_mismatch=0.0)
 
     def to_dict(self) -> dict[str, Any]:
@@ -135,11 +135,15 @@ class Comparison:
         if self.max_abs > tol.max_abs + _EPS:
             out.append(f"max difference {self.max_abs_255:.2f}/255 > {tol.max_abs * 255:.2f}/255 at {self.worst_pixel}")
         if self.share_above_small > tol.max_share_above_small:
-            out.append(f"{self.above_small} pixels ({self.share_above_small:.4%}) differ by more than "
-                       f"{tol.small * 255:.2f}/255; at most {tol.max_share_above_small:.4%} allowed")
+            out.append(
+                f"{self.above_small} pixels ({self.share_above_small:.4%}) differ by more than "
+                f"{tol.small * 255:.2f}/255; at most {tol.max_share_above_small:.4%} allowed"
+            )
         if self.share_coverage_mismatch > tol.max_share_coverage_mismatch:
-            out.append(f"{self.only_a} pixels covered by the first image only and {self.only_b} by the second "
-                       f"({self.share_coverage_mismatch:.4%} > {tol.max_share_coverage_mismatch:.4%})")
+            out.append(
+                f"{self.only_a} pixels covered by the first image only and {self.only_b} by the second "
+                f"({self.share_coverage_mismatch:.4%} > {tol.max_share_coverage_mismatch:.4%})"
+            )
         if tol.max_flip_mean is not None and self.flip_mean is not None and self.flip_mean > tol.max_flip_mean:
             out.append(f"mean FLIP error {self.flip_mean:.5f} > {tol.max_flip_mean:.5f}")
         return out
@@ -151,10 +155,12 @@ class Comparison:
     def summary(self) -> str:
         flip = "n/a" if self.flip_mean is None else f"{self.flip_mean:.5f}"
         psnr = "inf" if math.isinf(self.psnr) else f"{self.psnr:.1f}"
-        return (f"max {self.max_abs_255:.2f}/255, mean {self.mean_abs * 255:.4f}/255, RMSE {self.rmse * 255:.4f}/255, "
-                f"PSNR {psnr} dB, above {self.tolerance.small * 255:g}/255: {self.above_small} "
-                f"({self.share_above_small:.4%}), one-sided coverage {self.only_a}+{self.only_b}, "
-                f"FLIP {flip}, compared {self.compared} px")
+        return (
+            f"max {self.max_abs_255:.2f}/255, mean {self.mean_abs * 255:.4f}/255, RMSE {self.rmse * 255:.4f}/255, "
+            f"PSNR {psnr} dB, above {self.tolerance.small * 255:g}/255: {self.above_small} "
+            f"({self.share_above_small:.4%}), one-sided coverage {self.only_a}+{self.only_b}, "
+            f"FLIP {flip}, compared {self.compared} px"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready (PSNR of equal images is None: JSON has no infinity)."""
@@ -223,9 +229,16 @@ def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
     return float(np.asarray(error_map).reshape(mask.shape)[mask].mean())
 
 
-def compare(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
-            background: tuple[float, ...] | None = None, tolerance: Tolerance = Tolerance(),
-            flip: bool = True) -> Comparison:
+def compare(
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    mask_a: np.ndarray | None = None,
+    mask_b: np.ndarray | None = None,
+    background: tuple[float, ...] | None = None,
+    tolerance: Tolerance = Tolerance(),
+    flip: bool = True,
+) -> Comparison:
     """Compare image ``a`` (the reference side, for FLIP) with image ``b``.
 
     Coverage: ``mask_a`` / ``mask_b`` (H x W bool) when given, else from ``background`` when given,
@@ -294,6 +307,7 @@ def compare(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = None, m
 
 # --- pictures of a difference -------------------------------------------------------------------
 
+
 def _ramp(t: np.ndarray) -> np.ndarray:
     """Black -> red -> yellow -> white for t in [0, 1]."""
     t = np.clip(t, 0.0, 1.0)
@@ -303,8 +317,14 @@ def _ramp(t: np.ndarray) -> np.ndarray:
     return np.stack([r, g, b], axis=-1)
 
 
-def diff_heatmap(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = None,
-                 mask_b: np.ndarray | None = None, levels: float = 8.0) -> np.ndarray:
+def diff_heatmap(
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    mask_a: np.ndarray | None = None,
+    mask_b: np.ndarray | None = None,
+    levels: float = 8.0,
+) -> np.ndarray:
     """H x W x 4 uint8: the largest channel difference magnified so that ``levels``/255 is white
     (1/255 is already a clearly visible red); pixels covered by one image only are cyan."""
     fa, fb = as_float(a), as_float(b)
@@ -321,10 +341,14 @@ def diff_heatmap(a: np.ndarray, b: np.ndarray, *, mask_a: np.ndarray | None = No
     return as_uint8(out)
 
 
-def side_by_side(*images: np.ndarray, gap: int = 4, gap_colour: tuple[int, int, int, int] = (128, 128, 128, 255)) -> np.ndarray:
+def side_by_side(
+    *images: np.ndarray, gap: int = 4, gap_colour: tuple[int, int, int, int] = (128, 128, 128, 255)
+) -> np.ndarray:
     """The images left to right with a grey gap, alpha made opaque so the PNG shows what is stored."""
     tiles = [as_uint8(np.asarray(i)) for i in images]
-    tiles = [np.concatenate([t, np.full(t.shape[:2] + (1,), 255, np.uint8)], 2) if t.shape[2] == 3 else t for t in tiles]
+    tiles = [
+        np.concatenate([t, np.full(t.shape[:2] + (1,), 255, np.uint8)], 2) if t.shape[2] == 3 else t for t in tiles
+    ]
     height = max(t.shape[0] for t in tiles)
     parts = []
     for i, tile in enumerate(tiles):
@@ -347,9 +371,16 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
     return atomic.write_text(path, text)
 
 
-def write_failure_images(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | os.PathLike, *,
-                         mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
-                         labels: tuple[str, str] = ("a", "b")) -> dict[str, Path]:
+def write_failure_images(
+    a: np.ndarray,
+    b: np.ndarray,
+    name: str,
+    out_dir: str | os.PathLike,
+    *,
+    mask_a: np.ndarray | None = None,
+    mask_b: np.ndarray | None = None,
+    labels: tuple[str, str] = ("a", "b"),
+) -> dict[str, Path]:
     """Both images, the magnified difference and a side-by-side of the three, under ``out_dir``."""
     out = Path(out_dir)
     heat = diff_heatmap(a, b, mask_a=mask_a, mask_b=mask_b)
@@ -361,10 +392,18 @@ def write_failure_images(a: np.ndarray, b: np.ndarray, name: str, out_dir: str |
     }
 
 
-def assert_images_match(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | os.PathLike, *,
-                        mask_a: np.ndarray | None = None, mask_b: np.ndarray | None = None,
-                        background: tuple[float, ...] | None = None, tolerance: Tolerance = Tolerance(),
-                        labels: tuple[str, str] = ("a", "b")) -> Comparison:
+def assert_images_match(
+    a: np.ndarray,
+    b: np.ndarray,
+    name: str,
+    out_dir: str | os.PathLike,
+    *,
+    mask_a: np.ndarray | None = None,
+    mask_b: np.ndarray | None = None,
+    background: tuple[float, ...] | None = None,
+    tolerance: Tolerance = Tolerance(),
+    labels: tuple[str, str] = ("a", "b"),
+) -> Comparison:
     """For tests: compare, and on failure write the images and their difference to ``out_dir``
     and raise AssertionError with the metrics and where the pictures are."""
     result = compare(a, b, mask_a=mask_a, mask_b=mask_b, background=background, tolerance=tolerance)
@@ -375,7 +414,8 @@ def assert_images_match(a: np.ndarray, b: np.ndarray, name: str, out_dir: str | 
             mask_b = coverage_from_background(b, background)
         paths = write_failure_images(a, b, name, out_dir, mask_a=mask_a, mask_b=mask_b, labels=labels)
         raise AssertionError(
-            f"{name}: {labels[0]} and {labels[1]} differ: " + "; ".join(result.failures)
+            f"{name}: {labels[0]} and {labels[1]} differ: "
+            + "; ".join(result.failures)
             + f"\n  {result.summary()}\n  pictures: {paths['side_by_side']}"
         )
     return result

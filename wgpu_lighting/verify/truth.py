@@ -39,16 +39,17 @@ from __future__ import annotations
 
 import inspect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
 from .. import geometry
-from ..shading import reference
-from ..scene.model import BuiltinMesh, Scene, SceneObject
-from ..shading.transforms import clip_from_view, view_lights, model_matrix, view_from_world
 from ..scene.meshes import resolve_mesh
+from ..scene.model import BuiltinMesh, Scene, SceneObject
+from ..shading import reference
+from ..shading.transforms import clip_from_view, model_matrix, view_from_world, view_lights
 
 __all__ = [
     "ANALYTIC_MESHES",
@@ -92,8 +93,10 @@ NEWTON_STEPS = 4
 
 # --- rays -----------------------------------------------------------------------------------------
 
-def pixel_rays(camera, size: Sequence[int], samples: Sequence[tuple[float, float]] = CENTRE_SAMPLE
-               ) -> tuple[np.ndarray, np.ndarray]:
+
+def pixel_rays(
+    camera, size: Sequence[int], samples: Sequence[tuple[float, float]] = CENTRE_SAMPLE
+) -> tuple[np.ndarray, np.ndarray]:
     """(origin, direction) in view space, each (S, H, W, 3) float64: one ray per sample position
     (x, y in [0, 1) within the pixel, y down) per pixel, top row first. Origins lie on the near
     plane, directions are unit and run towards the far plane."""
@@ -117,6 +120,7 @@ def pixel_rays(camera, size: Sequence[int], samples: Sequence[tuple[float, float
 
 # --- shapes ---------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Shape:
     """The exact surface a built-in mesh tessellates: ``kind`` ``sphere`` (``radius``) or
@@ -129,8 +133,11 @@ class Shape:
 
 
 def _defaults(function) -> dict[str, Any]:
-    return {name: p.default for name, p in inspect.signature(function).parameters.items()
-            if p.default is not inspect.Parameter.empty}
+    return {
+        name: p.default
+        for name, p in inspect.signature(function).parameters.items()
+        if p.default is not inspect.Parameter.empty
+    }
 
 
 def is_analytic(obj: SceneObject) -> bool:
@@ -152,6 +159,7 @@ def shape_of(obj: SceneObject) -> Shape:
 
 
 # --- intersections in local space (unit directions) -------------------------------------------------
+
 
 def sphere_hits(origin: np.ndarray, direction: np.ndarray, radius: float) -> np.ndarray:
     """The smallest t >= 0 with |o + t d| = radius for unit d, inf where the ray misses."""
@@ -201,8 +209,16 @@ def torus_quartic(origin: np.ndarray, direction: np.ndarray, major_radius: float
     b_xz = o[:, 0] * d[:, 0] + o[:, 2] * d[:, 2]
     c_xz = o[:, 0] ** 2 + o[:, 2] ** 2
     four_r2 = 4.0 * big * big
-    return np.stack([np.ones_like(b), 4.0 * b, 4.0 * b * b + 2.0 * k - four_r2 * a_xz,
-                     4.0 * b * k - 2.0 * four_r2 * b_xz, k * k - four_r2 * c_xz], axis=-1)
+    return np.stack(
+        [
+            np.ones_like(b),
+            4.0 * b,
+            4.0 * b * b + 2.0 * k - four_r2 * a_xz,
+            4.0 * b * k - 2.0 * four_r2 * b_xz,
+            k * k - four_r2 * c_xz,
+        ],
+        axis=-1,
+    )
 
 
 def _first_real_roots(coefficients: np.ndarray) -> np.ndarray:
@@ -295,6 +311,7 @@ def _local_normal(shape: Shape, p_local: np.ndarray) -> np.ndarray:
 
 # --- casting a scene ------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Hits:
     """The exact surface under each sample: arrays of shape (S, H, W, ...) with S samples per
@@ -367,8 +384,9 @@ def _shade_hits(scene: Scene, position: np.ndarray, normal: np.ndarray, object_i
     for index, obj in enumerate(scene.objects):
         where = object_index == index
         if where.any():
-            colour[where] = reference.shade(position[where], normal[where], lights, obj.material, scene.lighting,
-                                            obj.back_material)
+            colour[where] = reference.shade(
+                position[where], normal[where], lights, obj.material, scene.lighting, obj.back_material
+            )
     return colour
 
 
@@ -377,8 +395,9 @@ DEPTH_BREAK = 0.05
 this share of it see different surfaces (one tube of the torus in front of another)."""
 
 
-def analytic_truth(scene: Scene, size: Sequence[int],
-                   coverage_samples: Sequence[tuple[float, float]] | None = MSAA4_SAMPLES) -> Truth:
+def analytic_truth(
+    scene: Scene, size: Sequence[int], coverage_samples: Sequence[tuple[float, float]] | None = MSAA4_SAMPLES
+) -> Truth:
     """The exact picture of a scene of spheres and tori, lit per point by the reference.
 
     Each pixel is shaded once, at its centre, as a rasterizer shades it. With
@@ -406,8 +425,10 @@ def analytic_truth(scene: Scene, size: Sequence[int],
         smooth &= hits.covered[0] & (hits.object_index[0] == centre_object) & same_surface
     if len(samples) > 1:
         image = np.where(smooth[..., None], centre, box_sum / (len(samples) - 1))
-        method = (f"analytic ray casting in float64, shaded at the pixel centre; edge pixels the mean of "
-                  f"{len(samples) - 1} samples")
+        method = (
+            f"analytic ray casting in float64, shaded at the pixel centre; edge pixels the mean of "
+            f"{len(samples) - 1} samples"
+        )
     else:
         image = centre
         method = "analytic ray casting in float64 at the pixel centre"

@@ -17,8 +17,8 @@ import os
 import platform
 import statistics
 import sys
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from typing import Sequence
 
 import numpy as np
 import wgpu
@@ -40,7 +40,7 @@ class Row:
     epsilon: float | None
     gpu_ms: float | None
     wall_ms: float
-    max_error: float      # in 1/255 steps, against deferred
+    max_error: float  # in 1/255 steps, against deferred
     share_above_1: float  # share of pixels more than one step off
     mean_tile_lights: float | None
 
@@ -58,8 +58,16 @@ def _config_names(count: int, paths: Sequence[str], epsilons: Sequence[float]) -
     return out
 
 
-def run(counts: Sequence[int] = COUNTS, epsilons: Sequence[float] = EPSILONS, *, size=(256, 256), rounds: int = 3,
-        paths: Sequence[str] = ("forward", "forward_list", "deferred", "tiled"), seed: int = 0, progress=None) -> list[Row]:
+def run(
+    counts: Sequence[int] = COUNTS,
+    epsilons: Sequence[float] = EPSILONS,
+    *,
+    size=(256, 256),
+    rounds: int = 3,
+    paths: Sequence[str] = ("forward", "forward_list", "deferred", "tiled"),
+    seed: int = 0,
+    progress=None,
+) -> list[Row]:
     lighting = LightPaths()
     rows = []
     for count in counts:
@@ -83,9 +91,18 @@ def run(counts: Sequence[int] = COUNTS, epsilons: Sequence[float] = EPSILONS, *,
         for c in configs:
             diff = np.abs(images[c].astype(int) - exact)[..., :3].max(-1)[covered]
             gpu = [t[0] for t in times[c] if t[0] is not None]
-            rows.append(Row(count, c[0], c[1], statistics.median(gpu) if gpu else None,
-                            statistics.median(t[1] for t in times[c]), float(diff.max(initial=0)),
-                            float((diff > 1).mean()) if diff.size else 0.0, tile_lights.get(c)))
+            rows.append(
+                Row(
+                    count,
+                    c[0],
+                    c[1],
+                    statistics.median(gpu) if gpu else None,
+                    statistics.median(t[1] for t in times[c]),
+                    float(diff.max(initial=0)),
+                    float((diff > 1).mean()) if diff.size else 0.0,
+                    tile_lights.get(c),
+                )
+            )
             if progress:
                 progress(rows[-1])
     return rows
@@ -97,8 +114,9 @@ def crossover(rows: Sequence[Row], epsilon: float) -> int | None:
     return faster_from(rows, "tiled", "deferred", epsilon)
 
 
-def faster_from(rows: Sequence[Row], path: str, than: str, epsilon: float | None = None,
-                than_epsilon: float | None = None) -> int | None:
+def faster_from(
+    rows: Sequence[Row], path: str, than: str, epsilon: float | None = None, than_epsilon: float | None = None
+) -> int | None:
     """The smallest light count from which ``path`` (at ``epsilon``) is faster (GPU time) than
     ``than`` at every measured count where both were drawn."""
     by = {(r.count, r.path, r.epsilon): r for r in rows}
@@ -116,8 +134,10 @@ def _ms(row: Row) -> float:
 
 def machine() -> str:
     gpu = open_gpu(None)
-    return (f"{platform.machine()}, {platform.processor() or 'cpu'} x{_cores()}, {gpu.description}, "
-            f"wgpu {wgpu.__version__}, Python {platform.python_version()}, numpy {np.__version__}")
+    return (
+        f"{platform.machine()}, {platform.processor() or 'cpu'} x{_cores()}, {gpu.description}, "
+        f"wgpu {wgpu.__version__}, Python {platform.python_version()}, numpy {np.__version__}"
+    )
 
 
 def _cores() -> int:
@@ -125,14 +145,18 @@ def _cores() -> int:
 
 
 def format_table(rows: Sequence[Row]) -> str:
-    lines = ["| lights | path | epsilon | GPU ms | wall ms | max error (/255) | pixels > 1/255 | lights per tile |",
-             "|---:|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        "| lights | path | epsilon | GPU ms | wall ms | max error (/255) | pixels > 1/255 | lights per tile |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in rows:
         eps = "" if r.epsilon is None else ("0" if r.epsilon == 0 else f"{r.epsilon * 255:g}/255")
         gpu = "" if r.gpu_ms is None else f"{r.gpu_ms:.1f}"
         tiles = "" if r.mean_tile_lights is None else f"{r.mean_tile_lights:.1f}"
-        lines.append(f"| {r.count} | {r.path} | {eps} | {gpu} | {r.wall_ms:.1f} | {r.max_error:.0f} | "
-                     f"{r.share_above_1:.2%} | {tiles} |")
+        lines.append(
+            f"| {r.count} | {r.path} | {eps} | {gpu} | {r.wall_ms:.1f} | {r.max_error:.0f} | "
+            f"{r.share_above_1:.2%} | {tiles} |"
+        )
     return "\n".join(lines)
 
 
@@ -178,18 +202,32 @@ def plot(rows: Sequence[Row], path: str, title: str = "") -> bool:
 
 
 def report(rows: Sequence[Row], size, rounds: int) -> str:
-    text = [f"machine: {machine()}", f"scene: many_lights(count, seed), {size[0]}x{size[1]}, "
-            f"{rounds} alternating rounds, medians", "", format_table(rows), ""]
+    text = [
+        f"machine: {machine()}",
+        f"scene: many_lights(count, seed), {size[0]}x{size[1]}, {rounds} alternating rounds, medians",
+        "",
+        format_table(rows),
+        "",
+    ]
     for eps in sorted({r.epsilon for r in rows if r.path == "tiled"}):
         c = crossover(rows, eps)
-        text.append(f"tiled (eps {eps * 255:g}/255) faster than deferred from {c} lights" if c else
-                    f"tiled (eps {eps * 255:g}/255) never consistently faster than deferred")
+        text.append(
+            f"tiled (eps {eps * 255:g}/255) faster than deferred from {c} lights"
+            if c
+            else f"tiled (eps {eps * 255:g}/255) never consistently faster than deferred"
+        )
         c = faster_from(rows, "tiled", "forward_list", eps)
-        text.append(f"tiled (eps {eps * 255:g}/255) faster than forward_list from {c} lights" if c else
-                    f"tiled (eps {eps * 255:g}/255) never consistently faster than forward_list")
+        text.append(
+            f"tiled (eps {eps * 255:g}/255) faster than forward_list from {c} lights"
+            if c
+            else f"tiled (eps {eps * 255:g}/255) never consistently faster than forward_list"
+        )
     c = faster_from(rows, "forward_list", "deferred")
-    text.append(f"forward_list faster than deferred from {c} lights" if c else
-                "forward_list never consistently faster than deferred")
+    text.append(
+        f"forward_list faster than deferred from {c} lights"
+        if c
+        else "forward_list never consistently faster than deferred"
+    )
     return "\n".join(text)
 
 

@@ -39,10 +39,11 @@ import platform
 import subprocess
 import sys
 import time
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, replace
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -74,6 +75,7 @@ DOC_END = "<!-- bench:end -->"
 
 # --- the points ---------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Point:
     """One configuration of the sweep. ``tessellation`` is the mesh's own parameter: segments
@@ -91,8 +93,10 @@ class Point:
 
     @property
     def id(self) -> str:
-        return (f"{self.scene}/{self.frequency}/t{self.tessellation}/{self.lights}/{self.model}/"
-                f"{self.resolution}/msaa{self.msaa}/{self.variant}")
+        return (
+            f"{self.scene}/{self.frequency}/t{self.tessellation}/{self.lights}/{self.model}/"
+            f"{self.resolution}/msaa{self.msaa}/{self.variant}"
+        )
 
     @property
     def picture(self) -> tuple:
@@ -148,8 +152,14 @@ def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[t
 
     if quick:
         base = replace(BASE, resolution=256)
-        add("grid", [replace(base, frequency=f, tessellation=s) for s in (sphere_segments(100), sphere_segments(1_000),
-                                                                            sphere_segments(10_000)) for f in FREQUENCIES])
+        add(
+            "grid",
+            [
+                replace(base, frequency=f, tessellation=s)
+                for s in (sphere_segments(100), sphere_segments(1_000), sphere_segments(10_000))
+                for f in FREQUENCIES
+            ],
+        )
         add("grid", _both_frequencies(Point("torus", "per_pixel", torus_segments(1_000), resolution=256)))
         add("grid", [Point("teapot", "per_pixel", 4, resolution=256)])
         add("lights", [replace(base, lights="all")])
@@ -172,11 +182,15 @@ def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[t
     for variant in VARIANTS:
         add("variant", _both_frequencies(replace(BASE, variant=variant)))
     for name in approximation_names:
-        add("approximation", _both_frequencies(replace(BASE, variant=name if name != approximation_names[0] else "specialised")))
+        add(
+            "approximation",
+            _both_frequencies(replace(BASE, variant=name if name != approximation_names[0] else "specialised")),
+        )
     return [(p, tuple(a)) for p, a in points.items()]
 
 
 # --- the scenes ---------------------------------------------------------------------------------
+
 
 def _camera(eye: tuple[float, float, float], target=(0.0, 0.0, 0.0)) -> Camera:
     shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
@@ -186,8 +200,12 @@ def _camera(eye: tuple[float, float, float], target=(0.0, 0.0, 0.0)) -> Camera:
 def _light_sets(point_light) -> dict[str, tuple]:
     """Each light set of the sweep, built from the registry's scenes (lights are world space)."""
     spot = get_scene("light_spot").lights[0]
-    return {"directional": (KEY_LIGHT,), "point": (point_light,), "spot": (spot,),
-            "all": tuple(get_scene("lights_all_kinds").lights)}
+    return {
+        "directional": (KEY_LIGHT,),
+        "point": (point_light,),
+        "spot": (spot,),
+        "all": tuple(get_scene("lights_all_kinds").lights),
+    }
 
 
 def _base_scene(name: str) -> tuple[Scene, Callable[[int], BuiltinMesh], Any]:
@@ -198,9 +216,13 @@ def _base_scene(name: str) -> tuple[Scene, Callable[[int], BuiltinMesh], Any]:
     point = get_scene("light_point").lights[0]
     if name == "torus":
         model = compose(rotate((0.0, 1.0, 0.0), 20.0), rotate((1.0, 0.0, 0.0), 60.0))
-        scene = Scene(objects=(SceneObject(BuiltinMesh.of("torus"), model=model, material=GOLD, name="torus"),),
-                      lights=(point,), camera=_camera((0.1, 0.3, 4.6)), background=get_scene("default").background,
-                      name="bench_torus")
+        scene = Scene(
+            objects=(SceneObject(BuiltinMesh.of("torus"), model=model, material=GOLD, name="torus"),),
+            lights=(point,),
+            camera=_camera((0.1, 0.3, 4.6)),
+            background=get_scene("default").background,
+            name="bench_torus",
+        )
         return scene, lambda s: BuiltinMesh.of("torus", segments=s, sides=max(3, s // 2)), point
     if name == "teapot":
         scene = get_scene("teapot_toon")
@@ -226,6 +248,7 @@ def triangle_count(point: Point) -> tuple[int, int]:
 
 # --- measuring ----------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Frames:
     """How many frames to time per round: ``warmup`` first, then at least ``min_frames`` and
@@ -250,7 +273,9 @@ def _render(renderer, scene: Scene, point: Point) -> np.ndarray:
     return renderer.render(scene, size, msaa=point.msaa, approximation=point.variant)
 
 
-def time_frames(draw: Callable[[], Any], timing: Callable[[], Any], frames: Frames) -> tuple[Any, list[float], list[float]]:
+def time_frames(
+    draw: Callable[[], Any], timing: Callable[[], Any], frames: Frames
+) -> tuple[Any, list[float], list[float]]:
     """Run ``draw`` (warm-up, then timed frames); returns (last result, GPU ms, wall ms). The
     wall time is the renderer's own when ``timing()`` gives one, else measured here."""
     result = None
@@ -258,7 +283,9 @@ def time_frames(draw: Callable[[], Any], timing: Callable[[], Any], frames: Fram
         result = draw()
     gpu, wall = [], []
     start = time.perf_counter()
-    while len(wall) < frames.max_frames and (len(wall) < frames.min_frames or time.perf_counter() - start < frames.min_seconds):
+    while len(wall) < frames.max_frames and (
+        len(wall) < frames.min_frames or time.perf_counter() - start < frames.min_seconds
+    ):
         t0 = time.perf_counter()
         result = draw()
         elapsed = (time.perf_counter() - t0) * 1e3
@@ -344,8 +371,17 @@ def measure(renderer, truths: TruthCache, point: Point, axes: Sequence[str], fra
     triangles, vertices = triangle_count(point)
     image, gpu, wall = time_frames(lambda: _render(renderer, scene, point), lambda: renderer.last_timing, frames)
     errors = error_against(truths.get(point), image, scene.background)
-    return {"id": point.id, **asdict(point), "axes": "+".join(axes), "triangles": triangles, "vertices": vertices,
-            **errors, "_gpu": gpu, "_wall": wall, "rounds": 1}
+    return {
+        "id": point.id,
+        **asdict(point),
+        "axes": "+".join(axes),
+        "triangles": triangles,
+        "vertices": vertices,
+        **errors,
+        "_gpu": gpu,
+        "_wall": wall,
+        "rounds": 1,
+    }
 
 
 def measure_again(renderer, row: dict[str, Any], point: Point, frames: Frames) -> None:
@@ -360,23 +396,31 @@ def measure_again(renderer, row: dict[str, Any], point: Point, frames: Frames) -
 def finish(row: dict[str, Any]) -> dict[str, Any]:
     """The medians and quartiles over every timed frame of every round."""
     gpu, wall = row.pop("_gpu"), row.pop("_wall")
-    row.update({
-        "frames": len(wall),
-        "gpu_ms": _median(gpu), "gpu_ms_p25": _quantile(gpu, 0.25), "gpu_ms_p75": _quantile(gpu, 0.75),
-        "wall_ms": _median(wall), "wall_ms_p25": _quantile(wall, 0.25), "wall_ms_p75": _quantile(wall, 0.75),
-    })
+    row.update(
+        {
+            "frames": len(wall),
+            "gpu_ms": _median(gpu),
+            "gpu_ms_p25": _quantile(gpu, 0.25),
+            "gpu_ms_p75": _quantile(gpu, 0.75),
+            "wall_ms": _median(wall),
+            "wall_ms_p25": _quantile(wall, 0.25),
+            "wall_ms_p75": _quantile(wall, 0.75),
+        }
+    )
     return row
 
 
 # --- the Pareto front ---------------------------------------------------------------------------
+
 
 def cost(row: dict[str, Any]) -> float:
     """What a point costs: its median GPU time, or its wall time without timestamps."""
     return row["gpu_ms"] if row.get("gpu_ms") is not None else row["wall_ms"]
 
 
-def pareto_front(rows: Sequence[dict[str, Any]], time_key: Callable[[dict], float] = cost,
-                 error_key: str = "rmse_255") -> list[str]:
+def pareto_front(
+    rows: Sequence[dict[str, Any]], time_key: Callable[[dict], float] = cost, error_key: str = "rmse_255"
+) -> list[str]:
     """The ids of the rows no other row beats: none is at least as fast and as accurate and
     strictly better in one. Sorted by time."""
     ordered = sorted(rows, key=lambda r: (time_key(r), r[error_key]))
@@ -433,8 +477,12 @@ print(json.dumps({"import_s": t1 - t0, "startup_s": t2 - t1, "covered": int((ima
 
 def _startup_once(backend: str, point: Point) -> dict[str, float]:
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", _STARTUP_SCRIPT, backend, json.dumps(asdict(point))],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-c", _STARTUP_SCRIPT, backend, json.dumps(asdict(point))],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     process_s = time.perf_counter() - start
     if done.returncode != 0:
         raise RuntimeError(f"{backend} start-up run failed: {done.stderr.strip().splitlines()[-1:]}")
@@ -443,7 +491,9 @@ def _startup_once(backend: str, point: Point) -> dict[str, float]:
     return result
 
 
-def side_by_side(renderer, point: Point = SIDE_BY_SIDE_POINT, *, frames: int = 30, startup_runs: int = 3) -> dict[str, Any]:
+def side_by_side(
+    renderer, point: Point = SIDE_BY_SIDE_POINT, *, frames: int = 30, startup_runs: int = 3
+) -> dict[str, Any]:
     """The same scene through wgpu (this renderer) and moderngl: steady frame times measured
     alternately in this process, and start-up times (renderer creation to the first image,
     after imports) in alternating fresh subprocesses; medians and ratios wgpu / moderngl."""
@@ -451,8 +501,13 @@ def side_by_side(renderer, point: Point = SIDE_BY_SIDE_POINT, *, frames: int = 3
 
     scene = bench_scene(point)
     size = (point.resolution, point.resolution)
-    out: dict[str, Any] = {"point": point.id, "triangles": triangle_count(point)[0], "size": list(size),
-                           "frames": frames, "startup_runs": startup_runs}
+    out: dict[str, Any] = {
+        "point": point.id,
+        "triangles": triangle_count(point)[0],
+        "size": list(size),
+        "frames": frames,
+        "startup_runs": startup_runs,
+    }
     try:
         from ...backends.gl import GLRenderer
 
@@ -492,6 +547,7 @@ def side_by_side(renderer, point: Point = SIDE_BY_SIDE_POINT, *, frames: int = 3
 
 
 # --- the machine ----------------------------------------------------------------------------------
+
 
 def machine(renderer) -> dict[str, Any]:
     versions = {}
@@ -539,6 +595,7 @@ def _cpu_model() -> str:
 
 # --- findings -------------------------------------------------------------------------------------
 
+
 def crossover(rows: Sequence[dict[str, Any]], scene: str, quick: bool = False) -> dict[str, Any] | None:
     """Where per-vertex lighting on a finer mesh first matches per-pixel lighting on the
     coarsest mesh of the grid: the tessellations, triangles, errors and GPU times."""
@@ -552,9 +609,13 @@ def crossover(rows: Sequence[dict[str, Any]], scene: str, quick: bool = False) -
     match = next((r for r in vertex if r["rmse_255"] <= coarse["rmse_255"]), None)
     return {
         "scene": scene,
-        "per_pixel_id": coarse["id"], "per_pixel_triangles": coarse["triangles"],
-        "per_pixel_rmse_255": coarse["rmse_255"], "per_pixel_gpu_ms": cost(coarse),
-        "per_vertex_coarse_rmse_255": next((r["rmse_255"] for r in vertex if r["triangles"] == coarse["triangles"]), None),
+        "per_pixel_id": coarse["id"],
+        "per_pixel_triangles": coarse["triangles"],
+        "per_pixel_rmse_255": coarse["rmse_255"],
+        "per_pixel_gpu_ms": cost(coarse),
+        "per_vertex_coarse_rmse_255": next(
+            (r["rmse_255"] for r in vertex if r["triangles"] == coarse["triangles"]), None
+        ),
         "per_vertex_id": match["id"] if match else None,
         "per_vertex_triangles": match["triangles"] if match else None,
         "per_vertex_rmse_255": match["rmse_255"] if match else None,
@@ -584,7 +645,9 @@ def findings(rows: Sequence[dict[str, Any]], quick: bool = False) -> dict[str, A
             "all_features_over_specialised": ratio(replace(b, variant="all_features"), b),
             "res2048_over_res512": ratio(replace(b, resolution=2048), b),
         }
-    factors["per_pixel_over_per_vertex"] = ratio(replace(base, frequency="per_pixel"), replace(base, frequency="per_vertex"))
+    factors["per_pixel_over_per_vertex"] = ratio(
+        replace(base, frequency="per_pixel"), replace(base, frequency="per_vertex")
+    )
     out["cost_factors"] = factors
     return out
 
@@ -593,11 +656,15 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
     """A few lines for the terminal: the crossovers and the side-by-side ratios."""
     lines = [f"{len(report['points'])} points in {report['config']['seconds']:.0f} s on {report['machine']['adapter']}"]
     for c in report["findings"]["crossover"]:
-        reached = (f"per-vertex matches it at {c['per_vertex_triangles']} triangles ({c['per_vertex_gpu_ms']:.3f} ms)"
-                   if c["per_vertex_triangles"] is not None else
-                   f"per-vertex does not match it up to {c['finest_per_vertex_triangles']} triangles")
-        lines.append(f"{c['scene']}: per-pixel on {c['per_pixel_triangles']} triangles: RMSE {c['per_pixel_rmse_255']:.2f}/255 "
-                     f"({c['per_pixel_gpu_ms']:.3f} ms GPU); {reached}")
+        reached = (
+            f"per-vertex matches it at {c['per_vertex_triangles']} triangles ({c['per_vertex_gpu_ms']:.3f} ms)"
+            if c["per_vertex_triangles"] is not None
+            else f"per-vertex does not match it up to {c['finest_per_vertex_triangles']} triangles"
+        )
+        lines.append(
+            f"{c['scene']}: per-pixel on {c['per_pixel_triangles']} triangles: RMSE {c['per_pixel_rmse_255']:.2f}/255 "
+            f"({c['per_pixel_gpu_ms']:.3f} ms GPU); {reached}"
+        )
     sbs = report.get("side_by_side") or {}
     if "frame_ratio" in sbs:
         line = f"wgpu / moderngl: steady frame {sbs['frame_ratio']:.2f}x"
@@ -609,10 +676,39 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
 
 # --- writing ------------------------------------------------------------------------------------
 
-CSV_COLUMNS = ("id", "scene", "axes", "frequency", "tessellation", "triangles", "vertices", "lights", "model",
-               "resolution", "msaa", "variant", "frames", "gpu_ms", "gpu_ms_p25", "gpu_ms_p75", "wall_ms",
-               "wall_ms_p25", "wall_ms_p75", "rmse_255", "max_255", "psnr_db", "flip", "share_above_1_255",
-               "compared_px", "only_truth_px", "only_render_px", "coverage_mismatch", "rmse_all_255", "rounds", "pareto")
+CSV_COLUMNS = (
+    "id",
+    "scene",
+    "axes",
+    "frequency",
+    "tessellation",
+    "triangles",
+    "vertices",
+    "lights",
+    "model",
+    "resolution",
+    "msaa",
+    "variant",
+    "frames",
+    "gpu_ms",
+    "gpu_ms_p25",
+    "gpu_ms_p75",
+    "wall_ms",
+    "wall_ms_p25",
+    "wall_ms_p75",
+    "rmse_255",
+    "max_255",
+    "psnr_db",
+    "flip",
+    "share_above_1_255",
+    "compared_px",
+    "only_truth_px",
+    "only_render_px",
+    "coverage_mismatch",
+    "rmse_all_255",
+    "rounds",
+    "pareto",
+)
 
 
 def _clean(value: Any) -> Any:
@@ -648,26 +744,39 @@ def _fmt(value: Any, digits: int = 2) -> str:
 def markdown(report: dict[str, Any]) -> str:
     """The results as Markdown: the machine, the findings, the side-by-side and the table."""
     meta, rows = report["machine"], report["points"]
-    lines = [f"Machine: {meta['processor'] or meta['machine']}, {meta['cpu_count']} CPUs "
-             f"(load average at start {', '.join(f'{x:.2f}' for x in meta['load_average'] or [])}); "
-             f"{meta['platform']}; Python {meta['python']}.",
-             f"Adapter: {meta['adapter']}; wgpu {meta['packages'].get('wgpu')} "
-             f"(wgpu-native {meta['packages'].get('wgpu-native')}), moderngl {meta['packages'].get('moderngl')}.",
-             f"Run: `{report['config']['command']}`, {len(rows)} points, {report['config']['seconds']:.0f} s; "
-             f"frames per point: {report['config']['frames']}.", ""]
+    lines = [
+        f"Machine: {meta['processor'] or meta['machine']}, {meta['cpu_count']} CPUs "
+        f"(load average at start {', '.join(f'{x:.2f}' for x in meta['load_average'] or [])}); "
+        f"{meta['platform']}; Python {meta['python']}.",
+        f"Adapter: {meta['adapter']}; wgpu {meta['packages'].get('wgpu')} "
+        f"(wgpu-native {meta['packages'].get('wgpu-native')}), moderngl {meta['packages'].get('moderngl')}.",
+        f"Run: `{report['config']['command']}`, {len(rows)} points, {report['config']['seconds']:.0f} s; "
+        f"frames per point: {report['config']['frames']}.",
+        "",
+    ]
     lines.append("### Per-vertex against per-pixel")
     lines.append("")
     for c in report["findings"]["crossover"]:
-        head = (f"- **{c['scene']}**: per-pixel on {c['per_pixel_triangles']} triangles has RMSE "
-                f"{c['per_pixel_rmse_255']:.2f}/255 at {c['per_pixel_gpu_ms']:.3f} ms GPU"
-                + (f" (per-vertex on the same mesh: {c['per_vertex_coarse_rmse_255']:.2f}/255)"
-                   if c["per_vertex_coarse_rmse_255"] is not None else "") + "; ")
+        head = (
+            f"- **{c['scene']}**: per-pixel on {c['per_pixel_triangles']} triangles has RMSE "
+            f"{c['per_pixel_rmse_255']:.2f}/255 at {c['per_pixel_gpu_ms']:.3f} ms GPU"
+            + (
+                f" (per-vertex on the same mesh: {c['per_vertex_coarse_rmse_255']:.2f}/255)"
+                if c["per_vertex_coarse_rmse_255"] is not None
+                else ""
+            )
+            + "; "
+        )
         if c["per_vertex_triangles"] is None:
-            head += (f"per-vertex does not reach it up to {c['finest_per_vertex_triangles']} triangles "
-                     f"(RMSE {c['finest_per_vertex_rmse_255']:.2f}/255 there).")
+            head += (
+                f"per-vertex does not reach it up to {c['finest_per_vertex_triangles']} triangles "
+                f"(RMSE {c['finest_per_vertex_rmse_255']:.2f}/255 there)."
+            )
         else:
-            head += (f"per-vertex reaches it at {c['per_vertex_triangles']} triangles "
-                     f"(RMSE {c['per_vertex_rmse_255']:.2f}/255) for {c['per_vertex_gpu_ms']:.3f} ms GPU.")
+            head += (
+                f"per-vertex reaches it at {c['per_vertex_triangles']} triangles "
+                f"(RMSE {c['per_vertex_rmse_255']:.2f}/255) for {c['per_vertex_gpu_ms']:.3f} ms GPU."
+            )
         lines.append(head)
     lines.append("")
     factors = report["findings"]["cost_factors"]
@@ -675,8 +784,11 @@ def markdown(report: dict[str, Any]) -> str:
     lines.append("")
     lines.append("| | per_vertex | per_pixel |")
     lines.append("|---|---|---|")
-    for key, label in (("msaa4_over_msaa1", "MSAA 4 / MSAA 1"), ("all_features_over_specialised", "all-features / specialised"),
-                       ("res2048_over_res512", "2048^2 / 512^2")):
+    for key, label in (
+        ("msaa4_over_msaa1", "MSAA 4 / MSAA 1"),
+        ("all_features_over_specialised", "all-features / specialised"),
+        ("res2048_over_res512", "2048^2 / 512^2"),
+    ):
         lines.append(f"| {label} | {_fmt(factors['per_vertex'][key])} | {_fmt(factors['per_pixel'][key])} |")
     lines.append(f"| per-pixel / per-vertex | {_fmt(factors['per_pixel_over_per_vertex'])} | |")
     lines.append("")
@@ -687,18 +799,24 @@ def markdown(report: dict[str, Any]) -> str:
         if "error" in sbs:
             lines.append(f"Not measured: {sbs['error']}")
         else:
-            lines.append(f"`{sbs['point']}` ({sbs['triangles']} triangles, {sbs['size'][0]}x{sbs['size'][1]}), "
-                         f"{sbs['frames']} frames each, alternating; {sbs['startup_runs']} start-up runs each, "
-                         f"alternating subprocesses. Frame = render with readback (wall); start-up = renderer "
-                         f"creation to the first image, after imports.")
+            lines.append(
+                f"`{sbs['point']}` ({sbs['triangles']} triangles, {sbs['size'][0]}x{sbs['size'][1]}), "
+                f"{sbs['frames']} frames each, alternating; {sbs['startup_runs']} start-up runs each, "
+                f"alternating subprocesses. Frame = render with readback (wall); start-up = renderer "
+                f"creation to the first image, after imports."
+            )
             lines.append("")
             lines.append("| | wgpu | moderngl | wgpu / moderngl |")
             lines.append("|---|---|---|---|")
             fm = sbs["frame_ms"]
-            lines.append(f"| steady frame, median ms | {fm['wgpu']:.2f} | {fm['moderngl']:.2f} | {sbs['frame_ratio']:.2f} |")
+            lines.append(
+                f"| steady frame, median ms | {fm['wgpu']:.2f} | {fm['moderngl']:.2f} | {sbs['frame_ratio']:.2f} |"
+            )
             if "startup_s" in sbs:
                 st = sbs["startup_s"]
-                lines.append(f"| start-up, median s | {st['wgpu']:.3f} | {st['moderngl']:.3f} | {sbs['startup_ratio']:.1f} |")
+                lines.append(
+                    f"| start-up, median s | {st['wgpu']:.3f} | {st['moderngl']:.3f} | {sbs['startup_ratio']:.1f} |"
+                )
                 im = sbs["import_s"]
                 lines.append(f"| imports, median s | {im['wgpu']:.3f} | {im['moderngl']:.3f} | |")
             elif "startup_error" in sbs:
@@ -708,15 +826,19 @@ def markdown(report: dict[str, Any]) -> str:
         lines.append("")
     lines.append("### All points")
     lines.append("")
-    lines.append("Times are medians in ms over every timed frame of every round (GPU: the render pass's timestamps; "
-                 "wall: the whole frame with readback). RMSE, max, PSNR, FLIP and >1/255 (the share of pixels more "
-                 "than 1/255 off in some channel) are over the pixels both images cover; edge is the share of the "
-                 "pixels either covers that only one covers, RMSE all the RMSE over all of those. Errors are in "
-                 "1/255 units. P marks the scene's Pareto front (GPU time against RMSE, base lights, model and "
-                 "resolution).")
+    lines.append(
+        "Times are medians in ms over every timed frame of every round (GPU: the render pass's timestamps; "
+        "wall: the whole frame with readback). RMSE, max, PSNR, FLIP and >1/255 (the share of pixels more "
+        "than 1/255 off in some channel) are over the pixels both images cover; edge is the share of the "
+        "pixels either covers that only one covers, RMSE all the RMSE over all of those. Errors are in "
+        "1/255 units. P marks the scene's Pareto front (GPU time against RMSE, base lights, model and "
+        "resolution)."
+    )
     lines.append("")
-    lines.append("| scene | axes | frequency | triangles | lights | model | res | msaa | variant | GPU ms | wall ms "
-                 "| RMSE | max | PSNR dB | FLIP | >1/255 | edge | RMSE all | P |")
+    lines.append(
+        "| scene | axes | frequency | triangles | lights | model | res | msaa | variant | GPU ms | wall ms "
+        "| RMSE | max | PSNR dB | FLIP | >1/255 | edge | RMSE all | P |"
+    )
     lines.append("|---|---|---|---:|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for r in rows:
         lines.append(
@@ -724,7 +846,8 @@ def markdown(report: dict[str, Any]) -> str:
             f"| {r['resolution']} | {r['msaa']} | {r['variant']} | {_fmt(r['gpu_ms'], 3)} | {_fmt(r['wall_ms'], 2)} "
             f"| {_fmt(r['rmse_255'])} | {_fmt(r['max_255'], 1)} | {_fmt(r['psnr_db'], 1)} | {_fmt(r['flip'], 4)} "
             f"| {r['share_above_1_255']:.1%} | {r['coverage_mismatch']:.2%} | {_fmt(r['rmse_all_255'])} "
-            f"| {'P' if r['pareto'] else ''} |")
+            f"| {'P' if r['pareto'] else ''} |"
+        )
     lines.append("")
     return "\n".join(lines)
 
@@ -743,30 +866,72 @@ def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path:
     figure, axes = plt.subplots(figsize=(7.5, 5.2))
     styles = {"per_vertex": ("tab:orange", "s"), "per_pixel": ("tab:blue", "o")}
     for frequency, (colour, marker) in styles.items():
-        grid = sorted((r for r in base if r["frequency"] == frequency and r["variant"] == "specialised" and r["msaa"] == 1),
-                      key=lambda r: r["triangles"])
+        grid = sorted(
+            (r for r in base if r["frequency"] == frequency and r["variant"] == "specialised" and r["msaa"] == 1),
+            key=lambda r: r["triangles"],
+        )
         if grid:
-            axes.plot([cost(r) for r in grid], [max(r["rmse_255"], 1e-3) for r in grid], marker=marker, color=colour,
-                      linestyle="-", linewidth=1, markersize=5, label=f"{frequency}, by tessellation")
+            axes.plot(
+                [cost(r) for r in grid],
+                [max(r["rmse_255"], 1e-3) for r in grid],
+                marker=marker,
+                color=colour,
+                linestyle="-",
+                linewidth=1,
+                markersize=5,
+                label=f"{frequency}, by tessellation",
+            )
             for r in grid:
-                axes.annotate(_short(r["triangles"]), (cost(r), max(r["rmse_255"], 1e-3)), textcoords="offset points",
-                              xytext=(4, 3), fontsize=7, color=colour)
+                axes.annotate(
+                    _short(r["triangles"]),
+                    (cost(r), max(r["rmse_255"], 1e-3)),
+                    textcoords="offset points",
+                    xytext=(4, 3),
+                    fontsize=7,
+                    color=colour,
+                )
         extra = [r for r in base if r["frequency"] == frequency and (r["variant"] != "specialised" or r["msaa"] != 1)]
         for r in extra:
             label = r["variant"] if r["variant"] != "specialised" else f"msaa {r['msaa']}"
             axes.scatter([cost(r)], [max(r["rmse_255"], 1e-3)], marker="^", color=colour, s=40, zorder=3)
-            axes.annotate(label, (cost(r), max(r["rmse_255"], 1e-3)), textcoords="offset points", xytext=(4, -9),
-                          fontsize=7, color=colour)
+            axes.annotate(
+                label,
+                (cost(r), max(r["rmse_255"], 1e-3)),
+                textcoords="offset points",
+                xytext=(4, -9),
+                fontsize=7,
+                color=colour,
+            )
     if other:
-        axes.scatter([cost(r) for r in other], [max(r["rmse_255"], 1e-3) for r in other], marker=".", color="0.6",
-                     s=30, label="other lights / model / resolution (own truth)")
+        axes.scatter(
+            [cost(r) for r in other],
+            [max(r["rmse_255"], 1e-3) for r in other],
+            marker=".",
+            color="0.6",
+            s=30,
+            label="other lights / model / resolution (own truth)",
+        )
     by_id = {r["id"]: r for r in mine}
     chosen = [by_id[i] for i in front if i in by_id]
     if chosen:
-        axes.step([cost(r) for r in chosen], [max(r["rmse_255"], 1e-3) for r in chosen], where="post", color="black",
-                  linewidth=1.2, alpha=0.7)
-        axes.scatter([cost(r) for r in chosen], [max(r["rmse_255"], 1e-3) for r in chosen], facecolors="none",
-                     edgecolors="black", s=110, linewidths=1.3, label="Pareto front", zorder=4)
+        axes.step(
+            [cost(r) for r in chosen],
+            [max(r["rmse_255"], 1e-3) for r in chosen],
+            where="post",
+            color="black",
+            linewidth=1.2,
+            alpha=0.7,
+        )
+        axes.scatter(
+            [cost(r) for r in chosen],
+            [max(r["rmse_255"], 1e-3) for r in chosen],
+            facecolors="none",
+            edgecolors="black",
+            s=110,
+            linewidths=1.3,
+            label="Pareto front",
+            zorder=4,
+        )
     axes.set_xscale("log")
     axes.set_yscale("log")
     axes.set_xlabel("median GPU time of the render pass (ms)")
@@ -783,7 +948,11 @@ def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path:
 
 
 def _short(n: int) -> str:
-    return f"{n / 1e6:.1f}M" if n >= 1e6 else (f"{n / 1e3:.0f}k" if n >= 1e4 else (f"{n / 1e3:.1f}k" if n >= 1e3 else str(n)))
+    return (
+        f"{n / 1e6:.1f}M"
+        if n >= 1e6
+        else (f"{n / 1e3:.0f}k" if n >= 1e4 else (f"{n / 1e3:.1f}k" if n >= 1e3 else str(n)))
+    )
 
 
 def write_outputs(report: dict[str, Any], out: Path, quick: bool = False) -> dict[str, Path]:
@@ -813,8 +982,18 @@ def update_doc(doc: Path, report: dict[str, Any]) -> Path:
 
 # --- the run ------------------------------------------------------------------------------------
 
-def run(out: str | os.PathLike, *, quick: bool = False, progress: bool | None = None, frames: Frames | None = None,
-        side: bool = True, doc: str | os.PathLike | None = None, renderer=None, command: str = "") -> dict[str, Any]:
+
+def run(
+    out: str | os.PathLike,
+    *,
+    quick: bool = False,
+    progress: bool | None = None,
+    frames: Frames | None = None,
+    side: bool = True,
+    doc: str | os.PathLike | None = None,
+    renderer=None,
+    command: str = "",
+) -> dict[str, Any]:
     """Measure the sweep, write the outputs into ``out`` and return the report."""
     from tqdm import tqdm
 
@@ -830,8 +1009,14 @@ def run(out: str | os.PathLike, *, quick: bool = False, progress: bool | None = 
     rows = []
     # Rounds go through the whole sweep in turn, so a burst of load on a shared machine lands
     # on a few frames of many points rather than on all frames of a few.
-    bar = tqdm(total=len(points) * frames.rounds, desc="bench", unit="point", file=sys.stderr, dynamic_ncols=True,
-               disable=(not progress) if progress is not None else None)
+    bar = tqdm(
+        total=len(points) * frames.rounds,
+        desc="bench",
+        unit="point",
+        file=sys.stderr,
+        dynamic_ncols=True,
+        disable=(not progress) if progress is not None else None,
+    )
     for round_ in range(frames.rounds):
         for i, (point, axes) in enumerate(points):
             bar.set_postfix_str(f"round {round_ + 1}/{frames.rounds} {point.id}", refresh=False)
@@ -848,17 +1033,26 @@ def run(out: str | os.PathLike, *, quick: bool = False, progress: bool | None = 
         row["pareto"] = row["id"] in on_front
     report: dict[str, Any] = {
         "machine": meta,
-        "config": {"quick": quick, "frames": asdict(frames), "base": asdict(replace(BASE, resolution=256) if quick else BASE),
-                   "approximations": list(names), "teapot_truth_tessellation": truths.teapot_tessellation,
-                   "command": command or f"wgpu-lighting bench{' --quick' if quick else ''} --out {out}"},
+        "config": {
+            "quick": quick,
+            "frames": asdict(frames),
+            "base": asdict(replace(BASE, resolution=256) if quick else BASE),
+            "approximations": list(names),
+            "teapot_truth_tessellation": truths.teapot_tessellation,
+            "command": command or f"wgpu-lighting bench{' --quick' if quick else ''} --out {out}",
+        },
         "points": rows,
         "pareto": fronts,
         "findings": findings(rows, quick),
         "truth_seconds": truths.seconds,
     }
     if side:
-        report["side_by_side"] = side_by_side(renderer, replace(SIDE_BY_SIDE_POINT, resolution=256) if quick else SIDE_BY_SIDE_POINT,
-                                              frames=10 if quick else 40, startup_runs=1 if quick else 3)
+        report["side_by_side"] = side_by_side(
+            renderer,
+            replace(SIDE_BY_SIDE_POINT, resolution=256) if quick else SIDE_BY_SIDE_POINT,
+            frames=10 if quick else 40,
+            startup_runs=1 if quick else 3,
+        )
     report["config"]["seconds"] = time.perf_counter() - started
     report["machine"]["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     write_outputs(report, Path(out), quick)

@@ -23,10 +23,11 @@ from __future__ import annotations
 import math
 import os
 import time
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +54,7 @@ Derive = Callable[[Scene], Scene]
 
 
 # --- the figure list ----------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Panel:
@@ -95,6 +97,7 @@ def material(only: Iterable[str] | None = None, **changes: Any) -> Derive:
 
 def light(index: int = 0, **changes: Any) -> Derive:
     """Change one light's fields."""
+
     def derive(s: Scene) -> Scene:
         lights = list(s.lights)
         lights[index] = replace(lights[index], **changes)
@@ -164,7 +167,8 @@ _NO_AMBIENT = dict(ambient=(0.0, 0.0, 0.0))
 
 FIGURES: tuple[Figure, ...] = (
     Figure(
-        "components", "Ambient, diffuse and specular",
+        "components",
+        "Ambient, diffuse and specular",
         "The Phong model splits reflected light into three terms, and real materials always combine them. "
         "Ambient alone makes the teapot flat, diffuse gives it shape, specular adds the highlight; the first "
         "three panels each drop one term by setting its material colour to zero.",
@@ -177,7 +181,8 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "lambert_law", "Lambert's cosine law",
+        "lambert_law",
+        "Lambert's cosine law",
         "Diffuse light depends only on the angle θ between the light and the surface normal: the wall "
         "reflects cos θ of the light, so it dims as the light turns away and goes black at 90°. "
         "The ball shows the same law at every angle at once.",
@@ -185,7 +190,8 @@ FIGURES: tuple[Figure, ...] = (
         tuple(Panel(f"angle-{int(a)}", _cos_label(a), "lambert_wall", directional_at(a)) for a in _ANGLES),
     ),
     Figure(
-        "normal_matrix", "The normal matrix",
+        "normal_matrix",
+        "The normal matrix",
         "Normals are not positions: under a non-uniform scale a normal transformed by the model matrix no "
         "longer stands perpendicular to the surface, and the lighting slides off the shape. The inverse "
         "transpose (M⁻¹)ᵀ keeps it perpendicular, since nᵀ M⁻¹ M v = 0.",
@@ -196,7 +202,8 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "face_vs_vertex_normals", "Face normals against averaged vertex normals",
+        "face_vs_vertex_normals",
+        "Face normals against averaged vertex normals",
         "With one normal per triangle every face is lit evenly and the mesh looks faceted. Averaging the "
         "normals of the faces that share a vertex, normalize(n₁ + n₂ + n₃), makes the same coarse mesh look smooth.",
         ("make_surface", "vertex_pass"),
@@ -208,7 +215,8 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "light_kinds", "Directional, point and spot lights",
+        "light_kinds",
+        "Directional, point and spot lights",
         "A directional light (the sun) comes from one direction everywhere; a point light (a bulb) shines from "
         "a position in every direction and fades with distance; a spot light shines from a position into a cone.",
         ("directional_light", "point_light", "spot_light"),
@@ -219,50 +227,71 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "attenuation", "Attenuation",
+        "attenuation",
+        "Attenuation",
         "A positional light fades as 1 / (k₀ + k₁ d + k₂ d²) with the distance d: the constant term alone keeps "
         "it at full strength everywhere, the linear and quadratic terms shrink the pool of light on the floor.",
         ("attenuation", "point_light"),
-        tuple(Panel(f"k-{i}", f"k = ({k[0]:g}, {k[1]:g}, {k[2]:g})", "attenuation_floor", light(0, attenuation=k))
-              for i, k in enumerate(_ATTENUATIONS)),
+        tuple(
+            Panel(f"k-{i}", f"k = ({k[0]:g}, {k[1]:g}, {k[2]:g})", "attenuation_floor", light(0, attenuation=k))
+            for i, k in enumerate(_ATTENUATIONS)
+        ),
     ),
     Figure(
-        "spot_cutoff", "Spot cutoff",
+        "spot_cutoff",
+        "Spot cutoff",
         "A spot light lights only the cone within its cutoff angle of the spot direction; with exponent 0 the "
         "cone is lit evenly and ends in a sharp edge.",
         ("spot_effect", "spot_light"),
         tuple(Panel(f"cutoff-{int(c)}", f"cutoff {c:g}°", "spot_floor", light(0, spot_cutoff=c)) for c in _CUTOFFS),
     ),
     Figure(
-        "spot_exponent", "Spot exponent",
+        "spot_exponent",
+        "Spot exponent",
         "Inside the cone the light falls off as cos^e of the angle from the spot direction: exponent 0 is "
         "uniform, larger exponents concentrate the light in the middle of the cone (cutoff 40° here).",
         ("spot_effect",),
-        tuple(Panel(f"exponent-{int(e)}", f"exponent {e:g}", "spot_floor", light(0, spot_cutoff=40.0, spot_exponent=e))
-              for e in _EXPONENTS),
+        tuple(
+            Panel(f"exponent-{int(e)}", f"exponent {e:g}", "spot_floor", light(0, spot_cutoff=40.0, spot_exponent=e))
+            for e in _EXPONENTS
+        ),
     ),
     Figure(
-        "shininess", "Shininess",
+        "shininess",
+        "Shininess",
         "The specular term is cos^s of the angle between the reflected light R and the eye: a high shininess s "
         "makes the highlight small and sharp, a low one spreads it over the surface (Phong).",
         ("specular_phong", "reflect_vector"),
-        tuple(Panel(f"shininess-{int(s)}", f"shininess {s:g}", "shininess_sphere", material(shininess=s)) for s in _SHININESS),
+        tuple(
+            Panel(f"shininess-{int(s)}", f"shininess {s:g}", "shininess_sphere", material(shininess=s))
+            for s in _SHININESS
+        ),
     ),
     Figure(
-        "phong_vs_blinn", "Phong against Blinn-Phong",
+        "phong_vs_blinn",
+        "Phong against Blinn-Phong",
         "Blinn-Phong replaces the reflection vector by the half vector H = normalize(L + V), which is cheaper. "
         "With the same exponent its highlight is larger; about four times the exponent makes it look like Phong's.",
         ("specular_phong", "specular_blinn_phong", "half_vector"),
         (
             Panel("phong-16", "Phong, shininess 16", "shininess_sphere", material(shininess=16.0)),
-            Panel("blinn-16", "Blinn-Phong, shininess 16", "shininess_sphere",
-                  chain(material(shininess=16.0), lighting(model="blinn_phong"))),
-            Panel("blinn-64", "Blinn-Phong, shininess 64 (4×)", "shininess_sphere",
-                  chain(material(shininess=64.0), lighting(model="blinn_phong"))),
+            Panel(
+                "blinn-16",
+                "Blinn-Phong, shininess 16",
+                "shininess_sphere",
+                chain(material(shininess=16.0), lighting(model="blinn_phong")),
+            ),
+            Panel(
+                "blinn-64",
+                "Blinn-Phong, shininess 64 (4×)",
+                "shininess_sphere",
+                chain(material(shininess=64.0), lighting(model="blinn_phong")),
+            ),
         ),
     ),
     Figure(
-        "per_vertex_vs_per_pixel_coarse", "Per vertex against per pixel on a coarse mesh",
+        "per_vertex_vs_per_pixel_coarse",
+        "Per vertex against per pixel on a coarse mesh",
         "Lit per vertex (Gouraud), a point or spot light is only sampled at the few vertices and the colour is "
         "interpolated between them: the highlight smears into the triangles and a small spot can vanish. "
         "Lit per pixel the same coarse mesh shows the light where it falls.",
@@ -275,19 +304,23 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "per_vertex_vs_per_pixel_fine", "Per vertex against per pixel on a fine mesh",
+        "per_vertex_vs_per_pixel_fine",
+        "Per vertex against per pixel on a fine mesh",
         "The same lights on finely tessellated meshes: with enough vertices the per-vertex image comes close "
         "to the per-pixel one, which is why per-vertex lighting needs a precise representation of the object.",
         ("vs_per_vertex", "vertex_value_lit", "fs_per_pixel"),
         (
             Panel("point-per-vertex", "point light, per vertex", "fine_point_per_vertex"),
-            Panel("point-per-pixel", "point light, per pixel", "fine_point_per_vertex", lighting(frequency="per_pixel")),
+            Panel(
+                "point-per-pixel", "point light, per pixel", "fine_point_per_vertex", lighting(frequency="per_pixel")
+            ),
             Panel("spot-per-vertex", "spot light, per vertex", "fine_spot_per_vertex"),
             Panel("spot-per-pixel", "spot light, per pixel", "fine_spot_per_vertex", lighting(frequency="per_pixel")),
         ),
     ),
     Figure(
-        "two_sided", "Two-sided lighting",
+        "two_sided",
+        "Two-sided lighting",
         "A material may differ between the front and the back of a polygon. With two-sided lighting the back "
         "faces use the back material and the negated normal; one-sided, the back of the turned-away plane is "
         "lit as if it faced away from the lights.",
@@ -298,7 +331,8 @@ FIGURES: tuple[Figure, ...] = (
         ),
     ),
     Figure(
-        "toon", "Toon shading",
+        "toon",
+        "Toon shading",
         "The simplest non-photorealistic shader: intensity = dot(L, n) picks one of four tones of one colour. "
         "As in the lecture the intensity is computed per vertex and interpolated, and the band is picked per "
         "fragment; computed per pixel instead, the band edges follow the interpolated normals.",
@@ -322,7 +356,6 @@ def figure(figure_id: str) -> Figure:
 
 
 # --- shader source by function name ---------------------------------------------------------------
-
 
 
 def _shader_files(language: str) -> list[tuple[str, str]]:
@@ -356,14 +389,14 @@ def function_source(name: str, language: str) -> tuple[str, str] | None:
                 seen = seen or "{" in lines[end]
                 if seen and depth <= 0:
                     break
-            return path, "\n".join(lines[start:end + 1])
+            return path, "\n".join(lines[start : end + 1])
     return None
 
 
 _NO_GLSL = {
     "vertex_pass": "No GLSL counterpart: this compute pass (wgpu_lighting/backends/wgpu/gpu_normals.py) averages normals on the GPU "
-                   "for wgpu only. Both backends draw these images with the same averaged normals from "
-                   "geometry.vertex_normals on the CPU, which follows the same rules.",
+    "for wgpu only. Both backends draw these images with the same averaged normals from "
+    "geometry.vertex_normals on the CPU, which follows the same rules.",
 }
 
 
@@ -375,8 +408,11 @@ def figure_code(fig: Figure) -> list[dict[str, Any]]:
         for language in LANGUAGES:
             found = function_source(name, language)
             if found is None:
-                entry[language] = {"file": None, "source": None,
-                                   "note": _NO_GLSL.get(name, f"no {language.upper()} function named {name}")}
+                entry[language] = {
+                    "file": None,
+                    "source": None,
+                    "note": _NO_GLSL.get(name, f"no {language.upper()} function named {name}"),
+                }
             else:
                 entry[language] = {"file": found[0], "source": found[1], "note": None}
         out.append(entry)
@@ -411,18 +447,30 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: out[k] for k in COMPARISONS if k in out} | {k: v for k, v in out.items() if k not in COMPARISONS}
 
 
-def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]) -> tuple[dict[str, Any], Any]:
+def render_panel(
+    fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]
+) -> tuple[dict[str, Any], Any]:
     """Cross-check one panel; write its three PNGs under ``out_dir`` (when given). Returns the
     panel's report entry and the cross-check report (for the README composites)."""
-    entry: dict[str, Any] = {"id": panel.slug, "label": panel.label, "scene": panel.scene,
-                             "derived": panel.derive is not None}
+    entry: dict[str, Any] = {
+        "id": panel.slug,
+        "label": panel.label,
+        "scene": panel.scene,
+        "derived": panel.derive is not None,
+    }
     start = time.perf_counter()
     try:
         scene = panel.build(fig.id)
         report = crosscheck(scene, BACKENDS, (size, size), renderers=renderers)
     except LightingError as error:
-        entry.update(passed=False, failures=[f"{type(error).__name__}: {error}"], images={}, metrics={}, crosscheck=None,
-                     seconds=round(time.perf_counter() - start, 3))
+        entry.update(
+            passed=False,
+            failures=[f"{type(error).__name__}: {error}"],
+            images={},
+            metrics={},
+            crosscheck=None,
+            seconds=round(time.perf_counter() - start, 3),
+        )
         return entry, None
     excluded = report.excluded  # toon pixels on a band threshold, left out of every comparison
     data = report.to_dict()
@@ -443,8 +491,15 @@ def render_panel(fig: Figure, panel: Panel, size: int, out_dir: Path | None, ren
             heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
             images["diff"] = (folder / f"{panel.slug}-diff.png").as_posix()
             metrics.write_png(out_dir / images["diff"], heat)
-    entry.update(passed=not failures, failures=failures, images=images, metrics=_panel_metrics(data), crosscheck=data,
-                 band_edge_pixels_excluded=excluded, seconds=round(time.perf_counter() - start, 3))
+    entry.update(
+        passed=not failures,
+        failures=failures,
+        images=images,
+        metrics=_panel_metrics(data),
+        crosscheck=data,
+        band_edge_pixels_excluded=excluded,
+        seconds=round(time.perf_counter() - start, 3),
+    )
     return entry, report
 
 
@@ -470,8 +525,9 @@ def _progress(total: int, enabled: bool):
     return None
 
 
-def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures: Sequence[str] | None = None,
-                progress: bool = True) -> dict[str, Any]:
+def run_gallery(
+    out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures: Sequence[str] | None = None, progress: bool = True
+) -> dict[str, Any]:
     """Render the figures (all, or those named) into ``out_dir``: PNGs, report.json and index.html.
     Returns the report dictionary both files were written from."""
     chosen = FIGURES if not figures else tuple(figure(f) for f in figures)
@@ -490,8 +546,16 @@ def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures
                 panels.append(render_panel(fig, panel, size, out, renderers)[0])
                 if bar is not None:
                     bar.update(1)
-            entries.append({"id": fig.id, "title": fig.title, "caption": fig.caption,
-                            "passed": all(p["passed"] for p in panels), "panels": panels, "code": figure_code(fig)})
+            entries.append(
+                {
+                    "id": fig.id,
+                    "title": fig.title,
+                    "caption": fig.caption,
+                    "passed": all(p["passed"] for p in panels),
+                    "panels": panels,
+                    "code": figure_code(fig),
+                }
+            )
     finally:
         if bar is not None:
             bar.close()
@@ -517,8 +581,11 @@ def run_gallery(out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures
 README_IMAGES: dict[str, tuple[str, tuple[str, ...], int]] = {
     # file stem: (figure, panels in order, columns)
     "components": ("components", ("ambient-diffuse", "ambient-specular", "diffuse-specular", "all"), 2),
-    "per-vertex-vs-per-pixel": ("per_vertex_vs_per_pixel_coarse",
-                                ("point-per-vertex", "point-per-pixel", "spot-per-vertex", "spot-per-pixel"), 4),
+    "per-vertex-vs-per-pixel": (
+        "per_vertex_vs_per_pixel_coarse",
+        ("point-per-vertex", "point-per-pixel", "spot-per-vertex", "spot-per-pixel"),
+        4,
+    ),
     "toon": ("toon", ("per-vertex", "per-pixel"), 2),
 }
 README_CROSSCHECK = ("webgpu-opengl-difference", "light_kinds", "spot")
@@ -543,8 +610,10 @@ def _labelled(image: np.ndarray, label: str) -> np.ndarray:
 
 
 def _grid(tiles: list[np.ndarray], columns: int, gap: int = 4) -> np.ndarray:
-    rows = [metrics.side_by_side(*tiles[i:i + columns], gap=gap, gap_colour=(24, 24, 28, 255))
-            for i in range(0, len(tiles), columns)]
+    rows = [
+        metrics.side_by_side(*tiles[i : i + columns], gap=gap, gap_colour=(24, 24, 28, 255))
+        for i in range(0, len(tiles), columns)
+    ]
     width = max(r.shape[1] for r in rows)
     parts = []
     for i, row in enumerate(rows):
@@ -589,7 +658,10 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
     a, b = report.runs["wgpu"], report.runs["moderngl"]
     heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
     pair = report.pairs[("wgpu", "moderngl")]
-    tiles = [_labelled(a.image, "WebGPU (lavapipe)"), _labelled(b.image, "OpenGL (llvmpipe)"),
-             _labelled(heat, f"difference x{255 / DIFF_LEVELS:.0f}: max {pair.max_abs_255:.0f}/255")]
+    tiles = [
+        _labelled(a.image, "WebGPU (lavapipe)"),
+        _labelled(b.image, "OpenGL (llvmpipe)"),
+        _labelled(heat, f"difference x{255 / DIFF_LEVELS:.0f}: max {pair.max_abs_255:.0f}/255"),
+    ]
     written.append(metrics.write_png(out / f"{stem}.png", _grid(tiles, 3)))
     return written, failures

@@ -127,14 +127,16 @@ def _metrics_table(panel: dict[str, Any]) -> str:
     comparisons = list(panel["metrics"])
     head = "".join(
         f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
-        f'{escape(SHORT_COMPARISON_LABELS.get(k, k))}{"" if panel["metrics"][k].get("passed") else " ✗"}</th>'
-        for k in comparisons)
+        f"{escape(SHORT_COMPARISON_LABELS.get(k, k))}{'' if panel['metrics'][k].get('passed') else ' ✗'}</th>"
+        for k in comparisons
+    )
     rows = [f'<table class="metrics"><tr><th></th>{head}</tr>']
     for m, (label, meaning) in METRIC_LABELS.items():
         cells = "".join(
             f'<td data-comparison="{escape(k, quote=True)}" data-metric="{m}" data-value="{data_value(panel["metrics"][k].get(m))}">'
-            f'{format_metric(m, panel["metrics"][k].get(m))}</td>'
-            for k in comparisons)
+            f"{format_metric(m, panel['metrics'][k].get(m))}</td>"
+            for k in comparisons
+        )
         rows.append(f'<tr><th title="{escape(meaning, quote=True)}">{escape(label)}</th>{cells}</tr>')
     rows.append("</table>")
     return "".join(rows)
@@ -145,25 +147,33 @@ def _image_cell(panel: dict[str, Any], kind: str, alt: str) -> str:
     if not src:
         return '<td class="missing">no image</td>'
     css = ' class="diff"' if kind == "diff" else ""
-    return (f'<td><img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" '
-            f'data-image="{kind}" loading="lazy"></td>')
+    return (
+        f'<td><img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" '
+        f'data-image="{kind}" loading="lazy"></td>'
+    )
 
 
 def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str:
     panels = fig["panels"]
     head = "".join(f'<th scope="col">{escape(p["label"])}</th>' for p in panels)
     rows = []
-    for kind, label in (("wgpu", "WebGPU"), ("moderngl", "OpenGL"), ("diff", f"|WebGPU − OpenGL|<br>×{255 / diff_levels:.0f}")):
-        cells = "".join(_image_cell(p, kind, f'{p["label"]}: {label}') for p in panels)
-        rows.append(f"<tr><th scope=\"row\">{label}</th>{cells}</tr>")
-    rows.append("<tr><th scope=\"row\">metrics</th>" + "".join(f"<td>{_metrics_table(p)}</td>" for p in panels) + "</tr>")
+    for kind, label in (
+        ("wgpu", "WebGPU"),
+        ("moderngl", "OpenGL"),
+        ("diff", f"|WebGPU − OpenGL|<br>×{255 / diff_levels:.0f}"),
+    ):
+        cells = "".join(_image_cell(p, kind, f"{p['label']}: {label}") for p in panels)
+        rows.append(f'<tr><th scope="row">{label}</th>{cells}</tr>')
+    rows.append('<tr><th scope="row">metrics</th>' + "".join(f"<td>{_metrics_table(p)}</td>" for p in panels) + "</tr>")
     results = []
     for p in panels:
         failures = "".join(f"<li>{escape(f)}</li>" for f in p["failures"])
         failures = f'<ul class="failures">{failures}</ul>' if failures else ""
-        results.append(f'<td class="result {_status(p["passed"]).lower()}" data-panel="{escape(p["id"], quote=True)}" '
-                       f'data-status="{_status(p["passed"])}">{_status(p["passed"])}{failures}</td>')
-    rows.append("<tr><th scope=\"row\">cross-check</th>" + "".join(results) + "</tr>")
+        results.append(
+            f'<td class="result {_status(p["passed"]).lower()}" data-panel="{escape(p["id"], quote=True)}" '
+            f'data-status="{_status(p["passed"])}">{_status(p["passed"])}{failures}</td>'
+        )
+    rows.append('<tr><th scope="row">cross-check</th>' + "".join(results) + "</tr>")
     code = []
     for item in fig["code"]:
         parts = []
@@ -171,36 +181,47 @@ def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str
             block = item[language]
             attrs = f'data-function="{escape(item["function"], quote=True)}" data-language="{language}"'
             if block["source"] is None:
-                parts.append(f'<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b></figcaption>'
-                             f'<p class="note">{escape(block["note"])}</p></figure>')
+                parts.append(
+                    f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b></figcaption>"
+                    f'<p class="note">{escape(block["note"])}</p></figure>'
+                )
             else:
-                parts.append(f'<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b> · '
-                             f'<code>{escape(item["function"])}</code> in {escape(block["file"])}</figcaption>'
-                             f'<pre><code>{escape(block["source"])}</code></pre></figure>')
+                parts.append(
+                    f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b> · "
+                    f"<code>{escape(item['function'])}</code> in {escape(block['file'])}</figcaption>"
+                    f"<pre><code>{escape(block['source'])}</code></pre></figure>"
+                )
         code.append(f'<div class="code-pair">{"".join(parts)}</div>')
-    return (f'<section class="figure" id="{escape(fig["id"], quote=True)}" data-figure="{escape(fig["id"], quote=True)}" '
-            f'data-status="{_status(fig["passed"])}">'
-            f'<h2>{number}. {escape(fig["title"])} {_badge(fig["passed"])}</h2>'
-            f'<p class="caption">{escape(fig["caption"])}</p>'
-            f'<div class="series"><table class="panels"><thead><tr><th></th>{head}</tr></thead>'
-            f'<tbody>{"".join(rows)}</tbody></table></div>'
-            f'{"".join(code)}</section>')
+    return (
+        f'<section class="figure" id="{escape(fig["id"], quote=True)}" data-figure="{escape(fig["id"], quote=True)}" '
+        f'data-status="{_status(fig["passed"])}">'
+        f"<h2>{number}. {escape(fig['title'])} {_badge(fig['passed'])}</h2>"
+        f'<p class="caption">{escape(fig["caption"])}</p>'
+        f'<div class="series"><table class="panels"><thead><tr><th></th>{head}</tr></thead>'
+        f"<tbody>{''.join(rows)}</tbody></table></div>"
+        f"{''.join(code)}</section>"
+    )
 
 
 def render_html(report: dict[str, Any]) -> str:
     figures = report["figures"]
     failed = [f for f in figures if not f["passed"]]
-    verdict = ("every figure passes its cross-check" if not failed
-               else f"{len(failed)} of {len(figures)} figures fail: " + ", ".join(f["id"] for f in failed))
+    verdict = (
+        "every figure passes its cross-check"
+        if not failed
+        else f"{len(failed)} of {len(figures)} figures fail: " + ", ".join(f["id"] for f in failed)
+    )
     backends = "; ".join(f"{escape(name)}: {escape(desc)}" for name, desc in report["backends"].items())
-    toc = "".join(f'<li><a href="#{escape(f["id"], quote=True)}">{i}. {escape(f["title"])}</a> {_badge(f["passed"])}</li>'
-                  for i, f in enumerate(figures, 1))
+    toc = "".join(
+        f'<li><a href="#{escape(f["id"], quote=True)}">{i}. {escape(f["title"])}</a> {_badge(f["passed"])}</li>'
+        for i, f in enumerate(figures, 1)
+    )
     sections = "".join(_figure_section(i, f, report["diff_levels"]) for i, f in enumerate(figures, 1))
     size = report["size"]
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-        f"<title>{escape(report['title'])}</title><style>{CSS}</style></head>\n<body data-status=\"{_status(report['passed'])}\">"
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f'<title>{escape(report["title"])}</title><style>{CSS}</style></head>\n<body data-status="{_status(report["passed"])}">'
         f"<header><h1>{escape(report['title'])} {_badge(report['passed'])}</h1>"
         "<p>PV112 lecture 5, <i>Lighting and materials</i>: each figure rendered by WebGPU (wgpu on Vulkan) and by "
         "OpenGL (moderngl), the two images compared pixel by pixel, and each compared with a float64 evaluation of "
@@ -208,9 +229,9 @@ def render_html(report: dict[str, Any]) -> str:
         f"<p>{len(figures)} figures, {report['panel_count']} panels at {size[0]}×{size[1]}, rendered in "
         f"{report['seconds']:.1f} s; {verdict}.</p>"
         f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
-        "the same data is in <a href=\"report.json\">report.json</a>.</p>"
-        f"<p class=\"legend\">{LEGEND}</p></header>"
-        f"<nav><ol style=\"list-style:none;padding:0;margin:0\">{toc}</ol></nav>\n"
+        'the same data is in <a href="report.json">report.json</a>.</p>'
+        f'<p class="legend">{LEGEND}</p></header>'
+        f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav>\n'
         f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR</code>; "
         "docs/gallery.md says what each figure shows and how the panels are made.</p></footer>"
         "</body></html>\n"

@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 # Mesa's device-select layer prints "XDG_RUNTIME_DIR is invalid" on headless machines unless
 # told to stay out of the way; it must be set before the first adapter request (SPEC.md s. 7).
 os.environ.setdefault("NODEVICE_SELECT", "1")
 
-import wgpu  # noqa: E402
+import wgpu
 
-from ...errors import BackendUnavailable  # noqa: E402
+from ...errors import BackendUnavailable
 
 ADAPTER_ENV = "WGPU_LIGHTING_ADAPTER"
 OPTIONAL_FEATURES = ("timestamp-query", "shader-f16", "float32-filterable")
@@ -37,33 +37,79 @@ _BACKEND_ALIASES = {"vulkan": "Vulkan", "gl": "OpenGL", "opengl": "OpenGL", "met
 # check and gpu_normals use on wgpu-py 0.32; a string not listed is parsed on first use as
 # before, and any change in cffi's internals makes this a no-op, never an error.
 FFI_TYPES = (
-    'void(WGPULogLevel, WGPUStringView, void *)', 'WGPUStringView *', 'WGPUInstanceDescriptor *',
-    'WGPUAdapter[]', 'WGPUAdapterInfo *', 'WGPUChainedStruct *', 'WGPUNativeLimits *',
-    'WGPULimits *', 'char []', 'WGPUQueueDescriptor *', 'WGPUDeviceExtras *',
-    'WGPUChainedStruct * ',
-    'void(WGPUDevice const *, WGPUDeviceLostReason, WGPUStringView, void *, void *)',
-    'WGPUDeviceLostCallbackInfo *',
-    'void(WGPUDevice const *, WGPUErrorType, WGPUStringView, void *, void *)',
-    'WGPUUncapturedErrorCallbackInfo *', 'WGPUFeatureName[]', 'WGPUDeviceDescriptor *',
-    'void(WGPURequestDeviceStatus, WGPUDevice, WGPUStringView, void *, void *)',
-    'WGPURequestDeviceCallbackInfo *', 'WGPUBufferBindingLayout *', 'WGPUBindGroupLayoutEntry *',
-    'WGPUBindGroupLayoutEntry[]', 'WGPUBindGroupLayoutDescriptor *', 'WGPUBindGroupLayout[]',
-    'WGPUPipelineLayoutDescriptor *', 'WGPUBufferDescriptor *', 'WGPUBindGroupEntry *',
-    'WGPUBindGroupEntry[]', 'WGPUBindGroupDescriptor *', 'WGPUQuerySetDescriptor *', 'intptr_t',
-    'WGPUShaderSourceWGSL *', 'WGPUShaderModuleDescriptor *', 'WGPUComputeState *',
-    'WGPUComputePipelineDescriptor *', 'WGPUCommandEncoderDescriptor *',
-    'WGPUComputePassDescriptor *', 'uint32_t []', 'WGPUCommandBufferDescriptor *',
-    'WGPUCommandBuffer[]', 'void(WGPUMapAsyncStatus, WGPUStringView, void *, void *)',
-    'WGPUBufferMapCallbackInfo *', 'WGPUVertexAttribute *', 'WGPUVertexAttribute[]',
-    'WGPUVertexBufferLayout *', 'WGPUVertexBufferLayout[]', 'WGPUVertexState *',
-    'WGPUPrimitiveStateExtras *', 'WGPUPrimitiveState *', 'WGPUStencilFaceState *',
-    'WGPUDepthStencilState *', 'WGPUMultisampleState *', 'WGPUColorTargetState *',
-    'WGPUColorTargetState[]', 'WGPUFragmentState *', 'WGPURenderPipelineDescriptor *',
-    'WGPUExtent3D *', 'WGPUTextureDescriptor *', 'WGPUTextureViewDescriptor *', 'uint8_t []',
-    'uintptr_t', 'uint8_t *', 'WGPUPassTimestampWrites *', 'WGPUColor *',
-    'WGPURenderPassColorAttachment *', 'WGPURenderPassColorAttachment[]',
-    'WGPURenderPassDepthStencilAttachment *', 'WGPURenderPassDescriptor *', 'WGPUOrigin3D *',
-    'WGPUTexelCopyTextureInfo *', 'WGPUTexelCopyBufferLayout *', 'WGPUTexelCopyBufferInfo *',
+    "void(WGPULogLevel, WGPUStringView, void *)",
+    "WGPUStringView *",
+    "WGPUInstanceDescriptor *",
+    "WGPUAdapter[]",
+    "WGPUAdapterInfo *",
+    "WGPUChainedStruct *",
+    "WGPUNativeLimits *",
+    "WGPULimits *",
+    "char []",
+    "WGPUQueueDescriptor *",
+    "WGPUDeviceExtras *",
+    "WGPUChainedStruct * ",
+    "void(WGPUDevice const *, WGPUDeviceLostReason, WGPUStringView, void *, void *)",
+    "WGPUDeviceLostCallbackInfo *",
+    "void(WGPUDevice const *, WGPUErrorType, WGPUStringView, void *, void *)",
+    "WGPUUncapturedErrorCallbackInfo *",
+    "WGPUFeatureName[]",
+    "WGPUDeviceDescriptor *",
+    "void(WGPURequestDeviceStatus, WGPUDevice, WGPUStringView, void *, void *)",
+    "WGPURequestDeviceCallbackInfo *",
+    "WGPUBufferBindingLayout *",
+    "WGPUBindGroupLayoutEntry *",
+    "WGPUBindGroupLayoutEntry[]",
+    "WGPUBindGroupLayoutDescriptor *",
+    "WGPUBindGroupLayout[]",
+    "WGPUPipelineLayoutDescriptor *",
+    "WGPUBufferDescriptor *",
+    "WGPUBindGroupEntry *",
+    "WGPUBindGroupEntry[]",
+    "WGPUBindGroupDescriptor *",
+    "WGPUQuerySetDescriptor *",
+    "intptr_t",
+    "WGPUShaderSourceWGSL *",
+    "WGPUShaderModuleDescriptor *",
+    "WGPUComputeState *",
+    "WGPUComputePipelineDescriptor *",
+    "WGPUCommandEncoderDescriptor *",
+    "WGPUComputePassDescriptor *",
+    "uint32_t []",
+    "WGPUCommandBufferDescriptor *",
+    "WGPUCommandBuffer[]",
+    "void(WGPUMapAsyncStatus, WGPUStringView, void *, void *)",
+    "WGPUBufferMapCallbackInfo *",
+    "WGPUVertexAttribute *",
+    "WGPUVertexAttribute[]",
+    "WGPUVertexBufferLayout *",
+    "WGPUVertexBufferLayout[]",
+    "WGPUVertexState *",
+    "WGPUPrimitiveStateExtras *",
+    "WGPUPrimitiveState *",
+    "WGPUStencilFaceState *",
+    "WGPUDepthStencilState *",
+    "WGPUMultisampleState *",
+    "WGPUColorTargetState *",
+    "WGPUColorTargetState[]",
+    "WGPUFragmentState *",
+    "WGPURenderPipelineDescriptor *",
+    "WGPUExtent3D *",
+    "WGPUTextureDescriptor *",
+    "WGPUTextureViewDescriptor *",
+    "uint8_t []",
+    "uintptr_t",
+    "uint8_t *",
+    "WGPUPassTimestampWrites *",
+    "WGPUColor *",
+    "WGPURenderPassColorAttachment *",
+    "WGPURenderPassColorAttachment[]",
+    "WGPURenderPassDepthStencilAttachment *",
+    "WGPURenderPassDescriptor *",
+    "WGPUOrigin3D *",
+    "WGPUTexelCopyTextureInfo *",
+    "WGPUTexelCopyBufferLayout *",
+    "WGPUTexelCopyBufferInfo *",
 )
 
 
@@ -102,8 +148,8 @@ def preparse_ffi_types(types=FFI_TYPES) -> int:
 class Gpu:
     """An open device and what it is: the adapter's description and the optional features it has."""
 
-    adapter: "wgpu.GPUAdapter"
-    device: "wgpu.GPUDevice"
+    adapter: wgpu.GPUAdapter
+    device: wgpu.GPUDevice
     description: str
     backend: str
     features: frozenset[str]
@@ -113,12 +159,12 @@ class Gpu:
         return "timestamp-query" in self.features
 
 
-def describe(adapter: "wgpu.GPUAdapter") -> str:
+def describe(adapter: wgpu.GPUAdapter) -> str:
     info = adapter.info
     return f"{info['device']} ({info['adapter_type']}) via {info['backend_type']}"
 
 
-def choose_adapter(preference: str | None = None) -> "wgpu.GPUAdapter":
+def choose_adapter(preference: str | None = None) -> wgpu.GPUAdapter:
     """The adapter ``preference`` names (see the module docstring); Vulkan when it names none."""
     wanted = (preference or os.environ.get(ADAPTER_ENV) or "vulkan").strip()
     preparse_ffi_types()
@@ -140,7 +186,7 @@ def choose_adapter(preference: str | None = None) -> "wgpu.GPUAdapter":
     raise BackendUnavailable(f"no wgpu adapter matches {wanted!r} (found: {found}); {hint}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def open_gpu(preference: str | None = None) -> Gpu:
     """One device per adapter preference for the whole process: devices are costly to open
     (most of wgpu's start-up) and every Renderer on the same adapter can share one."""

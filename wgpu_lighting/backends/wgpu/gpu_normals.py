@@ -33,11 +33,11 @@ import numpy as np
 import wgpu
 
 from ... import checks, geometry
+from ...errors import RenderError, SceneError
+from ...geometry.mesh import Mesh
 from ...shaders import shader_text
 from ...shading import layout
 from .device import Gpu, open_gpu
-from ...errors import RenderError, SceneError
-from ...geometry.mesh import Mesh
 
 WEIGHTINGS = geometry.WEIGHTINGS
 WEIGHTING_CODES = {"uniform": 0, "area": 1, "angle": 2}
@@ -108,14 +108,14 @@ def split_positions(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class _Kernels:
-    bind_group_layout: "wgpu.GPUBindGroupLayout"
-    pipeline_layout: "wgpu.GPUPipelineLayout"
-    module: "wgpu.GPUShaderModule"
-    face_pass: "wgpu.GPUComputePipeline"
+    bind_group_layout: wgpu.GPUBindGroupLayout
+    pipeline_layout: wgpu.GPUPipelineLayout
+    module: wgpu.GPUShaderModule
+    face_pass: wgpu.GPUComputePipeline
     vertex_passes: dict = field(default_factory=dict)
 
 
-_KERNELS: "weakref.WeakKeyDictionary[wgpu.GPUDevice, _Kernels]" = weakref.WeakKeyDictionary()
+_KERNELS: weakref.WeakKeyDictionary[wgpu.GPUDevice, _Kernels] = weakref.WeakKeyDictionary()
 
 # binding: (buffer binding type, what it holds), in the order of wgsl/normals.wgsl.
 _BINDINGS = (
@@ -131,7 +131,7 @@ _BINDINGS = (
 )
 
 
-def _kernels(device: "wgpu.GPUDevice") -> _Kernels:
+def _kernels(device: wgpu.GPUDevice) -> _Kernels:
     kernels = _KERNELS.get(device)
     if kernels is None:
         bgl = device.create_bind_group_layout(
@@ -150,7 +150,7 @@ def _kernels(device: "wgpu.GPUDevice") -> _Kernels:
     return kernels
 
 
-def _vertex_pass(kernels: _Kernels, device: "wgpu.GPUDevice", weighting: str) -> "wgpu.GPUComputePipeline":
+def _vertex_pass(kernels: _Kernels, device: wgpu.GPUDevice, weighting: str) -> wgpu.GPUComputePipeline:
     pipeline = kernels.vertex_passes.get(weighting)
     if pipeline is None:
         pipeline = device.create_compute_pipeline(
@@ -219,7 +219,9 @@ def _check_sizes(mesh: Mesh, sizes: dict[str, int], limits: dict) -> None:
             )
 
 
-def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "uniform", gpu: Gpu | None = None) -> np.ndarray:
+def gpu_vertex_normals(
+    mesh_or_positions_indices: MeshLike, weighting: str = "uniform", gpu: Gpu | None = None
+) -> np.ndarray:
     """Unit vertex normals (N, 3) float64, as :func:`geometry.vertex_normals` computes them with
     the same ``weighting`` (same degenerate triangles, same fallback), but on the GPU in float32.
 
@@ -259,7 +261,7 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
 
     kernels = _kernels(device)
     vertex_pass = _vertex_pass(kernels, device, weighting)
-    buffers: dict[str, "wgpu.GPUBuffer"] = {}
+    buffers: dict[str, wgpu.GPUBuffer] = {}
     try:
         for kind, name in _BINDINGS:
             if name in uploads:
@@ -269,7 +271,9 @@ def gpu_vertex_normals(mesh_or_positions_indices: MeshLike, weighting: str = "un
                 usage = wgpu.BufferUsage.STORAGE | (wgpu.BufferUsage.COPY_SRC if name == "vertex_normal" else 0)
                 buffers[name] = device.create_buffer(label=f"normals {name}", size=sizes[name], usage=usage)
         readback = buffers["readback"] = device.create_buffer(
-            label="normals readback", size=sizes["vertex_normal"], usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
+            label="normals readback",
+            size=sizes["vertex_normal"],
+            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
         )
         bind_group = device.create_bind_group(
             label="normals bind group",

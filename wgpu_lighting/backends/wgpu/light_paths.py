@@ -34,19 +34,20 @@ tile; deferred toon uses the scene's uniform lights.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import wgpu
 
-from ...shading import layout
 from ...errors import RenderError
-from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing
-from ...scene.model import MAX_LIGHTS, Camera, Light, Scene
-from ...shading.transforms import ViewLight, view_light, view_from_world
 from ...scene.library import LightScene
+from ...scene.model import MAX_LIGHTS, Camera, Light, Scene
 from ...shaders.variants import ShaderKey, all_keys
+from ...shading import layout
+from ...shading.transforms import ViewLight, view_from_world, view_light
+from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing
 
 PATHS = ("forward", "forward_list", "deferred", "tiled", "auto")
 TILE_SIZE = layout.TILE_SIZE
@@ -70,6 +71,7 @@ _VERTEX = wgpu.ShaderStage.VERTEX
 
 # --- reach and bounds (float64, CPU) ---------------------------------------------------------
 
+
 def sorted_view_lights(lights: Sequence[Light], camera: Camera) -> list[ViewLight]:
     """View-space lights, stably sorted by kind as layout.sorted_lights sorts the uniform."""
     view = view_from_world(camera)
@@ -81,8 +83,12 @@ def material_bound(scene: Scene) -> np.ndarray:
     """(3, 3): per channel (columns) the largest |ambient|, |diffuse|, |specular| (rows) of
     every material of the scene, both sides."""
     materials = [m for obj in scene.objects for m in (obj.material, obj.back)]
-    return np.array([[max(abs(getattr(m, term)[c]) for m in materials) for c in range(3)]
-                     for term in ("ambient", "diffuse", "specular")])
+    return np.array(
+        [
+            [max(abs(getattr(m, term)[c]) for m in materials) for c in range(3)]
+            for term in ("ambient", "diffuse", "specular")
+        ]
+    )
 
 
 def colour_bound(light: ViewLight, bound: np.ndarray) -> float:
@@ -156,6 +162,7 @@ def light_bounds(lights: Sequence[ViewLight], scene: Scene, epsilon: float) -> n
 
 # --- the GPU paths -----------------------------------------------------------------------------
 
+
 @dataclass
 class _Prepared:
     """What one (scene, lights, epsilon) uploads: cached, so a steady frame packs nothing."""
@@ -197,48 +204,81 @@ class LightPaths:
 
     def _create_layouts(self) -> None:
         d = self.device
-        textures = [{"binding": i, "visibility": _COMPUTE,
-                     "texture": {"sample_type": wgpu.TextureSampleType.unfilterable_float,
-                                 "view_dimension": wgpu.TextureViewDimension.d2}} for i in (0, 1)]
+        textures = [
+            {
+                "binding": i,
+                "visibility": _COMPUTE,
+                "texture": {
+                    "sample_type": wgpu.TextureSampleType.unfilterable_float,
+                    "view_dimension": wgpu.TextureViewDimension.d2,
+                },
+            }
+            for i in (0, 1)
+        ]
         common = textures + [
             {"binding": 2, "visibility": _COMPUTE, "buffer": {"type": wgpu.BufferBindingType.read_only_storage}},
-            {"binding": 3, "visibility": _COMPUTE, "buffer": {"type": wgpu.BufferBindingType.uniform}}]
+            {"binding": 3, "visibility": _COMPUTE, "buffer": {"type": wgpu.BufferBindingType.uniform}},
+        ]
 
         def output(binding: int, fmt: str) -> dict:
-            return {"binding": binding, "visibility": _COMPUTE,
-                    "storage_texture": {"access": wgpu.StorageTextureAccess.write_only, "format": fmt,
-                                        "view_dimension": wgpu.TextureViewDimension.d2}}
+            return {
+                "binding": binding,
+                "visibility": _COMPUTE,
+                "storage_texture": {
+                    "access": wgpu.StorageTextureAccess.write_only,
+                    "format": fmt,
+                    "view_dimension": wgpu.TextureViewDimension.d2,
+                },
+            }
 
         self._gbuffer_layouts = {
-            "rgba8unorm": d.create_bind_group_layout(label="deferred bindings (rgba8)",
-                                                     entries=common + [output(4, "rgba8unorm")]),
-            "rgba32float": d.create_bind_group_layout(label="deferred bindings (float)",
-                                                      entries=common + [output(5, "rgba32float")]),
+            "rgba8unorm": d.create_bind_group_layout(
+                label="deferred bindings (rgba8)", entries=common + [output(4, "rgba8unorm")]
+            ),
+            "rgba32float": d.create_bind_group_layout(
+                label="deferred bindings (float)", entries=common + [output(5, "rgba32float")]
+            ),
         }
         read_only = {"type": wgpu.BufferBindingType.read_only_storage}
         writable = {"type": wgpu.BufferBindingType.storage}
         # the compute passes' list: light_list.wgsl's read-only list and bounds, tile_list.wgsl's
         # read_write tile lists
-        self._list_layout = d.create_bind_group_layout(label="light list bindings", entries=[
-            {"binding": i, "visibility": _COMPUTE, "buffer": t}
-            for i, t in enumerate((read_only, read_only, writable, writable))])
+        self._list_layout = d.create_bind_group_layout(
+            label="light list bindings",
+            entries=[
+                {"binding": i, "visibility": _COMPUTE, "buffer": t}
+                for i, t in enumerate((read_only, read_only, writable, writable))
+            ],
+        )
         self._pipeline_layouts = {
             fmt: self.renderer.create_pipeline_layout(f"deferred pipeline layout ({fmt})", [group, self._list_layout])
-            for fmt, group in self._gbuffer_layouts.items()}
-        self._buffers["deferred"] = d.create_buffer(label="Deferred uniform", size=layout.DEFERRED.size,
-                                                    usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+            for fmt, group in self._gbuffer_layouts.items()
+        }
+        self._buffers["deferred"] = d.create_buffer(
+            label="Deferred uniform",
+            size=layout.DEFERRED.size,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
         # forward_list: group 2 is the light count (forward_list.wgsl), group 3 light_list.wgsl's
         # two read-only buffers only (no tile lists), visible to vertex stages too: per_vertex
         # variants sum the list there (read-only storage is allowed in vertex stages)
-        self._count_layout = d.create_bind_group_layout(label="forward list count", entries=[
-            {"binding": 0, "visibility": _VERTEX | _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}])
-        self._forward_list_layout = d.create_bind_group_layout(label="forward light list bindings", entries=[
-            {"binding": i, "visibility": _VERTEX | _FRAGMENT, "buffer": read_only} for i in (0, 1)])
+        self._count_layout = d.create_bind_group_layout(
+            label="forward list count",
+            entries=[
+                {"binding": 0, "visibility": _VERTEX | _FRAGMENT, "buffer": {"type": wgpu.BufferBindingType.uniform}}
+            ],
+        )
+        self._forward_list_layout = d.create_bind_group_layout(
+            label="forward light list bindings",
+            entries=[{"binding": i, "visibility": _VERTEX | _FRAGMENT, "buffer": read_only} for i in (0, 1)],
+        )
         forward_list = self.renderer.create_pipeline_layout(
-            "forward list pipeline layout", [self._count_layout, self._forward_list_layout])
+            "forward list pipeline layout", [self._count_layout, self._forward_list_layout]
+        )
         self.renderer.set_render_pipeline_layout("list", forward_list)
-        self._buffers["forward_count"] = d.create_buffer(label="forward list count uniform", size=16,
-                                                         usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self._buffers["forward_count"] = d.create_buffer(
+            label="forward list count uniform", size=16, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
+        )
 
     # --- caches -------------------------------------------------------------------------------
 
@@ -247,8 +287,10 @@ class LightPaths:
         pipeline = self._pipelines.get(cache_key)
         if pipeline is None:
             pipeline = self.device.create_compute_pipeline(
-                label=f"{key.label} {entry}", layout=self._pipeline_layouts[fmt],
-                compute={"module": self.renderer.shader_module(key), "entry_point": entry})
+                label=f"{key.label} {entry}",
+                layout=self._pipeline_layouts[fmt],
+                compute={"module": self.renderer.shader_module(key), "entry_point": entry},
+            )
             self._pipelines[cache_key] = pipeline
             self.renderer.stats.pipelines += 1
         return pipeline
@@ -300,8 +342,11 @@ class LightPaths:
         texture = self._outputs.get((size, fmt))
         if texture is None:
             texture = self.device.create_texture(
-                label=f"deferred output {fmt} {size[0]}x{size[1]}", size=(size[0], size[1], 1), format=fmt,
-                usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC)
+                label=f"deferred output {fmt} {size[0]}x{size[1]}",
+                size=(size[0], size[1], 1),
+                format=fmt,
+                usage=wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.COPY_SRC,
+            )
             if len(self._outputs) >= 8:
                 self._outputs.clear()
                 self._groups.clear()
@@ -315,16 +360,28 @@ class LightPaths:
         if cached is not None and cached[0][0] is scene and cached[0][1] is lights and cached[0][2] == epsilon:
             return cached[1]
         eye = sorted_view_lights(lights, scene.camera)
-        prepared = _Prepared(layout.pack_light_list(eye), light_bounds(eye, scene, epsilon).tobytes(),
-                             layout.pack_materials(scene), len(eye))
+        prepared = _Prepared(
+            layout.pack_light_list(eye),
+            light_bounds(eye, scene, epsilon).tobytes(),
+            layout.pack_materials(scene),
+            len(eye),
+        )
         self._prepared = (marker, prepared)
         return prepared
 
     # --- drawing --------------------------------------------------------------------------------
 
-    def render(self, scene: Scene | LightScene, size: Sequence[int] = (256, 256), *, path: str = "auto",
-               lights: Sequence[Light] | None = None, epsilon: float = 0.0, float_output: bool = False,
-               base_dir=None) -> np.ndarray:
+    def render(
+        self,
+        scene: Scene | LightScene,
+        size: Sequence[int] = (256, 256),
+        *,
+        path: str = "auto",
+        lights: Sequence[Light] | None = None,
+        epsilon: float = 0.0,
+        float_output: bool = False,
+        base_dir=None,
+    ) -> np.ndarray:
         """The scene drawn by ``path`` (forward, forward_list, deferred, tiled or auto:
         :func:`choose_path`). ``lights`` (default: the LightScene's or the scene's) may be any
         number. ``forward`` draws up to MAX_LIGHTS from the Lights uniform (Renderer.render) and
@@ -354,8 +411,10 @@ class LightPaths:
                 return self.renderer.render_float(forward, size, base_dir=base_dir)
             return self.renderer.render(forward, size, base_dir=base_dir)
         if scene.lighting.frequency != "per_pixel":
-            raise RenderError(f"the {path} path lights pixels; per_vertex lighting is forward only "
-                              "(use path forward, or frequency per_pixel)")
+            raise RenderError(
+                f"the {path} path lights pixels; per_vertex lighting is forward only "
+                "(use path forward, or frequency per_pixel)"
+            )
         if scene.lighting.model == "toon":
             if path == "tiled":
                 raise RenderError("toon takes its intensity from one light: there is nothing to tile; use deferred")
@@ -369,12 +428,14 @@ class LightPaths:
         def then(encoder, targets, end_timestamp):
             return self._encode(encoder, targets, end_timestamp, scene, key, fmt, prepared)
 
-        (image,) = self.renderer.draw(scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
-                                      [zero, zero], base_dir, then=then)
+        (image,) = self.renderer.draw(
+            scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1, [zero, zero], base_dir, then=then
+        )
         return image
 
-    def _render_forward_list(self, scene: Scene, lights: tuple[Light, ...], size, epsilon: float,
-                             float_output: bool, base_dir) -> np.ndarray:
+    def _render_forward_list(
+        self, scene: Scene, lights: tuple[Light, ...], size, epsilon: float, float_output: bool, base_dir
+    ) -> np.ndarray:
         """The forward render pass (vs_per_pixel, fs_per_pixel[_two_sided]; per_vertex scenes:
         vs_per_vertex[_two_sided], the vertex stage summing the list) over the storage list: the
         forward_list variant; the renderer's draw, readback and timing."""
@@ -384,13 +445,16 @@ class LightPaths:
             raise RenderError(f"the forward_list path: {error}") from None
         stage_limit = int(self.device.limits["max-storage-buffers-per-shader-stage"])
         if stage_limit < 2:  # light_list.wgsl's list and bounds, in the vertex or fragment stage
-            raise RenderError(f"the forward_list path binds 2 storage buffers in one stage; this device allows "
-                              f"{stage_limit} (max-storage-buffers-per-shader-stage)")
+            raise RenderError(
+                f"the forward_list path binds 2 storage buffers in one stage; this device allows "
+                f"{stage_limit} (max-storage-buffers-per-shader-stage)"
+            )
         prepared = self._prepare(scene, lights, epsilon)
         groups = self.renderer.guarded(self._forward_groups, prepared)
         fmt = "rgba32float" if float_output else COLOUR_FORMAT
-        (image,) = self.renderer.draw(scene, size, key, (fmt,), 1, [scene.background], base_dir,
-                                      groups=[(2, groups[0]), (3, groups[1])])
+        (image,) = self.renderer.draw(
+            scene, size, key, (fmt,), 1, [scene.background], base_dir, groups=[(2, groups[0]), (3, groups[1])]
+        )
         return image
 
     def _forward_groups(self, prepared: _Prepared) -> tuple:
@@ -400,23 +464,36 @@ class LightPaths:
         groups = self._groups.get(("forward",))
         if groups is None:
             count = self._buffers["forward_count"]
-            count_group = self.device.create_bind_group(label="forward list count bind group", layout=self._count_layout,
-                                                        entries=[{"binding": 0, "resource": _whole(count)}])
+            count_group = self.device.create_bind_group(
+                label="forward list count bind group",
+                layout=self._count_layout,
+                entries=[{"binding": 0, "resource": _whole(count)}],
+            )
             list_group = self.device.create_bind_group(
-                label="forward light list bind group", layout=self._forward_list_layout, entries=[
-                    {"binding": i, "resource": _whole(self._buffers[name])} for i, name in enumerate(("lights", "bounds"))])
+                label="forward light list bind group",
+                layout=self._forward_list_layout,
+                entries=[
+                    {"binding": i, "resource": _whole(self._buffers[name])}
+                    for i, name in enumerate(("lights", "bounds"))
+                ],
+            )
             groups = (count_group, list_group)
             self._groups[("forward",)] = groups
         return groups
 
     def _light_list_group(self):
         return self.device.create_bind_group(
-            label="light list bind group", layout=self._list_layout, entries=[
+            label="light list bind group",
+            layout=self._list_layout,
+            entries=[
                 {"binding": i, "resource": _whole(self._buffers[name])}
-                for i, name in enumerate(("lights", "bounds", "tile_lights", "tile_counts"))])
+                for i, name in enumerate(("lights", "bounds", "tile_lights", "tile_counts"))
+            ],
+        )
 
-    def _encode(self, encoder, targets, end_timestamp, scene: Scene, key: ShaderKey, fmt: str,
-                prepared: _Prepared) -> list:
+    def _encode(
+        self, encoder, targets, end_timestamp, scene: Scene, key: ShaderKey, fmt: str, prepared: _Prepared
+    ) -> list:
         width, height = targets.size
         tiles = (-(-width // TILE_SIZE), -(-height // TILE_SIZE))
         tiled = key.pass_name == "tiled"
@@ -441,11 +518,16 @@ class LightPaths:
             buffers = self._buffers
             views = [t.create_view() for t in targets.resolved]
             gbuffer_group = self.device.create_bind_group(
-                label="deferred bind group", layout=self._gbuffer_layouts[fmt], entries=[
-                    {"binding": 0, "resource": views[0]}, {"binding": 1, "resource": views[1]},
+                label="deferred bind group",
+                layout=self._gbuffer_layouts[fmt],
+                entries=[
+                    {"binding": 0, "resource": views[0]},
+                    {"binding": 1, "resource": views[1]},
                     {"binding": 2, "resource": _whole(buffers["materials"])},
                     {"binding": 3, "resource": _whole(buffers["deferred"])},
-                    {"binding": 4 if fmt == "rgba8unorm" else 5, "resource": output.create_view()}])
+                    {"binding": 4 if fmt == "rgba8unorm" else 5, "resource": output.create_view()},
+                ],
+            )
             list_group = self._light_list_group()
             groups = (gbuffer_group, list_group, targets)  # targets kept: its id must not be reused
             self._groups[group_key] = groups

@@ -34,6 +34,6 @@ def strip_rows(data, width: int, height: int, fmt: str, offset: int = 0) -> np.n
     texel, channel = TEXEL[fmt]
     pitch = padded_row_bytes(width, texel)
     rows = np.frombuffer(data, dtype=np.uint8, count=pitch * height, offset=offset).reshape(height, pitch)
-    pixels = rows[:, :width * texel]
+    pixels = rows[:, : width * texel]
     image = pixels.copy().view(channel).reshape(height, width, 4)  # copy: data may be unmapped next
     return image.astype(np.float32) if channel is np.float16 else image

@@ -36,23 +36,24 @@ from __future__ import annotations
 import functools
 import time
 from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import wgpu
 
+from ...errors import RenderError, image_size
+from ...geometry.mesh import Mesh
+from ...geometry.topology import closed_outward
+from ...scene.model import Scene, SceneObject
+from ...shaders.variants import ShaderKey
 from ...shading import layout
 from ...shading.transforms import object_matrices
 from . import readback
-from ...geometry.topology import closed_outward
 from .device import Gpu, open_gpu
 from .gpu_normals import with_gpu_normals
-from ...errors import RenderError, image_size
-from ...geometry.mesh import Mesh
-from ...scene.model import Scene, SceneObject
-from ...shaders.variants import ShaderKey
 
 COLOUR_FORMAT = "rgba8unorm"
 FLOAT_FORMATS = ("rgba16float", "rgba32float")
@@ -113,8 +114,8 @@ class _GpuMesh:
     vertices: Any
     indices: Any
     index_count: int
-    solid: bool = False      # closed and outward (closed_outward): its back faces are hidden from outside
-    bounds: Any = None       # (2, 3) float64 local-space box: min, max
+    solid: bool = False  # closed and outward (closed_outward): its back faces are hidden from outside
+    bounds: Any = None  # (2, 3) float64 local-space box: min, max
 
 
 @dataclass
@@ -125,8 +126,8 @@ class RenderTargets:
     size: tuple[int, int]
     formats: tuple[str, ...]
     msaa: int
-    colour: list          # what the pass renders into (multisampled when msaa > 1)
-    resolved: list        # what is copied out (= colour when msaa == 1)
+    colour: list  # what the pass renders into (multisampled when msaa > 1)
+    resolved: list  # what is copied out (= colour when msaa == 1)
     depth: Any
     views: list = field(default_factory=list)
     resolve_views: list = field(default_factory=list)
@@ -183,17 +184,39 @@ class Renderer:
     def _create_fixed_objects(self) -> None:
         d = self.device
         uniform = {"type": wgpu.BufferBindingType.uniform}
-        self._frame_layout = d.create_bind_group_layout(label="frame bindings", entries=[
-            {"binding": i, "visibility": _SHADER_STAGES, "buffer": uniform} for i in range(3)])
-        self._object_layout = d.create_bind_group_layout(label="object bindings", entries=[
-            {"binding": 0, "visibility": _SHADER_STAGES,
-             "buffer": {"type": wgpu.BufferBindingType.uniform, "has_dynamic_offset": True,
-                        "min_binding_size": layout.OBJECT.size}}])
-        self._vertex_check_layout = d.create_bind_group_layout(label="vertex check bindings", entries=[
-            {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE,
-             "buffer": {"type": wgpu.BufferBindingType.read_only_storage}},
-            {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE,
-             "buffer": {"type": wgpu.BufferBindingType.storage}}])
+        self._frame_layout = d.create_bind_group_layout(
+            label="frame bindings",
+            entries=[{"binding": i, "visibility": _SHADER_STAGES, "buffer": uniform} for i in range(3)],
+        )
+        self._object_layout = d.create_bind_group_layout(
+            label="object bindings",
+            entries=[
+                {
+                    "binding": 0,
+                    "visibility": _SHADER_STAGES,
+                    "buffer": {
+                        "type": wgpu.BufferBindingType.uniform,
+                        "has_dynamic_offset": True,
+                        "min_binding_size": layout.OBJECT.size,
+                    },
+                }
+            ],
+        )
+        self._vertex_check_layout = d.create_bind_group_layout(
+            label="vertex check bindings",
+            entries=[
+                {
+                    "binding": 0,
+                    "visibility": wgpu.ShaderStage.COMPUTE,
+                    "buffer": {"type": wgpu.BufferBindingType.read_only_storage},
+                },
+                {
+                    "binding": 1,
+                    "visibility": wgpu.ShaderStage.COMPUTE,
+                    "buffer": {"type": wgpu.BufferBindingType.storage},
+                },
+            ],
+        )
         self._render_layout = self.create_pipeline_layout("render pipeline layout")
         self._compute_layout = self.create_pipeline_layout("vertex check pipeline layout", [self._vertex_check_layout])
         usage = wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
@@ -202,26 +225,42 @@ class Renderer:
             "lights": d.create_buffer(label="Lights uniform", size=layout.LIGHTS.size, usage=usage),
             "toon": d.create_buffer(label="Toon uniform", size=layout.TOON.size, usage=usage),
         }
-        self._frame_group = d.create_bind_group(label="frame bind group", layout=self._frame_layout, entries=[
-            {"binding": i, "resource": {"buffer": self._uniforms[name], "offset": 0, "size": self._uniforms[name].size}}
-            for i, name in enumerate(("frame", "lights", "toon"))])
+        self._frame_group = d.create_bind_group(
+            label="frame bind group",
+            layout=self._frame_layout,
+            entries=[
+                {
+                    "binding": i,
+                    "resource": {"buffer": self._uniforms[name], "offset": 0, "size": self._uniforms[name].size},
+                }
+                for i, name in enumerate(("frame", "lights", "toon"))
+            ],
+        )
         self._object_capacity = 0
         self._ensure_object_capacity(4)
         self._timestamps = None
         if self.gpu.has_timestamps:
             self._timestamps = d.create_query_set(label="pass timestamps", type=wgpu.QueryType.timestamp, count=2)
             self._timestamp_resolve = d.create_buffer(
-                label="timestamp resolve", size=16, usage=wgpu.BufferUsage.QUERY_RESOLVE | wgpu.BufferUsage.COPY_SRC)
+                label="timestamp resolve", size=16, usage=wgpu.BufferUsage.QUERY_RESOLVE | wgpu.BufferUsage.COPY_SRC
+            )
 
     def _ensure_object_capacity(self, count: int) -> None:
         if count <= self._object_capacity:
             return
         capacity = max(count, 2 * self._object_capacity)
         self._objects_buffer = self.device.create_buffer(
-            label="Object uniforms", size=capacity * layout.OBJECT_STRIDE,
-            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
-        self._object_group = self.device.create_bind_group(label="object bind group", layout=self._object_layout, entries=[
-            {"binding": 0, "resource": {"buffer": self._objects_buffer, "offset": 0, "size": layout.OBJECT.size}}])
+            label="Object uniforms",
+            size=capacity * layout.OBJECT_STRIDE,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        self._object_group = self.device.create_bind_group(
+            label="object bind group",
+            layout=self._object_layout,
+            entries=[
+                {"binding": 0, "resource": {"buffer": self._objects_buffer, "offset": 0, "size": layout.OBJECT.size}}
+            ],
+        )
         self._object_capacity = capacity
         self._uploaded.pop("objects", None)
 
@@ -231,7 +270,8 @@ class Renderer:
         """A pipeline layout whose groups 0 and 1 are this renderer's frame and object groups
         (the uniforms every variant reads), then ``more_groups`` (bind group layouts) from 2 on."""
         return self.device.create_pipeline_layout(
-            label=label, bind_group_layouts=[self._frame_layout, self._object_layout, *more_groups])
+            label=label, bind_group_layouts=[self._frame_layout, self._object_layout, *more_groups]
+        )
 
     def set_render_pipeline_layout(self, lights: str, pipeline_layout) -> None:
         """Render pipelines of the variants whose ``ShaderKey.lights`` is ``lights`` use
@@ -270,8 +310,7 @@ class Renderer:
             self.stats.shader_modules += 1
         return module
 
-    def pipeline(self, key: ShaderKey, formats: tuple[str, ...] = (COLOUR_FORMAT,), msaa: int = 1,
-                 cull: str = "none"):
+    def pipeline(self, key: ShaderKey, formats: tuple[str, ...] = (COLOUR_FORMAT,), msaa: int = 1, cull: str = "none"):
         """The pipeline of a variant for these targets and cull mode, compiled once."""
         cache_key = (key, formats, msaa) if cull == "none" else (key, formats, msaa, cull)
         pipeline = self._pipelines.get(cache_key)
@@ -280,25 +319,41 @@ class Renderer:
         module = self.shader_module(key)
         if key.pass_name == "vertices":
             pipeline = self.device.create_compute_pipeline(
-                label=key.label, layout=self._compute_layout,
-                compute={"module": module, "entry_point": key.entry_points[0]})
+                label=key.label,
+                layout=self._compute_layout,
+                compute={"module": module, "entry_point": key.entry_points[0]},
+            )
         else:
             vs, fs = key.entry_points
             pipeline = self.device.create_render_pipeline(
                 label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}",
                 layout=self._render_layouts.get(key.lights, self._render_layout),
-                vertex={"module": module, "entry_point": vs, "buffers": [{
-                    "array_stride": VERTEX_STRIDE, "step_mode": wgpu.VertexStepMode.vertex,
-                    "attributes": [
-                        {"format": wgpu.VertexFormat.float32x3, "offset": 0, "shader_location": 0},
-                        {"format": wgpu.VertexFormat.float32x3, "offset": 12, "shader_location": 1},
-                    ]}]},
+                vertex={
+                    "module": module,
+                    "entry_point": vs,
+                    "buffers": [
+                        {
+                            "array_stride": VERTEX_STRIDE,
+                            "step_mode": wgpu.VertexStepMode.vertex,
+                            "attributes": [
+                                {"format": wgpu.VertexFormat.float32x3, "offset": 0, "shader_location": 0},
+                                {"format": wgpu.VertexFormat.float32x3, "offset": 12, "shader_location": 1},
+                            ],
+                        }
+                    ],
+                },
                 # cull "none" is OpenGL's default; _cull_mode picks "back"/"front" only where the
                 # culled faces are hidden anyway (closed meshes seen from outside).
-                primitive={"topology": wgpu.PrimitiveTopology.triangle_list,
-                           "front_face": wgpu.FrontFace.ccw, "cull_mode": cull},
-                depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True,
-                               "depth_compare": wgpu.CompareFunction.less},
+                primitive={
+                    "topology": wgpu.PrimitiveTopology.triangle_list,
+                    "front_face": wgpu.FrontFace.ccw,
+                    "cull_mode": cull,
+                },
+                depth_stencil={
+                    "format": DEPTH_FORMAT,
+                    "depth_write_enabled": True,
+                    "depth_compare": wgpu.CompareFunction.less,
+                },
                 multisample={"count": msaa},
                 fragment={"module": module, "entry_point": fs, "targets": [{"format": f} for f in formats]},
             )
@@ -325,10 +380,16 @@ class Renderer:
         usage = wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
         vertices = self.device.create_buffer_with_data(label=f"{mesh.name} vertices", data=interleaved, usage=usage)
         index_buffer = self.device.create_buffer_with_data(
-            label=f"{mesh.name} indices", data=indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST)
-        entry = _GpuMesh(mesh, vertices, index_buffer, int(indices.size),
-                         solid=closed_outward(interleaved[:, :3], indices),
-                         bounds=np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]))
+            label=f"{mesh.name} indices", data=indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST
+        )
+        entry = _GpuMesh(
+            mesh,
+            vertices,
+            index_buffer,
+            int(indices.size),
+            solid=closed_outward(interleaved[:, :3], indices),
+            bounds=np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]),
+        )
         self._meshes[cache_key] = entry
         self.stats.mesh_uploads += 1
         while len(self._meshes) > MESH_CACHE_SIZE:
@@ -346,28 +407,55 @@ class Renderer:
         extent = (width, height, 1)
         # TEXTURE_BINDING: the deferred and tiled paths (light_paths.py) read the G-buffer in compute
         copy_src = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC | wgpu.TextureUsage.TEXTURE_BINDING
-        resolved = [d.create_texture(label=f"{f} target {width}x{height}", size=extent, format=f, usage=copy_src)
-                    for f in formats]
+        resolved = [
+            d.create_texture(label=f"{f} target {width}x{height}", size=extent, format=f, usage=copy_src)
+            for f in formats
+        ]
         if msaa > 1:
-            colour = [d.create_texture(label=f"{f} x{msaa} target {width}x{height}", size=extent, format=f,
-                                       usage=wgpu.TextureUsage.RENDER_ATTACHMENT, sample_count=msaa) for f in formats]
+            colour = [
+                d.create_texture(
+                    label=f"{f} x{msaa} target {width}x{height}",
+                    size=extent,
+                    format=f,
+                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
+                    sample_count=msaa,
+                )
+                for f in formats
+            ]
         else:
             colour = resolved
-        depth = d.create_texture(label=f"depth x{msaa} {width}x{height}", size=extent, format=DEPTH_FORMAT,
-                                 usage=wgpu.TextureUsage.RENDER_ATTACHMENT, sample_count=msaa)
+        depth = d.create_texture(
+            label=f"depth x{msaa} {width}x{height}",
+            size=extent,
+            format=DEPTH_FORMAT,
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT,
+            sample_count=msaa,
+        )
         offsets, total = [], 0
         for f in formats:
             offsets.append(total)
             total += readback.image_bytes(width, height, f)
         timestamp_offset = total
         total += 16
-        buffer = d.create_buffer(label=f"readback {width}x{height} {'+'.join(formats)}", size=total,
-                                 usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-        targets = RenderTargets(size, formats, msaa, colour, resolved, depth,
-                                views=[t.create_view() for t in colour],
-                                resolve_views=[t.create_view() for t in resolved] if msaa > 1 else [],
-                                depth_view=depth.create_view(), readback=buffer, offsets=tuple(offsets),
-                                timestamp_offset=timestamp_offset)
+        buffer = d.create_buffer(
+            label=f"readback {width}x{height} {'+'.join(formats)}",
+            size=total,
+            usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST,
+        )
+        targets = RenderTargets(
+            size,
+            formats,
+            msaa,
+            colour,
+            resolved,
+            depth,
+            views=[t.create_view() for t in colour],
+            resolve_views=[t.create_view() for t in resolved] if msaa > 1 else [],
+            depth_view=depth.create_view(),
+            readback=buffer,
+            offsets=tuple(offsets),
+            timestamp_offset=timestamp_offset,
+        )
         self._targets[cache_key] = targets
         self.stats.targets += 1
         while len(self._targets) > TARGET_CACHE_SIZE:
@@ -406,8 +494,9 @@ class Renderer:
                     modes.add(mode)
                     continue
                 low, high = gpu_mesh.bounds
-                corners = np.array([[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1])
-                                    for z in (low[2], high[2])])
+                corners = np.array(
+                    [[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])]
+                )
                 z_view = (corners @ view_from_local.T)[:, 2]
                 if np.all(np.isfinite(z_view)) and z_view.max() < -scene.camera.near * (1.0 + 1e-6):
                     mode = "front" if mirrored else "back"
@@ -430,9 +519,18 @@ class Renderer:
 
     # --- drawing ----------------------------------------------------------------------------
 
-    def draw(self, scene: Scene, size, key: ShaderKey, formats: tuple[str, ...], msaa: int,
-             clear: Sequence[tuple[float, float, float, float]], base_dir, then=None,
-             groups: Sequence[tuple[int, Any]] = ()) -> list[np.ndarray]:
+    def draw(
+        self,
+        scene: Scene,
+        size,
+        key: ShaderKey,
+        formats: tuple[str, ...],
+        msaa: int,
+        clear: Sequence[tuple[float, float, float, float]],
+        base_dir,
+        then=None,
+        groups: Sequence[tuple[int, Any]] = (),
+    ) -> list[np.ndarray]:
         """One frame: the render pass of ``key`` into one target per format (cleared to
         ``clear``, one colour each), read back as arrays, top row first; ``last_timing`` and
         ``stats`` count it. :meth:`render`, :meth:`render_float` and :meth:`render_gbuffer` are
@@ -456,8 +554,7 @@ class Renderer:
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
         base = str(base_dir) if base_dir is not None else None
-        images = self.guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then,
-                              groups)
+        images = self.guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then, groups)
         self.stats.frames += 1
         self.last_timing = Timing((time.perf_counter() - start) * 1e3, self._gpu_ms)
         return images
@@ -471,8 +568,12 @@ class Renderer:
         attachments = []
         for i, view in enumerate(targets.views):
             r, g, b, a = clear[i]
-            attachment = {"view": view, "clear_value": (r, g, b, a), "load_op": wgpu.LoadOp.clear,
-                          "store_op": wgpu.StoreOp.store}
+            attachment = {
+                "view": view,
+                "clear_value": (r, g, b, a),
+                "load_op": wgpu.LoadOp.clear,
+                "store_op": wgpu.StoreOp.store,
+            }
             if msaa > 1:
                 attachment["resolve_target"] = targets.resolve_views[i]
                 attachment["store_op"] = wgpu.StoreOp.discard
@@ -483,10 +584,16 @@ class Renderer:
             if then is None:
                 pass_args["timestamp_writes"]["end_of_pass_write_index"] = 1
         render_pass = encoder.begin_render_pass(
-            label="lighting pass", color_attachments=attachments,
-            depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 1.0,
-                                      "depth_load_op": wgpu.LoadOp.clear, "depth_store_op": wgpu.StoreOp.discard},
-            **pass_args)
+            label="lighting pass",
+            color_attachments=attachments,
+            depth_stencil_attachment={
+                "view": targets.depth_view,
+                "depth_clear_value": 1.0,
+                "depth_load_op": wgpu.LoadOp.clear,
+                "depth_store_op": wgpu.StoreOp.discard,
+            },
+            **pass_args,
+        )
         render_pass.set_pipeline(pipeline)
         render_pass.set_bind_group(0, self._frame_group)
         for index, group in groups:
@@ -507,7 +614,8 @@ class Renderer:
             encoder.copy_texture_to_buffer(
                 {"texture": texture, "mip_level": 0, "origin": (0, 0, 0)},
                 {"buffer": targets.readback, "offset": offset, "bytes_per_row": pitch, "rows_per_image": height},
-                (width, height, 1))
+                (width, height, 1),
+            )
         if self._timestamps is not None:
             encoder.resolve_query_set(self._timestamps, 0, 2, self._timestamp_resolve, 0)
             encoder.copy_buffer_to_buffer(self._timestamp_resolve, 0, targets.readback, targets.timestamp_offset, 16)
@@ -545,9 +653,16 @@ class Renderer:
             raise RenderError("the f16 approximation needs the shader-f16 feature, which this device lacks")
         return key
 
-    def render(self, scene: Scene, size: Sequence[int] = (256, 256), *, msaa: int = 1,
-               base_dir: str | Path | None = None, all_features: bool = False,
-               approximation: str = "exact") -> np.ndarray:
+    def render(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+        all_features: bool = False,
+        approximation: str = "exact",
+    ) -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``.
         ``all_features`` draws with the all-features variant (the benchmark's baseline);
         ``approximation`` with one of variants.APPROXIMATIONS (the benchmark's)."""
@@ -555,9 +670,17 @@ class Renderer:
         (image,) = self.draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
         return image
 
-    def render_float(self, scene: Scene, size: Sequence[int] = (256, 256), *, format: str = "rgba32float",
-                     msaa: int = 1, base_dir: str | Path | None = None, all_features: bool = False,
-                     approximation: str = "exact") -> np.ndarray:
+    def render_float(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        format: str = "rgba32float",
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+        all_features: bool = False,
+        approximation: str = "exact",
+    ) -> np.ndarray:
         """The scene as (H, W, 4) float32, unclamped (per-pixel colours may exceed 1; per-vertex
         colours are clamped at the vertex, as SPEC.md section 3 says)."""
         if format not in FLOAT_FORMATS:
@@ -566,21 +689,28 @@ class Renderer:
         (image,) = self.draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
         return image
 
-    def render_gbuffer(self, scene: Scene, size: Sequence[int] = (256, 256), *,
-                       base_dir: str | Path | None = None) -> GBuffer:
+    def render_gbuffer(
+        self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
+    ) -> GBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades (the same
         vertex stage and rasterization as :meth:`render` with per_pixel, msaa 1)."""
         key = ShaderKey.gbuffer()
         zero = (0.0, 0.0, 0.0, 0.0)
-        position_object, normal_facing = self.draw(scene, size, key, (GBUFFER_FORMAT, GBUFFER_FORMAT), 1,
-                                                    [zero, zero], base_dir)
+        position_object, normal_facing = self.draw(
+            scene, size, key, (GBUFFER_FORMAT, GBUFFER_FORMAT), 1, [zero, zero], base_dir
+        )
         covered = position_object[..., 3] > 0.0
-        return GBuffer(position=position_object[..., :3], normal=normal_facing[..., :3],
-                       facing=normal_facing[..., 3] > 0.0, covered=covered,
-                       object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1))
+        return GBuffer(
+            position=position_object[..., :3],
+            normal=normal_facing[..., :3],
+            facing=normal_facing[..., 3] > 0.0,
+            covered=covered,
+            object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
+        )
 
-    def vertex_values(self, scene: Scene, object_index: int = 0, *,
-                      base_dir: str | Path | None = None, all_features: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def vertex_values(
+        self, scene: Scene, object_index: int = 0, *, base_dir: str | Path | None = None, all_features: bool = False
+    ) -> tuple[np.ndarray, np.ndarray]:
         """What the per-vertex stage computes at each vertex of one object: (front, back), each
         (N, 4) float32, in the order of the resolved mesh's vertices. For lit models a clamped
         RGBA colour (compare with reference.shade_vertices); for toon (intensity, 0, 0, alpha).
@@ -597,13 +727,20 @@ class Renderer:
         count = gpu_mesh.mesh.vertex_count
         size = count * 2 * 16
         d = self.device
-        output = d.create_buffer(label="vertex values", size=size,
-                                 usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-        download = d.create_buffer(label="vertex values readback", size=size,
-                                   usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-        group = d.create_bind_group(label="vertex check bind group", layout=self._vertex_check_layout, entries=[
-            {"binding": 0, "resource": {"buffer": gpu_mesh.vertices, "offset": 0, "size": gpu_mesh.vertices.size}},
-            {"binding": 1, "resource": {"buffer": output, "offset": 0, "size": size}}])
+        output = d.create_buffer(
+            label="vertex values", size=size, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+        )
+        download = d.create_buffer(
+            label="vertex values readback", size=size, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
+        )
+        group = d.create_bind_group(
+            label="vertex check bind group",
+            layout=self._vertex_check_layout,
+            entries=[
+                {"binding": 0, "resource": {"buffer": gpu_mesh.vertices, "offset": 0, "size": gpu_mesh.vertices.size}},
+                {"binding": 1, "resource": {"buffer": output, "offset": 0, "size": size}},
+            ],
+        )
         encoder = d.create_command_encoder(label="vertex check")
         compute = encoder.begin_compute_pass(label="vertex check pass")
         compute.set_pipeline(pipeline)
