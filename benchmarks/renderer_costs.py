@@ -173,8 +173,9 @@ def main() -> None:
     gw = statistics.median(r[1][0] for r in runs)
     gg = statistics.median(r[1][1] for r in runs)
     print(
-        f"one directional light, blinn_phong per_pixel, 16k triangles, culled: specialised wall {sw:.2f} ms GPU {sg:.2f} ms; "
-        f"all-features wall {gw:.2f} ms GPU {gg:.2f} ms; all-features / specialised = {gw / sw:.2f} (wall), {gg / sg:.2f} (GPU)"
+        "one directional light, blinn_phong per_pixel, 16k triangles, culled: "
+        f"specialised wall {sw:.2f} ms GPU {sg:.2f} ms; all-features wall {gw:.2f} ms GPU {gg:.2f} ms; "
+        f"all-features / specialised = {gw / sw:.2f} (wall), {gg / sg:.2f} (GPU)"
     )
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
 

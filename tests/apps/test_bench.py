@@ -74,7 +74,7 @@ def test_csv_json_and_markdown_agree(quick_run):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == list(bench.CSV_COLUMNS)
     assert [r["id"] for r in rows] == [p["id"] for p in report["points"]]
-    for row, point in zip(rows, report["points"]):
+    for row, point in zip(rows, report["points"], strict=True):
         assert float(row["rmse_255"]) == pytest.approx(point["rmse_255"])
         assert float(row["wall_ms"]) == pytest.approx(point["wall_ms"])
         assert row["pareto"] == str(point["pareto"])

@@ -45,7 +45,7 @@ def test_scenes_prints_one_line_per_scene(capsys):
     assert cli.main(["scenes"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == list(scene_names())
-    for line, entry in zip(lines, SCENES.values()):
+    for line, entry in zip(lines, SCENES.values(), strict=True):
         assert line.endswith("  " + entry.description)
 
 
@@ -110,7 +110,7 @@ def test_info_json_names_a_vulkan_adapter_and_the_gl_context():
     result = run("info", "--json")
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
-    assert report["python"]["version"] == "%d.%d.%d" % sys.version_info[:3]
+    assert report["python"]["version"] == ".".join(str(part) for part in sys.version_info[:3])
     assert set(report["packages"]) >= {"wgpu", "numpy", "PyGLM", "trimesh", "Pillow", "moderngl"}
     assert all(report["packages"].values())
     vulkan = [a for a in report["wgpu"]["adapters"] if a["backend_type"] == "Vulkan"]

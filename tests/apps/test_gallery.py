@@ -246,7 +246,7 @@ def test_the_page_agrees_with_report_json(run):
         assert shown["status"] == ("PASS" if fig["passed"] else "FAIL")
         assert shown["results"] == [(p["id"], "PASS" if p["passed"] else "FAIL") for p in fig["panels"]]
         assert len(shown["metrics"]) == len(fig["panels"])
-        for cells, panel in zip(shown["metrics"], fig["panels"]):
+        for cells, panel in zip(shown["metrics"], fig["panels"], strict=True):
             want = {
                 (comparison, metric): value
                 for comparison, values in panel["metrics"].items()

@@ -309,7 +309,10 @@ _EVAL_VS = (
     "#version 330 core\nvoid main() { vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);"
     " gl_Position = vec4(p, 0.0, 1.0); }\n"
 )
-_EVAL_FS = "#version 330 core\nuniform vec4 u;\nout vec4 result;\n{library}\nvoid main() {{ result = vec4({expr}, 0.0, 0.0, 0.0); }}\n"
+_EVAL_FS = (
+    "#version 330 core\nuniform vec4 u;\nout vec4 result;\n{library}\n"
+    "void main() {{ result = vec4({expr}, 0.0, 0.0, 0.0); }}\n"
+)
 
 
 def glsl_eval(gl, expr: str, a: float, b: float, library: str = "") -> float:

@@ -136,7 +136,7 @@ def irregular_mesh(seed: int = 7) -> Mesh:
     permutation = rng.permutation(base.vertex_count)
     inverse = np.argsort(permutation)
     tris = inverse[base.indices][rng.permutation(base.triangle_count)]
-    tris = np.array([np.roll(t, r) for t, r in zip(tris, rng.integers(0, 3, len(tris)))])
+    tris = np.array([np.roll(t, r) for t, r in zip(tris, rng.integers(0, 3, len(tris)), strict=True)])
     return Mesh(p[permutation], tris, name="irregular")
 
 

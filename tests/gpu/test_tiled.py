@@ -142,7 +142,7 @@ def test_reach_is_conservative_against_brute_force():
     checked = 0
     for epsilon in (1e-3, 1 / 255, 0.05):
         bounds = light_bounds(lights, scene, epsilon).astype(np.float64)
-        for light, sphere in zip(lights, bounds):
+        for light, sphere in zip(lights, bounds, strict=True):
             added = np.abs(reference.light_contribution(p, n, v, light, material, "blinn_phong")).max(-1)
             hot = added > epsilon
             checked += hot.sum()

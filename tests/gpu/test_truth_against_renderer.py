@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 from wgpu_lighting.apps.bench import speed_error as bench
@@ -21,5 +22,5 @@ def test_finer_tessellation_never_increases_per_vertex_error(renderer):
         image = renderer.render(scene, (128, 128))
         errors.append(bench.error_against(reference_truth, image, scene.background)["rmse_255"])
     noise = 0.25  # 1/255 units
-    assert all(b <= a + noise for a, b in zip(errors, errors[1:])), errors
+    assert all(b <= a + noise for a, b in itertools.pairwise(errors)), errors
     assert errors[-1] < errors[0] / 4, errors

@@ -45,7 +45,10 @@ fn normalize_per_light(v: vec3<f32>) -> vec3<f32> { return normalize_or_zero(v);
 
 fn spot(axis: vec3<f32>, cos_cutoff: f32, exponent: f32) -> Light {
     let zero = vec3<f32>(0.0);
-    return Light(vec4<f32>(zero, 1.0), axis, cos_cutoff, vec3<f32>(1.0, 0.0, 0.0), exponent, zero, LIGHT_SPOT, zero, 0.0, zero, 0.0);
+    return Light(
+        vec4<f32>(zero, 1.0), axis, cos_cutoff, vec3<f32>(1.0, 0.0, 0.0), exponent,
+        zero, LIGHT_SPOT, zero, 0.0, zero, 0.0
+    );
 }
 """
 
@@ -220,10 +223,10 @@ fn evaluate(i: u32) {
 
 def test_specular_gate_stops_a_leak_from_behind(device):
     n = np.array([0.0, 0.0, 1.0])
-    l = reference.normalize_or_zero(np.array([0.99, 0.0, -0.14]))  # behind the surface
+    l_dir = reference.normalize_or_zero(np.array([0.99, 0.0, -0.14]))  # behind the surface
     v = reference.normalize_or_zero(np.array([-0.99, 0.0, 0.14]))  # in front, opposite side
     inputs = np.zeros((1, 3, 4))
-    inputs[0, :, :3] = (n, l, v)
+    inputs[0, :, :3] = (n, l_dir, v)
     body = """
 fn evaluate(i: u32) {
     let n = guard_in[0].xyz;
@@ -232,7 +235,7 @@ fn evaluate(i: u32) {
     guard_out[0] = vec4<f32>(specular_phong(n, l, v, 16.0), safe_pow(dot(reflect_vector(n, l), v), 16.0), 0.0, 0.0);
 }"""
     out = run_kernel(device, body, inputs, 3, 1)[0, 0]
-    assert out[0] == reference.specular_phong(n, l, v, 16.0) == 0.0
+    assert out[0] == reference.specular_phong(n, l_dir, v, 16.0) == 0.0
     assert out[1] > 0.3, "without the gate the light behind leaks a highlight"
 
 
@@ -267,7 +270,7 @@ fn evaluate(i: u32) {
 def test_singular_normal_matrix():
     m = np.diag([1.0, 0.0, 1.0])
     with pytest.raises(np.linalg.LinAlgError):
-        np.linalg.inv(m).T  # the naive inverse transpose
+        np.linalg.inv(m)  # the naive inverse transpose fails at the inverse
     with pytest.raises(SceneError, match="singular"):
         geometry.inverse_transpose(m)
     n = geometry.normal_matrix(m)

@@ -58,7 +58,7 @@ def colour_at(p, n, lights, material, *, clamp=False, facing=None, back_material
     return ref.shade(
         np.array([p], dtype=float),
         np.array([n], dtype=float),
-        [eye(l) for l in lights],
+        [eye(light) for light in lights],
         material,
         Lighting(**options),
         back_material,
@@ -128,12 +128,12 @@ def test_specular_blinn_phong_uses_half_vector():
 
 def test_term_functions_directly():
     n = np.array([0.0, 0.0, 1.0])
-    l = np.array(towards(30.0))
+    l_dir = np.array(towards(30.0))
     v = np.array([0.0, 0.0, 1.0])
-    np.testing.assert_allclose(ref.reflect_vector(n, l), towards(-30.0), atol=1e-15)
-    np.testing.assert_allclose(ref.half_vector(l, v), towards(15.0), atol=1e-15)
-    np.testing.assert_allclose(ref.specular_phong(n, l, v, 2.0), math.cos(math.radians(30.0)) ** 2)
-    np.testing.assert_allclose(ref.specular_blinn_phong(n, l, v, 2.0), math.cos(math.radians(15.0)) ** 2)
+    np.testing.assert_allclose(ref.reflect_vector(n, l_dir), towards(-30.0), atol=1e-15)
+    np.testing.assert_allclose(ref.half_vector(l_dir, v), towards(15.0), atol=1e-15)
+    np.testing.assert_allclose(ref.specular_phong(n, l_dir, v, 2.0), math.cos(math.radians(30.0)) ** 2)
+    np.testing.assert_allclose(ref.specular_blinn_phong(n, l_dir, v, 2.0), math.cos(math.radians(15.0)) ** 2)
     np.testing.assert_array_equal(ref.diffuse_lambert(np.array([-0.5, 0.0, 0.25])), [0.0, 0.0, 0.25])
     np.testing.assert_array_equal(ref.specular_gate(np.array([-0.5, 0.0, 1e-300, 0.25])), [0.0, 0.0, 1.0, 1.0])
 
@@ -707,7 +707,7 @@ def random_cases(draw):
     return (
         np.array(points),
         np.array(normals),
-        [eye(l) for l in lights],
+        [eye(light) for light in lights],
         draw(materials),
         lighting,
         draw(materials),
@@ -780,7 +780,7 @@ def test_rotating_everything_about_the_eye_changes_nothing(seed, model, two_side
     after = ref.shade(
         p @ rotation.T,
         n @ rotation.T,
-        [rotated(l, rotation) for l in lights],
+        [rotated(light, rotation) for light in lights],
         material,
         lighting,
         BACK,

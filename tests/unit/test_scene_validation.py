@@ -353,21 +353,23 @@ def test_mesh_normals_must_match_positions():
     [
         (
             'nmae = "x"\n' + OBJECT_TOML,
-            "nmae: unknown key; known: objects, lights, camera, lighting, background, name, description; did you mean name?",
+            "nmae: unknown key; known: objects, lights, camera, lighting, background, name, description; "
+            "did you mean name?",
         ),
         (
             "[camera]\nfovy = 30\n" + OBJECT_TOML,
-            "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far; did you mean fov_y?",
+            "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far; "
+            "did you mean fov_y?",
         ),
         (
             "[lighting]\ntwo_side = true\n" + OBJECT_TOML,
-            "lighting.two_side: unknown key; known: model, frequency, local_viewer, two_sided, global_ambient, toon_thresholds, "
-            "toon_colours; did you mean two_sided?",
+            "lighting.two_side: unknown key; known: model, frequency, local_viewer, two_sided, global_ambient, "
+            "toon_thresholds, toon_colours; did you mean two_sided?",
         ),
         (
             '[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutof = 20\n' + OBJECT_TOML,
-            "lights[1].spot_cutof: unknown key; known: kind, position, spot_direction, spot_cutoff, spot_exponent, attenuation, "
-            "ambient, diffuse, specular; did you mean spot_cutoff?",
+            "lights[1].spot_cutof: unknown key; known: kind, position, spot_direction, spot_cutoff, spot_exponent, "
+            "attenuation, ambient, diffuse, specular; did you mean spot_cutoff?",
         ),
         (
             '[[lights]]\nkind = "directional"\nposition = [1, 2, 3]\n' + OBJECT_TOML,
@@ -379,13 +381,13 @@ def test_mesh_normals_must_match_positions():
         ),
         (
             OBJECT_TOML + "[objects.material]\nshinyness = 3\n",
-            "objects[0].material.shinyness: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
-            "did you mean shininess?",
+            "objects[0].material.shinyness: unknown key; known: emission, ambient, diffuse, specular, shininess, "
+            "alpha; did you mean shininess?",
         ),
         (
             OBJECT_TOML + OBJECT_TOML + "[objects.back_material]\nspecularity = 3\n",
-            "objects[1].back_material.specularity: unknown key; known: emission, ambient, diffuse, specular, shininess, alpha; "
-            "did you mean specular?",
+            "objects[1].back_material.specularity: unknown key; known: emission, ambient, diffuse, specular, "
+            "shininess, alpha; did you mean specular?",
         ),
         ('[[objects]]\nmesh = { path = "a.obj", scale = 2 }\n', "objects[0].mesh.scale: unknown key; known: path"),
         (
@@ -394,7 +396,8 @@ def test_mesh_normals_must_match_positions():
         ),
         (
             '[[objects]]\nmesh = { builtin = "torus", radius = 3 }\n',
-            "objects[0].mesh.radius: unknown key; known: builtin, major_radius, minor_radius, segments, sides; did you mean minor_radius?",
+            "objects[0].mesh.radius: unknown key; known: builtin, major_radius, minor_radius, segments, sides; "
+            "did you mean minor_radius?",
         ),
     ],
 )
@@ -542,7 +545,8 @@ def test_toml_errors_are_reported_under_their_path(text, message):
 
 def test_toml_unknown_builtin_mesh():
     with rejects(
-        "objects[0].mesh.builtin: 'sphere' is not a built-in mesh; known: uv_sphere, icosphere, cube, torus, plane, teapot"
+        "objects[0].mesh.builtin: 'sphere' is not a built-in mesh; "
+        "known: uv_sphere, icosphere, cube, torus, plane, teapot"
     ):
         loads_scene('[[objects]]\nmesh = { builtin = "sphere" }\n')
 

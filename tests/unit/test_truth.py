@@ -119,7 +119,7 @@ def test_torus_first_roots_agree_with_numpy_roots():
     direction = target - origin
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     t = truth.torus_hits(origin, direction, 1.0, 0.4)
-    for o, d, got, q in zip(origin, direction, t, truth.torus_quartic(origin, direction, 1.0, 0.4)):
+    for o, d, got, q in zip(origin, direction, t, truth.torus_quartic(origin, direction, 1.0, 0.4), strict=True):
         roots = np.roots(q)
         real = roots[(np.abs(roots.imag) < 1e-7) & (roots.real >= 0.0)].real
         want = real.min() if real.size else np.inf

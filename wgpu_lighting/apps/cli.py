@@ -53,7 +53,8 @@ def main(argv: list[str] | None = None) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
-        description="The classic OpenGL lighting pipeline on WebGPU, cross-checked against OpenGL and a float64 reference.",
+        description="The classic OpenGL lighting pipeline on WebGPU, cross-checked against OpenGL "
+        "and a float64 reference.",
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", required=True)
@@ -295,9 +296,9 @@ def run_render(args: argparse.Namespace) -> int:
     if args.backend in WGPU_BACKENDS and args.msaa == 1:
         how = f"{paths.last_path} path, {len(lights)} light{'' if len(lights) == 1 else 's'}, "
     atomic.write_png(args.output, image)
-    print(
-        f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {timing().wall_ms:.1f} ms)"
-    )
+    last = timing()
+    assert last is not None, "render() sets last_timing"
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {last.wall_ms:.1f} ms)")
     if args.float_output:
         atomic.write_npy(args.float_output, draw(float_output=True))
         print(f"wrote {args.float_output}")
@@ -494,16 +495,14 @@ def run_gallery(args: argparse.Namespace) -> int:
     width = max(len(f["id"]) for f in report["figures"])
     for fig in report["figures"]:
         worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)
-        print(
-            f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {'PASS' if fig['passed'] else 'FAIL'}"
-        )
+        status = "PASS" if fig["passed"] else "FAIL"
+        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {status}")
         for panel in fig["panels"]:
             for failure in panel["failures"]:
                 print(f"  {panel['id']}: {failure}")
     verdict = "PASS" if report["passed"] else "FAIL"
-    print(
-        f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {os.path.join(args.out, 'index.html')}"
-    )
+    page = os.path.join(args.out, "index.html")
+    print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {page}")
     return 0 if report["passed"] else 1
 
 

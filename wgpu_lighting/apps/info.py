@@ -101,7 +101,8 @@ def opengl_context() -> dict[str, Any]:
     except ImportError as error:
         return {"renderer": None, "version": None, "vendor": None, "error": str(error), "hint": "pip install moderngl"}
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=330)
+        # moderngl-stubs types **settings as dict[str, Any]; moderngl passes them on as keywords.
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
     except Exception as error:
         return {
             "renderer": None,

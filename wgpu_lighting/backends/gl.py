@@ -40,6 +40,7 @@ from ..scene.model import Scene, SceneObject
 from ..shaders import shader_text, shown_path
 from ..shaders.variants import ShaderKey, dispatch_glsl
 from ..shading import layout
+from ..shading.transforms import DepthRange
 
 GLSL_VERSION = "#version 330 core"
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -132,7 +133,7 @@ class GLRenderer:
     passes none."""
 
     name = "moderngl"
-    DEPTH_RANGE = "negative_one_to_one"  # OpenGL's clip depth; a test subclass feeds WebGPU's to show why
+    DEPTH_RANGE: DepthRange = "negative_one_to_one"  # OpenGL's clip depth; a test subclass feeds WebGPU's to show why
 
     def __init__(self, *, overrides: Mapping[str, str] | None = None):
         moderngl = _import_moderngl()
@@ -362,7 +363,7 @@ class GLRenderer:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
         _check_scene(scene)
         key = ShaderKey.for_scene(scene, all_features=all_features)
-        (image,) = self._draw(scene, size, key, ("f1",), msaa, tuple(scene.background), base_dir)
+        (image,) = self._draw(scene, size, key, ("f1",), msaa, scene.background, base_dir)
         return image
 
     def render_float(
@@ -381,7 +382,7 @@ class GLRenderer:
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {tuple(FLOAT_FORMATS)}")
         key = ShaderKey.for_scene(scene, all_features=all_features)
-        (image,) = self._draw(scene, size, key, (FLOAT_FORMATS[format],), msaa, tuple(scene.background), base_dir)
+        (image,) = self._draw(scene, size, key, (FLOAT_FORMATS[format],), msaa, scene.background, base_dir)
         return image
 
     def render_gbuffer(

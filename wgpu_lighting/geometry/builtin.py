@@ -53,7 +53,7 @@ def _integer_param(field: str, value: Any, minimum: int, maximum: int) -> int:
 
 def _checked_params(name: str, arguments: dict[str, Any]) -> dict[str, Any]:
     """Each argument of a mesh function, checked by its name's rule."""
-    clean = {}
+    clean: dict[str, int | float] = {}
     for key, value in arguments.items():
         field = f"params.{key}"
         if key in _INTEGER_PARAMS:
@@ -107,9 +107,9 @@ def grid_quads(rows: int, columns: int, wrap_columns: bool = False, wrap_rows: b
 
     Cell corners a = (r, c), b = (r + 1, c), c = (r + 1, c + 1), d = (r, c + 1) become (a, b, c)
     and (a, c, d): counter-clockwise when looking against cross(dP/dr, dP/dc)."""
-    r = np.arange(rows if wrap_rows else rows - 1)
-    c = np.arange(columns if wrap_columns else columns - 1)
-    r, c = np.meshgrid(r, c, indexing="ij")
+    cell_rows = np.arange(rows if wrap_rows else rows - 1)
+    cell_columns = np.arange(columns if wrap_columns else columns - 1)
+    r, c = np.meshgrid(cell_rows, cell_columns, indexing="ij")
     r1, c1 = (r + 1) % rows, (c + 1) % columns
     a, b, cc, d = r * columns + c, r1 * columns + c, r1 * columns + c1, r * columns + c1
     tris = np.stack([np.stack([a, b, cc], -1), np.stack([a, cc, d], -1)], axis=2)
@@ -220,7 +220,8 @@ def torus(major_radius: float = 1.0, minor_radius: float = 0.4, segments: int = 
     ``segments`` steps around the axis, ``sides`` around the tube. The tube must be thinner than
     the ring (minor < major): a thicker one passes through the axis and the surface crosses itself."""
     if minor_radius >= major_radius:
-        rule = f"{checks.format_number(minor_radius)} must be less than major_radius ({checks.format_number(major_radius)})"
+        minor, major = checks.format_number(minor_radius), checks.format_number(major_radius)
+        rule = f"{minor} must be less than major_radius ({major})"
         raise SceneError("params.minor_radius", rule)
     phi = 2.0 * np.pi * np.arange(segments) / segments  # around the y axis
     psi = 2.0 * np.pi * np.arange(sides) / sides  # around the tube

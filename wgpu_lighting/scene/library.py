@@ -170,7 +170,7 @@ def offset_camera(
 ) -> Camera:
     """A camera at ``eye`` looking at ``target``, both moved by CAMERA_OFFSET (rounded to 10
     digits, so that scene files show short numbers)."""
-    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
+    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET, strict=True))  # noqa: E731
     return Camera(eye=shift(eye), target=shift(target), **kwargs)
 
 
@@ -451,9 +451,8 @@ SMALL_SPHERE_ASIDE = compose(translate(-0.5, -0.45, -0.15), scale(0.55, 0.55, 0.
 
 def _aimed_spot(position, target, **kwargs) -> SpotLight:
     """A spot light at ``position`` whose axis passes through ``target``."""
-    return SpotLight(
-        position=position, spot_direction=tuple(round(t - p, 10) for t, p in zip(target, position)), **kwargs
-    )
+    axis = tuple(round(t - p, 10) for t, p in zip(target, position, strict=True))
+    return SpotLight(position=position, spot_direction=axis, **kwargs)
 
 
 SPOT_FROM_ABOVE = _aimed_spot(

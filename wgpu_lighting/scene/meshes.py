@@ -49,9 +49,9 @@ def _concatenate(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], 
     """One Mesh from several parts; normals are kept only when every part has them."""
     offsets = np.cumsum([0] + [len(p) for p, _, _ in parts[:-1]])
     positions = np.vstack([p for p, _, _ in parts])
-    indices = np.vstack([i + offset for (_, i, _), offset in zip(parts, offsets)])
-    has_normals = all(n is not None for _, _, n in parts)
-    normals = np.vstack([n for _, _, n in parts]) if has_normals else None
+    indices = np.vstack([i + offset for (_, i, _), offset in zip(parts, offsets, strict=True)])
+    part_normals = [n for _, _, n in parts if n is not None]
+    normals = np.vstack(part_normals) if len(part_normals) == len(parts) else None
     return Mesh(positions, indices, normals, name)
 
 

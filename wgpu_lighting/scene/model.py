@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, Literal, Union
+from typing import Any, Literal
 
 from .. import checks
 from ..errors import SceneError
@@ -34,10 +34,11 @@ Matrix4 = tuple[tuple[float, float, float, float], ...]
 
 ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
 Frequency = Literal["per_vertex", "per_pixel"]
+NormalSource = Literal["given", "face", "uniform", "area", "angle"]
 
 REFLECTION_MODELS: tuple[ReflectionModel, ...] = ("lambert", "phong", "blinn_phong", "toon")
 FREQUENCIES: tuple[Frequency, ...] = ("per_vertex", "per_pixel")
-NORMAL_SOURCES = ("given", "face", "uniform", "area", "angle")
+NORMAL_SOURCES: tuple[NormalSource, ...] = ("given", "face", "uniform", "area", "angle")
 PROJECTIONS = ("perspective", "orthographic")
 IDENTITY: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
@@ -150,7 +151,7 @@ class SpotLight:
         _light_colours(self)
 
 
-Light = Union[DirectionalLight, PointLight, SpotLight]
+Light = DirectionalLight | PointLight | SpotLight
 LIGHT_TYPES = {"directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
 
 
@@ -173,7 +174,7 @@ class Camera:
             _set(self, name, checks.vector(name, getattr(self, name), 3))
         _set(self, "up", checks.nonzero_vector("up", self.up))
         checks.choice("projection", self.projection, PROJECTIONS)
-        view = tuple(t - e for t, e in zip(self.target, self.eye))
+        view = tuple(t - e for t, e in zip(self.target, self.eye, strict=True))
         length = math.sqrt(math.fsum(c * c for c in view))
         if length == 0.0:
             raise SceneError("target", "equals eye; the camera has no view direction")
@@ -234,7 +235,7 @@ class MeshFile:
             raise SceneError("path", f"{self.path!r} is not a file path")
 
 
-MeshSource = Union[BuiltinMesh, MeshFile, Mesh]
+MeshSource = BuiltinMesh | MeshFile | Mesh
 
 
 @dataclass(frozen=True)
@@ -252,7 +253,7 @@ class SceneObject:
     model: Matrix4 = IDENTITY
     material: Material = field(default_factory=Material)
     back_material: Material | None = None
-    normals: Literal["given", "face", "uniform", "area", "angle"] = "given"
+    normals: NormalSource = "given"
     name: str = ""
 
     def __post_init__(self) -> None:

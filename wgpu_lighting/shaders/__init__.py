@@ -7,7 +7,7 @@ editable install and the gallery all find them the same way.
 
 from __future__ import annotations
 
-from functools import cache, lru_cache
+from functools import cache
 from importlib.resources import files
 from pathlib import Path
 

@@ -179,7 +179,7 @@ class Struct:
     def wgsl(self) -> str:
         lines = [f"// {line}" for line in self.doc.splitlines()] if self.doc else []
         lines.append(f"struct {self.name} {{")
-        for f, off in zip(self.fields, self.offsets):
+        for f, off in zip(self.fields, self.offsets, strict=True):
             note = f"  // @{off}" + (f" {f.doc}" if f.doc else "")
             lines.append(f"    {f.name}: {_wgsl_type(f.type)},{note}")
         lines.append("}")

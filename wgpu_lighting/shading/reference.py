@@ -178,10 +178,11 @@ def toon_band(intensity: Any, thresholds: Sequence[float], colours: Sequence[Seq
     """The colour of the first threshold the intensity strictly exceeds, else the last colour
     (SPEC.md section 4; the lecture's if / else-if chain). Returns shape (..., 3)."""
     intensity = np.asarray(intensity, dtype=np.float64)
-    colours = np.asarray(colours, dtype=np.float64)
-    band = np.broadcast_to(colours[-1], intensity.shape + (3,))
-    # Walk the chain from its last test to its first, so the first test that passes wins.
-    for threshold, colour in reversed(list(zip(thresholds, colours))):
+    band_colours = np.asarray(colours, dtype=np.float64)
+    band = np.broadcast_to(band_colours[-1], intensity.shape + (3,))
+    # Walk the chain from its last test to its first, so the first test that passes wins; the
+    # last colour is the chain's final else, with no threshold of its own.
+    for threshold, colour in reversed(list(zip(thresholds, band_colours[:-1], strict=True))):
         band = np.where((intensity > threshold)[..., None], colour, band)
     return band
 
@@ -200,7 +201,9 @@ def _towards_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> 
     return l_view, d
 
 
-def directional_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> tuple[np.ndarray, np.ndarray]:
+def directional_light(
+    p_view: np.ndarray, n_view: np.ndarray, light: ViewLight
+) -> tuple[np.ndarray, np.ndarray | np.float64]:
     """(L, att * spot) for a light at infinity: L = normalize(position.xyz), the same for every
     point (shape (3,)), no attenuation."""
     return normalize_or_zero(np.asarray(light.position[:3], dtype=np.float64)), np.float64(1.0)
@@ -218,7 +221,7 @@ def spot_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> tupl
     return l_view, attenuation(d, light.attenuation) * spot_effect(l_view, light)
 
 
-LIGHT_KINDS: Mapping[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
+LIGHT_KINDS: Mapping[str, Callable[..., tuple[np.ndarray, np.ndarray | np.float64]]] = {
     "directional": directional_light,
     "point": point_light,
     "spot": spot_light,
@@ -227,7 +230,9 @@ LIGHT_KINDS: Mapping[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
 points: L (..., 3) or (3,), att * spot (...) or a scalar."""
 
 
-def incident_light(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> tuple[np.ndarray, np.ndarray]:
+def incident_light(
+    p_view: np.ndarray, n_view: np.ndarray, light: ViewLight
+) -> tuple[np.ndarray, np.ndarray | np.float64]:
     """(L, att * spot) of ``light`` at each point, by the light's effective kind."""
     return LIGHT_KINDS[light.kind](p_view, n_view, light)
 
@@ -256,7 +261,7 @@ class SurfaceMaterial(NamedTuple):
             return cls.of(front)
         f, b = cls.of(front), cls.of(back)
         colour_mask, scalar_mask = facing[..., None], facing
-        return cls(*(np.where(colour_mask if np.ndim(x) else scalar_mask, x, y) for x, y in zip(f, b)))
+        return cls(*(np.where(colour_mask if np.ndim(x) else scalar_mask, x, y) for x, y in zip(f, b, strict=True)))
 
 
 def _surface(material: Material | SurfaceMaterial) -> SurfaceMaterial:
@@ -292,7 +297,7 @@ def light_contribution(
     shape = np.broadcast_shapes(*(np.shape(w) for w in weights))
     if all(np.ndim(c) == 1 for c in colours):  # one material for all points: (..., terms) @ (terms, 3)
         return np.stack([np.broadcast_to(w, shape) for w in weights], axis=-1) @ np.stack(colours)
-    return sum(np.asarray(w)[..., None] * c for w, c in zip(weights, colours))
+    return sum(np.asarray(w)[..., None] * c for w, c in zip(weights, colours, strict=True))
 
 
 def toon_intensity(p_view: np.ndarray, n_view: np.ndarray, light: ViewLight) -> np.ndarray:

@@ -281,11 +281,12 @@ def crosscheck(
         tolerance=tolerance,
         reference_tolerance=reference_tolerance,
     )
-    images = [(name, run) for name, run in runs.items() if run.image is not None]
+    images = [(name, run, run.image) for name, run in runs.items() if run.image is not None]
     if with_reference:
         triangles_from = next((n for n, g in gbuffers.items() if hasattr(g, "triangle")), None)
-        for name, run in images:
-            if run.gbuffer_source is None:
+        for _, run, image in images:
+            covered = run.covered  # set with gbuffer_source, from that G-buffer
+            if run.gbuffer_source is None or covered is None:
                 continue
             gbuffer = gbuffers[run.gbuffer_source]
             triangles = None
@@ -297,22 +298,29 @@ def crosscheck(
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
             run.reference, run.reference_mask = ref, judged
             run.vs_reference = metrics.compare(
-                ref, run.image, mask_a=judged, mask_b=judged & run.covered, tolerance=reference_tolerance
+                ref, image, mask_a=judged, mask_b=judged & covered, tolerance=reference_tolerance
             )
     # Toon pixels on a band threshold may fall either way in float32 in either backend: leave
     # the ones the reference flagged out of the pair comparisons too (report.excluded counts them).
     ambiguous = np.zeros((height, width), dtype=bool)
-    for _, run in images:
-        if run.reference_mask is not None:
+    for _, run, _ in images:
+        if run.covered is not None and run.reference_mask is not None:
             ambiguous |= run.covered & ~run.reference_mask
     report.excluded = int(ambiguous.sum())
-    for i, (a, run_a) in enumerate(images):
-        for b, run_b in images[i + 1 :]:
+    for i, (a, run_a, image_a) in enumerate(images):
+        for b, run_b, image_b in images[i + 1 :]:
             if run_a.covered is not None and run_b.covered is not None:
-                kwargs = {"mask_a": run_a.covered & ~ambiguous, "mask_b": run_b.covered & ~ambiguous}
+                report.pairs[(a, b)] = metrics.compare(
+                    image_a,
+                    image_b,
+                    mask_a=run_a.covered & ~ambiguous,
+                    mask_b=run_b.covered & ~ambiguous,
+                    tolerance=tolerance,
+                )
             else:
-                kwargs = {"background": scene.background}
-            report.pairs[(a, b)] = metrics.compare(run_a.image, run_b.image, tolerance=tolerance, **kwargs)
+                report.pairs[(a, b)] = metrics.compare(
+                    image_a, image_b, background=scene.background, tolerance=tolerance
+                )
     return report
 
 
@@ -332,6 +340,7 @@ def write_report(
             continue
         written[name] = metrics.write_png(folder / f"{stem}-{name}.png", run.image)
         if run.reference is not None:
+            assert run.reference_mask is not None and run.covered is not None, "set with the reference"
             written[f"{name}-reference"] = metrics.write_png(folder / f"{stem}-reference-on-{name}.png", run.reference)
             heat = metrics.diff_heatmap(
                 run.reference, run.image, mask_a=run.reference_mask, mask_b=run.reference_mask & run.covered
@@ -340,6 +349,7 @@ def write_report(
             written[f"{name}-vs-reference"] = metrics.write_png(folder / f"{stem}-diff-{name}-vs-reference.png", heat)
     for a, b in report.pairs:
         run_a, run_b = report.runs[a], report.runs[b]
+        assert run_a.image is not None and run_b.image is not None, "only runs with images are paired"
         heat = metrics.diff_heatmap(run_a.image, run_b.image, mask_a=run_a.covered, mask_b=run_b.covered)
         written[f"{a}-vs-{b}"] = metrics.write_png(folder / f"{stem}-diff-{a}-vs-{b}.png", heat)
     text = json.dumps(report.to_dict(), indent=2) + "\n"

@@ -39,7 +39,7 @@ from .. import geometry
 from ..errors import LightingError, SceneError
 from ..geometry.mesh import Mesh
 from ..scene.meshes import resolve_mesh
-from ..scene.model import Lighting, Scene, SceneObject
+from ..scene.model import Lighting, NormalSource, PointLight, Scene, SceneObject, SpotLight
 from ..shading import reference
 from ..shading.transforms import object_matrices, view_from_world, view_lights
 from . import metrics
@@ -99,6 +99,7 @@ class HardCase:
 
         if self.build is not None:
             return self.build()
+        assert self.scene is not None, f"{self.name}: a case names a scene or builds one"
         scene = get_scene(self.scene)
         return self.derive(scene) if self.derive is not None else scene
 
@@ -297,7 +298,7 @@ def expect_no_leak(ctx: Context):
 
 def expect_half_vector_zero(ctx: Context):
     light = view_lights(ctx.scene)[0]
-    exact = bool(np.array_equal(light.position[:3].astype(np.float32), np.float32([0, 0, -1])))
+    exact = bool(np.array_equal(light.position[:3].astype(np.float32), np.array([0, 0, -1], dtype=np.float32)))
     return {"L+V_exactly_0": float(exact)}, ([] if exact else ["the scene no longer has L = -V exactly"])
 
 
@@ -398,6 +399,8 @@ def world_space_float32(scene: Scene, gbuffer: Any) -> np.ndarray:
     p_world = (p_view @ world_from_view[:3, :3].T + world_from_view[:3, 3]).astype(f)
     n_world = (gbuffer.normal[mask].astype(np.float64) @ world_from_view[:3, :3].T).astype(f)
     light = scene.lights[0]
+    if not isinstance(light, PointLight | SpotLight):
+        raise ValueError(f"world_space_float32 needs a point or spot light, not a {type(light).__name__}")
     obj = scene.objects[0]
     m = obj.material
     light_world = np.asarray(light.position, dtype=f)
@@ -456,7 +459,7 @@ def degenerate_mesh() -> Mesh:
     return Mesh(plane.positions, np.vstack([tris, np.array(extra)]), None, "degenerate_grid")
 
 
-def _scene_with(mesh: Mesh, normals: str, **kwargs) -> Scene:
+def _scene_with(mesh: Mesh, normals: NormalSource, **kwargs) -> Scene:
     from ..scene.library import BACKGROUND, GOLD, KEY_LIGHT, compose, offset_camera, rotate
 
     model = compose(rotate((1.0, 0.0, 0.0), -30.0), rotate((0.0, 1.0, 0.0), 15.0))
@@ -492,8 +495,10 @@ def cancelling_scene() -> Scene:
 
 def expect_mesh_normals_finite(ctx: Context):
     mesh = resolve_mesh(ctx.scene.objects[0])
-    finite = bool(np.isfinite(mesh.normals).all())
-    unit = float(np.abs(np.linalg.norm(mesh.normals, axis=1) - 1).max())
+    normals = mesh.normals
+    assert normals is not None, "resolve_mesh gives every mesh the normals its object asks for"
+    finite = bool(np.isfinite(normals).all())
+    unit = float(np.abs(np.linalg.norm(normals, axis=1) - 1).max())
     with np.errstate(all="ignore"):
         e1 = mesh.positions[mesh.indices[:, 1]] - mesh.positions[mesh.indices[:, 0]]
         e2 = mesh.positions[mesh.indices[:, 2]] - mesh.positions[mesh.indices[:, 0]]
@@ -509,6 +514,7 @@ def expect_cancelled_normals(ctx: Context):
     n_face = geometry.face_normals(mesh.positions, mesh.indices)
     np.add.at(faces, mesh.indices.astype(np.int64).ravel(), np.repeat(n_face, 3, axis=0))
     cancelled = int((np.linalg.norm(faces, axis=1) < 1e-9).sum())
+    assert mesh.normals is not None, "resolve_mesh gives every mesh the normals its object asks for"
     finite = bool(np.isfinite(mesh.normals).all())
     failures = [] if finite else ["vertex normals hold NaN"]
     return {"cancelled_vertices": cancelled}, failures
@@ -847,8 +853,8 @@ def get_case(name: str) -> HardCase:
 # --- running ----------------------------------------------------------------------------------
 
 
-def _validation_result(case: HardCase, backend: str) -> BackendResult:
-    path, message = case.validate()
+def _validation_result(validate: Callable[[], tuple[str, str]], backend: str) -> BackendResult:
+    path, message = validate()
     if not message:
         return BackendResult(backend, False, failures=[f"accepted: no SceneError for {path}"], note="accepted")
     if path not in message:
@@ -860,17 +866,18 @@ def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = 
     """Render one case on one backend and judge it (see the module docstring)."""
     start = time.perf_counter()
     if case.validate is not None:
-        result = _validation_result(case, backend)
+        result = _validation_result(case.validate, backend)
         result.seconds = time.perf_counter() - start
         return result
-    size = tuple(int(v) for v in size)
+    width, height = (int(v) for v in size)
+    frame_size = (width, height)
     scene = case.make_scene()
     per_pixel = scene.with_lighting(frequency="per_pixel")
     try:
-        gbuffer = renderer.render_gbuffer(per_pixel, size)
-        image = renderer.render_float(per_pixel, size)
-        unorm = renderer.render(per_pixel, size)
-        extra_float = [renderer.render_float(scene, size)] if scene.lighting.frequency != "per_pixel" else []
+        gbuffer = renderer.render_gbuffer(per_pixel, frame_size)
+        image = renderer.render_float(per_pixel, frame_size)
+        unorm = renderer.render(per_pixel, frame_size)
+        extra_float = [renderer.render_float(scene, frame_size)] if scene.lighting.frequency != "per_pixel" else []
     except LightingError as error:
         return BackendResult(backend, False, failures=[f"render failed: {error}"], seconds=time.perf_counter() - start)
     measured: dict[str, float] = {}
@@ -899,7 +906,7 @@ def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = 
     if measured["unorm_255"] > case.unorm_bound + 1e-6:
         failures.append(f"rgba8 error {measured['unorm_255']:.2f}/255 > {case.unorm_bound:g}/255")
     if case.expect is not None:
-        ctx = Context(backend, renderer, scene, size, gbuffer, image, unorm, want, judged)
+        ctx = Context(backend, renderer, scene, frame_size, gbuffer, image, unorm, want, judged)
         extra, extra_failures = case.expect(ctx)
         measured.update(extra)
         failures += extra_failures
@@ -965,7 +972,8 @@ def run_all(
     for case in chosen:
         for name, why in unavailable.items():
             results[case.name][name] = BackendResult(name, False, failures=[f"unavailable: {why}"], note="unavailable")
-    return Report(tuple(int(v) for v in size), tuple(backends), results, unavailable)
+    width, height = (int(v) for v in size)
+    return Report((width, height), tuple(backends), results, unavailable)
 
 
 # --- printing ---------------------------------------------------------------------------------
@@ -993,7 +1001,7 @@ def table(report: Report) -> str:
         lines.append(f"      naive: {naive}")
         lines.append(f"      ours:  {guard}")
         lines.append(f"      bound: {bound}")
-        for backend, text in zip(report.backends, measured):
+        for backend, text in zip(report.backends, measured, strict=True):
             lines.append(f"      {backend}: {text}")
     for failure in report.failures:
         lines.append(f"FAIL {failure}")

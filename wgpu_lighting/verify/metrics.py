@@ -206,7 +206,7 @@ def as_uint8(image: np.ndarray) -> np.ndarray:
     return np.round(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
-def coverage_from_background(image: np.ndarray, background: tuple[float, ...] | np.ndarray) -> np.ndarray:
+def coverage_from_background(image: np.ndarray, background: Sequence[float] | np.ndarray) -> np.ndarray:
     """Pixels that differ from the background colour (RGBA or RGB in [0, 1]) in any channel by
     more than half a level. A lit pixel that equals the background counts as uncovered."""
     pixels = as_float(image)
@@ -274,18 +274,19 @@ def compare(
     diff = np.where(np.isnan(diff), 1.0, diff)
     pixel_diff = diff.max(axis=2)
     compared = int(both.sum())
+    worst_pixel: tuple[int, int] | None = None
     if compared:
         d = diff[both]
         max_abs = float(d.max())
         mean_abs = float(d.mean())
         rmse = float(math.sqrt(float(np.mean(d * d))))
         worst = np.where(both, pixel_diff, -1.0)
-        worst_pixel = tuple(int(i) for i in np.unravel_index(int(np.argmax(worst)), shape))
+        row, column = np.unravel_index(int(np.argmax(worst)), shape)
+        worst_pixel = (int(row), int(column))
         above_small = int((pixel_diff[both] > tolerance.small + _EPS).sum())
         above_max = int((pixel_diff[both] > tolerance.max_abs + _EPS).sum())
     else:
         max_abs = mean_abs = rmse = 0.0
-        worst_pixel = None
         above_small = above_max = 0
     psnr = math.inf if rmse == 0.0 else 20.0 * math.log10(1.0 / rmse)
     return Comparison(

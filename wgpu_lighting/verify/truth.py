@@ -146,10 +146,10 @@ def is_analytic(obj: SceneObject) -> bool:
 
 def shape_of(obj: SceneObject) -> Shape:
     """The analytic surface of a scene object drawn with a built-in sphere or torus mesh."""
-    if not is_analytic(obj):
-        name = obj.mesh.name if isinstance(obj.mesh, BuiltinMesh) else type(obj.mesh).__name__
-        raise ValueError(f"{name} has no analytic surface; analytic meshes are {ANALYTIC_MESHES}")
     mesh = obj.mesh
+    if not isinstance(mesh, BuiltinMesh) or not is_analytic(obj):
+        name = mesh.name if isinstance(mesh, BuiltinMesh) else type(mesh).__name__
+        raise ValueError(f"{name} has no analytic surface; analytic meshes are {ANALYTIC_MESHES}")
     if mesh.name == "torus":
         params = _defaults(geometry.torus) | dict(mesh.params)
         return Shape("torus", major_radius=float(params["major_radius"]), minor_radius=float(params["minor_radius"]))

@@ -84,6 +84,7 @@ def run(
             for c in configs:
                 images[c] = lighting.render(lit, size, path=c[0], epsilon=c[1] or 0.0)
                 timing = lighting.last_timing
+                assert timing is not None, "render() sets last_timing"
                 times[c].append((timing.gpu_ms, timing.wall_ms))
                 if c[0] == "tiled":
                     counts_ = lighting.tile_counts()
@@ -209,7 +210,7 @@ def report(rows: Sequence[Row], size, rounds: int) -> str:
         format_table(rows),
         "",
     ]
-    for eps in sorted({r.epsilon for r in rows if r.path == "tiled"}):
+    for eps in sorted({r.epsilon for r in rows if r.path == "tiled" and r.epsilon is not None}):
         c = crossover(rows, eps)
         text.append(
             f"tiled (eps {eps * 255:g}/255) faster than deferred from {c} lights"

@@ -50,15 +50,24 @@ import numpy as np
 from ... import __version__, atomic
 from ...scene.library import CAMERA_OFFSET, GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, rotate
 from ...scene.meshes import resolve_mesh
-from ...scene.model import BuiltinMesh, Camera, Frequency, Lighting, ReflectionModel, Scene, SceneObject
+from ...scene.model import (
+    FREQUENCIES,
+    REFLECTION_MODELS,
+    BuiltinMesh,
+    Camera,
+    Frequency,
+    Lighting,
+    ReflectionModel,
+    Scene,
+    SceneObject,
+)
 from ...shaders.variants import APPROXIMATIONS
 from ...verify import metrics as compare
 from ...verify import truth
 
 SCENES = ("sphere", "torus", "teapot")
-FREQUENCIES = ("per_vertex", "per_pixel")
 LIGHT_SETS = ("directional", "point", "spot", "all")
-MODELS = ("lambert", "phong", "blinn_phong", "toon")
+MODELS = REFLECTION_MODELS  # the benchmark measures every reflection model at both FREQUENCIES
 RESOLUTIONS = (256, 512, 1024, 2048)
 SAMPLE_COUNTS = (1, 4)
 VARIANTS = ("specialised", "all_features")
@@ -193,7 +202,7 @@ def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[t
 
 
 def _camera(eye: tuple[float, float, float], target=(0.0, 0.0, 0.0)) -> Camera:
-    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET))  # noqa: E731
+    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET, strict=True))  # noqa: E731
     return Camera(eye=shift(eye), target=shift(target))
 
 
@@ -281,7 +290,8 @@ def time_frames(
     result = None
     for _ in range(frames.warmup):
         result = draw()
-    gpu, wall = [], []
+    gpu: list[float] = []
+    wall: list[float] = []
     start = time.perf_counter()
     while len(wall) < frames.max_frames and (
         len(wall) < frames.min_frames or time.perf_counter() - start < frames.min_seconds
@@ -550,7 +560,7 @@ def side_by_side(
 
 
 def machine(renderer) -> dict[str, Any]:
-    versions = {}
+    versions: dict[str, str | None] = {}
     for name in PACKAGES:
         try:
             versions[name] = metadata.version(name)
@@ -637,7 +647,8 @@ def findings(rows: Sequence[dict[str, Any]], quick: bool = False) -> dict[str, A
         return key(ra) / key(rb)
 
     out: dict[str, Any] = {"crossover": [c for c in (crossover(rows, s, quick) for s in SCENES) if c]}
-    factors = {}
+    # per frequency, the cost factors of its axes; then one factor between the frequencies
+    factors: dict[str, dict[str, float | None] | float | None] = {}
     for f in FREQUENCIES:
         b = replace(base, frequency=f)
         factors[f] = {

@@ -163,7 +163,6 @@ _EXPONENTS = (0.0, 4.0, 16.0, 64.0)
 _SHININESS = (2.0, 8.0, 32.0, 64.0, 128.0)
 _ANGLES = (0.0, 30.0, 60.0, 75.0, 90.0)
 _ATTENUATIONS = ((1.0, 0.0, 0.0), (1.0, 0.5, 0.0), (1.0, 0.0, 0.5), (1.0, 0.5, 1.0))
-_NO_AMBIENT = dict(ambient=(0.0, 0.0, 0.0))
 
 FIGURES: tuple[Figure, ...] = (
     Figure(
@@ -176,7 +175,7 @@ FIGURES: tuple[Figure, ...] = (
         (
             Panel("ambient-diffuse", "ambient + diffuse", "components", material(specular=(0.0, 0.0, 0.0))),
             Panel("ambient-specular", "ambient + specular", "components", material(diffuse=(0.0, 0.0, 0.0))),
-            Panel("diffuse-specular", "diffuse + specular", "components", material(**_NO_AMBIENT)),
+            Panel("diffuse-specular", "diffuse + specular", "components", material(ambient=(0.0, 0.0, 0.0))),
             Panel("all", "ambient + diffuse + specular", "components"),
         ),
     ),
@@ -394,8 +393,8 @@ def function_source(name: str, language: str) -> tuple[str, str] | None:
 
 
 _NO_GLSL = {
-    "vertex_pass": "No GLSL counterpart: this compute pass (wgpu_lighting/backends/wgpu/gpu_normals.py) averages normals on the GPU "
-    "for wgpu only. Both backends draw these images with the same averaged normals from "
+    "vertex_pass": "No GLSL counterpart: this compute pass (wgpu_lighting/backends/wgpu/gpu_normals.py) "
+    "averages normals on the GPU for wgpu only. Both backends draw these images with the same averaged normals from "
     "geometry.vertex_normals on the CPU, which follows the same rules.",
 }
 
@@ -483,9 +482,10 @@ def render_panel(
     if out_dir is not None:
         folder = Path("images") / fig.id
         for name in BACKENDS:
-            if runs.get(name) is not None and runs[name].image is not None:
+            run = runs.get(name)
+            if run is not None and run.image is not None:
                 images[name] = (folder / f"{panel.slug}-{name}.png").as_posix()
-                metrics.write_png(out_dir / images[name], runs[name].image)
+                metrics.write_png(out_dir / images[name], run.image)
         a, b = (runs.get(n) for n in BACKENDS)
         if a is not None and b is not None and a.image is not None and b.image is not None:
             heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
@@ -536,7 +536,7 @@ def run_gallery(
     start = time.perf_counter()
     renderers = _renderers()
     bar = _progress(sum(len(f.panels) for f in chosen), progress)
-    entries = []
+    entries: list[dict[str, Any]] = []
     try:
         for fig in chosen:
             panels = []
@@ -636,7 +636,8 @@ def write_readme_images(folder: str | os.PathLike, size: int = 192) -> tuple[lis
     composite is written even when its panel fails, so the failure can be seen)."""
     out = Path(folder)
     renderers = _renderers()
-    written, failures = [], []
+    written: list[Path] = []
+    failures: list[str] = []
 
     def panel_report(figure_id: str, slug: str):
         fig = figure(figure_id)

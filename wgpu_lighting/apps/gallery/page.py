@@ -62,18 +62,21 @@ table.panels tbody th { text-align: right; font-weight: 600; font-size: 12px; co
 table.panels img { width: 200px; height: 200px; display: block; image-rendering: auto; border-radius: 3px; }
 table.panels img.diff { image-rendering: pixelated; outline: 1px solid var(--line); }
 table.metrics { border-collapse: collapse; font-size: 11px; line-height: 1.3; margin: 0 auto; width: 200px; }
-table.metrics th, table.metrics td { padding: 0 2px; text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+table.metrics th, table.metrics td { padding: 0 2px; text-align: right; font-variant-numeric: tabular-nums;
+                                     white-space: nowrap; }
 table.metrics th { color: var(--muted); font-weight: 500; }
 table.metrics tr:first-child th { text-align: right; font-weight: 600; }
 td.result { font-weight: 700; font-size: 13px; }
 td.result.pass { color: var(--pass); } td.result.fail { color: var(--fail); }
-ul.failures { color: var(--fail); font-size: 12px; text-align: left; max-width: 200px; padding-left: 16px; margin: 4px 0; }
+ul.failures { color: var(--fail); font-size: 12px; text-align: left; max-width: 200px; padding-left: 16px;
+              margin: 4px 0; }
 .code-pair { display: grid; grid-template-columns: 1fr 1fr; gap: 12px; margin-top: 12px; }
 .code-pair figure { margin: 0; min-width: 0; }
 .code-pair figcaption { font-size: 12px; color: var(--muted); margin-bottom: 3px; }
 .code-pair figcaption b { color: var(--ink); }
 pre { margin: 0; background: var(--code); border: 1px solid var(--line); border-radius: 4px; padding: 8px 10px;
-      font: 12px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; white-space: pre-wrap; overflow-wrap: anywhere; }
+      font: 12px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; white-space: pre-wrap;
+      overflow-wrap: anywhere; }
 p.note { font-size: 12px; color: var(--muted); background: var(--code); border: 1px dashed var(--line);
          border-radius: 4px; padding: 8px 10px; margin: 0; }
 footer { color: var(--muted); font-size: 12px; }
@@ -126,14 +129,16 @@ def _metrics_table(panel: dict[str, Any]) -> str:
     """Rows are metrics, columns the comparisons: narrow enough to sit under a 200-pixel image."""
     comparisons = list(panel["metrics"])
     head = "".join(
-        f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
+        f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" '
+        f'data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
         f"{escape(SHORT_COMPARISON_LABELS.get(k, k))}{'' if panel['metrics'][k].get('passed') else ' ✗'}</th>"
         for k in comparisons
     )
     rows = [f'<table class="metrics"><tr><th></th>{head}</tr>']
     for m, (label, meaning) in METRIC_LABELS.items():
         cells = "".join(
-            f'<td data-comparison="{escape(k, quote=True)}" data-metric="{m}" data-value="{data_value(panel["metrics"][k].get(m))}">'
+            f'<td data-comparison="{escape(k, quote=True)}" data-metric="{m}" '
+            f'data-value="{data_value(panel["metrics"][k].get(m))}">'
             f"{format_metric(m, panel['metrics'][k].get(m))}</td>"
             for k in comparisons
         )
@@ -221,7 +226,8 @@ def render_html(report: dict[str, Any]) -> str:
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f'<title>{escape(report["title"])}</title><style>{CSS}</style></head>\n<body data-status="{_status(report["passed"])}">'
+        f"<title>{escape(report['title'])}</title><style>{CSS}</style></head>\n"
+        f'<body data-status="{_status(report["passed"])}">'
         f"<header><h1>{escape(report['title'])} {_badge(report['passed'])}</h1>"
         "<p>PV112 lecture 5, <i>Lighting and materials</i>: each figure rendered by WebGPU (wgpu on Vulkan) and by "
         "OpenGL (moderngl), the two images compared pixel by pixel, and each compared with a float64 evaluation of "

@@ -127,12 +127,13 @@ def preparse_ffi_types(types=FFI_TYPES) -> int:
         with ffi._lock:
             # What cffi's parse_type does for one string (cparser.parse_type_and_quals and
             # api._typeof_locked), for all of them as the parameters of one declaration.
-            ast = ffi._parser._parse("void __dummy(\n%s\n);" % ",\n".join(missing))[0]
+            declared_params = ",\n".join(missing)
+            ast = ffi._parser._parse(f"void __dummy(\n{declared_params}\n);")[0]
             params = ast.ext[-1].type.args.params
             if len(params) != len(missing):
                 return 0
             parsed = {}
-            for cdecl, param in zip(missing, params):
+            for cdecl, param in zip(missing, params, strict=True):
                 ctype, _quals = ffi._parser._get_type_and_quals(param.type)
                 raw_function = ctype.is_raw_function
                 if raw_function:

@@ -98,7 +98,7 @@ def colour_bound(light: ViewLight, bound: np.ndarray) -> float:
     return float(terms.sum(axis=0).max())
 
 
-def light_reach(k: Sequence[float], colour: float, epsilon: float) -> float:
+def light_reach(k: Sequence[float] | np.ndarray, colour: float, epsilon: float) -> float:
     """The distance beyond which a light of colour bound C = ``colour`` adds at most
     ``epsilon``: the root of k0 + k1 d + k2 d^2 = C / epsilon (inf when unbounded, 0 when the
     light never adds more than epsilon)."""

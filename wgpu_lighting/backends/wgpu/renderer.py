@@ -15,7 +15,8 @@ shader modules and pipelines (keyed by :class:`~wgpu_lighting.shaders.variants.S
 format, sample count and cull mode: see :meth:`Renderer._cull_mode`), the uniform buffers,
 the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
 same meshes re-uploads nothing), render targets and the readback buffer (keyed by size,
-formats and sample count). A steady frame creates only its command encoder; uniforms are re-written only when their bytes change.
+formats and sample count). A steady frame creates only its command encoder; uniforms are
+re-written only when their bytes change.
 
 Images come back as numpy arrays, top row first (WebGPU's framebuffer origin, SPEC.md
 section 6): :meth:`Renderer.render` gives HxWx4 uint8 (rgba8unorm, linear, no sRGB);
@@ -485,7 +486,7 @@ class Renderer:
         if cached is not None and cached[0] is scene and cached[1] == marker:
             return cached[2]
         modes = set()
-        for obj, gpu_mesh in zip(scene.objects, meshes):
+        for obj, gpu_mesh in zip(scene.objects, meshes, strict=True):
             mode = "none"
             if self.cull_hidden_faces and gpu_mesh.solid:
                 view_from_local, _, mirrored = object_matrices(scene, obj)
@@ -605,7 +606,7 @@ class Renderer:
             render_pass.draw_indexed(gpu_mesh.index_count)
         render_pass.end()
         width, height = size
-        copies = list(zip(targets.resolved, formats, targets.offsets))
+        copies = list(zip(targets.resolved, formats, targets.offsets, strict=True))
         if then is not None:
             end = {"query_set": self._timestamps, "end_of_pass_write_index": 1} if self._timestamps else None
             copies = then(encoder, targets, end)
