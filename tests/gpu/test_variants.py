@@ -16,22 +16,26 @@ from wgpu_lighting.shaders.variants import COMBINATIONS, ShaderKey, all_keys, it
 from wgpu_lighting.shading import layout
 
 VARIANT_COUNT = 180
-"""4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses (toon collapses the kinds: 100
-colour variants), 50 per-vertex readback variants, 3 all-features and the G-buffer; and 14
-compute variants over the G-buffer (wgpu_lighting/backends/wgpu/light_paths.py): deferred for 4 models x 2
-sidednesses, tiled for the 3 lit models x 2 (toon has no light list to tile). Their light
-kinds are data in a storage list, so they do not multiply by the kind sets; tested in
-tests/gpu/test_deferred.py and tests/gpu/test_tiled.py. Plus 12 forward_list variants (168 -> 180): the
-forward render pass reading the same storage list, for the 3 lit models x 2 frequencies x 2
-sidednesses (toon lights with one light). 174 -> 180 added the 6 per_vertex ones (Gouraud: the
-vertex stage reads the list, which light_list.wgsl now binds read-only; the read_write tile
-lists moved to tile_list.wgsl, compute variants only); tested in tests/gpu/test_forward_list.py.
-Change it only together with a test of the new variants."""
+"""The rows of variants.COMBINATIONS, counted:
+
+- colour, lights from the uniform: 4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses,
+  toon collapsing the kinds: 100; plus the all-features variant for each frequency: 2;
+- vertices (the per-vertex stage read back by a compute pass): 50, and its all-features one: 1;
+- the G-buffer: 1;
+- deferred over the G-buffer: 4 models x 2 sidednesses: 8 (the lit ones read the storage list,
+  whose kinds are data, so they do not multiply by the kind sets; toon reads its one light from
+  the uniform);
+- tiled: the 3 lit models x 2 sidednesses: 6 (toon has no light list to tile);
+- forward_list (the colour pass reading the storage list): 3 lit models x 2 frequencies x 2
+  sidednesses: 12.
+
+Change it only together with a test of the new variants (tests/gpu/test_deferred.py,
+tests/gpu/test_tiled.py, tests/gpu/test_forward_list.py test the list rows)."""
 
 APPROXIMATION_VARIANTS = 224
 """The benchmark's shader approximations (variants.APPROXIMATIONS), lit colour variants only:
 schlick_specular and f16 for phong and blinn_phong (2 x 32 each), inverse_sqrt for the 3 lit
-models (96). Tested in tests/gpu/test_approximations.py; they are why compile_all builds 392."""
+models (96). Tested in tests/gpu/test_approximations.py."""
 
 
 def test_variant_space_is_pinned():

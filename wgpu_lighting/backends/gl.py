@@ -36,6 +36,7 @@ import numpy as np
 
 from ..errors import BackendUnavailable, RenderError, image_size
 from ..geometry.mesh import Mesh
+from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene, SceneObject
 from ..shaders import shader_text, shown_path
 from ..shaders.variants import ShaderKey, dispatch_glsl
@@ -220,8 +221,6 @@ class GLRenderer:
         cache_key = _mesh_cache_key(obj, base_dir)
         entry = self._meshes.get(cache_key)
         if entry is None:
-            from ..scene.meshes import resolve_mesh
-
             mesh = resolve_mesh(obj, base_dir)
             normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
             interleaved = np.ascontiguousarray(np.hstack([mesh.positions, normals]).astype(np.float32))

@@ -64,6 +64,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import SceneError
+from ..scene.meshes import resolve_mesh
 from ..scene.model import Light, Lighting, Material, Scene, SceneObject
 from .transforms import ViewLight, object_matrices, view_from_world, view_light, view_lights
 
@@ -485,8 +486,6 @@ class _PixelTriangles(NamedTuple):
 def _pixel_triangles(
     scene: Scene, obj: SceneObject, p_pixels: np.ndarray, triangles: np.ndarray, base_dir: str | os.PathLike | None
 ) -> _PixelTriangles:
-    from ..scene.meshes import resolve_mesh  # mesh files and built-in meshes: only per vertex needs them
-
     mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
     view_from_local, normal_matrix, _ = object_matrices(scene, obj)
     p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]

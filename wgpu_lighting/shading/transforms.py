@@ -20,6 +20,7 @@ from typing import Literal
 
 import numpy as np
 
+from .. import geometry
 from ..scene.model import Camera, DirectionalLight, Light, PointLight, Scene, SceneObject, SpotLight
 
 DepthRange = Literal["zero_to_one", "negative_one_to_one"]
@@ -123,8 +124,6 @@ def view_light(light: Light, view_from_world_: np.ndarray) -> ViewLight:
 def object_matrices(scene: Scene, obj: SceneObject) -> tuple[np.ndarray, np.ndarray, bool]:
     """view_from_local (float64 product), its 3x3 normal matrix and whether it mirrors: what the
     renderers upload per object and what the reference lights vertices with."""
-    from .. import geometry  # geometry imports heavy mesh code; only these matrices need it
-
     view_from_local = view_from_world(scene.camera) @ model_matrix(obj)
     normal = np.asarray(geometry.normal_matrix(view_from_local), dtype=np.float64)[:3, :3]
     return view_from_local, normal, bool(geometry.is_mirrored(view_from_local))

@@ -36,8 +36,11 @@ from typing import Any
 import numpy as np
 
 from .. import geometry
-from ..errors import LightingError, SceneError
+from ..backends import get_renderer
+from ..errors import BackendUnavailable, LightingError, SceneError
 from ..geometry.mesh import Mesh
+from ..scene.files import loads_scene
+from ..scene.library import BACKGROUND, GOLD, KEY_LIGHT, compose, get_scene, offset_camera, rotate
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Lighting, NormalSource, PointLight, Scene, SceneObject, SpotLight
 from ..shading import reference
@@ -95,8 +98,6 @@ class HardCase:
     validate: Callable[[], tuple[str, str]] | None = None  # -> (expected path, raised message)
 
     def make_scene(self) -> Scene:
-        from ..scene.library import get_scene
-
         if self.build is not None:
             return self.build()
         assert self.scene is not None, f"{self.name}: a case names a scene or builds one"
@@ -460,8 +461,6 @@ def degenerate_mesh() -> Mesh:
 
 
 def _scene_with(mesh: Mesh, normals: NormalSource, **kwargs) -> Scene:
-    from ..scene.library import BACKGROUND, GOLD, KEY_LIGHT, compose, offset_camera, rotate
-
     model = compose(rotate((1.0, 0.0, 0.0), -30.0), rotate((0.0, 1.0, 0.0), 15.0))
     return Scene(
         objects=(SceneObject(mesh, model=model, material=GOLD, normals=normals, name=mesh.name),),
@@ -535,8 +534,6 @@ def _expect_error(path: str, action: Callable[[], Any]) -> Callable[[], tuple[st
 
 
 def _toml(body: str) -> Callable[[], Any]:
-    from ..scene.files import loads_scene
-
     return lambda: loads_scene(body)
 
 
@@ -957,9 +954,6 @@ def run_all(
     cases: Sequence[str] | None = None,
 ) -> Report:
     """Every case (or the named ones) on every backend; ``renderers`` overrides the shared ones."""
-    from ..backends import get_renderer
-    from ..errors import BackendUnavailable
-
     chosen = [get_case(n) for n in cases] if cases else list(CASES)
     live: dict[str, Any] = {}
     unavailable: dict[str, str] = {}

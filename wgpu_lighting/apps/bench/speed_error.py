@@ -48,13 +48,13 @@ from typing import Any
 import numpy as np
 
 from ... import __version__, atomic
-from ...scene.library import CAMERA_OFFSET, GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, rotate
+from ...errors import LightingError
+from ...scene.library import GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, offset_camera, rotate
 from ...scene.meshes import resolve_mesh
 from ...scene.model import (
     FREQUENCIES,
     REFLECTION_MODELS,
     BuiltinMesh,
-    Camera,
     Frequency,
     Lighting,
     ReflectionModel,
@@ -62,8 +62,7 @@ from ...scene.model import (
     SceneObject,
 )
 from ...shaders.variants import APPROXIMATIONS
-from ...verify import metrics as compare
-from ...verify import truth
+from ...verify import metrics, truth
 
 SCENES = ("sphere", "torus", "teapot")
 LIGHT_SETS = ("directional", "point", "spot", "all")
@@ -201,11 +200,6 @@ def plan(quick: bool = False, approximation_names: Sequence[str] = ()) -> list[t
 # --- the scenes ---------------------------------------------------------------------------------
 
 
-def _camera(eye: tuple[float, float, float], target=(0.0, 0.0, 0.0)) -> Camera:
-    shift = lambda p: tuple(round(a + b, 10) for a, b in zip(p, CAMERA_OFFSET, strict=True))  # noqa: E731
-    return Camera(eye=shift(eye), target=shift(target))
-
-
 def _light_sets(point_light) -> dict[str, tuple]:
     """Each light set of the sweep, built from the registry's scenes (lights are world space)."""
     spot = get_scene("light_spot").lights[0]
@@ -228,7 +222,7 @@ def _base_scene(name: str) -> tuple[Scene, Callable[[int], BuiltinMesh], Any]:
         scene = Scene(
             objects=(SceneObject(BuiltinMesh.of("torus"), model=model, material=GOLD, name="torus"),),
             lights=(point,),
-            camera=_camera((0.1, 0.3, 4.6)),
+            camera=offset_camera((0.1, 0.3, 4.6)),
             background=get_scene("default").background,
             name="bench_torus",
         )
@@ -323,11 +317,11 @@ def error_against(reference: truth.Truth, image: np.ndarray, background: Sequenc
     difference there. Silhouettes are judged apart: ``coverage_mismatch`` is the share of the
     pixels either image covers that only one covers, and ``rmse_all_255`` the RMSE over all
     of them, images as they are (what anti-aliasing and a truer outline improve)."""
-    rendered = compare.as_float(image)[..., :3]
-    covered = compare.coverage_from_background(image, background)
+    rendered = metrics.as_float(image)[..., :3]
+    covered = metrics.coverage_from_background(image, background)
     both = reference.covered & covered
     target = np.where(both[..., None], reference.image[..., :3], rendered)
-    result = compare.compare(target, rendered, mask_a=both, mask_b=both)
+    result = metrics.compare(target, rendered, mask_a=both, mask_b=both)
     either = reference.covered | covered
     footprint = (reference.image[..., :3] - rendered)[either]
     only_truth = int((reference.covered & ~covered).sum())
@@ -507,8 +501,6 @@ def side_by_side(
     """The same scene through wgpu (this renderer) and moderngl: steady frame times measured
     alternately in this process, and start-up times (renderer creation to the first image,
     after imports) in alternating fresh subprocesses; medians and ratios wgpu / moderngl."""
-    from ...errors import LightingError
-
     scene = bench_scene(point)
     size = (point.resolution, point.resolution)
     out: dict[str, Any] = {
@@ -529,7 +521,7 @@ def side_by_side(
         out["moderngl_adapter"] = gl.description
         wgpu_image = renderer.render(scene, size)
         gl_image = gl.render(scene, size)
-        out["images_agree"] = compare.compare(wgpu_image, gl_image, background=scene.background, flip=False).summary()
+        out["images_agree"] = metrics.compare(wgpu_image, gl_image, background=scene.background, flip=False).summary()
         times: dict[str, list[float]] = {"wgpu": [], "moderngl": []}
         for _ in range(frames):
             for name, backend in (("wgpu", renderer), ("moderngl", gl)):

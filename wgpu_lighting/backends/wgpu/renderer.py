@@ -48,8 +48,9 @@ import wgpu
 from ...errors import RenderError, image_size
 from ...geometry.mesh import Mesh
 from ...geometry.topology import closed_outward
+from ...scene.meshes import resolve_mesh
 from ...scene.model import Scene, SceneObject
-from ...shaders.variants import ShaderKey
+from ...shaders.variants import ShaderKey, all_keys
 from ...shading import layout
 from ...shading.transforms import object_matrices
 from . import readback
@@ -368,8 +369,6 @@ class Renderer:
         if entry is not None:
             self._meshes.move_to_end(cache_key)
             return entry
-        from ...scene.meshes import resolve_mesh
-
         mesh = resolve_mesh(obj, base_dir, averaged_normals=self.averaged_normals if self.gpu_normals else None)
         for other in self._meshes.values():  # the same resolved Mesh under another source
             if other.mesh is mesh:
@@ -763,8 +762,6 @@ class Renderer:
         variants.all_keys() this renderer draws alone, the Lights uniform's and the G-buffer's);
         returns how many. The light-list variants need a LightPaths on this renderer:
         ``LightPaths.compile_all`` builds every variant, these and its own."""
-        from ...shaders.variants import all_keys
-
         if keys is None:
             keys = [key for key in all_keys() if key.lights != "list" and key.pass_name not in LIGHT_PATH_PASSES]
         for key in keys:
