@@ -12,19 +12,41 @@ from typing import Any
 
 from .errors import SceneError
 
+LONGEST_SHOWN_INTEGER = 24
+"""Digits of an integer an error message shows whole; a longer one is shown by its first and
+last digits and its length, so that a 400-digit value still makes a one-line message."""
+
 
 def format_number(value: Any) -> str:
-    """A number as an error message shows it: whole floats without ``.0``."""
+    """A number as an error message shows it: whole floats without ``.0``, huge integers
+    shortened."""
     if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
         return str(int(value))
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**LONGEST_SHOWN_INTEGER:
+        return _long_integer(value)
     return repr(value) if isinstance(value, str) else str(value)
+
+
+def _long_integer(value: int) -> str:
+    """``123456...789012 (an integer of 401 digits)``, without str(value), which Python refuses
+    beyond 4300 digits."""
+    magnitude = abs(value)
+    digits = int(math.log10(magnitude)) + 1
+    digits += (magnitude >= 10**digits) - (magnitude < 10 ** (digits - 1))  # log10 rounds near powers of 10
+    head, tail = magnitude // 10 ** (digits - 6), magnitude % 10**6
+    return f"{'-' if value < 0 else ''}{head}...{tail:06d} (an integer of {digits} digits)"
 
 
 def real(field: str, value: Any) -> float:
     """A finite real number."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
         raise SceneError(field, f"{value!r} is not a number")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer (or a Fraction) beyond the largest float, about 1.8e308
+        raise SceneError(field, f"{format_number(value)} is too large (values must be finite)") from None
+    except (TypeError, ValueError):  # has __float__ but refuses, as a numpy array of several values does
+        raise SceneError(field, f"{value!r} is not a number") from None
     if math.isnan(x):
         raise SceneError(field, "NaN is not allowed")
     if math.isinf(x):

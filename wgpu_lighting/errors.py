@@ -36,6 +36,12 @@ class BackendUnavailable(LightingError, RuntimeError):
     """A rendering backend cannot start here; the message says what to install."""
 
 
+class MissingDependency(LightingError, RuntimeError):
+    """A Python module this package relies on (directly, or a library's optional one) is not
+    installed: a fault of the installation, not of the user's input; the message names the
+    module and the pip install."""
+
+
 class RenderError(LightingError, RuntimeError):
     """A backend failed while rendering (device lost, size beyond the adapter's limits, ...)."""
 

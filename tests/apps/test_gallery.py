@@ -308,3 +308,46 @@ def test_readme_images(tmp_path):
     )
     for path in written:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- The folder is always one run's output (issue 12, item 10) ----------------------------------
+
+
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_a_new_gallery_replaces_the_old_one_whole(tmp_path):
+    out = tmp_path / "gallery"
+    (out / "images" / "retired_figure").mkdir(parents=True)
+    (out / "images" / "retired_figure" / "a-wgpu.png").write_bytes(b"old")
+    (out / "index.html").write_text("old")
+    assert cli.main(["gallery", "--out", str(out), "--size", "48", "--figure", "two_sided", "--no-progress"]) == 0
+    assert not (out / "images" / "retired_figure").exists() and "two_sided" in (out / "index.html").read_text()
+    assert [p.name for p in tmp_path.iterdir()] == ["gallery"]
+
+
+def test_an_interrupted_gallery_leaves_the_old_one_as_it_was(tmp_path, monkeypatch):
+    out = tmp_path / "gallery"
+    assert cli.main(["gallery", "--out", str(out), "--size", "48", "--figure", "two_sided", "--no-progress"]) == 0
+    before = _snapshot(out)
+    real_render_panel = gallery.render_panel
+    calls = []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:  # the first panel's PNGs are written, then the user presses Ctrl-C
+            raise KeyboardInterrupt
+        return real_render_panel(*args, **kwargs)
+
+    monkeypatch.setattr(gallery, "render_panel", interrupted)
+    assert cli.main(["gallery", "--out", str(out), "--size", "64", "--figure", "two_sided", "--no-progress"]) == 130
+    assert len(calls) == 2 and _snapshot(out) == before
+    assert [p.name for p in tmp_path.iterdir()] == ["gallery"]
+
+
+def test_a_folder_holding_other_files_is_refused_not_emptied(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided"]) == 2
+    assert "holds 'notes.txt', which a gallery does not write" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]

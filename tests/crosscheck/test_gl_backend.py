@@ -419,3 +419,35 @@ def test_missing_moderngl_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "moderngl", None)
     with pytest.raises(BackendUnavailable, match="pip install moderngl"):
         gl_backend.GLRenderer()
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2**20
+
+
+def test_dropped_renderers_free_their_contexts():
+    # Each context held about 5 MB of driver memory until close(); 40 dropped ones grew RSS by
+    # about 200 MB. Now each is freed when the renderer is collected.
+    scene = get_scene("default")
+    for _ in range(3):
+        gl_backend.GLRenderer().render(scene, (32, 32))
+    start = _rss_mb()
+    for _ in range(40):
+        gl_backend.GLRenderer().render(scene, (32, 32))  # never closed
+    assert _rss_mb() - start < 40, "measured: 3 MB after the fix, 195 MB before"
+
+
+def test_with_closes_the_gl_renderer():
+    import weakref
+
+    with gl_backend.GLRenderer() as renderer:
+        renderer.render(get_scene("default"), (16, 16))
+    assert renderer.ctx is None
+    with pytest.raises(RenderError, match="closed"):
+        renderer.render(get_scene("default"), (16, 16))
+    renderer.close()  # twice is fine
+    dropped = gl_backend.GLRenderer()
+    release, ref = dropped._release, weakref.ref(dropped)
+    del dropped
+    assert ref() is None and not release.alive, "collected renderers free their context"

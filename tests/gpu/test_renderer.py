@@ -186,3 +186,58 @@ def test_a_thousand_renders_do_not_grow_memory(renderer):
     for _ in range(1000):
         renderer.render(scene, (64, 64))
     assert _rss_bytes() - start < 50 * 2**20
+
+
+# --- a bad scene, closing, sharing (issue 12, items 3, 11 and 12) -----------------------------
+
+
+def _with_mesh_file(path) -> Scene:
+    from wgpu_lighting.scene.model import MeshFile
+
+    base = scenes.get_scene("default")
+    return replace(base, objects=(replace(base.objects[0], mesh=MeshFile(str(path))),))
+
+
+def test_a_bad_mesh_raises_scene_error_and_the_renderer_goes_on(tmp_path):
+    # SceneError comes from wgpu_lighting, whose name starts with "wgpu": it is not a GPU failure.
+    from wgpu_lighting.errors import SceneError
+
+    nan_obj = tmp_path / "nan.obj"
+    nan_obj.write_text("v 0 0 0\nv nan 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
+    missing, nan = _with_mesh_file(tmp_path / "missing.obj"), _with_mesh_file(nan_obj)
+    good = scenes.get_scene("default")
+    with Renderer() as fresh:
+        expected = fresh.render(good, (32, 32))
+        calls = [
+            lambda scene: fresh.render(scene, (32, 32)),
+            lambda scene: fresh.render_float(scene, (32, 32)),
+            lambda scene: fresh.render_gbuffer(scene, (32, 32)),
+            lambda scene: fresh.vertex_values(scene),
+        ]
+        for call in calls:
+            with pytest.raises(SceneError, match="missing.obj' does not exist"):
+                call(missing)
+            assert np.array_equal(fresh.render(good, (32, 32)), expected)
+        with pytest.raises(SceneError, match="nan.obj': vertex 2 is NaN"):
+            fresh.render(nan, (32, 32))
+        assert np.array_equal(fresh.render(good, (32, 32)), expected)
+
+
+def test_with_closes_the_renderer():
+    with Renderer() as fresh:
+        fresh.render(scenes.get_scene("default"), (16, 16))
+    with pytest.raises(RenderError, match="closed"):
+        fresh.render(scenes.get_scene("default"), (16, 16))
+    fresh.close()  # twice is fine
+
+
+def test_an_rgba16float_gbuffer_where_rgba32float_cannot_be_rendered(renderer):
+    scene = scenes.get_scene("multi_object")
+    full = renderer.render_gbuffer(scene, SIZE)
+    half = renderer.render_gbuffer(scene, SIZE, format="rgba16float")
+    assert np.array_equal(full.covered, half.covered) and np.array_equal(full.object_index, half.object_index)
+    assert np.array_equal(full.facing, half.facing)
+    assert np.abs(full.position - half.position)[full.covered].max() < 1e-2
+    assert renderer.can_render("rgba32float") and renderer.can_render("rgba16float")
+    with pytest.raises(RenderError, match="format"):
+        renderer.render_gbuffer(scene, SIZE, format="rgba8unorm")

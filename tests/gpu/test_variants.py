@@ -196,9 +196,11 @@ def test_light_values_and_counts_do_not_recompile(renderer):
         image = renderer.render(replace(base, lights=lights), (64, 64))
         assert image.any()
     assert (renderer.stats.pipelines, renderer.stats.shader_modules) == before
-    # a new light kind is a new variant
+    # a new light kind is a new variant: one shader module, and its pipelines for the cull
+    # modes the scene's objects use (the culled sphere and the unculled floor: as many as before)
     renderer.render(replace(base, lights=(PointLight(), SpotLight())), (64, 64))
-    assert renderer.stats.pipelines == before[0] + 1
+    assert renderer.stats.shader_modules == before[1] + 1
+    assert renderer.stats.pipelines == 2 * before[0]
 
 
 @pytest.mark.parametrize("name", ["lights_all_kinds", "two_sided", "sphere_toon_per_vertex", "sphere_phong_per_vertex"])

@@ -142,6 +142,41 @@ def test_shininess_zero_and_huge_are_accepted():
     assert Material(shininess=10000).shininess == 10000.0
 
 
+@pytest.mark.parametrize(
+    "value, text",
+    [
+        (10**400, "100000...000000 (an integer of 401 digits)"),
+        (-(10**5000) - 7, "-100000...000007 (an integer of 5001 digits)"),
+    ],
+    ids=["401 digits", "5001 digits"],  # str() refuses integers of more than 4300 digits
+)
+def test_an_integer_beyond_the_largest_float_is_refused_by_name(value, text):
+    with rejects(f"shininess: {text} is too large (values must be finite)"):
+        Material(shininess=value)
+
+
+def test_a_400_digit_integer_in_a_file_is_refused_by_its_path():
+    with rejects(
+        "objects[0].material.shininess: 999999...999999 (an integer of 400 digits) is too large (values must be finite)"
+    ):
+        loads_scene(OBJECT_TOML + "[objects.material]\nshininess = " + "9" * 400 + "\n")
+
+
+def test_an_integer_too_long_for_python_to_read_is_a_toml_error():
+    with rejects("invalid TOML: Exceeds the limit (4300 digits) for integer string conversion: value has 5000 digits"):
+        loads_scene("background = " + "9" * 5000 + "\n")
+
+
+def test_arrays_nested_too_deeply_are_a_toml_error():
+    with rejects("invalid TOML: arrays or inline tables nested too deeply to read"):
+        loads_scene("background = " + "[" * 2000 + "]" * 2000 + "\n")
+
+
+def test_a_value_that_refuses_float_is_not_a_number():
+    with rejects("shininess: array([1., 2.]) is not a number"):
+        Material(shininess=np.array([1.0, 2.0]))
+
+
 @pytest.mark.parametrize("alpha, text", [(1.5, "1.5"), (-0.1, "-0.1")])
 def test_alpha_out_of_range(alpha, text):
     with rejects(f"alpha: {text} is not in [0, 1]"):
@@ -377,7 +412,7 @@ def test_mesh_normals_must_match_positions():
         ),
         (
             OBJECT_TOML + "colour = 3\n",
-            "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name",
+            "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name, cull",
         ),
         (
             OBJECT_TOML + "[objects.material]\nshinyness = 3\n",

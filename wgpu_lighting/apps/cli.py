@@ -10,9 +10,12 @@ The scene, the shader variants and the backend names are imported here; the back
 verification and the apps (wgpu, moderngl, matplotlib) are imported by the command that runs
 them, so that ``wgpu-lighting scenes`` starts without a GPU and in a fraction of a second.
 
-Errors the package raises on purpose (:class:`~wgpu_lighting.errors.LightingError`) and file
-errors print ``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as argparse
-does for usage errors; no traceback.
+Errors the package raises on purpose (:class:`~wgpu_lighting.errors.LightingError`), file
+errors and any other ValueError (a bad value that got past the checks) print
+``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as argparse does for usage
+errors; no traceback. Output files are checked before any rendering (a name that cannot be
+written, an image extension we do not write), and the meshes of a scene are built before it is
+drawn, so that a mesh error names the object and the scene file whichever backend draws it.
 """
 
 from __future__ import annotations
@@ -26,9 +29,11 @@ from typing import Any
 
 from .. import __version__, atomic
 from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
+from ..checks import format_number
 from ..errors import LightingError, RenderError, SceneError
-from ..scene.files import dumps_scene, load_scene, save_scene
-from ..scene.library import SCENES, LightScene, get_scene, many_lights
+from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
+from ..scene.library import MAX_MANY_LIGHTS, SCENES, LightScene, get_scene, many_lights
+from ..scene.meshes import resolve_mesh
 from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
 from ..shaders.variants import ShaderKey
 
@@ -40,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args) or 0
-    except (LightingError, OSError) as error:
+    except (LightingError, OSError, ValueError) as error:
         if isinstance(error, BrokenPipeError):  # `wgpu-lighting scenes | head`: stop quietly
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             return 1
@@ -90,6 +95,25 @@ def scene_from_argument(text: str) -> Scene:
     if text.endswith(".toml") or os.path.exists(text):
         return load_scene(text)
     return get_scene(text)  # raises: unknown name, with the close matches
+
+
+def scene_to_draw(text: str) -> Scene:
+    """:func:`scene_from_argument` with every object's mesh built (built-in meshes are cached,
+    so the renderer reuses them; a mesh file is read once more), so that a mesh error reads
+    ``s.toml: objects[0].mesh.segments: ...`` like the scene file's other errors."""
+    scene = scene_from_argument(text)
+    base_dir = _scene_dir(text)
+    for i, obj in enumerate(scene.objects):
+        try:
+            resolve_mesh(obj, base_dir)
+        except SceneError as error:
+            located = error.under(f"objects[{i}]")
+            if base_dir is None:
+                raise located from None
+            # the file's keys: mesh = { builtin = "uv_sphere", segments = 2 } has no name or params
+            key = located.path.replace(".mesh.params.", ".mesh.", 1).replace(".mesh.name", ".mesh.builtin", 1)
+            raise SceneFileError(text, key, located.rule) from None
+    return scene
 
 
 def _scene_dir(text: str) -> str | None:
@@ -195,12 +219,20 @@ def _size(text: str) -> tuple[int, int]:
 def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "render",
-        help="render a scene to a PNG with the WebGPU renderer",
+        help="render a scene to an image (PNG, JPEG or WebP) with the WebGPU renderer",
         description="Render a scene with wgpu (lavapipe unless --adapter or WGPU_LIGHTING_ADAPTER says "
-        "otherwise) and write an RGBA PNG; the options override the scene's own.",
+        "otherwise) and write the image -o names; the options override the scene's own.",
     )
     add_scene_argument(parser)
-    parser.add_argument("-o", "--output", metavar="OUT.png", required=True, help="the PNG to write (atomically)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT.png",
+        required=True,
+        help="the image to write (atomically), in the format its extension names: .png (RGBA; also with no "
+        "extension), .jpg or .jpeg (JPEG has no alpha: the alpha channel is dropped and the colours written as "
+        "rendered), .webp (lossless, RGBA)",
+    )
     parser.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="image size (default 512x512)")
     parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
     parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
@@ -232,7 +264,7 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
         "(always the storage list), deferred (G-buffer + compute), tiled "
         "(deferred with per-tile light lists), auto (default: forward up to 8 lights, forward_list up to 31 "
         "(per_vertex: any count), then deferred, tiled from 64 lights; see docs/many-lights.md). "
-        "SCENE may be many_lights:COUNT[:SEED]",
+        f"SCENE may be many_lights:COUNT[:SEED], COUNT at most {MAX_MANY_LIGHTS}",
     )
     parser.add_argument(
         "--epsilon",
@@ -253,8 +285,12 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
 def run_render(args: argparse.Namespace) -> int:
     from ..backends.wgpu.light_paths import LightPaths, epsilon_for_budget
 
+    atomic.image_format(args.output)
+    for output in (args.output, args.float_output):
+        if output is not None:
+            atomic.check_target(output)
     lit = _many_lights_argument(args.scene)
-    scene = lit.scene if lit else scene_from_argument(args.scene)
+    scene = lit.scene if lit else scene_to_draw(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
     if changes:
         scene = scene.with_lighting(**changes)
@@ -295,7 +331,7 @@ def run_render(args: argparse.Namespace) -> int:
     image = draw()
     if args.backend in WGPU_BACKENDS and args.msaa == 1:
         how = f"{paths.last_path} path, {len(lights)} light{'' if len(lights) == 1 else 's'}, "
-    atomic.write_png(args.output, image)
+    atomic.write_image(args.output, image)
     last = timing()
     assert last is not None, "render() sets last_timing"
     print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {last.wall_ms:.1f} ms)")
@@ -306,14 +342,24 @@ def run_render(args: argparse.Namespace) -> int:
 
 
 def _many_lights_argument(text: str) -> Any:
-    """``many_lights:COUNT[:SEED]`` as a scene.library.LightScene, else None."""
+    """``many_lights:COUNT[:SEED]`` as a scene.library.LightScene, else None; COUNT at most
+    MAX_MANY_LIGHTS, refused before any light is made."""
     if not text.startswith("many_lights:"):
         return None
+    usage = f"{text!r} is not many_lights:COUNT[:SEED] with whole numbers, COUNT >= 1"
     try:
         numbers = [int(v) for v in text.split(":")[1:]]
+    except ValueError:
+        raise LightingError(usage) from None
+    if not numbers or numbers[0] < 1:
+        raise LightingError(usage)
+    if numbers[0] > MAX_MANY_LIGHTS:
+        count = format_number(numbers[0])
+        raise SceneError("many_lights:COUNT", f"{count} is more than MAX_MANY_LIGHTS ({MAX_MANY_LIGHTS})")
+    try:
         return many_lights(*numbers[:2])
-    except (TypeError, ValueError):
-        raise LightingError(f"{text!r} is not many_lights:COUNT[:SEED] with whole numbers, COUNT >= 1") from None
+    except ValueError:  # a negative seed
+        raise LightingError(usage) from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -380,7 +426,9 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..verify import crosscheck
 
     backends = _backends(args.backends)
-    scene = scene_from_argument(args.scene)
+    if args.json_output:
+        atomic.check_target(args.json_output)
+    scene = scene_to_draw(args.scene)
     base_dir = _scene_dir(args.scene)
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
     print(report.table())
@@ -585,7 +633,7 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
         type=_numbers(int),
         default=lights_bench.COUNTS,
         metavar="N,N,...",
-        help=f"light counts (default {','.join(map(str, lights_bench.COUNTS))})",
+        help=f"light counts, each at most {MAX_MANY_LIGHTS} (default {','.join(map(str, lights_bench.COUNTS))})",
     )
     parser.add_argument(
         "--epsilons",
@@ -606,7 +654,11 @@ def add_bench_lights(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3); medians are reported")
     parser.add_argument("--seed", type=int, default=0, help="many_lights seed (default 0)")
     parser.add_argument("--json", metavar="OUT.json", help="also write the rows as JSON")
-    parser.add_argument("--plot", metavar="OUT.png", help="also plot time and error against count (needs matplotlib)")
+    parser.add_argument(
+        "--plot",
+        metavar="OUT.png",
+        help="also plot time and error against count (needs matplotlib; .png, .jpg, .jpeg or .webp)",
+    )
     parser.set_defaults(run=run_bench_lights)
 
 
@@ -621,6 +673,15 @@ def run_bench_lights(args: argparse.Namespace) -> int:
         raise SceneError("--rounds", f"{args.rounds} must be >= 1")
     if not args.counts or min(args.counts) < 1:
         raise SceneError("--counts", "needs at least one count, each >= 1")
+    if max(args.counts) > MAX_MANY_LIGHTS:
+        raise SceneError(
+            "--counts", f"{format_number(max(args.counts))} is more than MAX_MANY_LIGHTS ({MAX_MANY_LIGHTS})"
+        )
+    for output in (args.json, args.plot):
+        if output is not None:
+            atomic.check_target(output)
+    if args.plot:
+        atomic.image_format(args.plot)
     if min(args.epsilons, default=0) < 0:
         raise SceneError("--epsilons", f"{min(args.epsilons):g} is negative; each must be >= 0")
     rows = lights_bench.run(
@@ -644,6 +705,12 @@ def run_bench_lights(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_bench_peers(subparsers: argparse._SubParsersAction) -> None:
+    from .bench import peers  # its parser and run live beside the benchmark (issue 13)
+
+    peers.add_command(subparsers)
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_info,
     add_scenes,
@@ -655,6 +722,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_gallery,
     add_hardcases,
     add_bench_lights,
+    add_bench_peers,
 ]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 

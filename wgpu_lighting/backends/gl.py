@@ -13,8 +13,9 @@ difference between the two images is a difference between the APIs (or a bug in 
   function names, the same bodies up to syntax: tests/crosscheck/test_twins.py), joined per
   :class:`~wgpu_lighting.shaders.variants.ShaderKey` in ``variants.FILE_ORDER`` with the
   dispatch that the WGSL's comes from (``variants.dispatch``);
-- the same pipeline state: depth test LESS, no culling, counter-clockwise front faces, linear
-  RGBA8 (no sRGB), the first vertex as the provoking vertex (WebGPU's; OpenGL's default is the last).
+- the same pipeline state: depth test LESS, each object's ``cull`` (``geometry.topology.window_cull``),
+  counter-clockwise front faces, linear RGBA8 (no sRGB), the first vertex as the provoking
+  vertex (WebGPU's; OpenGL's default is the last).
 
 Images come back top row first, like the wgpu renderer's: OpenGL reads the bottom row first,
 so rows are flipped after the read. See docs/api-differences.md for every difference found.
@@ -25,9 +26,11 @@ moderngl and EGL are loaded lazily; without them :class:`GLRenderer` raises
 
 from __future__ import annotations
 
+import threading
 import time
+import weakref
 from collections.abc import Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,12 +39,13 @@ import numpy as np
 
 from ..errors import BackendUnavailable, RenderError, image_size
 from ..geometry.mesh import Mesh
+from ..geometry.topology import window_cull
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene, SceneObject
 from ..shaders import shader_text, shown_path
 from ..shaders.variants import ShaderKey, dispatch_glsl
 from ..shading import layout
-from ..shading.transforms import DepthRange
+from ..shading.transforms import DepthRange, object_matrices
 
 GLSL_VERSION = "#version 330 core"
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -116,6 +120,12 @@ def _import_moderngl():
     return moderngl
 
 
+def _release_context(ctx) -> None:
+    """Free an OpenGL context and every object made in it (buffers, programs, framebuffers)."""
+    ctx.__enter__()  # release this context's objects, not those of whichever is current
+    ctx.release()
+
+
 def _check_scene(scene: Any) -> None:
     if not isinstance(scene, Scene):
         raise RenderError(f"{type(scene).__name__} is not a Scene")
@@ -131,7 +141,12 @@ class GLRenderer:
 
     ``overrides`` maps a GLSL module name (a file stem, or ``<dispatch>``) to replacement text:
     tests use it to plant a known bug and prove the cross-check catches it. Production code
-    passes none."""
+    passes none.
+
+    The context is freed by :meth:`close` (``with GLRenderer() as r:``) or, failing that, when
+    the renderer is collected. It stays current on the thread that made it (see ``_current``),
+    so a GLRenderer draws on that thread only: another thread gets a RenderError, not the
+    garbage EGL would give it; drawing also takes :attr:`lock`."""
 
     name = "moderngl"
     DEPTH_RANGE: DepthRange = "negative_one_to_one"  # OpenGL's clip depth; a test subclass feeds WebGPU's to show why
@@ -146,6 +161,11 @@ class GLRenderer:
                 f"cannot create a headless OpenGL 3.3 context through EGL ({error}); "
                 f"install Mesa's EGL and GL drivers: {INSTALL_EGL}"
             ) from None
+        # A context holds about 5 MB of driver memory that Python's collector does not see.
+        self._release = weakref.finalize(self, _release_context, self.ctx)
+        self._release.atexit = False  # at exit the process frees it; EGL may be gone by then
+        self.lock = threading.RLock()
+        self._thread = threading.get_ident()
         self.overrides = dict(overrides or {})
         self.description = f"{self.ctx.info['GL_RENDERER']} ({self.ctx.info['GL_VERSION']})"
         # WebGPU takes flat-interpolated values from a triangle's first vertex; OpenGL's default
@@ -166,11 +186,11 @@ class GLRenderer:
     # --- life cycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
-        ctx = getattr(self, "ctx", None)
-        if ctx is not None:
-            self.ctx = None
-            ctx.__enter__()  # release this context's objects, not those of whichever is current
-            ctx.release()
+        """Free the context now (otherwise when the renderer is collected); closing twice is fine."""
+        with getattr(self, "lock", nullcontext()):
+            if getattr(self, "ctx", None) is not None:
+                self.ctx = None
+                self._release()
 
     def __enter__(self) -> GLRenderer:
         return self
@@ -189,8 +209,11 @@ class GLRenderer:
 
         moderngl's ``with ctx:`` restores on exit whatever was current before, which may be a
         context since destroyed (another GLRenderer closed, or wgpu's OpenGL adapter); restoring
-        that crashes. So the context is only ever made current, never "un-made"."""
+        that crashes. So the context is only ever made current, never "un-made", and so it
+        cannot be made current on another thread (EGL refuses, and the draw reads garbage)."""
         ctx = self._live()
+        if threading.get_ident() != self._thread:
+            raise RenderError("a GLRenderer draws on the thread that made it; make one GLRenderer per thread")
         ctx.__enter__()
         yield ctx
 
@@ -299,7 +322,7 @@ class GLRenderer:
         # Make the context current first: anything else in the process that touches EGL (wgpu
         # enumerating its OpenGL adapter, for one) leaves its own context current on this thread.
         start = time.perf_counter()
-        with self._current():
+        with self.lock, self._current():
             images = self._draw_current(scene, size, key, dtypes, msaa, clear, base_dir)
         self.last_timing = Timing((time.perf_counter() - start) * 1e3)
         return images
@@ -325,14 +348,22 @@ class GLRenderer:
         draw, read = self._framebuffer((width, height), dtypes, msaa)
         draw.use()
         ctx.viewport = (0, 0, width, height)
-        ctx.enable_only(self._mgl.DEPTH_TEST)  # no culling, no blending: as the wgpu pipelines
+        ctx.enable_only(self._mgl.DEPTH_TEST)  # no blending; culling per object below, as the wgpu pipelines
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         draw.clear(*clear, depth=1.0)
         self._frame.bind_to_uniform_block(BLOCK_BINDINGS["FrameBlock"])
         self._lights.bind_to_uniform_block(BLOCK_BINDINGS["LightsBlock"])
         self._toon.bind_to_uniform_block(BLOCK_BINDINGS["ToonBlock"])
-        for i, vao in enumerate(vaos):
+        for i, (obj, vao) in enumerate(zip(scene.objects, vaos, strict=True)):
+            # SceneObject.cull as glEnable(GL_CULL_FACE) + glCullFace (the wgpu renderer's rule)
+            view_from_local, _, mirrored = object_matrices(scene, obj)
+            cull = window_cull(obj.cull, self._mesh(obj, base)[0], view_from_local, mirrored, scene.camera.near)
+            if cull == "none":
+                ctx.disable(self._mgl.CULL_FACE)
+            else:
+                ctx.enable(self._mgl.CULL_FACE)
+                ctx.cull_face = cull
             self._objects.bind_to_uniform_block(
                 BLOCK_BINDINGS["ObjectBlock"], offset=i * layout.OBJECT_STRIDE, size=layout.OBJECT.size
             )

@@ -14,13 +14,33 @@ import numpy as np
 from ..errors import SceneError
 
 
-def _finite_rows(field: str, array: np.ndarray) -> None:
+def first_nonfinite(array: np.ndarray) -> tuple[int, int, int] | None:
+    """(row, column, how many rows hold NaN or Inf) of the first NaN or Inf of an (N, k) array;
+    None when every value is finite. Mesh checks its arrays with it, and the file reader
+    (scene.meshes) the arrays as read, before anything merges or drops a vertex."""
     bad = ~np.isfinite(array)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
+    if not bad.any():
+        return None
+    row, col = np.argwhere(bad)[0]
+    return int(row), int(col), int(bad.any(axis=1).sum())
+
+
+def first_out_of_range(indices: np.ndarray, vertex_count: int) -> tuple[int, int] | None:
+    """(triangle, corner) of the first index outside [0, vertex_count) of (M, 3) indices."""
+    bad = (indices < 0) | (indices >= vertex_count)
+    if not bad.any():
+        return None
+    t, c = np.argwhere(bad)[0]
+    return int(t), int(c)
+
+
+def _finite_rows(field: str, array: np.ndarray) -> None:
+    found = first_nonfinite(array)
+    if found is not None:
+        row, col, rows = found
         value = array[row, col]
         kind = "NaN" if np.isnan(value) else str(value)
-        raise SceneError(f"{field}[{row}][{col}]", f"{kind} is not allowed ({int(bad.any(axis=1).sum())} bad rows)")
+        raise SceneError(f"{field}[{row}][{col}]", f"{kind} is not allowed ({rows} bad rows)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,9 +73,9 @@ class Mesh:
             raise SceneError(f"{field}.indices", f"{np.asarray(self.indices).size} indices do not make whole triangles")
         if len(idx) == 0:
             raise SceneError(f"{field}.indices", "the mesh is empty (no triangles)")
-        bad = (idx < 0) | (idx >= len(pos))
-        if bad.any():
-            t, c = np.argwhere(bad)[0]
+        outside = first_out_of_range(idx, len(pos))
+        if outside is not None:
+            t, c = outside
             raise SceneError(f"{field}.indices[{t}][{c}]", f"{int(idx[t, c])} is out of range for {len(pos)} vertices")
         nrm = None
         if self.normals is not None:

@@ -1,53 +1,137 @@
 """Whether back-face culling is invisible for a mesh: closed, outward surfaces.
 
-The renderers cull back faces of such a mesh only to skip shading them (the depth test would
-hide them anyway); an open or inward-wound mesh is drawn with both faces.
+``SceneObject.cull = "auto"`` culls the back faces of such a mesh only to skip shading them
+(the depth test hides them anyway); an open or inward-wound mesh is drawn with both faces.
+The decision welds vertices by position first, so a mesh whose texture seams duplicate
+vertices (nearly every mesh with texture coordinates) still counts as closed, and it is
+cached per :class:`~wgpu_lighting.geometry.mesh.Mesh` object, whose arrays are read-only.
 """
 
 from __future__ import annotations
 
+import weakref
+from dataclasses import dataclass
+
 import numpy as np
 
+from .mesh import Mesh
 
-def _components(edges_a: np.ndarray, edges_b: np.ndarray, count: int) -> np.ndarray:
-    """Connected-component label of each of ``count`` vertices joined by the edges (a, b):
-    min-label propagation with pointer jumping, in numpy."""
-    label = np.arange(count)
-    while True:
-        previous = label
-        low = np.minimum(label[edges_a], label[edges_b])
-        label = label.copy()
-        np.minimum.at(label, edges_a, low)
-        np.minimum.at(label, edges_b, low)
-        for _ in range(4):
-            label = label[label]
-        if np.array_equal(label, previous):
-            return label
+WELD_TOLERANCE = 2.0**-30
+"""Vertices weld when their positions round to the same multiple of this times the mesh's
+largest coordinate: far below float32's resolution there (2^-24), so a crack between them is
+below one float32 rounding of the transformed positions, the rasterizer's own error. It welds
+a seam computed as sin(2 pi) = -2.4e-16 against 0, which an exact comparison would not."""
+
+
+def weld(positions: np.ndarray) -> np.ndarray:
+    """Index of each vertex's first copy among the vertices at the same position (to
+    :data:`WELD_TOLERANCE`), by one sort of the rounded positions."""
+    p = np.asarray(positions, dtype=np.float64)
+    scale = float(np.abs(p).max()) if p.size else 0.0
+    step = WELD_TOLERANCE * scale if scale > 0.0 else 1.0
+    # round to integers: the origin is the middle of a cell, so -0.0, 0 and 1e-16 all weld
+    keys = np.ascontiguousarray(np.rint(p / step).astype(np.int32))  # |keys| <= 2^30
+    _, first, inverse = np.unique(
+        keys.view(np.dtype((np.void, 12))).reshape(-1), return_index=True, return_inverse=True
+    )
+    return first.astype(np.int32)[inverse.reshape(-1)]
 
 
 def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
     """Whether back-face culling cannot change what this mesh shows from outside its bounds.
 
-    True when the triangles, welded by exact (float32) position as the rasterizer sees them,
-    form closed surfaces: every directed edge occurs once and its reverse once, no triangle
-    repeats a vertex, and every connected piece encloses positive volume (counter-clockwise
-    faces outwards). Then a ray from an eye outside the mesh enters it through a front face
-    before it reaches any back face, so the depth test already hides every back face; culling
-    only skips shading them. Inverted (inward-wound) pieces and open meshes (planes, whose
-    back faces show) give False."""
-    _, weld = np.unique(np.asarray(positions, dtype=np.float32), axis=0, return_inverse=True)
-    weld = weld.reshape(-1)
-    tri = weld[np.asarray(indices, dtype=np.int64)]
-    if len(tri) == 0 or ((tri[:, 0] == tri[:, 1]) | (tri[:, 1] == tri[:, 2]) | (tri[:, 2] == tri[:, 0])).any():
+    True when the triangles, welded by position (:func:`weld`), form closed
+    surfaces: after dropping the triangles that repeat a welded vertex (the pole rows of a
+    UV sphere; they have no area under any matrix, so they never cover a pixel), every
+    directed edge occurs once and its reverse once, and every connected piece encloses
+    positive volume (counter-clockwise faces outwards). Then a ray from an eye outside the
+    mesh enters it through a front face before it reaches any back face, so the depth test
+    already hides every back face; culling only skips shading them. Inverted (inward-wound)
+    pieces and open meshes (planes, whose back faces show) give False."""
+    import scipy.sparse.csgraph  # here: 0.15 s to import, and only the first mesh drawn needs it
+
+    welded = weld(positions)
+    tri = welded[np.asarray(indices).reshape(-1, 3)]
+    tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 2] != tri[:, 0])]
+    if len(tri) == 0:
         return False
-    count = int(weld.max()) + 1
+    count = len(welded)
     a, b = tri.reshape(-1), tri[:, [1, 2, 0]].reshape(-1)
-    forward, backward = np.sort(a * count + b), np.sort(b * count + a)
-    if (forward[1:] == forward[:-1]).any() or not np.array_equal(forward, backward):
+    # The directed edges as a sparse matrix: closed and consistently wound means every entry
+    # is 1 (no edge twice in one direction) and the matrix is its own transpose.
+    edges = scipy.sparse.coo_matrix((np.ones(len(a), dtype=np.int32), (a, b)), shape=(count, count)).tocsr()
+    edges.sum_duplicates()
+    if edges.nnz != len(a) or (edges != edges.T).nnz != 0:
         return False
-    label = _components(a, b, count)[tri[:, 0]]
-    p = np.asarray(positions, dtype=np.float64)[np.asarray(indices, dtype=np.int64)]
-    p = p - p.reshape(-1, 3).mean(axis=0)  # volume is translation-free; this keeps digits
-    volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])) / 6.0
-    per_piece = np.bincount(np.unique(label, return_inverse=True)[1].reshape(-1), weights=volume)
-    return bool((per_piece > 0.0).all())
+    _, label = scipy.sparse.csgraph.connected_components(edges, directed=False)
+    centred = np.asarray(positions, dtype=np.float64)
+    centred = centred - centred.mean(axis=0)  # volume is translation-free; this keeps digits
+    p0, p1, p2 = (centred[tri[:, corner]] for corner in range(3))
+    volume = np.einsum("ij,ij->i", p0, np.cross(p1, p2))  # six times the signed volume
+    piece = label[tri[:, 0]]
+    return bool((np.bincount(piece, weights=volume)[np.unique(piece)] > 0.0).all())
+
+
+@dataclass(frozen=True)
+class Solidity:
+    """What culling needs to know of a mesh, found once: whether it is :func:`closed_outward`,
+    and its local-space bounding box."""
+
+    solid: bool
+    low: np.ndarray
+    high: np.ndarray
+
+
+_EXAMINED: weakref.WeakKeyDictionary[Mesh, Solidity] = weakref.WeakKeyDictionary()
+
+
+def solidity(mesh: Mesh) -> Solidity:
+    """:func:`closed_outward` and the bounds of a mesh, examined once per Mesh object (its
+    arrays are read-only, so the answer cannot change); both renderers ask this."""
+    found = _EXAMINED.get(mesh)
+    if found is None:
+        p = mesh.positions
+        found = _EXAMINED[mesh] = Solidity(closed_outward(p, mesh.indices), p.min(axis=0), p.max(axis=0))
+    return found
+
+
+FLATTENED = 1e-3
+"""A model-view whose smallest singular value is below this times its largest flattens the
+mesh so far that front and back faces tie in depth: ``auto`` does not cull it."""
+
+
+def window_cull(cull: str, mesh: Mesh, view_from_local: np.ndarray, mirrored: bool, near: float) -> str:
+    """The pipeline's cull mode ("none", "back" or "front", counter-clockwise front faces in
+    window space) for an object's ``cull`` (SceneObject.cull) drawn through ``view_from_local``.
+
+    ``back`` and ``front`` name the faces the lighting calls so (counter-clockwise in local
+    space is front), so a mirroring model-view swaps them in window space. ``auto`` is
+    ``back`` when the mesh is solid (:func:`solidity`), its bounds lie wholly beyond the near
+    plane (the eye is outside it and no front face is clipped away to uncover a back face) and
+    the model-view does not flatten it (:data:`FLATTENED`); else ``none``. Then every culled
+    fragment lies behind a front face of the same object, and the depth test would hide it."""
+    if cull == "auto":
+        cull = "back" if _culling_is_invisible(mesh, view_from_local, near) else "none"
+    if cull == "none":
+        return "none"
+    return {"back": "front", "front": "back"}[cull] if mirrored else cull
+
+
+def _culling_is_invisible(mesh: Mesh, view_from_local: np.ndarray, near: float) -> bool:
+    m = np.asarray(view_from_local, dtype=np.float64)
+    singular = np.linalg.svd(m[:3, :3], compute_uv=False)
+    if not singular[-1] > FLATTENED * singular[0]:
+        return False
+    found = solidity(mesh)
+    if not found.solid:
+        return False
+    corners = np.array(
+        [
+            [x, y, z, 1.0]
+            for x in (found.low[0], found.high[0])
+            for y in (found.low[1], found.high[1])
+            for z in (found.low[2], found.high[2])
+        ]
+    )
+    z_view = (corners @ m.T)[:, 2]
+    return bool(np.all(np.isfinite(z_view)) and z_view.max() < -near * (1.0 + 1e-6))

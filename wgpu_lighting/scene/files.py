@@ -18,7 +18,7 @@ default; ``dumps_scene`` writes every key, so a written file documents itself::
     kind = "spot"                         # "directional" | "point" | "spot", then the
     position = [0.0, 2.0, 3.0]            #   fields of DirectionalLight / PointLight /
     spot_cutoff = 25.0                    #   SpotLight
-    [[objects]]                           # SceneObject: name, mesh, normals, model
+    [[objects]]                           # SceneObject: name, mesh, normals, cull, model
     mesh = { builtin = "uv_sphere", segments = 32 }   # a built-in mesh and its parameters
     # mesh = { path = "bunny.obj" }       # or a file trimesh reads
     model = [[1.0, 0.0, 0.0, 0.0], ...]   # world_from_local as 4 rows (p' = M p)
@@ -111,6 +111,10 @@ def loads_scene(text: str, base_dir: PathLike | None = None) -> Scene:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise SceneError("", f"invalid TOML: {error}") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise SceneError("", "invalid TOML: arrays or inline tables nested too deeply to read") from None
+    except ValueError as error:  # an integer beyond Python's 4300-digit limit; drop its advice to programmers
+        raise SceneError("", f"invalid TOML: {str(error).split(';')[0]}") from None
     return scene_from_dict(data, base_dir)
 
 
@@ -155,7 +159,7 @@ def _known_keys(path: str, table: dict[str, Any], known: tuple[str, ...]) -> Non
             close = difflib.get_close_matches(key, known, n=1)
             if close:
                 rule += f"; did you mean {close[0]}?"
-            raise SceneError(_join(path, key), rule)
+            raise SceneError(_join(path, _key(key)), rule)  # as TOML writes it: "a\nb" stays on one line
 
 
 def _construct(path: str, cls: type, kwargs: dict[str, Any]) -> Any:
@@ -282,6 +286,7 @@ def _fields(obj: Any) -> dict[str, Any]:
 def _object_dict(path: str, obj: SceneObject, base_dir: PathLike | None) -> dict[str, Any]:
     table: dict[str, Any] = {"name": obj.name, "mesh": _mesh_dict(_join(path, "mesh"), obj.mesh, base_dir)}
     table["normals"] = obj.normals
+    table["cull"] = obj.cull
     table["model"] = _plain(obj.model)
     table["material"] = _fields(obj.material)
     if obj.back_material is not None:

@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .. import checks
 from ..errors import RenderError, SceneError
 from .model import (
     FREQUENCIES,
@@ -46,6 +47,7 @@ from .model import (
 )
 
 __all__ = [
+    "MAX_MANY_LIGHTS",
     "SCENES",
     "LightScene",
     "SceneEntry",
@@ -949,6 +951,13 @@ def light_scene(scene: Scene, lights: Sequence[Light] | None = None) -> LightSce
     return LightScene(replace(scene, lights=lights[:MAX_LIGHTS]), lights)
 
 
+MAX_MANY_LIGHTS = 16384
+"""The most lights :func:`many_lights` makes. On lavapipe at 512x512 the tiled path draws 16384
+in about 2 s and the deferred one (every light at every pixel) in about 13 s at 256x256; a
+million would take minutes, and at 512x512 the tiled light lists (4 bytes per tile and light)
+outgrow lavapipe's 128 MiB storage binding above 32768 lights (docs/many-lights.md)."""
+
+
 def many_lights(
     count: int, seed: int = 0, *, kinds: Sequence[str] = ("point", "spot"), model: ReflectionModel = "blinn_phong"
 ) -> LightScene:
@@ -958,6 +967,8 @@ def many_lights(
     tiled culling is for."""
     if count < 1:
         raise ValueError(f"count {count} must be at least 1")
+    if count > MAX_MANY_LIGHTS:
+        raise SceneError("count", f"{checks.format_number(count)} is more than MAX_MANY_LIGHTS ({MAX_MANY_LIGHTS})")
     rng = np.random.default_rng(seed)
     spacing = 8.0 / math.sqrt(count)
     k2 = 16.0 / spacing**2

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from .. import checks
-from ..errors import SceneError
+from ..errors import MissingDependency, SceneError
 from ..geometry.builtin import build_builtin
-from ..geometry.mesh import Mesh
+from ..geometry.mesh import Mesh, first_nonfinite, first_out_of_range
 from ..geometry.normal_matrix import is_mirrored, normal_matrix
 from ..geometry.normals import flat_shaded, vertex_normals
 from .model import NORMAL_SOURCES, BuiltinMesh, MeshFile, SceneObject
@@ -55,11 +55,89 @@ def _concatenate(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], 
     return Mesh(positions, indices, normals, name)
 
 
+PIP_NAMES = {"charset_normalizer": "charset-normalizer", "PIL": "Pillow", "yaml": "PyYAML", "cv2": "opencv-python"}
+"""pip's name of a module, where it is not the module's own."""
+
+_TEXT_FORMATS = {".obj": "OBJ", ".off": "OFF"}
+_SNIFF_BYTES = 1 << 16
+
+
+def _not_this_format(path: Path) -> str | None:
+    """Why the file cannot be the format its extension names, from its first bytes; None when
+    it may be (trimesh then reads it). Without this, trimesh's reason for a file of random
+    bytes is its last attempt's, such as a missing optional text-encoding module."""
+    size = path.stat().st_size
+    if size == 0:
+        return "is empty"
+    with path.open("rb") as file:
+        head = file.read(_SNIFF_BYTES)
+    suffix = path.suffix.lower()
+    if suffix == ".stl":
+        if len(head) >= 84:
+            count = int(np.frombuffer(head[80:84], dtype="<u4")[0])
+            if size == 84 + 50 * count:
+                return None  # binary STL: 80-byte header, triangle count, 50 bytes a triangle
+            binary = f"as binary STL its header promises {count} triangles ({84 + 50 * count} bytes), not {size} bytes"
+        else:
+            binary = f"{size} bytes is shorter than a binary STL's 84-byte header"
+        if head.lstrip().startswith(b"solid") and b"\0" not in head:
+            return None  # ASCII STL
+        return f"is not an STL file: {binary}, and as ASCII STL it does not start with 'solid'"
+    if suffix == ".ply" and not (head.startswith(b"ply\n") or head.startswith(b"ply\r\n")):
+        return "is not a PLY file: it does not start with the line 'ply'"
+    if suffix in _TEXT_FORMATS and b"\0" in head:
+        return f"is not an {_TEXT_FORMATS[suffix]} file: {_TEXT_FORMATS[suffix]} is text, and byte {head.index(0)} is 0"
+    return None
+
+
+def _raw_problem(tm: Any) -> str | None:
+    """What is wrong with one mesh as the file holds it (trimesh loaded with process=False, so
+    nothing is merged or dropped yet): the checks Mesh makes, said in the file's terms, with
+    vertices and triangles counted from 1 in the order read."""
+    positions = np.asarray(tm.vertices, dtype=np.float64).reshape(-1, 3)
+    indices = np.asarray(tm.faces, dtype=np.int64).reshape(-1, 3)
+    found = first_nonfinite(positions)
+    if found is not None:
+        row, col, rows = found
+        more = f" ({rows} vertices hold NaN or Inf)" if rows > 1 else ""
+        return f"vertex {row + 1} is {_kind(positions[row, col])}: {_point(positions[row])}{more}"
+    outside = first_out_of_range(indices, len(positions))
+    if outside is not None:
+        t, c = outside
+        return f"triangle {t + 1} refers to vertex {int(indices[t, c]) + 1}, but there are {len(positions)} vertices"
+    if "vertex_normals" in tm._cache:  # read from the file (trimesh would otherwise compute them)
+        normals = np.asarray(tm.vertex_normals, dtype=np.float64).reshape(-1, 3)
+        found = first_nonfinite(normals)
+        if found is not None:
+            row, col, _ = found
+            return f"the normal of vertex {row + 1} is {_kind(normals[row, col])}: {_point(normals[row])}"
+    return None
+
+
+def _kind(value: float) -> str:
+    return "NaN" if np.isnan(value) else ("Inf" if value > 0 else "-Inf")
+
+
+def _point(row: np.ndarray) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in row) + ")"
+
+
+def _missing_module(error: ImportError, shown: str) -> MissingDependency:
+    module = error.name or str(error)
+    top = module.split(".")[0]
+    return MissingDependency(
+        f"reading {shown} needs the Python module {top!r} (an optional dependency of trimesh), which is not "
+        f"installed here: pip install {PIP_NAMES.get(top, top)}"
+    )
+
+
 def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
     """Read a file with trimesh (OBJ, PLY, STL, OFF, glTF, ...). A scene of several meshes
-    (glTF) is concatenated into one, each moved by its node transform. trimesh merges vertices
-    by position (and normal, when the file has normals), so an STL triangle soup becomes a
-    connected mesh that smooth normals can use. Errors are under ``path``."""
+    (glTF) is concatenated into one, each moved by its node transform. Each mesh is checked as
+    read (NaN, Inf, indices out of range: trimesh would drop such vertices silently), then
+    trimesh merges vertices by position (and normal, when the file has normals), so an STL
+    triangle soup becomes a connected mesh that smooth normals can use. Errors are under
+    ``path``; a missing optional module of trimesh is a MissingDependency."""
     path = Path(source.path).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
@@ -68,10 +146,28 @@ def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
         raise SceneError("path", f"{shown} does not exist")
     if not path.is_file():
         raise SceneError("path", f"{shown} is not a file")
+    try:
+        wrong = _not_this_format(path)
+    except OSError as error:
+        raise SceneError("path", f"{shown} cannot be read: {error.strerror or error}") from None
+    if wrong is not None:
+        raise SceneError("path", f"{shown} {wrong}")
     import trimesh  # imported here: it takes a while, and only file meshes need it
 
     try:
-        parts = _scene_parts(trimesh.load_scene(str(path)))
+        scene = trimesh.load_scene(str(path), process=False)
+        meshes = {name: tm for name, tm in scene.geometry.items() if hasattr(tm, "faces") and len(tm.faces)}
+        for name, tm in meshes.items():
+            problem = _raw_problem(tm)
+            if problem is not None:
+                where = f"mesh {name!r}: " if len(scene.geometry) > 1 else ""
+                raise SceneError("path", f"{shown}: {where}{problem}")
+            tm.process()  # what load_scene's default process=True does: merge vertices
+        parts = _scene_parts(scene)
+    except SceneError:
+        raise
+    except ImportError as error:
+        raise _missing_module(error, shown) from None
     except Exception as error:  # trimesh raises many kinds; to a user they all mean the same
         raise SceneError("path", f"{shown} cannot be read: {error}") from None
     if not parts:

@@ -35,10 +35,12 @@ Matrix4 = tuple[tuple[float, float, float, float], ...]
 ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
 Frequency = Literal["per_vertex", "per_pixel"]
 NormalSource = Literal["given", "face", "uniform", "area", "angle"]
+CullMode = Literal["auto", "back", "front", "none"]
 
 REFLECTION_MODELS: tuple[ReflectionModel, ...] = ("lambert", "phong", "blinn_phong", "toon")
 FREQUENCIES: tuple[Frequency, ...] = ("per_vertex", "per_pixel")
 NORMAL_SOURCES: tuple[NormalSource, ...] = ("given", "face", "uniform", "area", "angle")
+CULL_MODES: tuple[CullMode, ...] = ("auto", "back", "front", "none")
 PROJECTIONS = ("perspective", "orthographic")
 IDENTITY: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
@@ -247,7 +249,14 @@ class SceneObject:
     and falls back to ``uniform`` when it has none; ``face`` gives each triangle its own
     normal (flat shading); ``uniform``, ``area`` and ``angle`` average the face normals per
     vertex with that weighting (``uniform`` is the lecture's). ``back_material`` is used by
-    two-sided lighting; when None the front material serves both sides."""
+    two-sided lighting; when None the front material serves both sides.
+
+    ``cull`` is glEnable(GL_CULL_FACE) with glCullFace: ``back`` or ``front`` skips the faces
+    that the lighting treats as back or front faces (counter-clockwise in local space faces
+    out, so a mirroring model matrix flips the window-space winding culled, as flipping
+    glFrontFace would), ``none`` draws both (OpenGL's default). ``auto`` culls back faces only
+    where that cannot change the image: a closed, outward mesh (welded by position, so texture
+    seams do not count as holes) wholly in front of the camera (docs/renderer.md, "Culling")."""
 
     mesh: MeshSource
     model: Matrix4 = IDENTITY
@@ -255,6 +264,7 @@ class SceneObject:
     back_material: Material | None = None
     normals: NormalSource = "given"
     name: str = ""
+    cull: CullMode = "auto"
 
     def __post_init__(self) -> None:
         if not isinstance(self.mesh, (BuiltinMesh, MeshFile, Mesh)):
@@ -266,6 +276,7 @@ class SceneObject:
             raise SceneError("back_material", f"{type(self.back_material).__name__} is not a Material")
         checks.choice("normals", self.normals, NORMAL_SOURCES)
         checks.text("name", self.name)
+        checks.choice("cull", self.cull, CULL_MODES)
 
     @property
     def back(self) -> Material:

@@ -18,6 +18,12 @@ references need the moderngl backend. A backend without a G-buffer of its own (w
 OpenGL adapter cannot render to rgba32float) is judged on another backend's G-buffer, and the
 report says which.
 
+Visibility is told apart from lighting (:mod:`~wgpu_lighting.verify.visibility`): where two
+backends' G-buffers show different surfaces (a depth tie between coincident faces, an edge),
+the pixels are counted as a visibility difference of their own and left out of the lighting
+comparison of that pair. A backend without a full G-buffer of its own still renders an
+rgba16float one where it can, to say which surface each pixel shows.
+
 A backend that cannot start is reported as unavailable with the reason (what to install) and
 the remaining ones are still compared; ``passed`` needs at least one comparison.
 """
@@ -25,6 +31,7 @@ the remaining ones are still compared; ``passed`` needs at least one comparison.
 from __future__ import annotations
 
 import json
+import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -39,6 +46,7 @@ from ..scene.model import Scene
 from ..shading import reference
 from . import metrics
 from .metrics import Comparison, Tolerance
+from .visibility import TIE_RELATIVE, TIE_RELATIVE_HALF, Visibility, compare_surfaces
 
 DEFAULT_BACKENDS = BACKENDS
 GBUFFER_FALLBACK = ("wgpu", "moderngl")
@@ -67,6 +75,9 @@ class BackendRun:
     ambiguous: int = 0  # pixels left out: toon near a threshold, or no valid triangle
     vs_reference: Comparison | None = None
     seconds: float = 0.0
+    # Its rgba16float G-buffer where it has no full one: which surface each pixel shows, no more.
+    surfaces: Any = None
+    visibility: Visibility | None = None  # its surfaces against gbuffer_source's, when that is another's
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -78,6 +89,7 @@ class BackendRun:
             "ambiguous_pixels": self.ambiguous,
             "seconds": round(self.seconds, 4),
             "vs_reference": None if self.vs_reference is None else self.vs_reference.to_dict(),
+            "visibility_vs_gbuffer_source": None if self.visibility is None else self.visibility.to_dict(),
         }
 
 
@@ -91,6 +103,8 @@ class CrossCheckReport:
     model: str
     runs: dict[str, BackendRun]
     pairs: dict[tuple[str, str], Comparison] = field(default_factory=dict)
+    # where both backends of a pair said which surface each pixel shows
+    visibility: dict[tuple[str, str], Visibility] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
     excluded: int = 0  # toon pixels on a threshold, left out of every comparison
@@ -111,6 +125,14 @@ class CrossCheckReport:
             for name, r in self.runs.items()
             if r.vs_reference is not None and not r.vs_reference.passed
         ]
+        out += [
+            f"{a} vs {b}: visibility: {'; '.join(v.failures)}" for (a, b), v in self.visibility.items() if not v.passed
+        ]
+        out += [
+            f"{name} vs {r.gbuffer_source}'s G-buffer: visibility: {'; '.join(r.visibility.failures)}"
+            for name, r in self.runs.items()
+            if r.visibility is not None and not r.visibility.passed
+        ]
         out += [f"{name}: {r.error}" for name, r in self.runs.items() if r.available and r.error]
         if not self.comparisons:
             out.append("nothing was compared: fewer than two backends ran and none had a reference")
@@ -130,34 +152,47 @@ class CrossCheckReport:
             "failures": self.failures,
             "backends": {name: run.to_dict() for name, run in self.runs.items()},
             "pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.pairs.items()},
+            "visibility": {f"{a} vs {b}": v.to_dict() for (a, b), v in self.visibility.items()},
             "excluded_ambiguous_pixels": self.excluded,
             "tolerance": self.tolerance.to_dict(),
             "reference_tolerance": self.reference_tolerance.to_dict(),
         }
 
     def table(self) -> str:
-        """A plain-text table: one row per pair and per backend against the reference."""
-        head = f"{'comparison':<44} {'max/255':>8} {'>1/255':>9} {'one-sided':>9} {'PSNR dB':>8} {'FLIP':>8}  result"
+        """A plain-text table: one row per pair and per backend against the reference; the
+        ``surfaces`` column counts the pixels where the two showed different surfaces (left out
+        of the lighting columns; "-" where one side has no G-buffer to tell)."""
+        head = (
+            f"{'comparison':<44} {'max/255':>8} {'>1/255':>9} {'one-sided':>9} {'surfaces':>9} {'PSNR dB':>8} "
+            f"{'FLIP':>8}  result"
+        )
         lines = [
             f"scene {self.scene} ({self.model}, {self.frequency}) at {self.size[0]}x{self.size[1]}",
             head,
             "-" * len(head),
         ]
 
-        def row(label: str, c: Comparison) -> str:
+        def row(label: str, c: Comparison, visibility: Visibility | None) -> str:
             psnr = "inf" if np.isinf(c.psnr) else f"{c.psnr:.1f}"
             flip = "n/a" if c.flip_mean is None else f"{c.flip_mean:.5f}"
+            surfaces = "-" if visibility is None else str(visibility.pixels)
+            passed = c.passed and (visibility is None or visibility.passed)
             return (
                 f"{label:<44} {c.max_abs_255:>8.2f} {c.share_above_small:>9.4%} {c.only_a + c.only_b:>9d} "
-                f"{psnr:>8} {flip:>8}  {'PASS' if c.passed else 'FAIL'}"
+                f"{surfaces:>9} {psnr:>8} {flip:>8}  {'PASS' if passed else 'FAIL'}"
             )
 
         for (a, b), c in self.pairs.items():
-            lines.append(row(f"{a} vs {b}", c))
+            lines.append(row(f"{a} vs {b}", c, self.visibility.get((a, b))))
         for name, run in self.runs.items():
             if run.vs_reference is not None:
                 via = "" if run.gbuffer_source == name else f" (on {run.gbuffer_source} G-buffer)"
-                lines.append(row(f"{name} vs reference{via}", run.vs_reference))
+                lines.append(row(f"{name} vs reference{via}", run.vs_reference, run.visibility))
+        shown = [(f"{a} vs {b}", v) for (a, b), v in self.visibility.items()]
+        shown += [(f"{n} vs {r.gbuffer_source}'s G-buffer", r.visibility) for n, r in self.runs.items() if r.visibility]
+        for label, visibility in shown:
+            if visibility.pixels:
+                lines.append(f"{label}: {visibility.summary()}; left out of the lighting comparison")
         for name, run in self.runs.items():
             if not run.available:
                 lines.append(f"{name:<44} unavailable: {run.error}")
@@ -218,6 +253,9 @@ def _render_run(
         run.error = f"render failed: {error}"
         forget_renderer(name)
         return run, None
+    can_render = getattr(renderer, "can_render", None)  # the wgpu Renderer's: which targets it renders
+    if name not in _NO_GBUFFER and callable(can_render) and not can_render("rgba32float"):
+        _NO_GBUFFER[name] = "no G-buffer of its own: its adapter cannot render into rgba32float"
     if name in _NO_GBUFFER:
         run.gbuffer_note = _NO_GBUFFER[name]
     else:
@@ -229,6 +267,12 @@ def _render_run(
             _NO_GBUFFER[name] = f"no G-buffer of its own: {reason}"
             run.gbuffer_note = _NO_GBUFFER[name]
             forget_renderer(name)  # a failed wgpu Renderer is closed; the next call makes a new one
+            can_render = None
+    if gbuffer is None and callable(can_render) and can_render("rgba16float"):
+        try:
+            run.surfaces = renderer.render_gbuffer(scene, size, base_dir=base_dir, format="rgba16float")
+        except LightingError:
+            pass  # judged as before, on another G-buffer, without telling surfaces apart
     run.seconds = time.perf_counter() - start
     return run, gbuffer
 
@@ -282,6 +326,18 @@ def crosscheck(
         reference_tolerance=reference_tolerance,
     )
     images = [(name, run, run.image) for name, run in runs.items() if run.image is not None]
+    # Which surface each pixel shows: a full G-buffer, else a backend's rgba16float one.
+    surfaces = {name: gbuffers.get(name, run.surfaces) for name, run, _ in images}
+    surfaces = {name: g for name, g in surfaces.items() if g is not None}
+    coarse = {name for name, run, _ in images if name not in gbuffers and run.surfaces is not None}
+
+    def surface_differences(a: str, b: str) -> Visibility:
+        tie = TIE_RELATIVE_HALF if {a, b} & coarse else TIE_RELATIVE
+        return compare_surfaces(surfaces[a], surfaces[b], tie_relative=tie)
+
+    for name, run, _ in images:
+        if run.gbuffer_source is not None and run.gbuffer_source != name and name in surfaces:
+            run.visibility = surface_differences(name, run.gbuffer_source)
     if with_reference:
         triangles_from = next((n for n, g in gbuffers.items() if hasattr(g, "triangle")), None)
         for _, run, image in images:
@@ -297,6 +353,8 @@ def crosscheck(
                 triangles = gbuffers[triangles_from].triangle
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
             run.reference, run.reference_mask = ref, judged
+            if run.visibility is not None:  # judged on another's G-buffer: not where it showed another surface
+                judged = judged & ~run.visibility.mask
             run.vs_reference = metrics.compare(
                 ref, image, mask_a=judged, mask_b=judged & covered, tolerance=reference_tolerance
             )
@@ -309,12 +367,16 @@ def crosscheck(
     report.excluded = int(ambiguous.sum())
     for i, (a, run_a, image_a) in enumerate(images):
         for b, run_b, image_b in images[i + 1 :]:
+            left_out = ambiguous
+            if a in surfaces and b in surfaces:
+                report.visibility[(a, b)] = surface_differences(a, b)
+                left_out = ambiguous | report.visibility[(a, b)].mask
             if run_a.covered is not None and run_b.covered is not None:
                 report.pairs[(a, b)] = metrics.compare(
                     image_a,
                     image_b,
-                    mask_a=run_a.covered & ~ambiguous,
-                    mask_b=run_b.covered & ~ambiguous,
+                    mask_a=run_a.covered & ~left_out,
+                    mask_b=run_b.covered & ~left_out,
                     tolerance=tolerance,
                 )
             else:
@@ -327,31 +389,55 @@ def crosscheck(
 # --- writing a report ---------------------------------------------------------------------------
 
 
+MAX_STEM = 80
+
+
+def file_stem(name: str) -> str:
+    """A file-name stem made from a scene name, which is input from anywhere and must never
+    choose where files go: word characters, '.' and '-' are kept, every other run (a '/', a
+    NUL, a space) becomes one '_', leading and trailing '.', '_' and '-' go (no '..', no hidden
+    file, no name that reads as an option), at most MAX_STEM characters; "scene" when nothing
+    is left."""
+    stem = re.sub(r"[^\w.-]+", "_", name)[:MAX_STEM].strip("._-")
+    return stem or "scene"
+
+
 def write_report(
-    report: CrossCheckReport, folder: str | Path, *, json_path: str | Path | None = None
+    report: CrossCheckReport, folder: str | Path, *, json_path: str | Path | None = None, stem: str | None = None
 ) -> dict[str, Path]:
     """Each backend's image, the reference, magnified difference heat maps of every pair and of
-    each backend against the reference, and report.json, all written atomically into ``folder``."""
+    each backend against the reference, and report.json, all written atomically into ``folder``.
+    File names start with :func:`file_stem` of ``stem`` (the scene file's stem, say) or of the
+    scene's name, so they stay inside ``folder`` whatever the name holds; ``json_path`` is the
+    caller's own choice."""
     folder = Path(folder)
+    inside = folder.resolve()
+    prefix = file_stem(report.scene if stem is None else stem)
     written: dict[str, Path] = {}
-    stem = report.scene
+
+    def path(suffix: str) -> Path:
+        target = folder / f"{prefix}-{suffix}"
+        if target.resolve().parent != inside:  # file_stem makes this impossible; a check, not a hope
+            raise ValueError(f"{target} is not inside {folder}")
+        return target
+
     for name, run in report.runs.items():
         if run.image is None:
             continue
-        written[name] = metrics.write_png(folder / f"{stem}-{name}.png", run.image)
+        written[name] = metrics.write_png(path(f"{name}.png"), run.image)
         if run.reference is not None:
             assert run.reference_mask is not None and run.covered is not None, "set with the reference"
-            written[f"{name}-reference"] = metrics.write_png(folder / f"{stem}-reference-on-{name}.png", run.reference)
+            written[f"{name}-reference"] = metrics.write_png(path(f"reference-on-{name}.png"), run.reference)
             heat = metrics.diff_heatmap(
                 run.reference, run.image, mask_a=run.reference_mask, mask_b=run.reference_mask & run.covered
             )
             heat[~run.reference_mask] = (0, 0, 0, 255)
-            written[f"{name}-vs-reference"] = metrics.write_png(folder / f"{stem}-diff-{name}-vs-reference.png", heat)
+            written[f"{name}-vs-reference"] = metrics.write_png(path(f"diff-{name}-vs-reference.png"), heat)
     for a, b in report.pairs:
         run_a, run_b = report.runs[a], report.runs[b]
         assert run_a.image is not None and run_b.image is not None, "only runs with images are paired"
         heat = metrics.diff_heatmap(run_a.image, run_b.image, mask_a=run_a.covered, mask_b=run_b.covered)
-        written[f"{a}-vs-{b}"] = metrics.write_png(folder / f"{stem}-diff-{a}-vs-{b}.png", heat)
+        written[f"{a}-vs-{b}"] = metrics.write_png(path(f"diff-{a}-vs-{b}.png"), heat)
     text = json.dumps(report.to_dict(), indent=2) + "\n"
-    written["json"] = metrics.write_text(json_path if json_path is not None else folder / f"{stem}-report.json", text)
+    written["json"] = metrics.write_text(json_path if json_path is not None else path("report.json"), text)
     return written

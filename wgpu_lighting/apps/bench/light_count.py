@@ -26,7 +26,9 @@ import wgpu
 from ... import atomic
 from ...backends.wgpu.device import open_gpu
 from ...backends.wgpu.light_paths import LightPaths
-from ...scene.library import many_lights
+from ...checks import format_number
+from ...errors import SceneError
+from ...scene.library import MAX_MANY_LIGHTS, many_lights
 from ...scene.model import MAX_LIGHTS
 
 COUNTS = (1, 4, 8, 16, 64, 256, 1024, 4096)
@@ -68,6 +70,8 @@ def run(
     seed: int = 0,
     progress=None,
 ) -> list[Row]:
+    if max(counts, default=0) > MAX_MANY_LIGHTS:  # before the device opens
+        raise SceneError("counts", f"{format_number(max(counts))} is more than MAX_MANY_LIGHTS ({MAX_MANY_LIGHTS})")
     lighting = LightPaths()
     rows = []
     for count in counts:
@@ -162,7 +166,8 @@ def format_table(rows: Sequence[Row]) -> str:
 
 
 def plot(rows: Sequence[Row], path: str, title: str = "") -> bool:
-    """Time and error against light count, one curve per path/epsilon; False without matplotlib."""
+    """Time and error against light count, one curve per path/epsilon, in the image format the
+    extension of ``path`` names (atomic.write_image); False without matplotlib."""
     try:
         import matplotlib
 
@@ -198,7 +203,9 @@ def plot(rows: Sequence[Row], path: str, title: str = "") -> bool:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=90)
     plt.close(fig)
-    atomic.write_bytes(path, buffer.getvalue())
+    from PIL import Image
+
+    atomic.write_image(path, np.asarray(Image.open(buffer).convert("RGBA")))
     return True
 
 

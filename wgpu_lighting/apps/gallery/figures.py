@@ -14,8 +14,10 @@ llvmpipe, each also against the float64 reference on its own pixels) and writes 
 - ``index.html``: the same data as a page that opens from disk (:mod:`wgpu_lighting.apps.gallery.page`).
 
 The page and the JSON are made from one dictionary (:func:`run_gallery` returns it), so they
-cannot disagree. :func:`write_readme_images` renders a few of the figures into the small
-composite PNGs the README shows.
+cannot disagree. The folder is built beside the old one and swapped in whole at the end
+(:func:`wgpu_lighting.atomic.replace_folder`), so it always holds one run's output: a run that
+fails or is killed midway leaves the old gallery as it was. :func:`write_readme_images` renders a
+few of the figures into the small composite PNGs the README shows.
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from ... import __version__
+from ... import __version__, atomic
 from ...backends import get_renderer
-from ...errors import LightingError
+from ...errors import LightingError, SceneError
 from ...geometry.mesh import Mesh
 from ...scene.library import get_scene
 from ...scene.meshes import resolve_mesh
@@ -525,14 +527,37 @@ def _progress(total: int, enabled: bool):
     return None
 
 
+GALLERY_FILES = frozenset({"images", "report.json", "index.html"})
+"""What a gallery folder holds. The whole folder is replaced, so one holding anything else
+(``--out .``, say) is refused rather than emptied."""
+
+
+def _refuse_foreign_folder(out: Path) -> None:
+    if not out.is_dir():
+        return
+    foreign = sorted(set(os.listdir(out)) - GALLERY_FILES)
+    if foreign:
+        shown = ", ".join(map(repr, foreign[:3])) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise SceneError(
+            "",
+            f"{os.fspath(out)!r} holds {shown}, which a gallery does not write; a gallery replaces its whole "
+            "folder, so give a new or empty folder or an earlier gallery's",
+        )
+
+
 def run_gallery(
     out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures: Sequence[str] | None = None, progress: bool = True
 ) -> dict[str, Any]:
-    """Render the figures (all, or those named) into ``out_dir``: PNGs, report.json and index.html.
-    Returns the report dictionary both files were written from."""
+    """Render the figures (all, or those named) into ``out_dir``: PNGs, report.json and index.html,
+    and nothing else (a folder holding other files is refused). Returns the report dictionary
+    both files were written from."""
     chosen = FIGURES if not figures else tuple(figure(f) for f in figures)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    _refuse_foreign_folder(out)
+    return atomic.replace_folder(out, lambda folder: _build_gallery(folder, chosen, size, progress))
+
+
+def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: bool) -> dict[str, Any]:
     start = time.perf_counter()
     renderers = _renderers()
     bar = _progress(sum(len(f.panels) for f in chosen), progress)

@@ -47,7 +47,7 @@ from ...scene.model import MAX_LIGHTS, Camera, Light, Scene
 from ...shaders.variants import ShaderKey, all_keys
 from ...shading import layout
 from ...shading.transforms import ViewLight, view_from_world, view_light
-from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing
+from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing, serialised
 
 PATHS = ("forward", "forward_list", "deferred", "tiled", "auto")
 TILE_SIZE = layout.TILE_SIZE
@@ -199,6 +199,11 @@ class LightPaths:
         self.renderer.guarded(self._create_layouts)
 
     @property
+    def lock(self):
+        """The renderer's lock: a frame here is several calls on the renderer's device."""
+        return self.renderer.lock
+
+    @property
     def last_timing(self) -> Timing | None:
         return self.renderer.last_timing
 
@@ -307,6 +312,7 @@ class LightPaths:
                 if entry == "cs_tile_cull" or entry.endswith("_float") == bool(suffix):
                     self.renderer.guarded(self._pipeline, key, entry, fmt)
 
+    @serialised
     def compile_all(self, keys: Sequence[ShaderKey] | None = None) -> int:
         """Build the pipelines of every variant (default: variants.all_keys()): the compute
         passes here, the render passes (forward_list's too) by the renderer; returns how many."""
@@ -371,6 +377,7 @@ class LightPaths:
 
     # --- drawing --------------------------------------------------------------------------------
 
+    @serialised
     def render(
         self,
         scene: Scene | LightScene,

@@ -12,7 +12,7 @@ groups) and :meth:`Renderer.guarded` (wgpu failures as RenderError).
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
 shader modules and pipelines (keyed by :class:`~wgpu_lighting.shaders.variants.ShaderKey`, target
-format, sample count and cull mode: see :meth:`Renderer._cull_mode`), the uniform buffers,
+format, sample count and cull mode: see :meth:`Renderer._cull_modes`), the uniform buffers,
 the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
 same meshes re-uploads nothing), render targets and the readback buffer (keyed by size,
 formats and sample count). A steady frame creates only its command encoder; uniforms are
@@ -34,20 +34,22 @@ wgpu-native fails the map instead. After a loss the Renderer is closed; make a n
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import threading
 import time
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Concatenate, ParamSpec, TypeVar
 
 import numpy as np
 import wgpu
 
-from ...errors import RenderError, image_size
+from ...errors import LightingError, RenderError, image_size
 from ...geometry.mesh import Mesh
-from ...geometry.topology import closed_outward
+from ...geometry.topology import window_cull
 from ...scene.meshes import resolve_mesh
 from ...scene.model import Scene, SceneObject
 from ...shaders.variants import ShaderKey, all_keys
@@ -60,6 +62,9 @@ from .gpu_normals import with_gpu_normals
 COLOUR_FORMAT = "rgba8unorm"
 FLOAT_FORMATS = ("rgba16float", "rgba32float")
 GBUFFER_FORMAT = "rgba32float"
+GBUFFER_FORMATS = (GBUFFER_FORMAT, "rgba16float")
+"""rgba16float: for adapters that cannot render rgba32float (wgpu's OpenGL one); exact for the
+object index and facing, about 1e-3 relative for position and normal."""
 DEPTH_FORMAT = "depth32float"
 SAMPLE_COUNTS = (1, 4)
 LIGHT_PATH_PASSES = ("deferred", "tiled")
@@ -116,8 +121,6 @@ class _GpuMesh:
     vertices: Any
     indices: Any
     index_count: int
-    solid: bool = False  # closed and outward (closed_outward): its back faces are hidden from outside
-    bounds: Any = None  # (2, 3) float64 local-space box: min, max
 
 
 @dataclass
@@ -146,6 +149,26 @@ def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
     return (obj.mesh, obj.normals, where)
 
 
+_Args = ParamSpec("_Args")
+_Result = TypeVar("_Result")
+
+
+def serialised(method: Callable[Concatenate[Any, _Args], _Result]) -> Callable[Concatenate[Any, _Args], _Result]:
+    """Run a method holding ``self.lock`` (a Renderer's, or a LightPaths' on its Renderer): a
+    renderer's queue, mapped buffers and caches are shared state, and wgpu-native aborts the
+    process when two threads map one buffer."""
+
+    @functools.wraps(method)
+    def locked(self: Any, *args: _Args.args, **kwargs: _Args.kwargs) -> _Result:
+        with self.lock:
+            return method(self, *args, **kwargs)
+
+    return locked
+
+
+_CLOSED_BY_CALLER = "close() was called"
+
+
 class Renderer:
     """Draws scenes with the WGSL variants of wgpu_lighting.shaders.variants on one wgpu device.
 
@@ -154,7 +177,11 @@ class Renderer:
     instead (tests that break a device pass their own). ``gpu_normals`` computes averaged vertex
     normals in a compute shader (:mod:`~wgpu_lighting.backends.wgpu.gpu_normals`) instead of
     numpy, for meshes that come without normals and objects that ask for ``uniform``, ``area``
-    or ``angle`` normals."""
+    or ``angle`` normals.
+
+    One Renderer may be shared by threads: its public drawing methods take :attr:`lock` (an
+    RLock; hold it yourself around a sequence of calls that must not interleave), so they run
+    one at a time. ``with Renderer() as r:`` closes it at the end (:meth:`close`)."""
 
     def __init__(self, adapter: str | None = None, *, gpu: Gpu | None = None, gpu_normals: bool = False):
         self.gpu = gpu if gpu is not None else open_gpu(adapter)
@@ -176,9 +203,11 @@ class Renderer:
         # Pipeline layouts of render passes that bind more groups than frame and object, by
         # ShaderKey.lights (set_render_pipeline_layout; LightPaths sets "list"'s).
         self._render_layouts: dict[str, Any] = {}
-        # Cull faces only where it cannot change the image (see _cull_mode); False draws every
-        # face, as OpenGL does by default (the benchmark's "before").
+        # cull = "auto" culls faces only where it cannot change the image (see _cull_modes);
+        # False makes "auto" draw every face, as OpenGL does by default (the benchmark's "before").
         self.cull_hidden_faces = True
+        self.lock = threading.RLock()
+        self._renderable: dict[str, bool] = {}
         self.guarded(self._create_fixed_objects)
 
     # --- set-up -------------------------------------------------------------------------------
@@ -291,16 +320,64 @@ class Renderer:
         """Run a wgpu action; turn any wgpu failure (validation, out of memory, a lost device)
         into a RenderError, and refuse to go on after one."""
         if self._closed:
+            if self._closed == _CLOSED_BY_CALLER:
+                raise RenderError("this Renderer is closed")
             raise RenderError(f"this Renderer failed earlier and is closed ({self._closed}); make a new one")
         try:
             return action(*args, **kwargs)
-        except RenderError:
+        except LightingError:  # ours on purpose (a SceneError from a mesh): the device is fine
             raise
         except Exception as error:  # wgpu raises GPUError subclasses, RuntimeError or ValueError
-            if isinstance(error, (wgpu.GPUError, RuntimeError)) or type(error).__module__.startswith("wgpu"):
+            # the package "wgpu" itself: "wgpu_lighting" also starts with "wgpu"
+            if isinstance(error, (wgpu.GPUError, RuntimeError)) or type(error).__module__.split(".")[0] == "wgpu":
                 self._closed = f"{type(error).__name__}: {error}"
                 raise RenderError(f"wgpu failed: {type(error).__name__}: {error}") from error
             raise
+
+    def can_render(self, fmt: str) -> bool:
+        """Whether this device renders into ``fmt`` (core WebGPU renders rgba32float; wgpu's
+        OpenGL adapter does not, a downlevel limit), asked once per format with a 1x1 texture so
+        that the answer is a bool, not a failed pipeline that closes the renderer."""
+        known = self._renderable.get(fmt)
+        if known is None:
+            try:
+                probe = self.device.create_texture(
+                    label=f"can it render {fmt}?", size=(1, 1, 1), format=fmt, usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                )
+                probe.destroy()
+                known = True
+            except wgpu.GPUValidationError:
+                known = False
+            self._renderable[fmt] = known
+        return known
+
+    # --- life cycle ---------------------------------------------------------------------------
+
+    @serialised
+    def close(self) -> None:
+        """Free what this renderer made (buffers, textures, pipelines), not the device, which
+        open_gpu shares between renderers; later calls raise RenderError. Closing twice is fine."""
+        if self._closed == _CLOSED_BY_CALLER:
+            return
+        self._closed = _CLOSED_BY_CALLER
+        buffers = [*getattr(self, "_uniforms", {}).values(), getattr(self, "_objects_buffer", None)]
+        for gpu_mesh in self._meshes.values():
+            buffers += [gpu_mesh.vertices, gpu_mesh.indices]
+        for targets in self._targets.values():
+            buffers += [*targets.colour, *targets.resolved, targets.depth, targets.readback]
+        for resource in {id(r): r for r in buffers if r is not None}.values():
+            with contextlib.suppress(Exception):  # a lost device may refuse; the objects go anyway
+                resource.destroy()
+        self._meshes.clear()
+        self._targets.clear()
+        self._pipelines.clear()
+        self._modules.clear()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     # --- caches ---------------------------------------------------------------------------
 
@@ -344,8 +421,7 @@ class Renderer:
                         }
                     ],
                 },
-                # cull "none" is OpenGL's default; _cull_mode picks "back"/"front" only where the
-                # culled faces are hidden anyway (closed meshes seen from outside).
+                # cull "none" is OpenGL's default; _cull_modes gives each object its SceneObject.cull
                 primitive={
                     "topology": wgpu.PrimitiveTopology.triangle_list,
                     "front_face": wgpu.FrontFace.ccw,
@@ -382,14 +458,7 @@ class Renderer:
         index_buffer = self.device.create_buffer_with_data(
             label=f"{mesh.name} indices", data=indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST
         )
-        entry = _GpuMesh(
-            mesh,
-            vertices,
-            index_buffer,
-            int(indices.size),
-            solid=closed_outward(interleaved[:, :3], indices),
-            bounds=np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)]),
-        )
+        entry = _GpuMesh(mesh, vertices, index_buffer, int(indices.size))
         self._meshes[cache_key] = entry
         self.stats.mesh_uploads += 1
         while len(self._meshes) > MESH_CACHE_SIZE:
@@ -470,40 +539,24 @@ class Renderer:
             self._uploaded[name] = data
             self.stats.uniform_writes += 1
 
-    def _cull_mode(self, scene: Scene, meshes: Sequence[_GpuMesh]) -> str:
-        """The faces that may be culled without changing the image: "back" when every object
-        is a solid mesh (closed_outward) whose bounds lie wholly beyond the near plane (so the
-        eye is outside it and no front face is clipped away to uncover a back face) through a
-        model-view that does not flatten it (singular values within 1e3), "front"
-        when that holds and every model-view mirrors (the winding flips), else "none". Culling
-        then only skips fragments the depth test would hide; in the sphere benchmark half of
-        all fragments were such hidden back faces (docs/renderer.md). One mode per scene, so a
-        variant stays one pipeline per frame; a scene mixing solids with open meshes (a plane)
-        or mirrored with unmirrored objects is drawn without culling."""
+    def _cull_modes(self, scene: Scene, meshes: Sequence[_GpuMesh]) -> list[str]:
+        """Each object's pipeline cull mode: its ``cull`` as glCullFace
+        (:func:`~wgpu_lighting.geometry.topology.window_cull`: "auto" culls back faces only where
+        the depth test would hide them anyway; back and front follow a mirroring model-view).
+        Culling the sphere benchmark's hidden back faces halves its fragments (docs/renderer.md).
+        Decided once per scene object and mesh; a frame switches pipelines only between objects
+        of different modes."""
         marker = (self.cull_hidden_faces, [id(m) for m in meshes])
         cached = self._cull_cache
         if cached is not None and cached[0] is scene and cached[1] == marker:
             return cached[2]
-        modes = set()
+        modes = []
         for obj, gpu_mesh in zip(scene.objects, meshes, strict=True):
-            mode = "none"
-            if self.cull_hidden_faces and gpu_mesh.solid:
-                view_from_local, _, mirrored = object_matrices(scene, obj)
-                singular = np.linalg.svd(view_from_local[:3, :3], compute_uv=False)
-                if not singular[-1] > 1e-3 * singular[0]:  # flattened: front and back tie in depth
-                    modes.add(mode)
-                    continue
-                low, high = gpu_mesh.bounds
-                corners = np.array(
-                    [[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])]
-                )
-                z_view = (corners @ view_from_local.T)[:, 2]
-                if np.all(np.isfinite(z_view)) and z_view.max() < -scene.camera.near * (1.0 + 1e-6):
-                    mode = "front" if mirrored else "back"
-            modes.add(mode)
-        result = modes.pop() if len(modes) == 1 else "none"
-        self._cull_cache = (scene, marker, result)
-        return result
+            cull = obj.cull if obj.cull != "auto" or self.cull_hidden_faces else "none"
+            view_from_local, _, mirrored = object_matrices(scene, obj)
+            modes.append(window_cull(cull, gpu_mesh.mesh, view_from_local, mirrored, scene.camera.near))
+        self._cull_cache = (scene, marker, modes)
+        return modes
 
     def _upload_scene(self, scene: Scene, aspect: float) -> None:
         # A frozen Scene passed again at the same aspect packs to the same bytes: skip packing.
@@ -519,6 +572,7 @@ class Renderer:
 
     # --- drawing ----------------------------------------------------------------------------
 
+    @serialised
     def draw(
         self,
         scene: Scene,
@@ -553,6 +607,10 @@ class Renderer:
         if not isinstance(scene, Scene):
             raise RenderError(f"{type(scene).__name__} is not a Scene")
         width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
+        for fmt in formats:
+            if not self.guarded(self.can_render, fmt):
+                hint = "; use rgba16float" if fmt == "rgba32float" else ""
+                raise RenderError(f"this adapter ({self.description}) cannot render into {fmt}{hint}")
         base = str(base_dir) if base_dir is not None else None
         images = self.guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then, groups)
         self.stats.frames += 1
@@ -561,7 +619,8 @@ class Renderer:
 
     def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None, groups=()) -> list[np.ndarray]:
         meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
-        pipeline = self.pipeline(key, formats, msaa, self._cull_mode(scene, meshes))
+        modes = self._cull_modes(scene, meshes)
+        pipelines = {mode: self.pipeline(key, formats, msaa, mode) for mode in modes}
         targets = self._targets_for(size, formats, msaa)
         self._upload_scene(scene, size[0] / size[1])
         encoder = self.device.create_command_encoder(label="frame")
@@ -594,11 +653,14 @@ class Renderer:
             },
             **pass_args,
         )
-        render_pass.set_pipeline(pipeline)
         render_pass.set_bind_group(0, self._frame_group)
         for index, group in groups:
             render_pass.set_bind_group(index, group)
-        for i, gpu_mesh in enumerate(meshes):
+        bound = None
+        for i, (gpu_mesh, mode) in enumerate(zip(meshes, modes, strict=True)):
+            if mode != bound:
+                render_pass.set_pipeline(pipelines[mode])
+                bound = mode
             render_pass.set_bind_group(1, self._object_group, [i * layout.OBJECT_STRIDE])
             render_pass.set_vertex_buffer(0, gpu_mesh.vertices)
             render_pass.set_index_buffer(gpu_mesh.indices, wgpu.IndexFormat.uint32)
@@ -653,6 +715,7 @@ class Renderer:
             raise RenderError("the f16 approximation needs the shader-f16 feature, which this device lacks")
         return key
 
+    @serialised
     def render(
         self,
         scene: Scene,
@@ -670,6 +733,7 @@ class Renderer:
         (image,) = self.draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
         return image
 
+    @serialised
     def render_float(
         self,
         scene: Scene,
@@ -689,16 +753,24 @@ class Renderer:
         (image,) = self.draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
         return image
 
+    @serialised
     def render_gbuffer(
-        self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        base_dir: str | Path | None = None,
+        format: str = GBUFFER_FORMAT,
     ) -> GBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades (the same
-        vertex stage and rasterization as :meth:`render` with per_pixel, msaa 1)."""
+        vertex stage and rasterization as :meth:`render` with per_pixel, msaa 1). ``format``
+        rgba16float (GBUFFER_FORMATS) serves where rgba32float cannot be rendered
+        (:meth:`can_render`): enough to tell which surface a pixel shows, not to judge lighting."""
+        if format not in GBUFFER_FORMATS:
+            raise RenderError(f"format {format!r} is not one of {GBUFFER_FORMATS}")
         key = ShaderKey.gbuffer()
         zero = (0.0, 0.0, 0.0, 0.0)
-        position_object, normal_facing = self.draw(
-            scene, size, key, (GBUFFER_FORMAT, GBUFFER_FORMAT), 1, [zero, zero], base_dir
-        )
+        position_object, normal_facing = self.draw(scene, size, key, (format, format), 1, [zero, zero], base_dir)
         covered = position_object[..., 3] > 0.0
         return GBuffer(
             position=position_object[..., :3],
@@ -708,6 +780,7 @@ class Renderer:
             object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
         )
 
+    @serialised
     def vertex_values(
         self, scene: Scene, object_index: int = 0, *, base_dir: str | Path | None = None, all_features: bool = False
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -757,6 +830,7 @@ class Renderer:
         download.destroy()
         return values[:, 0], values[:, 1]
 
+    @serialised
     def compile_all(self, keys: Sequence[ShaderKey] | None = None) -> int:
         """Build the render and vertex-check pipelines of ``keys`` (default: every variant of
         variants.all_keys() this renderer draws alone, the Lights uniform's and the G-buffer's);

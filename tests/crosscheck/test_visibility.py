@@ -1,0 +1,149 @@
+"""Visibility apart from lighting (issue 12, item 15a): where two backends show different
+surfaces (a depth tie, an edge) the pixels are a visibility difference of their own, reported in
+the table and the JSON, and never hide a lighting difference elsewhere."""
+
+from __future__ import annotations
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from wgpu_lighting.backends.gl import GLRenderer, module_text
+from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.verify import crosscheck as cc
+from wgpu_lighting.verify.visibility import compare_surfaces
+
+SHAPE = (8, 8)
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def gbuffer(normal=UP, depth=-4.0, facing=True, object_index=0, covered=True):
+    """An 8x8 G-buffer of one flat surface facing the eye; arguments may be (8, 8[, 3]) arrays."""
+    rows, columns = np.mgrid[0 : SHAPE[0], 0 : SHAPE[1]]
+    position = np.stack([0.01 * columns, -0.01 * rows, np.broadcast_to(depth, SHAPE)], axis=-1)
+    return SimpleNamespace(
+        covered=np.broadcast_to(covered, SHAPE).copy(),
+        object_index=np.broadcast_to(object_index, SHAPE).copy(),
+        facing=np.broadcast_to(facing, SHAPE).copy(),
+        normal=np.broadcast_to(normal, SHAPE + (3,)).astype(np.float32),
+        position=position.astype(np.float32),
+    )
+
+
+def columns_from(first: int, inside, outside):
+    """(8, 8) or (8, 8, 3): ``inside`` in columns >= first, ``outside`` left of them."""
+    inside, outside = np.asarray(inside), np.asarray(outside)
+    mask = np.arange(SHAPE[1]) >= first
+    mask = mask.reshape((1, SHAPE[1]) + (1,) * inside.ndim)
+    return np.broadcast_to(np.where(mask, inside, outside), SHAPE + inside.shape).copy()
+
+
+def test_the_same_surfaces_differ_nowhere():
+    result = compare_surfaces(gbuffer(), gbuffer())
+    assert result.pixels == 0 and result.compared == 64 and result.passed
+
+
+def test_coincident_faces_seen_from_either_side_are_depth_ties():
+    # a disc: its front and back halves in one plane; each backend breaks the tie its own way
+    facing = np.zeros(SHAPE, bool)
+    facing[::2] = True
+    result = compare_surfaces(gbuffer(facing=True), gbuffer(facing=facing, normal=-UP))
+    assert (result.ties, result.edges, result.occlusions) == (32, 0, 0) and result.passed
+    assert result.mask.sum() == 32 and not result.mask[0].any() and result.mask[1].all()
+
+
+def test_a_faceted_edge_that_falls_to_either_side_is_an_edge():
+    tilted = np.array([0.0, np.sin(0.4), np.cos(0.4)])
+    a = gbuffer(normal=columns_from(4, tilted, UP))
+    b = gbuffer(normal=columns_from(5, tilted, UP))  # the edge one pixel over
+    result = compare_surfaces(a, b)
+    assert (result.ties, result.edges, result.occlusions) == (0, 8, 0)
+    assert result.mask[:, 4].all() and result.mask.sum() == 8
+
+
+def test_a_silhouette_over_another_object_is_an_edge():
+    a = gbuffer(object_index=columns_from(4, 1, 0), depth=columns_from(4, -2.0, -4.0))
+    b = gbuffer(object_index=columns_from(5, 1, 0), depth=columns_from(5, -2.0, -4.0))
+    result = compare_surfaces(a, b)
+    assert (result.ties, result.edges, result.occlusions) == (0, 8, 0) and result.passed
+
+
+def test_a_wrong_normal_everywhere_stays_a_lighting_difference():
+    # a wrong normal transform: same positions, normals 5 degrees off on every pixel
+    turned = np.array([0.0, np.sin(np.radians(5.0)), np.cos(np.radians(5.0))])
+    result = compare_surfaces(gbuffer(), gbuffer(normal=turned))
+    assert result.pixels == 0 and not result.mask.any()
+
+
+def test_a_back_face_in_front_of_nothing_is_an_occlusion_failure():
+    # one backend shows the far side of a solid (a depth test the wrong way round)
+    result = compare_surfaces(gbuffer(), gbuffer(facing=False, normal=-UP, depth=-6.0))
+    assert result.occlusions == 64 and not result.passed
+    assert "depth test" in result.failures[0]
+
+
+# --- on the GPU: the flattened sphere --------------------------------------------------------
+
+SIZE = (128, 96)
+
+
+def test_the_flattened_sphere_passes_and_reports_its_depth_ties(tmp_path):
+    report = cc.crosscheck(get_scene("hard_singular_matrix"), size=SIZE)
+    assert report.passed, report.table()
+    table = report.table()
+    pair = report.visibility[("wgpu", "moderngl")]
+    assert pair.ties > 0.1 * pair.compared, table  # measured: about 30% of the disc
+    assert "depth ties" in table and "left out of the lighting comparison" in table
+    data = json.loads(json.dumps(report.to_dict()))
+    assert data["visibility"]["wgpu vs moderngl"]["depth_ties"] == pair.ties
+    assert data["visibility"]["wgpu vs moderngl"]["occlusions"] == 0
+    # the lighting comparison runs on the rest of the disc
+    assert report.pairs[("wgpu", "moderngl")].compared == pair.compared - pair.pixels
+    if report.runs["wgpu-gl"].available and report.runs["wgpu-gl"].gbuffer_source == "wgpu":
+        assert data["backends"]["wgpu-gl"]["visibility_vs_gbuffer_source"]["depth_ties"] > 0
+        assert ("wgpu", "wgpu-gl") in report.visibility
+    written = cc.write_report(report, tmp_path)
+    assert "visibility" in json.loads(written["json"].read_text())
+
+
+DIMMER_DIFFUSE = "float diffuse_lambert(float n_dot_l) {\n    return 0.9 * max(n_dot_l, 0.0);\n}"
+
+
+def test_a_lighting_bug_beside_the_depth_ties_still_fails():
+    text = module_text("reflection")
+    original = "float diffuse_lambert(float n_dot_l) {\n    return max(n_dot_l, 0.0);\n}"
+    assert original in text
+    renderer = GLRenderer(overrides={"reflection": text.replace(original, DIMMER_DIFFUSE)})
+    try:
+        report = cc.crosscheck(
+            get_scene("hard_singular_matrix"),
+            backends=("wgpu", "moderngl"),
+            size=SIZE,
+            renderers={"moderngl": renderer},
+        )
+    finally:
+        renderer.close()
+    assert not report.passed, report.table()
+    pair = report.pairs[("wgpu", "moderngl")]
+    assert not pair.passed and pair.share_above_small > 0.2, report.table()
+    assert report.visibility[("wgpu", "moderngl")].ties > 0, "the ties are still told apart"
+    assert report.runs["wgpu"].vs_reference.passed
+    assert not report.runs["moderngl"].vs_reference.passed, "the reference blames the OpenGL port"
+
+
+@pytest.mark.parametrize("backends", [("wgpu", "moderngl"), ("wgpu", "wgpu-gl")])
+def test_without_the_visibility_split_the_flattened_sphere_fails(monkeypatch, backends):
+    # The control: the depth ties are real differences between the images, not a lenient metric.
+    import wgpu_lighting.verify.crosscheck as module
+
+    def nothing_differs(a, b, **kwargs):
+        return compare_surfaces(a, a, **kwargs)
+
+    monkeypatch.setattr(module, "compare_surfaces", nothing_differs)
+    report = cc.crosscheck(get_scene("hard_singular_matrix"), backends=backends, size=SIZE)
+    if not report.runs[backends[1]].available:
+        pytest.skip(f"{backends[1]} is not available here: {report.runs[backends[1]].error}")
+    assert not report.pairs[backends].passed
+    assert report.pairs[backends].max_abs_255 > 100  # measured: 160/255, front against back

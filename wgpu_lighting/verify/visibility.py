@@ -1,0 +1,186 @@
+"""Visibility apart from lighting: the pixels where two backends show different surfaces.
+
+Two backends given the same triangles may show different surfaces at one pixel, for reasons
+that are not lighting:
+
+- a **depth tie**: two surfaces at the same depth (a sphere scaled flat to a disc has its front
+  and back halves in one plane; two objects that touch), which each API breaks its own way,
+  because each rounds depth in its own order;
+- an **edge**: where surfaces meet (a shared edge of a faceted mesh, a silhouette over another
+  object), a pixel centre on the edge may fall to either side.
+
+There the two images differ, each backend right for the surface it shows (the reference on
+each backend's own G-buffer judges that); the pair comparison leaves such pixels out and
+counts them here, so a visibility difference never passes as, nor hides, a lighting one.
+
+A pixel both G-buffers cover shows different surfaces when they differ in object, facing or
+triangle (where both G-buffers know it), or, standing in for the triangle where one does not
+(WGSL has no primitive index), when their normals are more than NORMAL_SPLIT_DEGREES apart.
+The difference is explained by:
+
+- a tie: object, facing or triangle differ and both surfaces pass through the same point
+  (view-space positions within ``tie_relative`` of the distance to the eye);
+- an edge: the surface one backend shows there, the other shows in a neighbouring pixel (same
+  object and facing, normals within NORMAL_MATCH_DEGREES).
+
+A difference of normal alone is explained only by an edge: a wrong normal transform moves
+normals at the same positions everywhere, and must stay a lighting difference. Different
+objects or facings at different depths with no edge nearby are an **occlusion** difference:
+one backend's depth test disagrees, a failure of its own (``max_share_occlusion``).
+
+What this cannot see: a port that gets facing wrong everywhere while positions agree would
+read as ties everywhere (the table then shows nearly every pixel as a visibility difference).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+NORMAL_SPLIT_DEGREES = 1.0
+"""Normals further apart than this are different surfaces (triangles of a faceted mesh are
+22.5 degrees apart or more; two backends' float32 normals of one surface agree within 1e-4
+degrees, an rgba16float G-buffer's within 0.05)."""
+NORMAL_MATCH_DEGREES = 0.5
+"""A neighbour shows the same surface when its normal is this close (flat faces: equal)."""
+TIE_RELATIVE = 1e-3
+"""Positions within this share of the distance to the eye are one point (float32: about 1e-7)."""
+TIE_RELATIVE_HALF = 4e-3
+"""The same for an rgba16float G-buffer (10-bit mantissa: about 1e-3 seen)."""
+MAX_SHARE_OCCLUSION = 0.002
+"""Occlusion differences allowed, as a share of the pixels both cover (the coverage tolerance)."""
+
+_NEIGHBOURS = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if (dy, dx) != (0, 0)]
+
+
+@dataclass(frozen=True)
+class Visibility:
+    """Where two G-buffers show different surfaces (see the module docstring). ``mask`` is the
+    pixels left out of the lighting comparison: ties, edges and occlusions."""
+
+    shape: tuple[int, int]
+    compared: int  # pixels both cover
+    ties: int
+    edges: int
+    occlusions: int
+    mask: np.ndarray = field(repr=False, compare=False)
+    max_share_occlusion: float = MAX_SHARE_OCCLUSION
+
+    @property
+    def pixels(self) -> int:
+        return self.ties + self.edges + self.occlusions
+
+    @property
+    def share(self) -> float:
+        return self.pixels / self.compared if self.compared else 0.0
+
+    @property
+    def share_occlusion(self) -> float:
+        return self.occlusions / self.compared if self.compared else 0.0
+
+    @property
+    def failures(self) -> list[str]:
+        if self.share_occlusion <= self.max_share_occlusion:
+            return []
+        return [
+            f"{self.occlusions} pixels ({self.share_occlusion:.4%}) show different surfaces at different depths "
+            f"away from any edge (a depth test disagrees); at most {self.max_share_occlusion:.4%} allowed"
+        ]
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    def summary(self) -> str:
+        return (
+            f"{self.pixels} pixels ({self.share:.2%}) show different surfaces: {self.ties} depth ties, "
+            f"{self.edges} edges, {self.occlusions} occlusions"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "passed": self.passed,
+            "failures": self.failures,
+            "pixels": self.pixels,
+            "share": self.share,
+            "depth_ties": self.ties,
+            "edges": self.edges,
+            "occlusions": self.occlusions,
+            "compared": self.compared,
+            "max_share_occlusion": self.max_share_occlusion,
+        }
+
+
+def _unit(normal: np.ndarray) -> np.ndarray:
+    normal = np.asarray(normal, dtype=np.float64)
+    length = np.linalg.norm(normal, axis=-1, keepdims=True)
+    return np.where(length > 0.0, normal / np.where(length > 0.0, length, 1.0), 0.0)
+
+
+def _shifted(array: np.ndarray, dy: int, dx: int, fill) -> np.ndarray:
+    """``array`` moved so that out[y, x] = array[y + dy, x + dx] (``fill`` beyond the border)."""
+    out = np.full_like(array, fill)
+    height, width = array.shape[:2]
+    ys, yd = slice(max(dy, 0), height + min(dy, 0)), slice(max(-dy, 0), height + min(-dy, 0))
+    xs, xd = slice(max(dx, 0), width + min(dx, 0)), slice(max(-dx, 0), width + min(-dx, 0))
+    out[yd, xd] = array[ys, xs]
+    return out
+
+
+def _triangles(gbuffer: Any) -> np.ndarray | None:
+    triangle = getattr(gbuffer, "triangle", None)
+    return None if triangle is None else np.asarray(triangle)
+
+
+def _shown_nearby(seen: Any, seen_normal: np.ndarray, other: Any, other_normal: np.ndarray) -> np.ndarray:
+    """Where the surface ``other`` shows at a pixel is what ``seen`` shows at a neighbour."""
+    cos_match = np.cos(np.radians(NORMAL_MATCH_DEGREES))
+    seen_triangle, other_triangle = _triangles(seen), _triangles(other)
+    found = np.zeros(np.shape(seen.covered), dtype=bool)
+    for dy, dx in _NEIGHBOURS:
+        same = _shifted(np.asarray(seen.covered, dtype=bool), dy, dx, False)
+        same &= _shifted(np.asarray(seen.object_index), dy, dx, -1) == other.object_index
+        same &= _shifted(np.asarray(seen.facing, dtype=bool), dy, dx, False) == other.facing
+        same &= (_shifted(seen_normal, dy, dx, 0.0) * other_normal).sum(axis=-1) >= cos_match
+        if seen_triangle is not None and other_triangle is not None:
+            same &= _shifted(seen_triangle, dy, dx, -1) == other_triangle
+        found |= same
+    return found
+
+
+def compare_surfaces(a: Any, b: Any, *, tie_relative: float = TIE_RELATIVE) -> Visibility:
+    """Where G-buffers ``a`` and ``b`` (each with covered, object_index, facing, normal,
+    position, and optionally triangle, top row first) show different surfaces."""
+    covered_a, covered_b = np.asarray(a.covered, dtype=bool), np.asarray(b.covered, dtype=bool)
+    if covered_a.shape != covered_b.shape:
+        raise ValueError(f"G-buffer sizes differ: {covered_a.shape} and {covered_b.shape}")
+    both = covered_a & covered_b
+    normal_a, normal_b = _unit(a.normal), _unit(b.normal)
+    discrete = (np.asarray(a.object_index) != np.asarray(b.object_index)) | (
+        np.asarray(a.facing, dtype=bool) != np.asarray(b.facing, dtype=bool)
+    )
+    triangle_a, triangle_b = _triangles(a), _triangles(b)
+    if triangle_a is not None and triangle_b is not None:
+        discrete |= triangle_a != triangle_b
+    discrete &= both
+    cos_split = np.cos(np.radians(NORMAL_SPLIT_DEGREES))
+    normal_only = both & ~discrete & ((normal_a * normal_b).sum(axis=-1) < cos_split)
+    position_a, position_b = np.asarray(a.position, np.float64), np.asarray(b.position, np.float64)
+    distance = np.maximum(np.linalg.norm(position_a, axis=-1), np.linalg.norm(position_b, axis=-1))
+    with np.errstate(invalid="ignore"):
+        tie = discrete & (np.linalg.norm(position_a - position_b, axis=-1) <= tie_relative * distance)
+    candidates = (discrete & ~tie) | normal_only
+    edge = np.zeros_like(both)
+    if candidates.any():
+        edge = candidates & (_shown_nearby(a, normal_a, b, normal_b) | _shown_nearby(b, normal_b, a, normal_a))
+    occlusion = discrete & ~tie & ~edge
+    return Visibility(
+        shape=(int(both.shape[0]), int(both.shape[1])),
+        compared=int(both.sum()),
+        ties=int(tie.sum()),
+        edges=int(edge.sum()),
+        occlusions=int(occlusion.sum()),
+        mask=tie | edge | occlusion,
+    )
