@@ -60,7 +60,7 @@ def with_cull(scene: Scene, cull: str) -> Scene:
 
 
 def assert_auto_invisible(renderer, scene: Scene) -> None:
-    auto = renderer.render(scene, SIZE)
+    auto = renderer.render(with_cull(scene, "auto"), SIZE)  # a scene may choose its own cull
     unculled = with_cull(scene, "none")
     none = renderer.render(unculled, SIZE)
     differs = np.any(auto != none, axis=-1)

@@ -5,6 +5,7 @@ the table and the JSON, and never hide a lighting difference elsewhere."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -12,8 +13,17 @@ import pytest
 
 from wgpu_lighting.backends.gl import GLRenderer, module_text
 from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.scene.model import Scene
 from wgpu_lighting.verify import crosscheck as cc
 from wgpu_lighting.verify.visibility import compare_surfaces
+
+
+def _flattened_sphere_unculled() -> Scene:
+    """The hard_singular_matrix scene as it is without its glCullFace(GL_BACK): the sphere's
+    two halves coincide on the disc, so every backend breaks depth ties its own way."""
+    scene = get_scene("hard_singular_matrix")
+    return replace(scene, objects=tuple(replace(obj, cull="none") for obj in scene.objects))
+
 
 SHAPE = (8, 8)
 UP = np.array([0.0, 0.0, 1.0])
@@ -90,7 +100,7 @@ SIZE = (128, 96)
 
 
 def test_the_flattened_sphere_passes_and_reports_its_depth_ties(tmp_path):
-    report = cc.crosscheck(get_scene("hard_singular_matrix"), size=SIZE)
+    report = cc.crosscheck(_flattened_sphere_unculled(), size=SIZE)
     assert report.passed, report.table()
     table = report.table()
     pair = report.visibility[("wgpu", "moderngl")]
@@ -118,7 +128,7 @@ def test_a_lighting_bug_beside_the_depth_ties_still_fails():
     renderer = GLRenderer(overrides={"reflection": text.replace(original, DIMMER_DIFFUSE)})
     try:
         report = cc.crosscheck(
-            get_scene("hard_singular_matrix"),
+            _flattened_sphere_unculled(),
             backends=("wgpu", "moderngl"),
             size=SIZE,
             renderers={"moderngl": renderer},
@@ -142,7 +152,7 @@ def test_without_the_visibility_split_the_flattened_sphere_fails(monkeypatch, ba
         return compare_surfaces(a, a, **kwargs)
 
     monkeypatch.setattr(module, "compare_surfaces", nothing_differs)
-    report = cc.crosscheck(get_scene("hard_singular_matrix"), backends=backends, size=SIZE)
+    report = cc.crosscheck(_flattened_sphere_unculled(), backends=backends, size=SIZE)
     if not report.runs[backends[1]].available:
         pytest.skip(f"{backends[1]} is not available here: {report.runs[backends[1]].error}")
     assert not report.pairs[backends].passed

@@ -25,6 +25,7 @@ import json
 import os
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from .. import __version__, atomic
@@ -433,7 +434,9 @@ def run_compare(args: argparse.Namespace) -> int:
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
     print(report.table())
     if args.out:
-        written = crosscheck.write_report(report, args.out, json_path=args.json_output)
+        # A scene file's own stem names the files; a built-in scene's name is safe as it is.
+        stem = Path(args.scene).stem if os.path.exists(args.scene) else None
+        written = crosscheck.write_report(report, args.out, json_path=args.json_output, stem=stem)
         print(f"wrote {len(written)} files to {args.out}")
     elif args.json_output:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")

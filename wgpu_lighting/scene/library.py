@@ -693,7 +693,10 @@ def _hard_mirror() -> Scene:
 def _hard_singular_matrix() -> Scene:
     model = compose(rotate((0.0, 0.0, 1.0), 10.0), scale(1.0, 0.0, 1.0))
     return Scene(
-        objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc"),),
+        # The sphere's upper and lower halves flatten onto one disc: coincident triangles that
+        # each API's depth test breaks differently. Culling the back faces, as an OpenGL program
+        # would with glCullFace(GL_BACK), leaves the one side the camera looks at.
+        objects=(SceneObject(SPHERE, model=model, material=GOLD, name="disc", cull="back"),),
         lights=(DirectionalLight(direction=(0.3, 1.0, 0.4)),),
         camera=offset_camera((0.2, 2.6, 2.9)),
         background=BACKGROUND,

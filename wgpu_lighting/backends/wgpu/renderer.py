@@ -703,6 +703,8 @@ class Renderer:
 
     def _colour_key(self, scene: Scene, all_features: bool, approximation: str) -> ShaderKey:
         """The colour variant of a scene; approximations are checked here (benchmark only)."""
+        if not isinstance(scene, Scene):  # before the key reads scene.lighting
+            raise RenderError(f"{type(scene).__name__} is not a Scene")
         if approximation == "exact":
             return ShaderKey.for_scene(scene, all_features=all_features)
         if all_features:
