@@ -37,6 +37,10 @@ def _long_integer(value: int) -> str:
     return f"{'-' if value < 0 else ''}{head}...{tail:06d} (an integer of {digits} digits)"
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+"""The largest float32: every value reaches the GPU as one, and a larger one would be infinite there."""
+
+
 def real(field: str, value: Any) -> float:
     """A finite real number."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
@@ -51,6 +55,8 @@ def real(field: str, value: Any) -> float:
         raise SceneError(field, "NaN is not allowed")
     if math.isinf(x):
         raise SceneError(field, f"{format_number(x)} is not allowed (values must be finite)")
+    if abs(x) > FLOAT32_MAX:
+        raise SceneError(field, f"{x:g} is beyond float32's range (the GPU's; at most {FLOAT32_MAX:.6g} in magnitude)")
     return x
 
 

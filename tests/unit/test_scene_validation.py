@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 
+from wgpu_lighting.checks import FLOAT32_MAX
 from wgpu_lighting.errors import SceneError
 from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.scene.files import loads_scene
@@ -589,3 +590,12 @@ def test_toml_unknown_builtin_mesh():
 def test_toml_syntax_error_names_the_line():
     with rejects("invalid TOML: Invalid value (at line 2, column 8)"):
         loads_scene("background = [0, 0, 0, 1]\nname = \n" + OBJECT_TOML)
+
+
+def test_a_value_beyond_float32_is_refused_by_name():
+    # It would reach the GPU as infinity (every value is packed as float32).
+    with pytest.raises(SceneError, match=r"^shininess: 1e\+308 is beyond float32's range"):
+        Material(shininess=1e308)
+    with pytest.raises(SceneError, match=r"^position\[0\]: -1e\+39 is beyond float32's range"):
+        PointLight(position=(-1e39, 0.0, 0.0))
+    assert Material(shininess=FLOAT32_MAX).shininess == FLOAT32_MAX

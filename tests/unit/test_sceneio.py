@@ -13,6 +13,7 @@ import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wgpu_lighting.checks import FLOAT32_MAX
 from wgpu_lighting.errors import SceneError
 from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.scene.files import SceneFileError, dumps_scene, load_scene, loads_scene, save_scene, scene_to_dict
@@ -44,15 +45,15 @@ def test_derived_scenes_round_trip(model, frequency):
     assert loads_scene(dumps_scene(scene)) == scene
 
 
-finite = st.floats(allow_nan=False, allow_infinity=False)
+finite = st.floats(min_value=-FLOAT32_MAX, max_value=FLOAT32_MAX)  # what reaches the GPU
 
 
 @settings(max_examples=60, deadline=None)
 @given(
     colour=st.tuples(finite, finite, finite),
-    shininess=st.floats(min_value=0, allow_infinity=False),
+    shininess=st.floats(min_value=0, max_value=FLOAT32_MAX),
     segments=st.integers(min_value=3, max_value=10**12),
-    radius=st.floats(min_value=1e-300, max_value=1e300),
+    radius=st.floats(min_value=1e-300, max_value=1e38),
 )
 def test_any_float_round_trips_with_repr_precision(colour, shininess, segments, radius):
     mesh = BuiltinMesh.of("uv_sphere", segments=segments, radius=radius)
@@ -63,7 +64,7 @@ def test_any_float_round_trips_with_repr_precision(colour, shininess, segments, 
 
 
 def test_awkward_floats_round_trip():
-    values = (0.1 + 0.2, 5e-324, -0.0, 1.7976931348623157e308, 1 / 3)
+    values = (0.1 + 0.2, 5e-324, -0.0, FLOAT32_MAX, 1 / 3)
     material = Material(emission=values[:3], ambient=values[2:], shininess=values[4])
     scene = Scene(objects=(SceneObject(BuiltinMesh.of("cube"), material=material),))
     back = loads_scene(dumps_scene(scene))
