@@ -51,8 +51,8 @@ def replace_function(source: str, name: str, text: str) -> str:
 
 
 def constant_loop_bounds(source: str) -> str:
-    """The three light loops with literal bounds (this scene: one light of each kind): what a
-    pipeline specialised per light layout would give the compiler."""
+    """The three light loops with literal bounds (this scene: one light of each kind): the
+    shipped variant's override constants (variants.LIGHT_LAYOUT) should cost the same."""
     for kind, (lo, hi) in {"directional": (0, 1), "point": (1, 2), "spot": (2, 3)}.items():
         source = re.sub(
             rf"(fn sum_{kind}_lights.*?for \(var i = )[^;]+;( i < )[^;]+;",

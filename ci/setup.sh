@@ -4,8 +4,9 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-# lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context.
-SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri)
+# lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context;
+# libopengl0 (GLVND's libOpenGL) for PyOpenGL, which the fixed-function backend draws through.
+SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0)
 
 as_root() {
     if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi

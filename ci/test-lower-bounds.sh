@@ -17,5 +17,5 @@ PY
 echo "ci/test-lower-bounds.sh: installing ${pins[*]}"
 .venv-min/bin/python -m pip install -q --disable-pip-version-check "${pins[@]}" 2>&1 | { grep -v '^WARNING: Location' || true; }
 .venv-min/bin/python -m pip install -q --disable-pip-version-check --no-deps -e . 2>&1 | { grep -v '^WARNING: Location' || true; }
-.venv-min/bin/python -m pip list 2>/dev/null | grep -iE "^(wgpu|numpy|pyglm|trimesh|pillow|moderngl|tomli.w|flip.evaluator|pytest|hypothesis) "
+.venv-min/bin/python -m pip list 2>/dev/null | grep -iE "^(wgpu|numpy|trimesh|pillow|moderngl|tomli.w|flip.evaluator|pygments|pytest|hypothesis) "
 exec .venv-min/bin/python -m pytest -q "$@"

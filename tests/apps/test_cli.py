@@ -111,7 +111,7 @@ def test_info_json_names_a_vulkan_adapter_and_the_gl_context():
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["python"]["version"] == ".".join(str(part) for part in sys.version_info[:3])
-    assert set(report["packages"]) >= {"wgpu", "numpy", "PyGLM", "trimesh", "Pillow", "moderngl"}
+    assert set(report["packages"]) >= {"wgpu", "numpy", "trimesh", "Pillow", "moderngl", "Pygments"}
     assert all(report["packages"].values())
     vulkan = [a for a in report["wgpu"]["adapters"] if a["backend_type"] == "Vulkan"]
     assert vulkan, report["wgpu"]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -75,7 +76,7 @@ class Page(HTMLParser):
             f["metrics"].append({})
         elif tag == "td" and "data-metric" in a:
             f["metrics"][self._metrics_table][(a["data-comparison"], a["data-metric"])] = json.loads(a["data-value"])
-        elif tag == "td" and "data-status" in a and "data-panel" in a:
+        elif "data-status" in a and "data-panel" in a:
             f["results"].append((a["data-panel"], a["data-status"]))
         elif tag == "figure" and "data-function" in a:
             self._code = {"text": ""}
@@ -351,3 +352,33 @@ def test_a_folder_holding_other_files_is_refused_not_emptied(tmp_path, capsys):
     assert cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided"]) == 2
     assert "holds 'notes.txt', which a gallery does not write" in capsys.readouterr().err
     assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+
+
+def test_the_page_is_made_to_be_projected(run):
+    """Issue 17: images load eagerly (a page opened at an anchor shows them), type of at least 16 px,
+    panels in rows that wrap, code highlighted at build time without breaking a token, and an
+    enlarged view with the three views of a panel."""
+    from wgpu_lighting.apps.gallery import page as gallery_page
+
+    html = (run[1] / "index.html").read_text(encoding="utf-8")
+    assert "loading=" not in html
+    sizes = [int(px) for px in re.findall(r"font(?:-size)?:\s*(?:\d+ )?(\d+)px", gallery_page.CSS)]
+    assert sizes and min(sizes) >= 16, sorted(sizes)
+    assert re.search(r"\.panels \{[^}]*flex-wrap: wrap", gallery_page.CSS)
+    assert "pre-wrap" not in gallery_page.CSS and "overflow-wrap: anywhere" not in gallery_page.CSS
+    assert re.search(r'<pre class="hl"><code><span class="k">fn</span>', html)  # WGSL highlighted
+    assert '<span class="kt">vec3</span>' in html or '<span class="kt">float</span>' in html  # GLSL types
+    assert html.count('<article class="panel"') == run[2]["panel_count"]
+    assert 'id="zoom"' in html and all(f'data-view="{v}"' in html for v in ("wgpu", "moderngl", "diff"))
+
+
+def test_highlighting_keeps_the_text_exactly():
+    from html import unescape
+
+    from wgpu_lighting.apps.gallery.page import highlighted
+
+    source = "\nfn f(a: vec3<f32>) -> f32 {\n    return dot(a, a);  // x & y\n}\n\n"
+    for text in (source, source.strip()):
+        for language in ("wgsl", "glsl", "no-such-language"):
+            shown = highlighted(text, language)
+            assert unescape(re.sub(r"<[^>]+>", "", shown)) == text, language

@@ -1,4 +1,4 @@
-"""The numerical hard cases (wgpu_lighting.verify.hardcases, SPEC.md section 8) on every backend.
+"""The numerical hard cases (wgpu_lighting.verify.hardcases, docs/spec.md section 8) on every backend.
 
 Each case renders at 96x96 on the session's wgpu Renderer and the process-wide GLRenderer; it
 passes when the float output holds no NaN or Inf, its error against the float64 reference on the

@@ -108,7 +108,7 @@ PLAIN_POW = "float safe_pow(float base, float exponent) {\n    return pow(max(ba
 
 
 def test_plain_pow_fails_where_shininess_is_zero(mutant):
-    # x^0 must be 1 for every x >= 0; llvmpipe's pow(0, 0) is 0 (SPEC.md section 7).
+    # x^0 must be 1 for every x >= 0; llvmpipe's pow(0, 0) is 0 (docs/spec.md section 7).
     scene = get_scene("default")
     matte = replace(scene.objects[0].material, shininess=0.0, specular=(0.3, 0.3, 0.3))
     scene = replace(scene, objects=(replace(scene.objects[0], material=matte),)).with_lighting(model="phong")

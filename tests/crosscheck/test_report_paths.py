@@ -65,4 +65,4 @@ def test_the_cli_compare_command_keeps_a_scene_files_name_inside_out(tmp_path, c
     status = main(["compare", str(scene_file), "--backends", "wgpu,moderngl", "--size", "24x16", "--out", str(out)])
     assert status == 0, capsys.readouterr().out
     assert files_under(tmp_path) == files_under(out) | {scene_file.resolve()}
-    assert (out / "escaped-wgpu.png").is_file()
+    assert (out / "s-wgpu.png").is_file()  # named after the scene file, not its (hostile) name

@@ -1,5 +1,5 @@
 """The variant space: each scene's shader holds only what it uses, every variant builds, and
-changing values (not kinds) never recompiles."""
+changing values (not kinds or counts) never recompiles."""
 
 from __future__ import annotations
 
@@ -181,26 +181,52 @@ def test_all_features_holds_everything():
 def test_generated_part_is_small():
     # the only WGSL not on disk: a few one-line functions (documented in wgsl/README.md)
     for key in all_keys():
-        assert len(variants.dispatch_wgsl(key).splitlines()) <= 15
+        assert len(variants.dispatch_wgsl(key).splitlines()) <= 21
 
 
-def test_light_values_and_counts_do_not_recompile(renderer):
+def test_light_values_do_not_recompile_and_a_light_layout_is_one_pipeline_per_cull_mode(renderer):
+    # The light loops' bounds are override constants of the pipeline (variants.LIGHT_LAYOUT): a
+    # new number of lights of a kind builds one pipeline per cull mode the scene draws with, from
+    # the same shader module; a layout seen before, or new light values, build nothing.
     from wgpu_lighting.backends.wgpu.renderer import Renderer
 
     renderer = Renderer(gpu=renderer.gpu)  # its own caches, the session's device
     base = scenes.get_scene("light_point")
     renderer.render(base, (64, 64))
     before = (renderer.stats.pipelines, renderer.stats.shader_modules)
+    modes = before[0]  # the culled sphere and the unculled floor
+    assert modes == 2 and len(base.lights) == 1
+    moved = replace(base, lights=(PointLight(position=(0.3, 1.0, 2.0), diffuse=(0.1, 0.5, 0.2)),))
+    assert renderer.render(moved, (64, 64)).any()
+    assert (renderer.stats.pipelines, renderer.stats.shader_modules) == before
     for count in range(1, MAX_LIGHTS + 1):
         lights = tuple(PointLight(position=(0.3 * i, 1.0, 2.0), diffuse=(0.1 * i, 0.5, 0.2)) for i in range(count))
         image = renderer.render(replace(base, lights=lights), (64, 64))
         assert image.any()
-    assert (renderer.stats.pipelines, renderer.stats.shader_modules) == before
-    # a new light kind is a new variant: one shader module, and its pipelines for the cull
-    # modes the scene's objects use (the culled sphere and the unculled floor: as many as before)
+        assert renderer.stats.pipelines == before[0] + (count - 1) * modes
+    assert renderer.stats.shader_modules == before[1]
+    built = renderer.stats.pipelines
+    renderer.render(base, (64, 64))  # back to one light: cached
+    assert renderer.stats.pipelines == built
+    # a new light kind is a new variant: one shader module, and its pipelines for the cull modes
     renderer.render(replace(base, lights=(PointLight(), SpotLight())), (64, 64))
     assert renderer.stats.shader_modules == before[1] + 1
-    assert renderer.stats.pipelines == 2 * before[0]
+    assert renderer.stats.pipelines == built + modes
+
+
+def test_the_light_layout_sets_the_loop_bounds(renderer):
+    # Same kinds, other counts: the image follows the lights (a stale bound would drop or repeat one).
+    base = scenes.get_scene("lights_all_kinds")
+    key = ShaderKey.for_scene(base)
+    assert key.takes_light_layout and not ShaderKey.all_features().takes_light_layout
+    assert key.pipeline_constants(layout.light_ends(base)) == dict(
+        zip(variants.LIGHT_LAYOUT, layout.light_ends(base), strict=True)
+    )
+    doubled = replace(base, lights=base.lights + base.lights)
+    special = renderer.render(doubled, (96, 96)).astype(int)
+    general = renderer.render(doubled, (96, 96), all_features=True).astype(int)
+    assert np.abs(special - general).max() <= 1
+    assert not np.array_equal(special, renderer.render(base, (96, 96)).astype(int))
 
 
 @pytest.mark.parametrize("name", ["lights_all_kinds", "two_sided", "sphere_toon_per_vertex", "sphere_phong_per_vertex"])

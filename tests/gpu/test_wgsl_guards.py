@@ -1,4 +1,4 @@
-"""Each numerical guard of the shaders against its naive twin (SPEC.md sections 7 and 8).
+"""Each numerical guard of the shaders against its naive twin (docs/spec.md sections 7 and 8).
 
 A compute shader holds the renderer's own WGSL modules (joined as variants.py joins them, from
 the same files) and, written here, the naive formula each guard replaces. Both run on the same
@@ -39,6 +39,9 @@ fn light_contribution(light: Light, incident: Incident, s: Surface, m: Material)
 // and phong, blinn_phong and lights call the dispatch's forwarders; these are the exact variant's
 fn specular_power(x: f32, n: f32) -> f32 { return safe_pow(x, n); }
 fn normalize_per_light(v: vec3<f32>) -> vec3<f32> { return normalize_or_zero(v); }
+// light_spot's loop bounds (the all-features variant's forwarders: the uniform's fields)
+fn point_end() -> u32 { return lights.point_end; }
+fn spot_end() -> u32 { return lights.spot_end; }
 
 @group(0) @binding(8) var<storage, read> guard_in: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read_write> guard_out: array<vec4<f32>>;
@@ -300,7 +303,7 @@ def test_normal_matrix_scale_stays_in_float32(s):
     naive_n = naive @ n
     with np.errstate(over="ignore", under="ignore"):  # the naive square is meant to leave float32
         squared = np.float32((naive_n * naive_n).sum())
-    denormal = squared < np.finfo(np.float32).tiny  # llvmpipe flushes these to 0 (SPEC.md section 7)
+    denormal = squared < np.finfo(np.float32).tiny  # llvmpipe flushes these to 0 (docs/spec.md section 7)
     assert denormal or not np.isfinite(squared), "naive |n|^2 under- or overflows float32"
     ours_n = ours @ n
     assert 1e-6 < np.float32((ours_n * ours_n).sum()) < 10.0  # far from both ends of float32

@@ -1,5 +1,5 @@
 """Tests of wgpu_lighting.geometry: built-in meshes, face and vertex normals, normal matrices and
-resolving a scene object's mesh (SPEC.md sections 5 and 8)."""
+resolving a scene object's mesh (docs/spec.md sections 5 and 8)."""
 
 from __future__ import annotations
 

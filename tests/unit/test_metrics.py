@@ -10,6 +10,8 @@ import pytest
 from PIL import Image
 
 from wgpu_lighting.verify.metrics import (
+    HEATMAP_BELOW_FLOOR,
+    HEATMAP_LEGEND,
     Tolerance,
     as_uint8,
     assert_images_match,
@@ -144,11 +146,26 @@ def test_heatmap_and_side_by_side():
     heat = diff_heatmap(a, b, mask_a=mask, mask_b=mask_b)
     assert heat.shape == (4, 4, 4) and heat.dtype == np.uint8
     assert heat[1, 1, :3].tolist() == [0, 0, 0]
-    assert heat[0, 0, 0] > 100  # one level is clearly visible
+    assert heat[0, 0, :3].tolist() == [41, 51, 107]  # one level: rounding, a dim blue, not red
     assert heat[3, 3, :3].tolist() == [255, 255, 255]
     assert heat[2, 2, :3].tolist() == [0, 255, 255]
     composite = side_by_side(a, b, heat, gap=2)
     assert composite.shape == (4, 16, 4)
+
+
+def test_heatmap_ramp_starts_above_the_floor():
+    """0.5/255 (unorm8 rounding against the float64 reference) and 1/255 are dim blue; the red
+    that says "look here" starts above the floor and white is reached at ``levels``."""
+    a = np.zeros((1, 6, 4))
+    b = a.copy()
+    b[0, :, 0] = np.array([0.0, 0.5, 1.0, 2.0, 8.0, 30.0]) / 255
+    heat = diff_heatmap(a, b, levels=8.0, floor=1.0)[0, :, :3].tolist()
+    blue = [round(c * 255) for c in HEATMAP_BELOW_FLOOR]
+    assert heat[0] == [0, 0, 0] and heat[1] == blue and heat[2] == blue
+    assert heat[3][0] == 255 and heat[3][2] == 0  # red-orange: above tolerance
+    assert heat[4] == heat[5] == [255, 255, 255]
+    assert diff_heatmap(a, b, floor=0.0)[0, 1, 0] > 200  # floor 0: every difference is on the ramp
+    assert "dim blue" in HEATMAP_LEGEND.format(floor=1, levels=8)
 
 
 def test_write_png_round_trips(tmp_path):

@@ -1,4 +1,4 @@
-"""The float64 reference against numbers worked out by hand from SPEC.md section 2.
+"""The float64 reference against numbers worked out by hand from docs/spec.md section 2.
 
 Each expected value is written as the formula it comes from (``0.8 * 1.0 * cos(60 deg)``), not
 computed by the code under test. Lights are moved into view space with an identity view

@@ -249,8 +249,9 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
         "--backend",
         choices=BACKENDS,
         default="wgpu",
-        help="wgpu (default), moderngl (the OpenGL cross-check renderer) or wgpu-gl (wgpu on its "
-        "OpenGL adapter); --adapter is for wgpu only",
+        help="wgpu (default), moderngl (the OpenGL cross-check renderer), wgpu-gl (wgpu on its "
+        "OpenGL adapter) or fixed-function (OpenGL's glLight/glMaterial lighting; per-vertex Blinn-Phong or "
+        "Lambert: add --frequency per_vertex to a per-pixel scene); --adapter is for wgpu only",
     )
     parser.add_argument(
         "--gpu-normals",
@@ -402,34 +403,65 @@ def run_shader(args: argparse.Namespace) -> int:
 # compare
 
 
+DEFAULT_COMPARE_BACKENDS = "wgpu,moderngl,wgpu-gl"
+COMPARE_EXIT_STATUS = """exit status:
+  0  every comparison passed
+  1  the APIs disagree: a comparison failed its tolerance
+  2  the test is broken: bad input (missing or invalid scene or mesh file, bad option), a backend
+     named in --backends that cannot start, a render that failed, or nothing to compare"""
+
+
 def add_compare(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "compare",
         help="render a scene with several backends and compare them and the float64 reference",
-        description="Render a scene with wgpu (Vulkan), moderngl (OpenGL) and wgpu on its OpenGL adapter; "
-        "compare every pair on the pixels both cover, and each against the float64 reference on its own "
-        "G-buffer. Prints a table; exits 1 when a comparison fails.",
+        description="Render a scene with wgpu (Vulkan), moderngl (OpenGL) and wgpu on its OpenGL adapter;\n"
+        "compare every pair on the pixels both cover, and each against the float64 reference on its own\n"
+        "G-buffer. Prints a table. Without --backends, a backend that cannot start is reported and left out.",
+        epilog=COMPARE_EXIT_STATUS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_scene_argument(parser)
     parser.add_argument(
         "--backends",
-        default="wgpu,moderngl,wgpu-gl",
+        default=None,
         metavar="B,B",
-        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: all three)",
+        help=f"comma-separated, from {', '.join(BACKENDS)} (default: {DEFAULT_COMPARE_BACKENDS}; "
+        "fixed-function draws per-vertex Blinn-Phong and Lambert only: name it, with --per-vertex for a "
+        "per-pixel scene)",
+    )
+    parser.add_argument(
+        "--per-vertex",
+        action="store_true",
+        help="compare the scene's per-vertex form (lighting.frequency = per_vertex) in every backend, the "
+        "form the fixed function draws",
     )
     parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
-    parser.add_argument("--out", metavar="DIR", help="write each image, the references and magnified diffs to DIR")
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write each image, the references and magnified diffs to DIR (black: equal; dim blue: at most "
+        "1/255, rounding; red to white: above 1/255, white from 8/255; cyan: covered by one image only)",
+    )
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
     parser.set_defaults(run=run_compare)
 
 
 def run_compare(args: argparse.Namespace) -> int:
-    from ..verify import crosscheck
+    from ..verify import crosscheck, metrics
 
-    backends = _backends(args.backends)
+    backends = _backends(args.backends or DEFAULT_COMPARE_BACKENDS)
     if args.json_output:
         atomic.check_target(args.json_output)
     scene = scene_to_draw(args.scene)
+    if args.per_vertex:
+        scene = scene.with_lighting(frequency="per_vertex")
+    if "fixed-function" in backends:
+        from ..backends.fixed_function import refusal
+
+        refused = refusal(scene)
+        if refused is not None:  # before any backend starts: say what to change
+            raise SceneError(f"fixed-function: {refused.path}", refused.rule)
     base_dir = _scene_dir(args.scene)
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
     print(report.table())
@@ -438,11 +470,27 @@ def run_compare(args: argparse.Namespace) -> int:
         stem = Path(args.scene).stem if os.path.exists(args.scene) else None
         written = crosscheck.write_report(report, args.out, json_path=args.json_output, stem=stem)
         print(f"wrote {len(written)} files to {args.out}")
+        print("diff images: " + metrics.HEATMAP_LEGEND.format(floor=1, levels=8))
     elif args.json_output:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
     if args.json_output:
         print(f"wrote {args.json_output}")
+    broken = compare_broken(report, required=backends if args.backends else ())
+    if broken:
+        print(f"{PROG}: error: the comparison could not be made: {broken}", file=sys.stderr)
+        return ERROR_STATUS
     return 0 if report.passed else 1
+
+
+def compare_broken(report: Any, required: tuple[str, ...] = ()) -> str:
+    """Why ``report`` (a CrossCheckReport) says nothing about the APIs agreeing, or "": a backend
+    in ``required`` that could not start, a backend whose render failed, or nothing compared.
+    These are exit status 2, so that 1 always means the images disagree."""
+    reasons = [f"{n} unavailable: {r.error}" for n, r in report.runs.items() if not r.available and n in required]
+    reasons += [f"{n}: {r.error}" for n, r in report.runs.items() if r.available and r.error]
+    if not reasons and not report.comparisons:
+        reasons.append("fewer than two backends ran and none had a reference")
+    return "; ".join(reasons)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -565,7 +613,7 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "hardcases",
         help="run the numerical hard cases on every backend and print what each survives",
-        description="Run SPEC.md section 8's hard cases (degenerate triangles, pow(0, 0), d = 0, V = -L, far from "
+        description="Run docs/spec.md section 8's hard cases (degenerate triangles, pow(0, 0), d = 0, V = -L, far from "
         "the origin, NaN inputs, ...) on each backend: no NaN or Inf in the float output, the error against the "
         "float64 reference within each case's bound. Prints a table; exits 1 when a case fails.",
     )

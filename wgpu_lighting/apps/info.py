@@ -18,7 +18,6 @@ from .. import __version__
 PACKAGES = (
     "wgpu",
     "numpy",
-    "PyGLM",
     "trimesh",
     "Pillow",
     "moderngl",
@@ -26,6 +25,7 @@ PACKAGES = (
     "flip-evaluator",
     "matplotlib",
     "tqdm",
+    "Pygments",
 )
 """Distribution names, as pip knows them."""
 
@@ -66,7 +66,7 @@ def package_versions() -> dict[str, str | None]:
 def wgpu_adapters() -> dict[str, Any]:
     """The adapters wgpu enumerates, each with its backend (Vulkan, OpenGL, ...) and type (CPU, ...)."""
     # Mesa's device-select layer prints "XDG_RUNTIME_DIR is invalid" unless this is set before
-    # the first adapter request (SPEC.md section 7).
+    # the first adapter request (docs/spec.md section 7).
     os.environ.setdefault("NODEVICE_SELECT", "1")
     try:
         import wgpu

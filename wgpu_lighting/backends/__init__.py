@@ -1,16 +1,18 @@
 """The backends: the same scene through different graphics APIs, each judged on its own pixels.
 
 ``wgpu`` (WebGPU through wgpu-py, lavapipe by default), ``wgpu-gl`` (wgpu-py on its OpenGL
-adapter) and ``moderngl`` (OpenGL 3.3 core, GLSL). Each name maps to one renderer class with the
-same methods (``render``, ``render_float``, ``render_gbuffer``); this module is the one place
-that maps names to classes, and the renderers are imported only when a name asks for them.
+adapter), ``moderngl`` (OpenGL 3.3 core, GLSL) and ``fixed-function`` (OpenGL's own glLight and
+glMaterial lighting, no shader of ours; per vertex only). Each name maps to one renderer class
+with the same methods (``render``, ``render_float``, ``render_gbuffer``; the fixed function has
+no G-buffer); this module is the one place that maps names to classes, and the renderers are
+imported only when a name asks for them.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
+BACKENDS = ("wgpu", "moderngl", "wgpu-gl", "fixed-function")
 """Every backend name, in the order reports list them."""
 
 _RENDERERS: dict[str, Any] = {}
@@ -30,6 +32,10 @@ def make_renderer(name: str, *, adapter: str | None = None, gpu_normals: bool = 
         from .gl import GLRenderer
 
         return GLRenderer()
+    if name == "fixed-function":
+        from .fixed_function import FixedFunctionRenderer
+
+        return FixedFunctionRenderer()
     from .wgpu.renderer import Renderer
 
     return Renderer("gl" if name == "wgpu-gl" else adapter, gpu_normals=gpu_normals)

@@ -1,4 +1,4 @@
-"""Meshes and their normals, float64 numpy on the CPU (SPEC.md sections 5 and 8).
+"""Meshes and their normals, float64 numpy on the CPU (docs/spec.md sections 5 and 8).
 
 One module a concern: :mod:`.normals` (face and vertex normals), :mod:`.normal_matrix`,
 :mod:`.builtin` (the built-in meshes and their registry), :mod:`.newell_teapot`, :mod:`.topology`

@@ -1,4 +1,4 @@
-"""Normal matrices (SPEC.md section 5).
+"""Normal matrices (docs/spec.md section 5).
 
 The inverse transpose of the upper-left 3x3 is what the lecture derives; the cofactor matrix
 det(M) M^-T gives the same direction without a division and stays finite when M is singular;
@@ -68,7 +68,7 @@ def inverse_transpose(m: Any) -> np.ndarray:
 
 def cofactor(m: Any) -> np.ndarray:
     """The cofactor matrix of the upper-left 3x3, det(M) M^-T, from cross products of its
-    columns: no division, finite even when M is singular (SPEC.md section 5)."""
+    columns: no division, finite even when M is singular (docs/spec.md section 5)."""
     return _cofactor_of(_upper_3x3(m))
 
 

@@ -1,4 +1,4 @@
-"""Face and vertex normals (SPEC.md section 8), float64 numpy, vectorised.
+"""Face and vertex normals (docs/spec.md section 8), float64 numpy, vectorised.
 
 A face normal is normalize(cross(v2 - v1, v3 - v1)); a degenerate triangle (one whose height
 over its longest edge is below ``DEGENERATE_FLATNESS``, i.e. collinear up to rounding) has the

@@ -6,12 +6,12 @@ name to its :class:`SceneEntry` (name, one-line description, factory, tags) in a
 Tags group the scenes for callers that want a family: ``grid`` (every reflection model x
 frequency on one sphere), ``readme`` (the first picture), ``light-kind``, ``lecture`` (the
 lecture's figures), ``normals``, ``two-sided``, ``multi-object``, ``gallery`` (the gallery's base
-scenes) and ``hard-case`` (SPEC.md section 8). Any scene gives the others by
+scenes) and ``hard-case`` (docs/spec.md section 8). Any scene gives the others by
 ``scene.with_lighting(model=..., frequency=...)``; :func:`grid_scene_name` names the grid's.
 
 Every camera is moved off the axes by a small odd offset (:data:`CAMERA_OFFSET`) so that no
 symmetric edge or silhouette lands exactly on pixel centres, where OpenGL and WebGPU may
-rasterize differently (SPEC.md section 6). Matrices are built here in plain Python floats so
+rasterize differently (docs/spec.md section 6). Matrices are built here in plain Python floats so
 that they are exact and read the same in a written TOML file.
 """
 
@@ -627,7 +627,7 @@ def _toon_bands_teapot() -> Scene:
 
 
 # ---------------------------------------------------------------------------------------------
-# The hard cases (tag ``hard-case``, SPEC.md section 8): inputs where the naive formula gives
+# The hard cases (tag ``hard-case``, docs/spec.md section 8): inputs where the naive formula gives
 # NaN, Inf or a wrong colour. wgpu_lighting.verify.hardcases states, per case, what goes wrong naively,
 # what guards it and the error bound every backend is held to; some cases derive a value the
 # registry's rules keep out of a stored scene (shininess 0 or 10000) from the scene here.

@@ -1,16 +1,16 @@
 """The scene model: materials, lights, camera, objects and lighting options. Pure data, no GPU.
 
 Names follow glMaterial and glLight (``spot_cutoff``, ``spot_exponent``, ``attenuation`` as
-k0, k1, k2) so the model can be read beside the lecture and SPEC.md section 1. Every value is
+k0, k1, k2) so the model can be read beside the lecture and docs/spec.md section 1. Every value is
 checked when it is made; a bad one raises :class:`~wgpu_lighting.errors.SceneError` naming the
 field and the rule. A :class:`Scene` re-checks its parts under their paths
 (``lights[2].spot_cutoff``), so a scene that exists can be rendered.
 
 Spaces: light positions and directions, the camera and the model matrices are in world space.
 The renderers move lights into eye (view) space on the CPU in float64 and light there, as
-OpenGL did (SPEC.md section 2).
+OpenGL did (docs/spec.md section 2).
 
-Defaults are OpenGL's (SPEC.md section 1), except where a modern default serves better:
+Defaults are OpenGL's (docs/spec.md section 1), except where a modern default serves better:
 
 - every light is white in diffuse and specular (OpenGL gave that to GL_LIGHT0 only);
 - ``Lighting.frequency`` is ``per_pixel`` (OpenGL's fixed function was per vertex);
@@ -292,7 +292,7 @@ class Lighting:
     """How the scene is lit: the two independent choices (reflection ``model`` and evaluation
     ``frequency``), the viewer and sidedness, the global ambient a_s, and the toon bands.
 
-    Toon (SPEC.md section 4): intensity = dot(L, n) for the first light; the colour is
+    Toon (docs/spec.md section 4): intensity = dot(L, n) for the first light; the colour is
     ``toon_colours[i]`` for the first threshold the intensity exceeds, else the last colour.
     Thresholds are strictly decreasing; there is one more colour than thresholds."""
 

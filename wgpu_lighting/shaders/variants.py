@@ -23,12 +23,17 @@ one loop per light kind present. :func:`dispatch` is one table, rendered into WG
 drift. There is no template engine: every other line that runs is on disk as it is.
 
 What changes the key, and so compiles: the reflection model, the frequency, which light
-kinds the scene has and two-sidedness. What does not: light values, the number of lights
-(up to MAX_LIGHTS), materials, the camera, toon bands - they are uniforms.
+kinds the scene has and two-sidedness. What does not: light values, materials, the camera,
+toon bands - they are uniforms. The number of lights of each kind is the *light layout*
+(``layout.light_ends``): a specialised variant's light loops are bounded by the override
+constants :data:`LIGHT_LAYOUT`, which its pipeline sets, so the compiler knows the trip
+counts (an unknown bound cost about half the per-pixel pass on lavapipe, docs/renderer.md).
+A new light layout is a new pipeline of the same shader module (:meth:`ShaderKey.pipeline_constants`).
 
 The all-features variant (``ShaderKey.all_features(frequency)``, model ``all``) holds every
 light kind and every model and picks model and sidedness at run time from ``Frame.model`` and
-``Frame.two_sided``: the benchmark's baseline for what specialising saves.
+``Frame.two_sided``, and its light loops read their bounds from the Lights uniform: the
+benchmark's baseline for what specialising saves.
 
 ``approximation`` (:data:`APPROXIMATIONS`, ``exact`` first) swaps a cheaper named WGSL
 function in behind one of the dispatch's forwarders, ``specular_power`` or
@@ -67,6 +72,9 @@ _APPROXIMATED_MODELS = {
     "f16": ("phong", "blinn_phong"),
     "inverse_sqrt": LIT_MODELS,
 }
+LIGHT_LAYOUT = ("DIRECTIONAL_END", "POINT_END", "SPOT_END")
+"""The override constants bounding a specialised variant's light loops, in ``layout.light_ends``
+order; the Lights uniform's fields of the same names (lower case) hold the same values."""
 F16_DIRECTIVE = "enable f16;"
 """The first line of the variants that evaluate in half precision (needs the shader-f16 feature)."""
 
@@ -347,6 +355,23 @@ class ShaderKey:
         return tuple(name for name in FILE_ORDER if name in wanted)
 
     @property
+    def takes_light_layout(self) -> bool:
+        """Whether the pipeline sets :data:`LIGHT_LAYOUT` (the variant loops over the Lights
+        uniform's lights with bounds known when it is built); the all-features variant and the
+        storage list's variants read their counts at run time."""
+        return self.lights == "uniform" and self.model != ALL and bool(self.light_kinds)
+
+    def pipeline_constants(self, light_ends: tuple[int, int, int] | None) -> dict[str, int]:
+        """The override constants of this variant's pipeline for a scene's ``layout.light_ends``
+        (None: a layout of one light of each kind the variant holds, to compile it alone)."""
+        if not self.takes_light_layout:
+            return {}
+        if light_ends is None:
+            counts = [int(kind in self.light_kinds) for kind in LIGHT_KINDS]
+            light_ends = (counts[0], counts[0] + counts[1], sum(counts))
+        return dict(zip(LIGHT_LAYOUT, light_ends, strict=True))
+
+    @property
     def label(self) -> str:
         kinds = "+".join(self.light_kinds) or "no-lights"
         sides = "two-sided" if self.two_sided else "one-sided"
@@ -406,13 +431,15 @@ COLOUR_FROM_VERTEX_VALUE = DispatchFunction("colour_from_vertex_value", "vec4<f3
 SUM_LIGHTS = DispatchFunction("sum_lights", "vec3<f32>", _SURFACE_MATERIAL)
 TWO_SIDED_ENABLED = DispatchFunction("two_sided_enabled", "bool")
 SPECULAR_POWER = DispatchFunction("specular_power", "f32", (("x", "f32"), ("n", "f32")))
+LIGHT_RANGE_ENDS = tuple(DispatchFunction(name.lower(), "u32") for name in LIGHT_LAYOUT)
+"""directional_end(), point_end(), spot_end(): the light loops' bounds."""
 NORMALIZE_PER_LIGHT = DispatchFunction("normalize_per_light", "vec3<f32>", (("v", "vec3<f32>"),))
 
 
 @dataclass(frozen=True)
 class Forward:
     """One function of a variant's dispatch: ``function`` returns ``call`` of its own
-    parameters, or ``value`` (a parameter or a literal, spelled alike in both languages), or,
+    parameters, or ``value`` (a parameter, a literal or a uniform field, spelled alike in both languages), or,
     given ``sum_of``, the sum of those calls from zero, one a line (the light loops)."""
 
     function: DispatchFunction
@@ -447,6 +474,12 @@ def dispatch(key: ShaderKey) -> tuple[Forward, ...]:
         )
     elif lit:
         forwards.append(Forward(SUM_LIGHTS, sum_of=tuple(f"sum_{kind}_lights" for kind in key.light_kinds)))
+    if lit and key.light_kinds:
+        # The loops' bounds: the pipeline's override constants, or the uniform's fields at run
+        # time (the all-features variant; the storage list's variants hold the loops unused).
+        for function, constant in zip(LIGHT_RANGE_ENDS, LIGHT_LAYOUT, strict=True):
+            value = constant if key.takes_light_layout else f"lights.{function.name}"
+            forwards.append(Forward(function, value=value))
     # The compute passes' entry points always ask; a one-sided render pass's never do.
     if key.model != ALL and (key.two_sided or key.pass_name in ("vertices", "deferred", "tiled")):
         forwards.append(Forward(TWO_SIDED_ENABLED, value="true" if key.two_sided else "false"))
@@ -494,9 +527,20 @@ def dispatch_source(key: ShaderKey, language: str = "wgsl") -> str:
     if language == "glsl" and key.approximation != "exact":
         raise ValueError(f"{key.label}: approximations are wgpu only; the GLSL port is exact")
     lines = [f"// ---- <dispatch>: generated by {__name__.replace('.', '/')}.py for {key.label}"]
+    if key.takes_light_layout:
+        lines += _light_layout_declarations(language)
     for forward in dispatch(key):
         lines += _forward_text(forward, language)
     return "\n".join(lines) + "\n"
+
+
+def _light_layout_declarations(language: str) -> list[str]:
+    # WGSL: pipeline-overridable constants, set by the pipeline (Renderer.pipeline). GLSL 330 has
+    # no override: the port names the Lights uniform's fields (the same values), its programs
+    # kept one per variant; it is the cross-check, not the fast path.
+    if language == "wgsl":
+        return [f"override {constant}: u32;" for constant in LIGHT_LAYOUT]
+    return [f"#define {constant} lights.{constant.lower()}" for constant in LIGHT_LAYOUT]
 
 
 def dispatch_wgsl(key: ShaderKey) -> str:

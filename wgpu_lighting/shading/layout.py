@@ -17,7 +17,7 @@ The compute workgroup sizes live here too (:data:`TILE_SIZE`, :data:`VERTEX_CHEC
 knows structs, not files); ``tests/unit/test_generated_shaders.py`` fails when a file differs.
 
 The rules are WGSL's uniform address space rules, which equal std140 for the types used here
-(SPEC.md section 7): scalars align to 4; vec3 and vec4 align to 16 and a scalar may follow a
+(docs/spec.md section 7): scalars align to 4; vec3 and vec4 align to 16 and a scalar may follow a
 vec3 in its last 4 bytes; mat3x3 is three vec4 columns; mat4x4 is four; a struct aligns to 16
 and its size rounds up to 16, so arrays of structs have a stride that is a multiple of 16.
 Matrices are column-major on the GPU: the numpy (row-major, column-vector) matrix is stored
@@ -48,7 +48,7 @@ from typing import Union
 import numpy as np
 
 from ..scene.model import MAX_LIGHTS, Lighting, Material, Scene, SceneObject
-from .transforms import DepthRange, ViewLight, clip_from_view, object_matrices, view_lights
+from .transforms import DepthRange, ViewLight, clip_from_view, effective_light_kind, object_matrices, view_lights
 
 MAX_TOON_BANDS = Lighting.MAX_TOON_BANDS
 UNIFORM_OFFSET_ALIGNMENT = 256
@@ -207,7 +207,7 @@ class Struct:
 
 
 # ------------------------------------------------------------------------------------------
-# The declarations. Spaces: "view" is eye space (SPEC.md section 2), where all lighting happens.
+# The declarations. Spaces: "view" is eye space (docs/spec.md section 2), where all lighting happens.
 
 MATERIAL = Struct(
     "Material",
@@ -415,13 +415,19 @@ def sorted_lights(scene: Scene) -> tuple[list[ViewLight], int]:
     return [lights[i] for i in order], toon_light
 
 
+def light_ends(scene: Scene) -> tuple[int, int, int]:
+    """(directional_end, point_end, spot_end): where each kind's range of the sorted lights ends.
+    The Lights uniform holds them, and the specialised variants' pipelines take them as the
+    override constants of their light loops (variants.LIGHT_LAYOUT)."""
+    kinds = [effective_light_kind(light) for light in scene.lights]
+    directional, point = kinds.count("directional"), kinds.count("point")
+    return directional, directional + point, len(kinds)
+
+
 def pack_lights(scene: Scene) -> bytes:
     r = LIGHTS.zeros()
     lights, toon_light = sorted_lights(scene)
-    kinds = [light.kind for light in lights]
-    r["directional_end"] = kinds.count("directional")
-    r["point_end"] = kinds.count("directional") + kinds.count("point")
-    r["spot_end"] = len(kinds)
+    r["directional_end"], r["point_end"], r["spot_end"] = light_ends(scene)
     r["toon_light"] = toon_light
     items = r["items"]
     for i, light in enumerate(lights):

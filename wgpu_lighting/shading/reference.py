@@ -1,4 +1,4 @@
-"""The reference: SPEC.md section 2 as float64 numpy, the executable form of the specification.
+"""The reference: docs/spec.md section 2 as float64 numpy, the executable form of the specification.
 
 Every backend is judged against this module, so it says each equation once, in the lecture's
 terms, and the WGSL uses the same function names (``attenuation``, ``spot_effect``,
@@ -21,7 +21,7 @@ f     the specular gate: 1 if dot(N, L) > 0 else 0
 
     colour = e_m + a_m a_s + sum_i att_i spot_i (a_m a_l + max(N.L, 0) d_m d_l + f_i spec_i s_m s_l)
 
-Degenerate cases (SPEC.md section 8). Each is defined so that the result is finite and a GPU can
+Degenerate cases (docs/spec.md section 8). Each is defined so that the result is finite and a GPU can
 do the same with one ``select``:
 
 - **Zero vectors normalise to zero** (:func:`normalize_or_zero`), never to NaN. A zero normal
@@ -40,14 +40,14 @@ do the same with one ``select``:
 - **Grazing light** (dot(N, L) = 0 exactly) gives no diffuse and, because the gate is strict,
   no highlight either; dot(N, L) slightly above 0 passes the gate.
 - **Powers**: x^0 = 1 for every x >= 0, including 0 (:func:`safe_pow`); GPU pow(0, 0) is 0 on
-  llvmpipe (SPEC.md section 7), so the shaders must do the same test.
+  llvmpipe (docs/spec.md section 7), so the shaders must do the same test.
 - **Spot cone edge**: cos = cos(cutoff) counts as inside (the rule is ``< cos(cutoff) -> 0``).
   ``ViewLight.cos_cutoff`` is :func:`~wgpu_lighting.shading.transforms.cos_degrees` of the cutoff, exactly
   0 at 90 deg (math.cos gives 6e-17), so a point exactly 90 deg off the axis of a 90-degree
   spot is inside.
 - **NaN or Inf** in ``p_view`` or ``n_view`` raises :class:`SceneError` naming the index.
 
-Evaluation frequency (SPEC.md section 3): :func:`shade` is the per-pixel evaluation (also the
+Evaluation frequency (docs/spec.md section 3): :func:`shade` is the per-pixel evaluation (also the
 value at any single point); :func:`shade_vertices` evaluates at vertices and clamps as OpenGL did
 before interpolation; the caller interpolates. Toon per vertex interpolates
 :func:`toon_intensity` and picks bands per fragment with :func:`toon_colour`.
@@ -101,7 +101,7 @@ def normalize_or_zero(v: np.ndarray) -> np.ndarray:
 
 
 def safe_pow(base: Any, exponent: Any) -> np.ndarray:
-    """max(base, 0) ^ exponent with x^0 = 1 for every x >= 0, including 0 (SPEC.md section 2)."""
+    """max(base, 0) ^ exponent with x^0 = 1 for every x >= 0, including 0 (docs/spec.md section 2)."""
     base = np.maximum(np.asarray(base, dtype=np.float64), 0.0)
     exponent = np.asarray(exponent, dtype=np.float64)
     if exponent.ndim == 0 and exponent == 0.0:
@@ -177,7 +177,7 @@ SPECULAR: Mapping[str, Callable[..., np.ndarray] | None] = {
 
 def toon_band(intensity: Any, thresholds: Sequence[float], colours: Sequence[Sequence[float]]) -> np.ndarray:
     """The colour of the first threshold the intensity strictly exceeds, else the last colour
-    (SPEC.md section 4; the lecture's if / else-if chain). Returns shape (..., 3)."""
+    (docs/spec.md section 4; the lecture's if / else-if chain). Returns shape (..., 3)."""
     intensity = np.asarray(intensity, dtype=np.float64)
     band_colours = np.asarray(colours, dtype=np.float64)
     band = np.broadcast_to(band_colours[-1], intensity.shape + (3,))
@@ -373,7 +373,7 @@ def shade(
     facing: Any = None,
     clamp: bool = True,
 ) -> np.ndarray:
-    """The colour at eye-space points, shape (..., 4) RGBA float64: SPEC.md section 2 with the
+    """The colour at eye-space points, shape (..., 4) RGBA float64: docs/spec.md section 2 with the
     normal re-normalised first (per-pixel shading; also the value at any single point).
 
     ``lights`` come from :func:`wgpu_lighting.shading.transforms.view_lights`. With

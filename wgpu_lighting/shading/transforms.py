@@ -5,7 +5,7 @@ Spaces (named destination_from_source, so products read right to left):
 - local: the mesh's own coordinates;
 - world: the scene's; ``SceneObject.model`` is world_from_local;
 - view (eye): the camera at the origin looking down -z, +y up, right-handed (as in OpenGL);
-  all lighting happens here (SPEC.md section 2);
+  all lighting happens here (docs/spec.md section 2);
 - clip: after the projection. OpenGL maps view depth to [-1, 1], WebGPU to [0, 1], so each
   API gets its own projection (``depth="negative_one_to_one"`` or ``"zero_to_one"``).
 
@@ -81,7 +81,7 @@ class ViewLight:
     ``kind`` is the effective kind: a SpotLight with cutoff 180 is a point light (OpenGL).
     ``position`` is (x, y, z, w): w = 0 gives the unit direction towards a directional light,
     w = 1 a position. The spot direction is moved by the upper 3x3 of view_from_world, not by
-    its inverse transpose (SPEC.md section 5): it is a direction, not a normal.
+    its inverse transpose (docs/spec.md section 5): it is a direction, not a normal.
     """
 
     kind: Literal["directional", "point", "spot"]
@@ -135,8 +135,11 @@ def view_lights(scene: Scene) -> tuple[ViewLight, ...]:
     return tuple(view_light(light, view) for light in scene.lights)
 
 
+def effective_light_kind(light: Light) -> str:
+    """A light's kind as the shaders see it (a 180-degree spot is a point light)."""
+    return "point" if isinstance(light, SpotLight) and light.spot_cutoff == 180.0 else light.kind
+
+
 def effective_light_kinds(scene: Scene) -> frozenset[str]:
     """Light kinds as the shaders see them (a 180-degree spot is a point light)."""
-    return frozenset(
-        "point" if isinstance(light, SpotLight) and light.spot_cutoff == 180.0 else light.kind for light in scene.lights
-    )
+    return frozenset(effective_light_kind(light) for light in scene.lights)

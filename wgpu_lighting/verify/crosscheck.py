@@ -4,7 +4,9 @@ Backends:
 
 - ``wgpu``: :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` on lavapipe (Vulkan);
 - ``moderngl``: :class:`wgpu_lighting.backends.gl.GLRenderer`, the GLSL ports on llvmpipe (EGL);
-- ``wgpu-gl``: the same wgpu Renderer on wgpu's OpenGL adapter (``Renderer(adapter="gl")``).
+- ``wgpu-gl``: the same wgpu Renderer on wgpu's OpenGL adapter (``Renderer(adapter="gl")``);
+- ``fixed-function``: :class:`wgpu_lighting.backends.fixed_function.FixedFunctionRenderer`,
+  OpenGL's own glLight/glMaterial lighting on llvmpipe, per vertex only, no G-buffer.
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
 Each backend's image is compared with the reference evaluated on that backend's own G-buffer
@@ -15,8 +17,8 @@ or toon's intensity) and interpolates them with the pixel's barycentric coordina
 its view-space position.
 The triangle index comes from the OpenGL G-buffer (gl_PrimitiveID; WGSL has none), so per-vertex
 references need the moderngl backend. A backend without a G-buffer of its own (wgpu-gl: its
-OpenGL adapter cannot render to rgba32float) is judged on another backend's G-buffer, and the
-report says which.
+OpenGL adapter cannot render to rgba32float; fixed-function: a renderer with no
+``render_gbuffer``) is judged on another backend's G-buffer, and the report says which.
 
 Visibility is told apart from lighting (:mod:`~wgpu_lighting.verify.visibility`): where two
 backends' G-buffers show different surfaces (a depth tie between coincident faces, an edge),
@@ -48,7 +50,9 @@ from . import metrics
 from .metrics import Comparison, Tolerance
 from .visibility import TIE_RELATIVE, TIE_RELATIVE_HALF, Visibility, compare_surfaces
 
-DEFAULT_BACKENDS = BACKENDS
+DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
+"""What compare runs unless told: the backends that draw every scene (``fixed-function`` draws
+the per-vertex Blinn-Phong and Lambert ones only; ask for it by name)."""
 GBUFFER_FALLBACK = ("wgpu", "moderngl")
 """Whose G-buffer judges a backend that has none of its own, in order of preference."""
 
@@ -254,6 +258,10 @@ def _render_run(
         forget_renderer(name)
         return run, None
     can_render = getattr(renderer, "can_render", None)  # the wgpu Renderer's: which targets it renders
+    if not callable(getattr(renderer, "render_gbuffer", None)):  # the fixed function: colour only
+        run.gbuffer_note = f"no G-buffer of its own: {getattr(renderer, 'no_gbuffer', 'it renders colour only')}"
+        run.seconds = time.perf_counter() - start
+        return run, None
     if name not in _NO_GBUFFER and callable(can_render) and not can_render("rgba32float"):
         _NO_GBUFFER[name] = "no G-buffer of its own: its adapter cannot render into rgba32float"
     if name in _NO_GBUFFER:

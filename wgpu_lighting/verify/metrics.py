@@ -4,7 +4,7 @@ Images are H x W x 4 (RGBA), uint8 or float in [0, 1], top row first. Every metr
 of the full range (1.0 = 255 levels); ``*_255`` properties give the same number in levels.
 
 Only pixels covered in *both* images are compared channel by channel: along a silhouette the two
-APIs may legally rasterize an edge pixel differently (SPEC.md section 6), so a pixel covered by
+APIs may legally rasterize an edge pixel differently (docs/spec.md section 6), so a pixel covered by
 one image only is counted apart and judged by its own share. Coverage comes from G-buffers when
 the caller has them (``mask_a`` / ``mask_b``) or, failing that, from "differs from the
 background colour" (:func:`coverage_from_background`), which misses a lit pixel that happens to
@@ -309,6 +309,18 @@ def compare(
 # --- pictures of a difference -------------------------------------------------------------------
 
 
+HEATMAP_BELOW_FLOOR = (0.16, 0.2, 0.42)
+"""The dim blue of a difference no larger than the heat map's floor: rounding, within tolerance."""
+HEATMAP_ONE_SIDED = (0.0, 1.0, 1.0)
+"""Cyan: a pixel covered by one image only (a silhouette pixel)."""
+HEATMAP_LEGEND = (
+    "black: equal; dim blue: differs by at most {floor:g}/255 (unorm8 rounding, within tolerance); "
+    "red, then yellow, then white: above {floor:g}/255, white from {levels:g}/255; "
+    "cyan: a pixel only one image covers"
+)
+"""What the colours of :func:`diff_heatmap` mean; ``.format(floor=..., levels=...)`` in levels."""
+
+
 def _ramp(t: np.ndarray) -> np.ndarray:
     """Black -> red -> yellow -> white for t in [0, 1]."""
     t = np.clip(t, 0.0, 1.0)
@@ -325,19 +337,26 @@ def diff_heatmap(
     mask_a: np.ndarray | None = None,
     mask_b: np.ndarray | None = None,
     levels: float = 8.0,
+    floor: float = 1.0,
 ) -> np.ndarray:
-    """H x W x 4 uint8: the largest channel difference magnified so that ``levels``/255 is white
-    (1/255 is already a clearly visible red); pixels covered by one image only are cyan."""
+    """H x W x 4 uint8: the largest channel difference, in levels of 1/255. Equal is black; a
+    difference of at most ``floor`` levels (the tolerance's ``small``: rounding, and 0.5/255 is the
+    unorm8 rounding against the float64 reference) is a dim blue, so that a passing comparison
+    does not look like failure; above it the ramp starts at red and reaches white at ``levels``.
+    Pixels covered by one image only are cyan. :data:`HEATMAP_LEGEND` says this in words."""
     fa, fb = as_float(a), as_float(b)
     channels = min(fa.shape[2], fb.shape[2])
     d = np.abs(fa[..., :channels] - fb[..., :channels])
-    d = np.where(np.isnan(d), 1.0, d).max(axis=2)
-    t = np.where(d > _EPS, 0.25 + 0.75 * np.minimum(d * 255.0 / levels, 1.0), 0.0)
+    d = np.where(np.isnan(d), 1.0, d).max(axis=2) * 255.0
+    above = d > floor + _EPS * 255.0
+    span = max(levels - floor, 1e-9)
+    t = np.where(above, 0.3 + 0.7 * np.clip((d - floor) / span, 0.0, 1.0), 0.0)
     rgb = _ramp(t)
+    rgb[(d > _EPS * 255.0) & ~above] = HEATMAP_BELOW_FLOOR
     if mask_a is not None or mask_b is not None:
         ma = np.asarray(mask_a if mask_a is not None else mask_b, dtype=bool)
         mb = np.asarray(mask_b if mask_b is not None else mask_a, dtype=bool)
-        rgb[ma ^ mb] = (0.0, 1.0, 1.0)
+        rgb[ma ^ mb] = HEATMAP_ONE_SIDED
     out = np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2)
     return as_uint8(out)
 

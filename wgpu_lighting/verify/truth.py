@@ -15,7 +15,7 @@ the eye, and what lies before the near plane is clipped, as the rasterizer clips
 
 Intersections are solved in the object's local space (the model-view matrix moves the ray;
 the ray parameter t is the same in both spaces for an affine matrix) and the normal is moved
-back by the inverse transpose, as the renderers move vertex normals (SPEC.md section 5).
+back by the inverse transpose, as the renderers move vertex normals (docs/spec.md section 5).
 
 - sphere (``uv_sphere``, ``icosphere``): |o + t d|^2 = r^2 in closed form, with the
   cancellation-free root q = -(b + sign(b) sqrt(b^2 - c)) (Numerical Recipes 5.6);

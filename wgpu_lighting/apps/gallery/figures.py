@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -517,11 +518,13 @@ def _renderers() -> dict[str, Any]:
 
 
 def _progress(total: int, enabled: bool):
-    if enabled:
+    """A tqdm bar on stderr, or None: only when enabled and stderr is a terminal, so that a
+    log or a CI job gets no carriage-return clutter."""
+    if enabled and sys.stderr.isatty():
         try:
             from tqdm import tqdm
 
-            return tqdm(total=total, unit="panel", desc="gallery", leave=False)
+            return tqdm(total=total, unit="panel", desc="gallery", leave=False, file=sys.stderr)
         except ImportError:  # pragma: no cover - tqdm is a dependency
             pass
     return None

@@ -1,9 +1,14 @@
 """The gallery's HTML page and report.json, both written from the dictionary
 :func:`wgpu_lighting.apps.gallery.figures.run_gallery` builds.
 
-The page opens straight from disk: relative image paths, inline CSS, no JavaScript. Every number
-it shows also sits in a ``data-value`` attribute with the exact value of report.json, and every
-figure, panel and code block carries its id, so a test (or a script) can read the page back.
+The page opens straight from disk: relative image paths, inline CSS, and code highlighted here
+with Pygments, so it reads without JavaScript. It is meant to be projected: panels wrap into rows
+that fit the window, type is at least 16 px, and a small inline script enlarges a panel to the
+whole window (click an image; 1, 2, 3 or the arrow keys switch between its WebGPU, OpenGL and
+difference views; Esc closes) and sets the panel size; without it, a click opens the PNG. Images
+load eagerly, so a page opened at an anchor shows them. Every number it shows also sits in a
+``data-value`` attribute with the exact value of report.json, and every figure, panel and code
+block carries its id, so a test (or a script) can read the page back.
 """
 
 from __future__ import annotations
@@ -13,6 +18,11 @@ import math
 from html import escape
 from pathlib import Path
 from typing import Any
+
+from pygments import highlight
+from pygments.formatters import HtmlFormatter
+from pygments.lexers import get_lexer_by_name
+from pygments.util import ClassNotFound
 
 from ...verify import metrics
 
@@ -35,64 +45,157 @@ SHORT_COMPARISON_LABELS = {
 }
 LANGUAGE_LABELS = {"wgsl": "WGSL (WebGPU)", "glsl": "GLSL (OpenGL)"}
 
-CSS = """
-:root { --ink: #1d1f24; --muted: #5c6270; --line: #d9dce3; --card: #ffffff; --page: #f3f4f7;
-        --pass: #1f7a3a; --fail: #b3261e; --code: #f7f7f9; }
+PANEL_SIZE = 320
+"""The panel images' default width in CSS pixels; the page's size control changes it."""
+
+_HIGHLIGHT = HtmlFormatter(style="default", nowrap=True)
+
+CSS = (
+    """
+:root { --ink: #1d1f24; --muted: #4f5563; --line: #d9dce3; --card: #ffffff; --page: #f3f4f7;
+        --pass: #1f7a3a; --fail: #b3261e; --code: #f7f7f9; --panel: PANEL_SIZEpx; }
 * { box-sizing: border-box; }
-body { margin: 0; padding: 24px 32px 48px; font: 15px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif;
+body { margin: 0; padding: 20px 24px 48px; font: 18px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif;
        color: var(--ink); background: var(--page); }
-h1 { font-size: 26px; margin: 0 0 4px; }
-h2 { font-size: 20px; margin: 0 0 6px; display: flex; align-items: center; gap: 10px; }
+h1 { font-size: 30px; margin: 0 0 4px; }
+h2 { font-size: 24px; margin: 0 0 6px; display: flex; align-items: center; gap: 10px; flex-wrap: wrap; }
+h3 { font-size: 18px; margin: 0 0 6px; }
 header p { margin: 4px 0; color: var(--muted); }
-.badge { display: inline-block; font-size: 12px; font-weight: 700; letter-spacing: .04em; padding: 2px 8px;
+.badge { display: inline-block; font-size: 16px; font-weight: 700; letter-spacing: .04em; padding: 1px 9px;
          border-radius: 10px; color: #fff; }
 .badge.pass { background: var(--pass); } .badge.fail { background: var(--fail); }
-nav { margin: 14px 0 22px; columns: 3; column-gap: 28px; }
+nav { margin: 14px 0 22px; columns: 18em; column-gap: 28px; }
 nav a { color: var(--ink); text-decoration: none; } nav a:hover { text-decoration: underline; }
 nav li { margin: 2px 0; break-inside: avoid; }
-section.figure { background: var(--card); border: 1px solid var(--line); border-radius: 8px; padding: 18px 20px;
+label.size { display: inline-flex; align-items: center; gap: 8px; font-size: 16px; }
+section.figure { background: var(--card); border: 1px solid var(--line); border-radius: 8px; padding: 16px 18px;
                  margin: 0 0 22px; }
-p.caption { margin: 0 0 12px; max-width: 980px; }
-.series { overflow-x: auto; }
-table.panels { border-collapse: collapse; }
-table.panels th, table.panels td { padding: 3px 6px; vertical-align: top; text-align: center; }
-table.panels thead th { font-weight: 600; font-size: 13px; max-width: 210px; }
-table.panels tbody th { text-align: right; font-weight: 600; font-size: 12px; color: var(--muted);
-                        white-space: nowrap; vertical-align: middle; }
-table.panels img { width: 200px; height: 200px; display: block; image-rendering: auto; border-radius: 3px; }
-table.panels img.diff { image-rendering: pixelated; outline: 1px solid var(--line); }
-table.metrics { border-collapse: collapse; font-size: 11px; line-height: 1.3; margin: 0 auto; width: 200px; }
-table.metrics th, table.metrics td { padding: 0 2px; text-align: right; font-variant-numeric: tabular-nums;
+p.caption { margin: 0 0 12px; max-width: 60em; font-size: 18px; }
+.panels { display: flex; flex-wrap: wrap; gap: 16px; align-items: flex-start; }
+article.panel { width: calc(var(--panel) + 18px); max-width: 100%; border: 1px solid var(--line);
+                border-radius: 6px; padding: 8px; }
+.views { display: grid; grid-template-columns: 1fr 1fr; gap: 6px; }
+a.view { display: block; color: var(--muted); text-decoration: none; font-size: 16px; text-align: center;
+         cursor: zoom-in; }
+a.view img { width: 100%; height: auto; aspect-ratio: 1; display: block; border-radius: 3px; }
+a.view.main { grid-column: 1 / -1; }
+a.view img.diff { image-rendering: pixelated; outline: 1px solid var(--line); }
+.missing { color: var(--muted); font-size: 16px; }
+table.metrics { border-collapse: collapse; font-size: 16px; line-height: 1.35; margin: 8px 0 0; width: 100%; }
+table.metrics th, table.metrics td { padding: 0 3px; text-align: right; font-variant-numeric: tabular-nums;
                                      white-space: nowrap; }
 table.metrics th { color: var(--muted); font-weight: 500; }
-table.metrics tr:first-child th { text-align: right; font-weight: 600; }
-td.result { font-weight: 700; font-size: 13px; }
-td.result.pass { color: var(--pass); } td.result.fail { color: var(--fail); }
-ul.failures { color: var(--fail); font-size: 12px; text-align: left; max-width: 200px; padding-left: 16px;
+table.metrics tr:first-child th { font-weight: 600; }
+.result { font-weight: 700; font-size: 18px; margin-top: 6px; }
+.result.pass { color: var(--pass); } .result.fail { color: var(--fail); }
+ul.failures { color: var(--fail); font-size: 16px; font-weight: 400; text-align: left; padding-left: 18px;
               margin: 4px 0; }
-.code-pair { display: grid; grid-template-columns: 1fr 1fr; gap: 12px; margin-top: 12px; }
+.code-pair { display: grid; grid-template-columns: repeat(auto-fit, minmax(min(100%, 34em), 1fr)); gap: 12px;
+             margin-top: 14px; }
 .code-pair figure { margin: 0; min-width: 0; }
-.code-pair figcaption { font-size: 12px; color: var(--muted); margin-bottom: 3px; }
+.code-pair figcaption { font-size: 16px; color: var(--muted); margin-bottom: 3px; }
 .code-pair figcaption b { color: var(--ink); }
 pre { margin: 0; background: var(--code); border: 1px solid var(--line); border-radius: 4px; padding: 8px 10px;
-      font: 12px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; white-space: pre-wrap;
-      overflow-wrap: anywhere; }
-p.note { font-size: 12px; color: var(--muted); background: var(--code); border: 1px dashed var(--line);
+      font: 16px/1.4 ui-monospace, "DejaVu Sans Mono", Menlo, monospace; white-space: pre; overflow-x: auto; }
+p.note { font-size: 16px; color: var(--muted); background: var(--code); border: 1px dashed var(--line);
          border-radius: 4px; padding: 8px 10px; margin: 0; }
-footer { color: var(--muted); font-size: 12px; }
-p.legend { font-size: 13px; max-width: 1100px; }
+footer { color: var(--muted); font-size: 16px; }
+p.legend { font-size: 17px; max-width: 60em; }
+#zoom { position: fixed; inset: 0; z-index: 10; background: rgba(12, 13, 16, .94); color: #fff;
+        display: flex; flex-direction: column; align-items: center; justify-content: center; gap: 8px; }
+#zoom[hidden] { display: none; }
+#zoom .bar { display: flex; flex-wrap: wrap; gap: 8px; align-items: center; font-size: 18px; }
+#zoom button { font: inherit; padding: 2px 10px; border-radius: 4px; border: 1px solid #888; background: #2a2d34;
+               color: #fff; cursor: pointer; }
+#zoom button[aria-pressed="true"] { background: #fff; color: #111; }
+#zoom img { width: min(94vw, calc(100vh - 80px)); height: auto; aspect-ratio: 1; }
+#zoom img.diff { image-rendering: pixelated; }
+""".replace("PANEL_SIZE", str(PANEL_SIZE))
+    + "\n".join(_HIGHLIGHT.get_token_style_defs(".hl"))
+)
+
+SCRIPT = """
+(function () {
+  var zoom = document.getElementById("zoom"), big = document.getElementById("zoom-image");
+  var title = document.getElementById("zoom-title"), buttons = zoom.querySelectorAll("button[data-view]");
+  var views = [], at = 0;
+  function show(i) {
+    at = (i + views.length) % views.length;
+    big.src = views[at].getAttribute("href");
+    big.alt = views[at].querySelector("img").alt;
+    big.className = views[at].dataset.view === "diff" ? "diff" : "";
+    buttons.forEach(function (b) {
+      var here = views[at].dataset.view === b.dataset.view;
+      b.setAttribute("aria-pressed", here ? "true" : "false");
+      b.disabled = !views.some(function (v) { return v.dataset.view === b.dataset.view; });
+    });
+  }
+  document.addEventListener("click", function (event) {
+    var link = event.target.closest("a.view");
+    if (!link) return;
+    event.preventDefault();
+    var panel = link.closest("article.panel");
+    views = Array.prototype.slice.call(panel.querySelectorAll("a.view"));
+    title.textContent = panel.dataset.label;
+    zoom.hidden = false;
+    show(views.indexOf(link));
+  });
+  buttons.forEach(function (b) {
+    b.addEventListener("click", function (event) {
+      event.stopPropagation();
+      views.forEach(function (v, i) { if (v.dataset.view === b.dataset.view) show(i); });
+    });
+  });
+  document.getElementById("zoom-close").addEventListener("click", function () { zoom.hidden = true; });
+  zoom.addEventListener("click", function (event) { if (event.target === zoom) zoom.hidden = true; });
+  document.addEventListener("keydown", function (event) {
+    if (zoom.hidden) return;
+    if (event.key === "Escape") zoom.hidden = true;
+    else if (event.key === "ArrowRight" || event.key === " ") show(at + 1);
+    else if (event.key === "ArrowLeft") show(at - 1);
+    else if ("123".indexOf(event.key) >= 0 && event.key.length === 1) show(Number(event.key) - 1);
+    else return;
+    event.preventDefault();
+  });
+  var size = document.getElementById("panel-size");
+  size.addEventListener("input", function () {
+    document.documentElement.style.setProperty("--panel", size.value + "px");
+  });
+})();
 """
 
-
-LEGEND = (
-    "How to read a figure: each column is one panel of the series; the rows are the WebGPU image, the OpenGL image "
-    "and their difference magnified (black: equal, red: 1/255, yellow: about 4/255, white: 8/255 or more, "
-    "cyan: a silhouette pixel only one API covers). Metrics: W–G compares WebGPU with OpenGL, W–ref and G–ref "
-    "each API with the float64 reference on its own pixels; max = largest channel difference in 1/255; "
-    "&gt;1/255 = share of compared pixels differing by more than 1/255; edge px = pixels one image covers and the "
-    "other does not; PSNR in dB (∞ = identical); FLIP = mean perceptual error. A panel passes when every "
-    "comparison is within its tolerance."
+ZOOM = (
+    '<div id="zoom" hidden role="dialog" aria-label="enlarged panel"><div class="bar"><b id="zoom-title"></b>'
+    '<button data-view="wgpu">1 WebGPU</button><button data-view="moderngl">2 OpenGL</button>'
+    '<button data-view="diff">3 difference</button><button id="zoom-close">close (Esc)</button></div>'
+    '<img id="zoom-image" alt=""></div>'
 )
+
+
+def highlighted(source: str, language: str) -> str:
+    """``source`` as HTML spans of Pygments' token classes (styled by ``.hl`` in the CSS); the text
+    is kept exactly, newlines and all. A Pygments without the language's lexer gives plain text."""
+    try:
+        lexer = get_lexer_by_name(language, stripnl=False, ensurenl=False)
+    except ClassNotFound:
+        return escape(source)
+    shown = highlight(source, lexer, _HIGHLIGHT)
+    # The lexer ends its last token with a newline the source may not have.
+    return shown[:-1] if shown.endswith("\n") and not source.endswith("\n") else shown
+
+
+def legend(diff_levels: float) -> str:
+    """How to read a figure, with the difference images' colours in the heat map's own words."""
+    colours = escape(metrics.HEATMAP_LEGEND.format(floor=1, levels=diff_levels))
+    return (
+        "How to read a figure: each card is one panel of the series: the WebGPU image on top, the OpenGL image "
+        f"and their difference magnified ×{255 / diff_levels:.0f} below it ({colours}). Click an image to enlarge "
+        "it; 1, 2, 3 or the arrow keys switch views, Esc closes. Metrics: W–G compares WebGPU with OpenGL, W–ref "
+        "and G–ref each API with the float64 reference on its own pixels; max = largest channel difference in "
+        "1/255; &gt;1/255 = share of compared pixels differing by more than 1/255; edge px = pixels one image "
+        "covers and the other does not; PSNR in dB (∞ = identical); FLIP = mean perceptual error. A panel passes "
+        "when every comparison is within its tolerance."
+    )
 
 
 def format_metric(name: str, value: Any) -> str:
@@ -126,7 +229,7 @@ def _badge(passed: bool) -> str:
 
 
 def _metrics_table(panel: dict[str, Any]) -> str:
-    """Rows are metrics, columns the comparisons: narrow enough to sit under a 200-pixel image."""
+    """Rows are metrics, columns the comparisons: narrow enough to sit under a panel's image."""
     comparisons = list(panel["metrics"])
     head = "".join(
         f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" '
@@ -147,64 +250,64 @@ def _metrics_table(panel: dict[str, Any]) -> str:
     return "".join(rows)
 
 
-def _image_cell(panel: dict[str, Any], kind: str, alt: str) -> str:
+VIEW_LABELS = {"wgpu": "WebGPU", "moderngl": "OpenGL", "diff": "difference"}
+
+
+def _view(panel: dict[str, Any], kind: str, diff_levels: float) -> str:
     src = panel["images"].get(kind)
+    label = VIEW_LABELS[kind] if kind != "diff" else f"difference ×{255 / diff_levels:.0f}"
     if not src:
-        return '<td class="missing">no image</td>'
+        return f'<span class="missing">{escape(label)}: no image</span>'
+    main = " main" if kind == "wgpu" else ""
     css = ' class="diff"' if kind == "diff" else ""
+    alt = f"{panel['label']}: {label}"
     return (
-        f'<td><img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" '
-        f'data-image="{kind}" loading="lazy"></td>'
+        f'<a class="view{main}" href="{escape(src, quote=True)}" data-view="{kind}">'
+        f'<img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" data-image="{kind}">'
+        f"{escape(label)}</a>"
+    )
+
+
+def _panel_card(figure_id: str, panel: dict[str, Any], diff_levels: float) -> str:
+    status = _status(panel["passed"])
+    failures = "".join(f"<li>{escape(f)}</li>" for f in panel["failures"])
+    failures = f'<ul class="failures">{failures}</ul>' if failures else ""
+    views = "".join(_view(panel, kind, diff_levels) for kind in VIEW_LABELS)
+    return (
+        f'<article class="panel" id="{escape(figure_id + "-" + panel["id"], quote=True)}" '
+        f'data-label="{escape(panel["label"], quote=True)}">'
+        f'<h3>{escape(panel["label"])}</h3><div class="views">{views}</div>{_metrics_table(panel)}'
+        f'<div class="result {status.lower()}" data-panel="{escape(panel["id"], quote=True)}" '
+        f'data-status="{status}">{status}{failures}</div></article>'
+    )
+
+
+def _code_block(item: dict[str, Any], language: str) -> str:
+    block = item[language]
+    attrs = f'data-function="{escape(item["function"], quote=True)}" data-language="{language}"'
+    if block["source"] is None:
+        return (
+            f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b></figcaption>"
+            f'<p class="note">{escape(block["note"])}</p></figure>'
+        )
+    return (
+        f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b> · "
+        f"<code>{escape(item['function'])}</code> in {escape(block['file'])}</figcaption>"
+        f'<pre class="hl"><code>{highlighted(block["source"], language)}</code></pre></figure>'
     )
 
 
 def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str:
-    panels = fig["panels"]
-    head = "".join(f'<th scope="col">{escape(p["label"])}</th>' for p in panels)
-    rows = []
-    for kind, label in (
-        ("wgpu", "WebGPU"),
-        ("moderngl", "OpenGL"),
-        ("diff", f"|WebGPU − OpenGL|<br>×{255 / diff_levels:.0f}"),
-    ):
-        cells = "".join(_image_cell(p, kind, f"{p['label']}: {label}") for p in panels)
-        rows.append(f'<tr><th scope="row">{label}</th>{cells}</tr>')
-    rows.append('<tr><th scope="row">metrics</th>' + "".join(f"<td>{_metrics_table(p)}</td>" for p in panels) + "</tr>")
-    results = []
-    for p in panels:
-        failures = "".join(f"<li>{escape(f)}</li>" for f in p["failures"])
-        failures = f'<ul class="failures">{failures}</ul>' if failures else ""
-        results.append(
-            f'<td class="result {_status(p["passed"]).lower()}" data-panel="{escape(p["id"], quote=True)}" '
-            f'data-status="{_status(p["passed"])}">{_status(p["passed"])}{failures}</td>'
-        )
-    rows.append('<tr><th scope="row">cross-check</th>' + "".join(results) + "</tr>")
-    code = []
-    for item in fig["code"]:
-        parts = []
-        for language in ("wgsl", "glsl"):
-            block = item[language]
-            attrs = f'data-function="{escape(item["function"], quote=True)}" data-language="{language}"'
-            if block["source"] is None:
-                parts.append(
-                    f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b></figcaption>"
-                    f'<p class="note">{escape(block["note"])}</p></figure>'
-                )
-            else:
-                parts.append(
-                    f"<figure {attrs}><figcaption><b>{LANGUAGE_LABELS[language]}</b> · "
-                    f"<code>{escape(item['function'])}</code> in {escape(block['file'])}</figcaption>"
-                    f"<pre><code>{escape(block['source'])}</code></pre></figure>"
-                )
-        code.append(f'<div class="code-pair">{"".join(parts)}</div>')
+    cards = "".join(_panel_card(fig["id"], p, diff_levels) for p in fig["panels"])
+    code = "".join(
+        f'<div class="code-pair">{_code_block(item, "wgsl")}{_code_block(item, "glsl")}</div>' for item in fig["code"]
+    )
     return (
         f'<section class="figure" id="{escape(fig["id"], quote=True)}" data-figure="{escape(fig["id"], quote=True)}" '
         f'data-status="{_status(fig["passed"])}">'
         f"<h2>{number}. {escape(fig['title'])} {_badge(fig['passed'])}</h2>"
         f'<p class="caption">{escape(fig["caption"])}</p>'
-        f'<div class="series"><table class="panels"><thead><tr><th></th>{head}</tr></thead>'
-        f"<tbody>{''.join(rows)}</tbody></table></div>"
-        f"{''.join(code)}</section>"
+        f'<div class="panels">{cards}</div>{code}</section>'
     )
 
 
@@ -236,11 +339,13 @@ def render_html(report: dict[str, Any]) -> str:
         f"{report['seconds']:.1f} s; {verdict}.</p>"
         f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
         'the same data is in <a href="report.json">report.json</a>.</p>'
-        f'<p class="legend">{LEGEND}</p></header>'
+        f'<p class="legend">{legend(report["diff_levels"])}</p>'
+        f'<label class="size">panel size <input type="range" id="panel-size" min="160" max="1200" step="20" '
+        f'value="{PANEL_SIZE}"></label></header>'
         f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav>\n'
         f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR</code>; "
         "docs/gallery.md says what each figure shows and how the panels are made.</p></footer>"
-        "</body></html>\n"
+        f"{ZOOM}<script>{SCRIPT}</script></body></html>\n"
     )
 
 

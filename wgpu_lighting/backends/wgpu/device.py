@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from functools import cache
 
 # Mesa's device-select layer prints "XDG_RUNTIME_DIR is invalid" on headless machines unless
-# told to stay out of the way; it must be set before the first adapter request (SPEC.md s. 7).
+# told to stay out of the way; it must be set before the first adapter request (docs/spec.md s. 7).
 os.environ.setdefault("NODEVICE_SELECT", "1")
 
 import wgpu

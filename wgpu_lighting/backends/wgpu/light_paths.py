@@ -1,6 +1,6 @@
 """Deferred and tiled lighting: compute passes over the G-buffer, for any number of lights.
 
-Three paths draw the same per-pixel image (SPEC.md section 2, evaluated where the per-pixel
+Three paths draw the same per-pixel image (docs/spec.md section 2, evaluated where the per-pixel
 vertex stage rasterizes):
 
 - ``forward``: :meth:`Renderer.render`, lights in a uniform, at most MAX_LIGHTS; beyond that

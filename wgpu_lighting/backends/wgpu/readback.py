@@ -2,7 +2,7 @@
 
 Pure arithmetic and numpy, no GPU, so it can be tested alone: :func:`padded_row_bytes` gives
 the row pitch of the copy, :func:`strip_rows` turns the mapped bytes back into an image, top
-row first (WebGPU's framebuffer origin is the top left, SPEC.md section 6).
+row first (WebGPU's framebuffer origin is the top left, docs/spec.md section 6).
 """
 
 from __future__ import annotations

@@ -11,8 +11,10 @@ on the device), :meth:`Renderer.set_render_pipeline_layout` (render pipelines th
 groups) and :meth:`Renderer.guarded` (wgpu failures as RenderError).
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
-shader modules and pipelines (keyed by :class:`~wgpu_lighting.shaders.variants.ShaderKey`, target
-format, sample count and cull mode: see :meth:`Renderer._cull_modes`), the uniform buffers,
+shader modules (keyed by :class:`~wgpu_lighting.shaders.variants.ShaderKey`) and pipelines (keyed
+by the ShaderKey, target format, sample count, cull mode - see :meth:`Renderer._cull_modes` - and
+the light layout, the per-kind light counts its light loops are compiled for: see
+:meth:`Renderer.pipeline`), the uniform buffers,
 the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
 same meshes re-uploads nothing), render targets and the readback buffer (keyed by size,
 formats and sample count). A steady frame creates only its command encoder; uniforms are
@@ -200,6 +202,7 @@ class Renderer:
         self._uploaded: dict[str, bytes] = {}
         self._last_scene: tuple | None = None
         self._cull_cache: tuple | None = None
+        self._ends_cache: tuple[Scene, tuple[int, int, int]] | None = None
         # Pipeline layouts of render passes that bind more groups than frame and object, by
         # ShaderKey.lights (set_render_pipeline_layout; LightPaths sets "list"'s).
         self._render_layouts: dict[str, Any] = {}
@@ -389,27 +392,40 @@ class Renderer:
             self.stats.shader_modules += 1
         return module
 
-    def pipeline(self, key: ShaderKey, formats: tuple[str, ...] = (COLOUR_FORMAT,), msaa: int = 1, cull: str = "none"):
-        """The pipeline of a variant for these targets and cull mode, compiled once."""
-        cache_key = (key, formats, msaa) if cull == "none" else (key, formats, msaa, cull)
+    def pipeline(
+        self,
+        key: ShaderKey,
+        formats: tuple[str, ...] = (COLOUR_FORMAT,),
+        msaa: int = 1,
+        cull: str = "none",
+        light_ends: tuple[int, int, int] | None = None,
+    ):
+        """The pipeline of a variant for these targets, cull mode and light layout, compiled once.
+        ``light_ends`` (``layout.light_ends(scene)``) sets a specialised variant's light-loop
+        bounds (``ShaderKey.pipeline_constants``; None: one light of each kind it holds): a new
+        light layout builds a pipeline of the same shader module."""
+        constants = key.pipeline_constants(light_ends)
+        cache_key = (key, formats, msaa, cull, tuple(constants.values()))
         pipeline = self._pipelines.get(cache_key)
         if pipeline is not None:
             return pipeline
         module = self.shader_module(key)
+        ends = f" lights {'/'.join(map(str, constants.values()))}" if constants else ""
         if key.pass_name == "vertices":
             pipeline = self.device.create_compute_pipeline(
-                label=key.label,
+                label=key.label + ends,
                 layout=self._compute_layout,
-                compute={"module": module, "entry_point": key.entry_points[0]},
+                compute={"module": module, "entry_point": key.entry_points[0], "constants": constants},
             )
         else:
             vs, fs = key.entry_points
             pipeline = self.device.create_render_pipeline(
-                label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}",
+                label=f"{key.label} {'+'.join(formats)} x{msaa} cull {cull}{ends}",
                 layout=self._render_layouts.get(key.lights, self._render_layout),
                 vertex={
                     "module": module,
                     "entry_point": vs,
+                    "constants": constants,
                     "buffers": [
                         {
                             "array_stride": VERTEX_STRIDE,
@@ -433,7 +449,12 @@ class Renderer:
                     "depth_compare": wgpu.CompareFunction.less,
                 },
                 multisample={"count": msaa},
-                fragment={"module": module, "entry_point": fs, "targets": [{"format": f} for f in formats]},
+                fragment={
+                    "module": module,
+                    "entry_point": fs,
+                    "constants": constants,
+                    "targets": [{"format": f} for f in formats],
+                },
             )
         self._pipelines[cache_key] = pipeline
         self.stats.pipelines += 1
@@ -558,6 +579,13 @@ class Renderer:
         self._cull_cache = (scene, marker, modes)
         return modes
 
+    def _light_ends(self, scene: Scene) -> tuple[int, int, int]:
+        """The scene's light layout (the specialised pipelines' loop bounds), once per Scene."""
+        cached = self._ends_cache
+        if cached is None or cached[0] is not scene:
+            cached = self._ends_cache = (scene, layout.light_ends(scene))
+        return cached[1]
+
     def _upload_scene(self, scene: Scene, aspect: float) -> None:
         # A frozen Scene passed again at the same aspect packs to the same bytes: skip packing.
         marker = (id(scene), aspect)
@@ -620,7 +648,8 @@ class Renderer:
     def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None, groups=()) -> list[np.ndarray]:
         meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
         modes = self._cull_modes(scene, meshes)
-        pipelines = {mode: self.pipeline(key, formats, msaa, mode) for mode in modes}
+        ends = self._light_ends(scene) if key.takes_light_layout else None
+        pipelines = {mode: self.pipeline(key, formats, msaa, mode, ends) for mode in modes}
         targets = self._targets_for(size, formats, msaa)
         self._upload_scene(scene, size[0] / size[1])
         encoder = self.device.create_command_encoder(label="frame")
@@ -797,7 +826,7 @@ class Renderer:
 
     def _vertex_values(self, scene, object_index, key, base_dir):
         gpu_mesh = self._gpu_mesh(scene.objects[object_index], base_dir)
-        pipeline = self.pipeline(key)
+        pipeline = self.pipeline(key, light_ends=layout.light_ends(scene) if key.takes_light_layout else None)
         self._upload_scene(scene, 1.0)
         count = gpu_mesh.mesh.vertex_count
         size = count * 2 * 16

@@ -8,7 +8,7 @@ Incident directional_light(Light light, Surface s) {
 
 vec3 sum_directional_lights(Surface s, Material m) {
     vec3 total = vec3(0.0);
-    for (uint i = 0u; i < lights.directional_end; i = i + 1u) {
+    for (uint i = 0u; i < directional_end(); i = i + 1u) {
         Light light = lights.items[i];
         total = total + light_contribution(light, directional_light(light, s), s, m);
     }

@@ -7,7 +7,7 @@ Incident point_light(Light light, Surface s) {
 
 vec3 sum_point_lights(Surface s, Material m) {
     vec3 total = vec3(0.0);
-    for (uint i = lights.directional_end; i < lights.point_end; i = i + 1u) {
+    for (uint i = directional_end(); i < point_end(); i = i + 1u) {
         Light light = lights.items[i];
         total = total + light_contribution(light, point_light(light, s), s, m);
     }

@@ -16,7 +16,7 @@ Incident spot_light(Light light, Surface s) {
 
 vec3 sum_spot_lights(Surface s, Material m) {
     vec3 total = vec3(0.0);
-    for (uint i = lights.point_end; i < lights.spot_end; i = i + 1u) {
+    for (uint i = point_end(); i < spot_end(); i = i + 1u) {
         Light light = lights.items[i];
         total = total + light_contribution(light, spot_light(light, s), s, m);
     }

@@ -3,8 +3,11 @@
 // One function per kind, <kind>_light(light, surface) -> Incident, says where the light comes
 // from and how much of it arrives; the reflection model (light_contribution, in the dispatch)
 // says what the surface does with it. sum_<kind>_lights loops over the kind's range of
-// lights.items (layout.py sorts lights by kind). GLSL needs a declaration before a call, so
-// light_contribution and normalize_per_light are declared here and defined by the dispatch.
+// lights.items (layout.py sorts lights by kind), bounded by the dispatch's directional_end(),
+// point_end() and spot_end(): the WGSL's override constants, here the uniform's fields (GLSL
+// 330 has no override; variants._light_layout_declarations). GLSL needs a declaration before a
+// call, so light_contribution, normalize_per_light and the range ends are declared here and
+// defined by the dispatch.
 
 struct Incident {
     vec3 l_view;  // L: unit, from P towards the light
@@ -19,6 +22,9 @@ struct TowardsLight {
 };
 
 vec3 normalize_per_light(vec3 v);
+uint directional_end();
+uint point_end();
+uint spot_end();
 
 // normalize_per_light is normalize_or_zero (only the WGSL's benchmark variants approximate it).
 TowardsLight towards_light(vec3 position_view, Surface s) {

@@ -8,7 +8,7 @@ fn directional_light(light: Light, s: Surface) -> Incident {
 
 fn sum_directional_lights(s: Surface, m: Material) -> vec3<f32> {
     var total = vec3<f32>(0.0);
-    for (var i = 0u; i < lights.directional_end; i = i + 1u) {
+    for (var i = 0u; i < directional_end(); i = i + 1u) {
         let light = lights.items[i];
         total = total + light_contribution(light, directional_light(light, s), s, m);
     }

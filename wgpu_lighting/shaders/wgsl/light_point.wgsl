@@ -7,7 +7,7 @@ fn point_light(light: Light, s: Surface) -> Incident {
 
 fn sum_point_lights(s: Surface, m: Material) -> vec3<f32> {
     var total = vec3<f32>(0.0);
-    for (var i = lights.directional_end; i < lights.point_end; i = i + 1u) {
+    for (var i = directional_end(); i < point_end(); i = i + 1u) {
         let light = lights.items[i];
         total = total + light_contribution(light, point_light(light, s), s, m);
     }

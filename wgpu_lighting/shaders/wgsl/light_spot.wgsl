@@ -15,7 +15,7 @@ fn spot_light(light: Light, s: Surface) -> Incident {
 
 fn sum_spot_lights(s: Surface, m: Material) -> vec3<f32> {
     var total = vec3<f32>(0.0);
-    for (var i = lights.point_end; i < lights.spot_end; i = i + 1u) {
+    for (var i = point_end(); i < spot_end(); i = i + 1u) {
         let light = lights.items[i];
         total = total + light_contribution(light, spot_light(light, s), s, m);
     }

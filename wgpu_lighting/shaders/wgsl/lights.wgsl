@@ -3,8 +3,10 @@
 // One function per kind, <kind>_light(light, surface) -> Incident, says where the light comes
 // from and how much of it arrives; the reflection model (light_contribution, in the dispatch)
 // says what the surface does with it. sum_<kind>_lights loops over the kind's range of
-// lights.items (layout.py sorts lights by kind). The variant holds the files of the kinds its
-// scene has, and the generated sum_lights calls just those.
+// lights.items (layout.py sorts lights by kind), bounded by the dispatch's directional_end(),
+// point_end() and spot_end(): override constants the pipeline sets (the compiler then knows
+// the trip count), or the uniform's fields in the all-features variant. The variant holds the
+// files of the kinds its scene has, and the generated sum_lights calls just those.
 
 struct Incident {
     l_view: vec3<f32>,  // L: unit, from P towards the light

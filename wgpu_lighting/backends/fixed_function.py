@@ -1,0 +1,534 @@
+"""The fixed-function backend: OpenGL's own lighting (glLight, glMaterial), with no shader of ours.
+
+The first of the three generations the lecture compares (glLight calls, GLSL uniforms, WGSL
+structs). Mesa still implements the fixed-function pipeline of OpenGL 2.1 (specification
+section 2.14.1, SPEC.md section 2) in a compatibility-profile context, so this renderer draws a
+scene only by setting that state, as an OpenGL program of the lecture's time did:
+
+- the projection (OpenGL's clip depth [-1, 1]) on GL_PROJECTION; on GL_MODELVIEW the view
+  matrix, then ``glLightfv(GL_POSITION / GL_SPOT_DIRECTION)`` with the scene's world-space
+  values, so that OpenGL moves them into eye space itself; then per object view_from_local
+  (the view times the model matrix, multiplied in float64: see :func:`object_calls`);
+- ``glMaterialfv`` front and back, ``GL_LIGHT_MODEL_AMBIENT``, ``GL_LIGHT_MODEL_LOCAL_VIEWER``,
+  ``GL_LIGHT_MODEL_TWO_SIDE``, ``GL_NORMALIZE``, ``glShadeModel(GL_SMOOTH)``;
+- vertex arrays of local positions and normals (``glVertexPointer``, ``glNormalPointer``);
+- each object's ``cull`` as ``glCullFace``, with ``glFrontFace(GL_CW)`` under a mirroring
+  model-view (the faces the lighting calls front stay front, for culling and two-sided light);
+- an offscreen framebuffer object, read back top row first (OpenGL reads the bottom row first).
+
+What the fixed function has is what it can draw: lighting per vertex, Blinn-Phong's half
+vector (Lambert: a black specular), shininess and spot exponent in [0, 128], GL_MAX_LIGHTS
+lights. :func:`refusal` names the field of any other scene and why. It has no G-buffer of its
+own: the cross-check judges it on another backend's (verify/crosscheck.py, GBUFFER_FALLBACK).
+
+Every state call comes from :func:`frame_calls` and :func:`object_calls`, lists of
+:class:`Call` that this renderer executes and :func:`c_text` prints as the C a lecturer writes,
+so the printed calls are the ones that ran.
+
+The context: PyOpenGL on Mesa's surfaceless EGL platform (``PYOPENGL_PLATFORM=egl``, set before
+OpenGL is first imported), ``EGL_OPENGL_API``, a compatibility-profile context. The EGL display
+is shared with every other EGL user in the process (moderngl, wgpu's OpenGL adapter): it is
+never terminated here, and the context is made current before each draw and left current,
+as :class:`~wgpu_lighting.backends.gl.GLRenderer` does.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import threading
+import time
+import weakref
+from collections.abc import Sequence
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import BackendUnavailable, RenderError, SceneError, image_size
+from ..geometry.mesh import Mesh
+from ..geometry.topology import window_cull
+from ..scene.meshes import resolve_mesh
+from ..scene.model import DirectionalLight, Material, Scene, SceneObject, SpotLight
+from ..shading.transforms import clip_from_view, model_matrix, object_matrices, view_from_world
+
+INSTALL = "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri"
+GL_RANGE_MAX = 128.0
+"""The fixed function's largest shininess and spot exponent (larger is GL_INVALID_VALUE)."""
+SINGULAR = 1e-7
+"""A model matrix whose smallest singular value is at most this times its largest has, in
+float32, no inverse transpose for the fixed function to move normals with."""
+EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
+SAMPLE_COUNTS = (1, 4)
+FLOAT_FORMATS = ("rgba32float", "rgba16float")
+NO_GBUFFER = "the fixed function writes colour only"
+MESH_CACHE_SIZE = 64
+
+
+@dataclass
+class Timing:
+    """The last frame's wall time in milliseconds, as the other renderers' ``last_timing``."""
+
+    wall_ms: float
+    gpu_ms: float | None = None
+
+
+# --- what the fixed function can draw -------------------------------------------------------------
+
+
+def refusal(scene: Scene, max_lights: int = 8) -> SceneError | None:
+    """Why the fixed function cannot draw ``scene`` (a SceneError naming the field), or None."""
+    lighting = scene.lighting
+    if lighting.frequency != "per_vertex":
+        return SceneError(
+            "lighting.frequency",
+            f"{lighting.frequency}: the fixed function lights per vertex only "
+            "(its per-vertex form: render --frequency per_vertex, compare --per-vertex)",
+        )
+    if lighting.model == "phong":
+        return SceneError(
+            "lighting.model", "phong: the fixed function's specular term uses the half vector (Blinn-Phong)"
+        )
+    if lighting.model == "toon":
+        return SceneError("lighting.model", "toon: the fixed function has no bands; they need a fragment shader")
+    for i, obj in enumerate(scene.objects):
+        singular = np.linalg.svd(model_matrix(obj)[:3, :3], compute_uv=False)
+        if not singular[-1] > SINGULAR * singular[0]:
+            return SceneError(
+                f"objects[{i}].model",
+                "is singular: the fixed function moves normals by the inverse transpose of the modelview, "
+                "which it has not (our renderers use the cofactor matrix)",
+            )
+    if len(scene.lights) > max_lights:
+        return SceneError("lights", f"has {len(scene.lights)} lights; GL_MAX_LIGHTS is {max_lights}")
+    if lighting.model == "blinn_phong":
+        for i, obj in enumerate(scene.objects):
+            sides = [("material", obj.material)]
+            if lighting.two_sided and obj.back_material is not None:
+                sides.append(("back_material", obj.back_material))
+            for field, material in sides:
+                if material.shininess > GL_RANGE_MAX:
+                    return SceneError(
+                        f"objects[{i}].{field}.shininess",
+                        f"{material.shininess:g} is above 128, the fixed function's range (GL_INVALID_VALUE)",
+                    )
+    for i, light in enumerate(scene.lights):
+        if isinstance(light, SpotLight) and light.spot_cutoff != 180.0 and light.spot_exponent > GL_RANGE_MAX:
+            return SceneError(
+                f"lights[{i}].spot_exponent",
+                f"{light.spot_exponent:g} is above 128, the fixed function's range (GL_INVALID_VALUE)",
+            )
+    return None
+
+
+def check_drawable(scene: Any, max_lights: int = 8) -> Scene:
+    if not isinstance(scene, Scene):
+        raise RenderError(f"{type(scene).__name__} is not a Scene")
+    error = refusal(scene, max_lights)
+    if error is not None:
+        raise error
+    return scene
+
+
+# --- the state, as calls ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """A 4x4 float64 matrix argument (rows, numpy order) shown by name: OpenGL takes columns."""
+
+    name: str
+    value: np.ndarray
+
+    def columns(self) -> list[float]:
+        return [float(v) for v in np.asarray(self.value, dtype=np.float64).T.ravel()]
+
+
+@dataclass(frozen=True)
+class Call:
+    """One OpenGL call: its name and arguments; a str starting ``GL_`` is the constant of that name."""
+
+    function: str
+    args: tuple[Any, ...]
+
+
+def _vec(values: Sequence[float], w: float | None = None) -> tuple[float, ...]:
+    out = tuple(float(v) for v in values)
+    return out + (float(w),) if w is not None else out
+
+
+def frame_calls(scene: Scene, aspect: float) -> list[Call]:
+    """The state of one frame: projection, light model and lights (placed with the view loaded)."""
+    lighting = scene.lighting
+    view = Matrix("view_from_world", view_from_world(scene.camera))
+    projection = Matrix("clip_from_view", clip_from_view(scene.camera, aspect, "negative_one_to_one"))
+    calls = [
+        Call("glMatrixMode", ("GL_PROJECTION",)),
+        Call("glLoadMatrixd", (projection,)),
+        Call("glEnable", ("GL_LIGHTING",)),
+        Call("glEnable", ("GL_NORMALIZE",)),
+        Call("glShadeModel", ("GL_SMOOTH",)),
+        Call("glLightModelfv", ("GL_LIGHT_MODEL_AMBIENT", _vec(lighting.global_ambient, 1.0))),
+        Call("glLightModeli", ("GL_LIGHT_MODEL_LOCAL_VIEWER", int(lighting.local_viewer))),
+        Call("glLightModeli", ("GL_LIGHT_MODEL_TWO_SIDE", int(lighting.two_sided))),
+        Call("glMatrixMode", ("GL_MODELVIEW",)),
+        Call("glLoadMatrixd", (view,)),  # GL_POSITION and GL_SPOT_DIRECTION are moved by it
+    ]
+    for i, light in enumerate(scene.lights):
+        gl_light = f"GL_LIGHT{i}"
+        calls.append(Call("glEnable", (gl_light,)))
+        for name in ("ambient", "diffuse", "specular"):
+            calls.append(Call("glLightfv", (gl_light, f"GL_{name.upper()}", _vec(getattr(light, name), 1.0))))
+        if isinstance(light, DirectionalLight):
+            calls.append(Call("glLightfv", (gl_light, "GL_POSITION", _vec(light.direction, 0.0))))
+            calls.append(Call("glLightf", (gl_light, "GL_SPOT_CUTOFF", 180.0)))
+            continue
+        calls.append(Call("glLightfv", (gl_light, "GL_POSITION", _vec(light.position, 1.0))))
+        k0, k1, k2 = light.attenuation
+        calls.append(Call("glLightf", (gl_light, "GL_CONSTANT_ATTENUATION", k0)))
+        calls.append(Call("glLightf", (gl_light, "GL_LINEAR_ATTENUATION", k1)))
+        calls.append(Call("glLightf", (gl_light, "GL_QUADRATIC_ATTENUATION", k2)))
+        if isinstance(light, SpotLight) and light.spot_cutoff != 180.0:
+            calls.append(Call("glLightfv", (gl_light, "GL_SPOT_DIRECTION", _vec(light.spot_direction))))
+            calls.append(Call("glLightf", (gl_light, "GL_SPOT_CUTOFF", light.spot_cutoff)))
+            calls.append(Call("glLightf", (gl_light, "GL_SPOT_EXPONENT", light.spot_exponent)))
+        else:  # a point light, or a spot of cutoff 180, which OpenGL treats as one
+            calls.append(Call("glLightf", (gl_light, "GL_SPOT_CUTOFF", 180.0)))
+    return calls
+
+
+def _material_calls(face: str, material: Material, model: str) -> list[Call]:
+    lambert = model == "lambert"  # Lambert is the equation without its specular term
+    specular = (0.0, 0.0, 0.0) if lambert else material.specular
+    return [
+        Call("glMaterialfv", (face, "GL_EMISSION", _vec(material.emission, 1.0))),
+        Call("glMaterialfv", (face, "GL_AMBIENT", _vec(material.ambient, 1.0))),
+        Call("glMaterialfv", (face, "GL_DIFFUSE", _vec(material.diffuse, material.alpha))),  # alpha: diffuse's
+        Call("glMaterialfv", (face, "GL_SPECULAR", _vec(specular, 1.0))),
+        Call("glMaterialf", (face, "GL_SHININESS", 0.0 if lambert else material.shininess)),
+    ]
+
+
+def object_calls(
+    scene: Scene, obj: SceneObject, cull: str, mirrored: bool, *, compose_on_gpu: bool = False
+) -> list[Call]:
+    """One object's state: materials, modelview, winding and culling.
+
+    The modelview is view_from_local multiplied in float64 on the CPU and loaded whole
+    (``glLoadMatrixd``); ``compose_on_gpu`` gives the lecture's glLoadMatrixd(view) then
+    glMultMatrixd(model) instead, which Mesa multiplies in float32: far from the origin that
+    loses the digits the float64 product keeps (hard_far_from_origin, docs/api-differences.md).
+    ``cull`` is in the lighting's sense (``back``: the faces lit as back faces); under a
+    mirroring model-view, glFrontFace(GL_CW) keeps those the faces OpenGL calls back."""
+    two_sided = scene.lighting.two_sided
+    back = obj.back if two_sided else obj.material  # GL_BACK is lit only with GL_LIGHT_MODEL_TWO_SIDE
+    calls = _material_calls("GL_FRONT", obj.material, scene.lighting.model)
+    calls += _material_calls("GL_BACK", back, scene.lighting.model)
+    if compose_on_gpu:  # the lecture's glLoadMatrix(view); glMultMatrix(model): Mesa multiplies in float32
+        calls += [
+            Call("glLoadMatrixd", (Matrix("view_from_world", view_from_world(scene.camera)),)),
+            Call("glMultMatrixd", (Matrix("world_from_local", model_matrix(obj)),)),
+        ]
+    else:  # the product in float64 on the CPU, as the other renderers upload it
+        view_from_local, _, _ = object_matrices(scene, obj)
+        calls.append(Call("glLoadMatrixd", (Matrix("view_from_local", view_from_local),)))
+    calls.append(Call("glFrontFace", ("GL_CW" if mirrored else "GL_CCW",)))
+    if cull == "none":
+        calls.append(Call("glDisable", ("GL_CULL_FACE",)))
+    else:
+        calls += [Call("glEnable", ("GL_CULL_FACE",)), Call("glCullFace", (f"GL_{cull.upper()}",))]
+    return calls
+
+
+def _c_arg(arg: Any) -> str:
+    if isinstance(arg, str):
+        return arg
+    if isinstance(arg, Matrix):
+        return arg.name
+    if isinstance(arg, tuple):
+        return "{" + ", ".join(f"{v:g}" for v in arg) + "}"
+    if isinstance(arg, float):
+        return f"{arg:g}"
+    return str(arg)
+
+
+def c_text(calls: Sequence[Call]) -> str:
+    """The calls as C, one a line (a vector argument as a brace list; a matrix by its name)."""
+    return "\n".join(f"{call.function}({', '.join(_c_arg(a) for a in call.args)});" for call in calls)
+
+
+def _lighting_cull(scene: Scene, obj: SceneObject, mesh: Mesh) -> tuple[str, bool]:
+    """(cull in the lighting's sense, mirrored): window_cull unswapped, since glFrontFace flips."""
+    view_from_local, _, mirrored = object_matrices(scene, obj)
+    return window_cull(obj.cull, mesh, view_from_local, False, scene.camera.near), mirrored
+
+
+def scene_calls(scene: Scene, aspect: float = 1.0, base_dir: str | Path | None = None) -> str:
+    """The C of every state call a scene's frame makes (frame_calls, then each object's), as
+    the renderer makes them."""
+    parts = [c_text(frame_calls(scene, aspect))]
+    for obj in scene.objects:
+        cull, mirrored = _lighting_cull(scene, obj, resolve_mesh(obj, base_dir))
+        parts.append(c_text(object_calls(scene, obj, cull, mirrored)))
+    return "\n".join(parts)
+
+
+# --- the context -----------------------------------------------------------------------------------
+
+
+def _import_opengl() -> tuple[Any, Any]:
+    """PyOpenGL's GL and EGL, on the EGL platform. PyOpenGL picks its platform when first
+    imported, from PYOPENGL_PLATFORM: set it first, unless the user chose one."""
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    try:
+        from OpenGL import EGL, GL
+    except ImportError as error:
+        raise BackendUnavailable(f"PyOpenGL is not installed ({error}); {INSTALL}") from None
+    except Exception as error:  # a missing libOpenGL or libEGL surfaces as a plain exception
+        raise BackendUnavailable(f"PyOpenGL cannot load OpenGL through EGL ({error}); {INSTALL}") from None
+    return GL, EGL
+
+
+def _egl_context(EGL: Any) -> tuple[Any, Any]:
+    """(display, context): a compatibility-profile OpenGL context on Mesa's surfaceless platform."""
+    from OpenGL.EGL.EXT.platform_base import eglGetPlatformDisplayEXT
+
+    display = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL.EGL_DEFAULT_DISPLAY, None)
+    major, minor = EGL.EGLint(), EGL.EGLint()
+    if not display or not EGL.eglInitialize(display, ctypes.pointer(major), ctypes.pointer(minor)):
+        raise RuntimeError("no EGL display on Mesa's surfaceless platform")
+    if not EGL.eglBindAPI(EGL.EGL_OPENGL_API):
+        raise RuntimeError("EGL cannot bind the desktop OpenGL API")
+    wanted = (EGL.EGLint * 5)(EGL.EGL_RENDERABLE_TYPE, EGL.EGL_OPENGL_BIT, EGL.EGL_SURFACE_TYPE, 0, EGL.EGL_NONE)
+    config, count = EGL.EGLConfig(), EGL.EGLint()
+    if not EGL.eglChooseConfig(display, wanted, ctypes.pointer(config), 1, ctypes.pointer(count)) or count.value < 1:
+        raise RuntimeError("no EGL config renders desktop OpenGL without a surface")
+    profile = (EGL.EGLint * 3)(
+        EGL.EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL.EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT, EGL.EGL_NONE
+    )
+    context = EGL.eglCreateContext(display, config, EGL.EGL_NO_CONTEXT, profile)
+    if not context:
+        raise RuntimeError(f"eglCreateContext failed (EGL error {EGL.eglGetError():#x})")
+    return display, context
+
+
+def _destroy_context(EGL: Any, display: Any, context: Any) -> None:
+    # Not eglTerminate: the display is the process's, shared with moderngl and wgpu.
+    if EGL.eglGetCurrentContext() == context:
+        EGL.eglMakeCurrent(display, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, EGL.EGL_NO_CONTEXT)
+    EGL.eglDestroyContext(display, context)
+
+
+class FixedFunctionRenderer:
+    """Draws scenes with OpenGL's fixed-function lighting on a headless compatibility context.
+
+    ``render`` and ``render_float`` as the other renderers; no ``render_gbuffer`` (see
+    :data:`NO_GBUFFER`). A scene the fixed function cannot draw raises the SceneError of
+    :func:`refusal`. It draws on the thread that made it, under :attr:`lock`."""
+
+    name = "fixed-function"
+    no_gbuffer = NO_GBUFFER
+    COMPOSE_ON_GPU = False  # True: glMultMatrixd(model) after the view (see object_calls); a test sets it
+
+    def __init__(self) -> None:
+        GL, EGL = _import_opengl()
+        self._gl, self._egl = GL, EGL
+        try:
+            self._display, self._context = _egl_context(EGL)
+        except Exception as error:
+            raise BackendUnavailable(
+                f"cannot create a compatibility-profile OpenGL context through EGL ({error}); {INSTALL}"
+            ) from None
+        self._release = weakref.finalize(self, _destroy_context, EGL, self._display, self._context)
+        self._release.atexit = False  # at exit the process frees it; EGL may be gone by then
+        self.lock = threading.RLock()
+        self._thread = threading.get_ident()
+        self._closed = False
+        self._meshes: dict[tuple, tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._targets: dict[tuple, tuple[int, int, list[int]]] = {}
+        with self._current():
+            version = GL.glGetString(GL.GL_VERSION).decode()
+            renderer = GL.glGetString(GL.GL_RENDERER).decode()
+            self.max_lights = int(GL.glGetIntegerv(GL.GL_MAX_LIGHTS))
+            self.max_size = int(GL.glGetIntegerv(GL.GL_MAX_RENDERBUFFER_SIZE))
+            self.max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
+        self.description = f"fixed function on {renderer} ({version})"
+        self.last_timing: Timing | None = None
+
+    # --- life cycle ---------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Free the context now (otherwise when the renderer is collected); closing twice is fine."""
+        with getattr(self, "lock", nullcontext()):
+            if not getattr(self, "_closed", True):
+                self._closed = True
+                self._release()
+
+    def __enter__(self) -> FixedFunctionRenderer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    @contextmanager
+    def _current(self):
+        """Make the context current on this thread (another EGL user may have left its own)."""
+        if self._closed:
+            raise RenderError("this FixedFunctionRenderer is closed")
+        if threading.get_ident() != self._thread:
+            raise RenderError("a FixedFunctionRenderer draws on the thread that made it; make one per thread")
+        EGL = self._egl
+        if not EGL.eglMakeCurrent(self._display, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, self._context):
+            raise RenderError(f"eglMakeCurrent failed (EGL error {EGL.eglGetError():#x})")
+        yield
+
+    # --- resources ----------------------------------------------------------------------------
+
+    def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]:
+        """The mesh and its client-side vertex arrays: float32 positions, normals, uint32 indices."""
+        key = (obj.mesh, obj.normals, base_dir if not isinstance(obj.mesh, Mesh) else None)
+        entry = self._meshes.get(key)
+        if entry is None:
+            mesh = resolve_mesh(obj, base_dir)
+            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+            entry = (
+                mesh,
+                np.ascontiguousarray(mesh.positions, dtype=np.float32),
+                np.ascontiguousarray(normals, dtype=np.float32),
+                np.ascontiguousarray(mesh.indices, dtype=np.uint32).ravel(),
+            )
+            if len(self._meshes) >= MESH_CACHE_SIZE:
+                self._meshes.pop(next(iter(self._meshes)))
+            self._meshes[key] = entry
+        return entry
+
+    def _framebuffer(self, size: tuple[int, int], internal: int, msaa: int) -> tuple[int, int]:
+        """(draw, read) framebuffer objects; a multisampled draw one resolves into the read one."""
+        key = (size, internal, msaa)
+        entry = self._targets.get(key)
+        if entry is None:
+            GL = self._gl
+            width, height = size
+            made: list[int] = []
+
+            def framebuffer(samples: int) -> int:
+                fbo = int(GL.glGenFramebuffers(1))
+                GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+                for attachment, fmt in (
+                    (GL.GL_COLOR_ATTACHMENT0, internal),
+                    (GL.GL_DEPTH_ATTACHMENT, GL.GL_DEPTH_COMPONENT24),
+                ):
+                    rbo = int(GL.glGenRenderbuffers(1))
+                    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbo)
+                    GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, fmt, width, height)
+                    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rbo)
+                    made.append(rbo)
+                status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+                if status != GL.GL_FRAMEBUFFER_COMPLETE:
+                    raise RenderError(f"framebuffer {width}x{height} ({samples} samples) is incomplete: {status:#x}")
+                return fbo
+
+            read = framebuffer(0)
+            draw = framebuffer(msaa) if msaa > 1 else read
+            entry = self._targets[key] = (draw, read, made)
+        return entry[0], entry[1]
+
+    # --- drawing ------------------------------------------------------------------------------
+
+    def _execute(self, calls: Sequence[Call]) -> None:
+        GL = self._gl
+        for call in calls:
+            args = []
+            for arg in call.args:
+                if isinstance(arg, str):
+                    args.append(getattr(GL, arg))
+                elif isinstance(arg, Matrix):
+                    args.append(arg.columns())
+                else:
+                    args.append(arg)
+            getattr(GL, call.function)(*args)
+
+    def _draw(self, scene: Scene, size, internal: int, pixel_type: int, msaa: int, base_dir) -> np.ndarray:
+        check_drawable(scene, self.max_lights)
+        if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
+            raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
+        width, height = image_size(size, self.max_size, "GL_MAX_RENDERBUFFER_SIZE")
+        base = str(base_dir) if base_dir is not None else None
+        start = time.perf_counter()
+        GL = self._gl
+        with self.lock, self._current():
+            try:
+                image = self._draw_current(scene, (width, height), internal, pixel_type, msaa, base)
+            except GL.GLError as error:
+                raise RenderError(f"OpenGL reported {error.err:#x} in {error.baseOperation.__name__}") from None
+        self.last_timing = Timing((time.perf_counter() - start) * 1e3)
+        return image
+
+    def _draw_current(self, scene: Scene, size: tuple[int, int], internal: int, pixel_type: int, msaa: int, base):
+        GL = self._gl
+        width, height = size
+        meshes = [self._mesh(obj, base) for obj in scene.objects]  # mesh errors before any state
+        draw, read = self._framebuffer(size, internal, msaa)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, draw)
+        GL.glViewport(0, 0, width, height)
+        GL.glDisable(GL.GL_BLEND)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glDepthFunc(GL.GL_LESS)
+        GL.glClearColor(*scene.background)
+        GL.glClearDepth(1.0)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        for i in range(self.max_lights):
+            GL.glDisable(GL.GL_LIGHT0 + i)  # a light of the previous scene stays off
+        self._execute(frame_calls(scene, width / height))
+        GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+        for obj, (mesh, positions, normals, indices) in zip(scene.objects, meshes, strict=True):
+            cull, mirrored = _lighting_cull(scene, obj, mesh)
+            self._execute(object_calls(scene, obj, cull, mirrored, compose_on_gpu=self.COMPOSE_ON_GPU))
+            GL.glVertexPointer(3, GL.GL_FLOAT, 0, positions)
+            GL.glNormalPointer(GL.GL_FLOAT, 0, normals)
+            GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+        GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+        GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
+        if msaa > 1:  # resolve the samples, as WebGPU's resolve target does
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, draw)
+            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, read)
+            GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, read)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        dtype = np.uint8 if pixel_type == GL.GL_UNSIGNED_BYTE else np.float32
+        data = GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, pixel_type)
+        image = np.frombuffer(bytes(data) if not isinstance(data, np.ndarray) else data.tobytes(), dtype=dtype)
+        return np.ascontiguousarray(image.reshape(height, width, 4)[::-1])  # OpenGL: bottom row first
+
+    def render(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+    ) -> np.ndarray:
+        """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
+        GL = self._gl
+        return self._draw(scene, size, GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE, msaa, base_dir)
+
+    def render_float(
+        self,
+        scene: Scene,
+        size: Sequence[int] = (256, 256),
+        *,
+        format: str = "rgba32float",
+        msaa: int = 1,
+        base_dir: str | Path | None = None,
+    ) -> np.ndarray:
+        """The scene as (H, W, 4) float32 from a float target. Per vertex the fixed function
+        clamps each vertex colour to [0, 1] (GL_CLAMP_VERTEX_COLOR), as the shaders' per-vertex
+        variants do, so the floats are the interpolated clamped colours, not unclamped sums."""
+        if format not in FLOAT_FORMATS:
+            raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
+        GL = self._gl
+        internal = GL.GL_RGBA32F if format == "rgba32float" else GL.GL_RGBA16F
+        return self._draw(scene, size, internal, GL.GL_FLOAT, msaa, base_dir)
