@@ -2,7 +2,7 @@
 
 The first of the three generations the lecture compares (glLight calls, GLSL uniforms, WGSL
 structs). Mesa still implements the fixed-function pipeline of OpenGL 2.1 (specification
-section 2.14.1, SPEC.md section 2) in a compatibility-profile context, so this renderer draws a
+section 2.14.1, docs/spec.md section 2) in a compatibility-profile context, so this renderer draws a
 scene only by setting that state, as an OpenGL program of the lecture's time did:
 
 - the projection (OpenGL's clip depth [-1, 1]) on GL_PROJECTION; on GL_MODELVIEW the view

@@ -213,7 +213,7 @@ MATERIAL = Struct(
     "Material",
     (
         Field("emission", "vec3<f32>", "e_m"),
-        Field("alpha", "f32", "the fragment's alpha (SPEC.md: the diffuse material's alpha)"),
+        Field("alpha", "f32", "the fragment's alpha (docs/spec.md section 2: the diffuse material's alpha)"),
         Field("ambient", "vec3<f32>", "a_m"),
         Field("shininess", "f32", "the specular exponent"),
         Field("diffuse", "vec3<f32>", "d_m"),
@@ -285,7 +285,7 @@ TOON = Struct(
         Field("_pad2", "u32"),
         Field("bands", Array(TOON_BAND, MAX_TOON_BANDS)),
     ),
-    doc="Toon shading (SPEC.md section 4): the first band whose threshold the intensity exceeds.",
+    doc="Toon shading (docs/spec.md section 4): the first band whose threshold the intensity exceeds.",
 )
 
 OBJECT = Struct(

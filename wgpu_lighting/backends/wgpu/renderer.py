@@ -20,7 +20,7 @@ same meshes re-uploads nothing), render targets and the readback buffer (keyed b
 formats and sample count). A steady frame creates only its command encoder; uniforms are
 re-written only when their bytes change.
 
-Images come back as numpy arrays, top row first (WebGPU's framebuffer origin, SPEC.md
+Images come back as numpy arrays, top row first (WebGPU's framebuffer origin, docs/spec.md
 section 6): :meth:`Renderer.render` gives HxWx4 uint8 (rgba8unorm, linear, no sRGB);
 :meth:`Renderer.render_float` gives unclamped HxWx4 float32 from an rgba16float or rgba32float
 target; :meth:`Renderer.render_gbuffer` gives the view-space position and normal of each pixel
@@ -711,7 +711,7 @@ class Renderer:
             encoder.resolve_query_set(self._timestamps, 0, 2, self._timestamp_resolve, 0)
             encoder.copy_buffer_to_buffer(self._timestamp_resolve, 0, targets.readback, targets.timestamp_offset, 16)
         self.device.queue.submit([encoder.finish()])
-        # Mapping waits for the GPU (on_submitted_work_done_sync is broken in 0.32, SPEC.md s. 7).
+        # Mapping waits for the GPU (on_submitted_work_done_sync is broken in 0.32, docs/spec.md section 7).
         targets.readback.map_sync(wgpu.MapMode.READ)
         try:
             data = targets.readback.read_mapped(copy=False)
@@ -777,7 +777,7 @@ class Renderer:
         approximation: str = "exact",
     ) -> np.ndarray:
         """The scene as (H, W, 4) float32, unclamped (per-pixel colours may exceed 1; per-vertex
-        colours are clamped at the vertex, as SPEC.md section 3 says)."""
+        colours are clamped at the vertex, as docs/spec.md section 3 says)."""
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
         key = self._colour_key(scene, all_features, approximation)

@@ -1,4 +1,4 @@
-// lambert.glsl: the Lambert model, SPEC.md section 2 with the specular term dropped.
+// lambert.glsl: the Lambert model, docs/spec.md section 2 with the specular term dropped.
 
 vec3 contribution_lambert(Light light, Incident incident, Surface s, Material m) {
     float n_dot_l = dot(s.n_view, incident.l_view);

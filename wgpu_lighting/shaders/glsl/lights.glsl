@@ -11,7 +11,7 @@
 
 struct Incident {
     vec3 l_view;  // L: unit, from P towards the light
-    float attenuation_times_spot;  // att * spot (SPEC.md section 2): scales all three terms
+    float attenuation_times_spot;  // att * spot (docs/spec.md section 2): scales all three terms
 };
 
 // L and d for a positional light. At d = 0 the direction is undefined; reference.py takes

@@ -1,4 +1,4 @@
-// lit.glsl: the whole equation for the lit models (SPEC.md section 2):
+// lit.glsl: the whole equation for the lit models (docs/spec.md section 2):
 //   colour = e_m + a_m a_s + sum over lights of light_contribution
 // Emission and global ambient are never attenuated. Alpha is the material's.
 
@@ -10,7 +10,7 @@ vec4 shade_lit(Surface s, Material m) {
     return vec4(rgb, m.alpha);
 }
 
-// Per vertex, OpenGL clamps the colour before it is interpolated (SPEC.md section 3).
+// Per vertex, OpenGL clamps the colour before it is interpolated (docs/spec.md section 3).
 vec4 vertex_value_lit(Surface s, Material m) {
     return clamp(shade_lit(s, m), vec4(0.0), vec4(1.0));
 }

@@ -1,5 +1,5 @@
 // math.glsl: the guarded versions of two built-ins whose edge cases differ on llvmpipe
-// (SPEC.md section 7), with reference.py's names and rules.
+// (docs/spec.md section 7), with reference.py's names and rules.
 
 // x^e with x^0 = 1 for every x >= 0, including 0: llvmpipe's pow(0, 0) is 0 and pow of a
 // negative base is NaN, so clamp the base and test the exponent.

@@ -1,5 +1,5 @@
 // per_pixel.glsl: Phong shading, one-sided: light every fragment with the front material.
-// No clamp here: an RGBA8 target clamps on write (SPEC.md section 3: "the result is
+// No clamp here: an RGBA8 target clamps on write (docs/spec.md section 3: "the result is
 // clamped"), and a float target keeps the raw sum, which is what float output is for.
 
 #ifdef FRAGMENT_STAGE

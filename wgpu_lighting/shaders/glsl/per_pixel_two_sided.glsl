@@ -1,5 +1,5 @@
 // per_pixel_two_sided.glsl: Phong shading, two-sided: back faces use the back material and
-// the negated normal (SPEC.md section 1).
+// the negated normal (docs/spec.md section 1).
 
 #ifdef FRAGMENT_STAGE
 layout(location = 0) out vec4 fragment_colour;

@@ -10,7 +10,7 @@
 //   NdotL    dot(N, L)
 //
 // Each model file defines contribution_<model>(light, incident, surface, material) -> rgb,
-// one light's att * spot * (a_m a_l + diffuse + specular) (SPEC.md section 2).
+// one light's att * spot * (a_m a_l + diffuse + specular) (docs/spec.md section 2).
 
 // The highlight's power (phong, blinn_phong), defined by the dispatch (safe_pow); GLSL needs a
 // declaration before a call.

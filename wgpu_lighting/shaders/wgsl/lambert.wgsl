@@ -1,4 +1,4 @@
-// lambert.wgsl: the Lambert model, SPEC.md section 2 with the specular term dropped.
+// lambert.wgsl: the Lambert model, docs/spec.md section 2 with the specular term dropped.
 
 fn contribution_lambert(light: Light, incident: Incident, s: Surface, m: Material) -> vec3<f32> {
     let n_dot_l = dot(s.n_view, incident.l_view);

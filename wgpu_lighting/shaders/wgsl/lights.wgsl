@@ -10,7 +10,7 @@
 
 struct Incident {
     l_view: vec3<f32>,  // L: unit, from P towards the light
-    attenuation_times_spot: f32,  // att * spot (SPEC.md section 2): scales all three terms
+    attenuation_times_spot: f32,  // att * spot (docs/spec.md section 2): scales all three terms
 }
 
 // L and d for a positional light. At d = 0 the direction is undefined; reference.py takes

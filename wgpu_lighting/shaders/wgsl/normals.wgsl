@@ -1,4 +1,4 @@
-// Vertex normals on the GPU, in two compute passes over an indexed triangle mesh (SPEC.md s. 5),
+// Vertex normals on the GPU, in two compute passes over an indexed triangle mesh (docs/spec.md section 5),
 // with the rules of wgpu_lighting/geometry/normals.py's vertex_normals:
 //
 //   face pass    one invocation per triangle t: its unit face normal n_t = normalize(cross(v1 - v0,

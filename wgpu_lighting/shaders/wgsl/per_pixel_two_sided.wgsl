@@ -1,5 +1,5 @@
 // per_pixel_two_sided.wgsl: Phong shading, two-sided: back faces use the back material and
-// the negated normal (SPEC.md section 1).
+// the negated normal (docs/spec.md section 1).
 
 @fragment
 fn fs_per_pixel_two_sided(in: PixelVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {

@@ -10,7 +10,7 @@
 //   NdotL    dot(N, L)
 //
 // Each model file defines contribution_<model>(light, incident, surface, material) -> rgb,
-// one light's att * spot * (a_m a_l + diffuse + specular) (SPEC.md section 2).
+// one light's att * spot * (a_m a_l + diffuse + specular) (docs/spec.md section 2).
 
 // Lambert's cosine law.
 fn diffuse_lambert(n_dot_l: f32) -> f32 {

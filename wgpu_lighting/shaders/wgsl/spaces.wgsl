@@ -5,7 +5,7 @@
 //                world_from_local is multiplied on the CPU in float64, so an object far from
 //                the origin does not lose its digits to float32 cancellation
 //   view (eye)   camera at the origin looking down -z, +y up, right-handed (as OpenGL);
-//                all lighting happens here (SPEC.md section 2)
+//                all lighting happens here (docs/spec.md section 2)
 //   clip         clip_from_view * p_view. WebGPU maps view depth to z_ndc in [0, 1]
 //                (OpenGL: [-1, 1]); layout.pack_frame builds the projection for the API
 //   NDC          clip.xyz / clip.w
@@ -26,7 +26,7 @@ fn clip_position(p_view: vec4<f32>) -> vec4<f32> {
     return frame.clip_from_view * p_view;
 }
 
-// n_view, not yet normalised: the normal matrix is sign(det) * cofactor (SPEC.md section 5),
+// n_view, not yet normalised: the normal matrix is sign(det) * cofactor (docs/spec.md section 5),
 // which has the direction of the inverse transpose but not its scale.
 fn view_normal(n_local: vec3<f32>) -> vec3<f32> {
     return object.normal_matrix * n_local;

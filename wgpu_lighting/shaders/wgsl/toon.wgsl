@@ -1,4 +1,4 @@
-// toon.wgsl: the lecture's toon shading (SPEC.md section 4).
+// toon.wgsl: the lecture's toon shading (docs/spec.md section 4).
 // intensity = dot(L, N) of the scene's first light (direction only: no attenuation, no spot);
 // the colour is the first band whose threshold the intensity exceeds.
 

@@ -19,7 +19,7 @@ const VERTEX_CHECK_WORKGROUP_SIZE: u32 = 64u;  // cs_vertex_values, a vertex eac
 // glMaterial: the colours one side of a surface reflects.
 struct Material {
     emission: vec3<f32>,  // @0 e_m
-    alpha: f32,  // @12 the fragment's alpha (SPEC.md: the diffuse material's alpha)
+    alpha: f32,  // @12 the fragment's alpha (docs/spec.md section 2: the diffuse material's alpha)
     ambient: vec3<f32>,  // @16 a_m
     shininess: f32,  // @28 the specular exponent
     diffuse: vec3<f32>,  // @32 d_m
@@ -68,7 +68,7 @@ struct ToonBand {
     threshold: f32,  // @12 this band is picked when intensity > threshold (the last band: always)
 }
 
-// Toon shading (SPEC.md section 4): the first band whose threshold the intensity exceeds.
+// Toon shading (docs/spec.md section 4): the first band whose threshold the intensity exceeds.
 struct Toon {
     band_count: u32,  // @0
     _pad0: u32,  // @4
