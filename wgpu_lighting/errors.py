@@ -46,6 +46,12 @@ class RenderError(LightingError, RuntimeError):
     """A backend failed while rendering (device lost, size beyond the adapter's limits, ...)."""
 
 
+class InvertedWindingWarning(UserWarning):
+    """A closed mesh is wound clockwise seen from outside, and its normals follow the winding
+    (inwards): it is lit from inside and looks dark. Issued by
+    :func:`wgpu_lighting.scene.meshes.resolve_mesh`; the CLI prints it as one line."""
+
+
 def image_size(size, limit: int, limit_name: str) -> tuple[int, int]:
     """(width, height) from ``size``, or a RenderError before anything is allocated: sizes must
     be whole numbers from 1 to the backend's ``limit`` (named ``limit_name`` in the message)."""

@@ -59,7 +59,8 @@ class Page(HTMLParser):
         if tag == "section" and "data-figure" in a:
             self._figure = {
                 "status": a["data-status"],
-                "images": {"wgpu": [], "moderngl": [], "diff": []},
+                "images": {"wgpu": [], "moderngl": [], "diff": [], "fixed-function": [], "fixed-function-diff": []},
+                "refused": [],
                 "results": [],
                 "metrics": [],
                 "code": {},
@@ -71,7 +72,9 @@ class Page(HTMLParser):
             return
         if tag == "img" and "data-image" in a:
             f["images"][a["data-image"]].append(a["src"])
-        elif tag == "table" and a.get("class") == "metrics":
+        elif a.get("data-fixed-function") == "refused":
+            f["refused"].append(a["title"])
+        elif tag == "table" and a.get("class") == "metrics":  # the fixed function's table adds to its panel's
             self._metrics_table += 1
             f["metrics"].append({})
         elif tag == "td" and "data-metric" in a:
@@ -291,7 +294,8 @@ class _Brighter:
 
 def test_a_failing_figure_fails_the_command(tmp_path, monkeypatch):
     real = gallery._renderers()
-    monkeypatch.setattr(gallery, "_renderers", lambda: {"wgpu": real["wgpu"], "moderngl": _Brighter(real["moderngl"])})
+    brighter = {"wgpu": real["wgpu"], "moderngl": _Brighter(real["moderngl"])}
+    monkeypatch.setattr(gallery, "_renderers", lambda why_not=None: brighter)
     status = cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided", "--no-progress"])
     report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
     page = Page()
@@ -382,3 +386,111 @@ def test_highlighting_keeps_the_text_exactly():
         for language in ("wgsl", "glsl", "no-such-language"):
             shown = highlighted(text, language)
             assert unescape(re.sub(r"<[^>]+>", "", shown)) == text, language
+
+
+# --- The third generation: OpenGL's fixed function (issue 14) -------------------------------------
+
+
+def _built(figure_id, panel_id):
+    fig = gallery.figure(figure_id)
+    return next(p for p in fig.panels if p.slug == panel_id).build(fig.id)
+
+
+def test_per_vertex_panels_have_a_fixed_function_image_and_pass(run):
+    from wgpu_lighting.backends.fixed_function import refusal
+
+    _, out, report, page = run
+    assert report["fixed_function"] == {"available": True, "note": None}
+    drawn = 0
+    for fig in report["figures"]:
+        shown = page.figures[fig["id"]]
+        for panel in fig["panels"]:
+            scene = _built(fig["id"], panel["id"])
+            fixed = panel["fixed_function"]
+            refused = refusal(scene)
+            if refused is not None:
+                assert not fixed["drawn"] and fixed["refused"] == str(refused).split(" (", 1)[0], panel["id"]
+                assert (
+                    "fixed-function" not in panel["images"] and "fixed-function" not in panel["crosscheck"]["backends"]
+                )
+                continue
+            drawn += 1
+            assert scene.lighting.frequency == "per_vertex" and fixed["drawn"] and panel["passed"], panel["id"]
+            run_ff = panel["crosscheck"]["backends"]["fixed-function"]
+            assert run_ff["gbuffer_source"] == "wgpu" and run_ff["vs_reference"]["passed"]
+            for key in ("wgpu vs fixed-function", "moderngl vs fixed-function", "fixed-function vs reference"):
+                assert panel["metrics"][key]["passed"], (panel["id"], key)
+            for kind in ("fixed-function", "fixed-function-diff"):
+                assert (out / panel["images"][kind]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        for kind in ("fixed-function", "fixed-function-diff"):
+            assert shown["images"][kind] == [p["images"][kind] for p in fig["panels"] if kind in p["images"]]
+        if fig["fixed_function"]["drawn"]:  # a refused panel of a figure with the third row says why
+            assert shown["refused"] == [
+                p["fixed_function"]["refused"] for p in fig["panels"] if not p["fixed_function"]["drawn"]
+            ]
+        else:
+            assert not shown["refused"]
+    # the per-vertex Blinn-Phong panels of both per-vertex figures; toon's is refused
+    assert drawn == 4
+    assert "toon: the fixed function has no bands" in report["figures"][-1]["fixed_function"]["note"]
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert 'data-view="fixed-function"' in html and "OpenGL fixed function (glLight)" in html
+
+
+def test_the_c_calls_block_shows_the_scenes_state(run):
+    """The third code block is scene_calls of the figure's first drawn panel, highlighted as C."""
+    _, out, report, page = run
+    with_calls = [f for f in report["figures"] if f["fixed_function"]["calls"]]
+    assert [f["id"] for f in with_calls] == ["per_vertex_vs_per_pixel_coarse", "per_vertex_vs_per_pixel_fine"]
+    for fig in with_calls:
+        calls = fig["fixed_function"]["calls"]
+        shown = page.figures[fig["id"]]["code"][("scene_calls", "c")]["text"]
+        assert (
+            shown
+            == calls["source"]
+            == next(p for p in fig["panels"] if p["id"] == calls["panel"])["fixed_function"]["calls"]
+        )
+        scene = _built(fig["id"], calls["panel"])
+        lines = shown.splitlines()
+        positions = [line for line in lines if line.startswith("glLightfv(") and "GL_POSITION" in line]
+        assert (
+            len(positions)
+            == len(scene.lights)
+            == sum(line.startswith("glEnable(GL_LIGHT") and line != "glEnable(GL_LIGHTING);" for line in lines)
+        )
+        for i, light in enumerate(scene.lights):
+            w = 0 if light.kind == "directional" else 1
+            xyz = light.direction if w == 0 else light.position
+            assert positions[i] == f"glLightfv(GL_LIGHT{i}, GL_POSITION, {{{', '.join(f'{v:g}' for v in (*xyz, w))}}});"
+        material = scene.objects[0].material
+        diffuse = ", ".join(f"{v:g}" for v in (*material.diffuse, material.alpha))
+        assert f"glMaterialfv(GL_FRONT, GL_DIFFUSE, {{{diffuse}}});" in lines
+        assert f"glMaterialf(GL_FRONT, GL_SHININESS, {material.shininess:g});" in lines
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert '<span class="n">glLightfv</span>' in html  # Pygments' C lexer, at build time
+
+
+def test_without_the_fixed_function_the_gallery_still_builds_with_a_note(tmp_path, monkeypatch):
+    from wgpu_lighting.errors import BackendUnavailable
+
+    real = gallery.get_renderer
+
+    def no_fixed_function(name):
+        if name == gallery.FIXED_FUNCTION:
+            raise BackendUnavailable("PyOpenGL is not installed (a test); pip install PyOpenGL")
+        return real(name)
+
+    monkeypatch.setattr(gallery, "get_renderer", no_fixed_function)
+    figure_id = "per_vertex_vs_per_pixel_coarse"
+    status = cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", figure_id, "--no-progress"])
+    report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
+    html = (tmp_path / "index.html").read_text(encoding="utf-8")
+    page = Page()
+    page.feed(html)
+    assert status == 0 and report["passed"] and page.status == "PASS"
+    assert not report["fixed_function"]["available"] and "PyOpenGL is not installed" in report["fixed_function"]["note"]
+    assert 'data-fixed-function="unavailable"' in html and "PyOpenGL is not installed" in html
+    shown = page.figures[figure_id]
+    assert not shown["images"]["fixed-function"] and not shown["refused"]
+    assert ("scene_calls", "c") not in shown["code"] and "fixed-function" not in report["backends"]
+    assert not list(tmp_path.glob("images/*/*fixed-function*"))

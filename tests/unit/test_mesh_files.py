@@ -126,3 +126,75 @@ def test_good_files_still_read_and_an_stl_soup_is_still_welded(tmp_path):
     obj = tmp_path / "strip.obj"
     obj.write_text(QUAD_STRIP.format(x=1))
     assert load(obj).triangle_count == 4
+
+
+# --- Triangle strips (issue 17): trimesh 5 reads a PLY 'tristrips' element into its raw
+# metadata but makes a point cloud of the file, which was "it holds no triangles".
+
+STRIP_GRID = ["0 0 0", "1 0 0", "0 1 0", "1 1 0", "0 2 0", "1 2 0"]
+
+
+def strip_ply(strips: list[list[int]], vertices: list[str] = STRIP_GRID) -> str:
+    return (
+        f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty float x\nproperty float y\n"
+        f"property float z\nelement tristrips {len(strips)}\nproperty list int int vertex_indices\nend_header\n"
+        + "".join(v + "\n" for v in vertices)
+        + "".join(f"{len(s)} " + " ".join(map(str, s)) + "\n" for s in strips)
+    )
+
+
+def binary_strip_ply(strips: list[list[int]]) -> bytes:
+    header = (
+        f"ply\nformat binary_little_endian 1.0\nelement vertex {len(STRIP_GRID)}\nproperty float x\n"
+        f"property float y\nproperty float z\nelement tristrips {len(strips)}\n"
+        "property list int int vertex_indices\nend_header\n"
+    )
+    body = b"".join(struct.pack("<3f", *map(float, v.split())) for v in STRIP_GRID)
+    body += b"".join(struct.pack(f"<i{len(s)}i", len(s), *s) for s in strips)
+    return header.encode() + body
+
+
+def upward(mesh) -> np.ndarray:
+    p = mesh.positions[mesh.indices]
+    return np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])[:, 2] > 0.0
+
+
+@pytest.mark.parametrize(
+    "strips",
+    [
+        [[0, 1, 2, 3, 4, 5]],
+        [[0, 1, 2, 3, -1, 2, 3, 4, 5]],
+        [[0, 1, 2, 3], [2, 3, 4, 5]],
+        [[0, 1, 2, 3, 3, 2, 2, 3, 4, 5]],
+    ],
+    ids=["one strip", "restart", "two strips", "stitched"],
+)
+def test_a_tristrips_ply_reads_as_triangles_that_keep_one_winding(tmp_path, strips):
+    path = tmp_path / "strips.ply"
+    path.write_text(strip_ply(strips))
+    mesh = load(path)
+    assert len(mesh.indices) == 4  # the 1 x 2 grid of quads; stitches have no area and are dropped
+    assert upward(mesh).all()  # alternate triangles swapped, so all face +z like the first
+
+
+@pytest.mark.parametrize("strips", [[[0, 1, 2, 3, 4, 5]], [[0, 1, 2, 3], [2, 3, 4, 5]]], ids=["one", "equal lengths"])
+def test_a_binary_tristrips_ply_reads_as_triangles(tmp_path, strips):
+    path = tmp_path / "strips.ply"
+    path.write_bytes(binary_strip_ply(strips))
+    mesh = load(path)
+    assert len(mesh.indices) == 4 and upward(mesh).all()
+
+
+def test_a_binary_ply_of_strips_of_different_lengths_names_what_is_unsupported(tmp_path):
+    path = tmp_path / "strips.ply"
+    path.write_bytes(binary_strip_ply([[0, 1, 2, 3], [2, 3, 4]]))
+    refused(path, "binary 'tristrips' lists may differ in length, which trimesh's binary PLY reader does not support")
+
+
+def test_a_ply_without_faces_or_strips_names_its_elements(tmp_path):
+    path = tmp_path / "edges.ply"
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+        "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0\n1 0 0\n0 1\n"
+    )
+    refused(path, r"its elements are vertex \(2\), edge \(1\), and we read triangles only from 'face' and 'tristrips'")

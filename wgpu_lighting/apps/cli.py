@@ -24,6 +24,7 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ from typing import Any
 from .. import __version__, atomic
 from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
 from ..checks import format_number
-from ..errors import LightingError, RenderError, SceneError
+from ..errors import InvertedWindingWarning, LightingError, RenderError, SceneError
 from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
 from ..scene.library import MAX_MANY_LIGHTS, SCENES, LightScene, get_scene, many_lights
 from ..scene.meshes import resolve_mesh
@@ -45,7 +46,11 @@ ERROR_STATUS = 2
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args) or 0
+        with warnings.catch_warnings():
+            # scene_to_draw prints these, one line an object; each backend reading the mesh again
+            # would repeat them as Python warnings
+            warnings.simplefilter("ignore", InvertedWindingWarning)
+            return args.run(args) or 0
     except (LightingError, OSError, ValueError) as error:
         if isinstance(error, BrokenPipeError):  # `wgpu-lighting scenes | head`: stop quietly
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -101,12 +106,13 @@ def scene_from_argument(text: str) -> Scene:
 def scene_to_draw(text: str) -> Scene:
     """:func:`scene_from_argument` with every object's mesh built (built-in meshes are cached,
     so the renderer reuses them; a mesh file is read once more), so that a mesh error reads
-    ``s.toml: objects[0].mesh.segments: ...`` like the scene file's other errors."""
+    ``s.toml: objects[0].mesh.segments: ...`` like the scene file's other errors, and a mesh
+    that will look dark for its winding is a one-line warning (``objects[0]: ...``)."""
     scene = scene_from_argument(text)
     base_dir = _scene_dir(text)
     for i, obj in enumerate(scene.objects):
         try:
-            resolve_mesh(obj, base_dir)
+            _resolve_saying_winding(obj, base_dir, f"objects[{i}]", quiet=scene.lighting.two_sided)
         except SceneError as error:
             located = error.under(f"objects[{i}]")
             if base_dir is None:
@@ -115,6 +121,19 @@ def scene_to_draw(text: str) -> Scene:
             key = located.path.replace(".mesh.params.", ".mesh.", 1).replace(".mesh.name", ".mesh.builtin", 1)
             raise SceneFileError(text, key, located.rule) from None
     return scene
+
+
+def _resolve_saying_winding(obj: Any, base_dir: str | None, where: str, quiet: bool) -> None:
+    """resolve_mesh, with its InvertedWindingWarning printed as one line on stderr (none when
+    ``quiet``: two-sided lighting lights the outer back faces of an inward mesh)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", InvertedWindingWarning)
+        resolve_mesh(obj, base_dir, where=where)
+    for warning in caught:
+        if not issubclass(warning.category, InvertedWindingWarning):
+            warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+        elif not quiet:
+            print(f"{PROG}: warning: {warning.message}", file=sys.stderr)
 
 
 def _scene_dir(text: str) -> str | None:
@@ -438,6 +457,15 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--size", type=_size, default=(256, 256), metavar="WxH", help="image size (default 256x256)")
     parser.add_argument(
+        "--msaa",
+        type=int,
+        choices=(1, 4),
+        default=1,
+        help="samples per pixel every backend renders with (default 1). At 4 the pixels within 1 pixel of an "
+        "edge (coverage, object, triangle, facet) are compared between backends apart, within their own "
+        "tolerance, and not against the reference, which lights one surface per pixel",
+    )
+    parser.add_argument(
         "--out",
         metavar="DIR",
         help="write each image, the references and magnified diffs to DIR (black: equal; dim blue: at most "
@@ -463,7 +491,7 @@ def run_compare(args: argparse.Namespace) -> int:
         if refused is not None:  # before any backend starts: say what to change
             raise SceneError(f"fixed-function: {refused.path}", refused.rule)
     base_dir = _scene_dir(args.scene)
-    report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir)
+    report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir, msaa=args.msaa)
     print(report.table())
     if args.out:
         # A scene file's own stem names the files; a built-in scene's name is safe as it is.
@@ -558,7 +586,8 @@ def add_gallery(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "gallery",
         help="render every figure of the lecture with WebGPU and OpenGL side by side",
-        description="Render every figure of the lecture through wgpu and moderngl with the cross-check, and write "
+        description="Render every figure of the lecture through wgpu and moderngl with the cross-check (and the "
+        "per-vertex panels the fixed function can draw through glLight too), and write "
         "DIR/index.html (opens from disk), DIR/report.json and the PNGs. Exit status 1 if a figure fails.",
     )
     parser.add_argument("--out", metavar="DIR", default="out/gallery", help="output folder (default: out/gallery)")
@@ -595,10 +624,14 @@ def run_gallery(args: argparse.Namespace) -> int:
     for fig in report["figures"]:
         worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)
         status = "PASS" if fig["passed"] else "FAIL"
-        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels  max {worst:.2f}/255  {status}")
+        fixed = len(fig["fixed_function"]["drawn"])
+        also = f" ({fixed} also by glLight)" if fixed else ""
+        print(f"{fig['id']:<{width}}  {len(fig['panels'])} panels{also}  max {worst:.2f}/255  {status}")
         for panel in fig["panels"]:
             for failure in panel["failures"]:
                 print(f"  {panel['id']}: {failure}")
+    if report["fixed_function"]["note"]:
+        print(f"note: {report['fixed_function']['note']}")
     verdict = "PASS" if report["passed"] else "FAIL"
     page = os.path.join(args.out, "index.html")
     print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {page}")

@@ -37,24 +37,20 @@ def weld(positions: np.ndarray) -> np.ndarray:
     return first.astype(np.int32)[inverse.reshape(-1)]
 
 
-def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
-    """Whether back-face culling cannot change what this mesh shows from outside its bounds.
+def piece_volumes(positions: np.ndarray, indices: np.ndarray) -> np.ndarray | None:
+    """Six times the signed volume each connected piece of a closed mesh encloses (positive:
+    counter-clockwise faces outwards), or None when the mesh is not closed surfaces.
 
-    True when the triangles, welded by position (:func:`weld`), form closed
-    surfaces: after dropping the triangles that repeat a welded vertex (the pole rows of a
-    UV sphere; they have no area under any matrix, so they never cover a pixel), every
-    directed edge occurs once and its reverse once, and every connected piece encloses
-    positive volume (counter-clockwise faces outwards). Then a ray from an eye outside the
-    mesh enters it through a front face before it reaches any back face, so the depth test
-    already hides every back face; culling only skips shading them. Inverted (inward-wound)
-    pieces and open meshes (planes, whose back faces show) give False."""
+    Closed means: the triangles welded by position (:func:`weld`), after dropping the triangles
+    that repeat a welded vertex (the pole rows of a UV sphere; they have no area under any
+    matrix, so they never cover a pixel), have every directed edge once and its reverse once."""
     import scipy.sparse.csgraph  # here: 0.15 s to import, and only the first mesh drawn needs it
 
     welded = weld(positions)
     tri = welded[np.asarray(indices).reshape(-1, 3)]
     tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 2] != tri[:, 0])]
     if len(tri) == 0:
-        return False
+        return None
     count = len(welded)
     a, b = tri.reshape(-1), tri[:, [1, 2, 0]].reshape(-1)
     # The directed edges as a sparse matrix: closed and consistently wound means every entry
@@ -62,24 +58,52 @@ def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
     edges = scipy.sparse.coo_matrix((np.ones(len(a), dtype=np.int32), (a, b)), shape=(count, count)).tocsr()
     edges.sum_duplicates()
     if edges.nnz != len(a) or (edges != edges.T).nnz != 0:
-        return False
+        return None
     _, label = scipy.sparse.csgraph.connected_components(edges, directed=False)
     centred = np.asarray(positions, dtype=np.float64)
     centred = centred - centred.mean(axis=0)  # volume is translation-free; this keeps digits
     p0, p1, p2 = (centred[tri[:, corner]] for corner in range(3))
     volume = np.einsum("ij,ij->i", p0, np.cross(p1, p2))  # six times the signed volume
     piece = label[tri[:, 0]]
-    return bool((np.bincount(piece, weights=volume)[np.unique(piece)] > 0.0).all())
+    return np.bincount(piece, weights=volume)[np.unique(piece)]
+
+
+def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether back-face culling cannot change what this mesh shows from outside its bounds.
+
+    True when the triangles form closed surfaces (:func:`piece_volumes`) and every connected
+    piece encloses positive volume (counter-clockwise faces outwards). Then a ray from an eye
+    outside the mesh enters it through a front face before it reaches any back face, so the
+    depth test already hides every back face; culling only skips shading them. Inverted
+    (inward-wound) pieces and open meshes (planes, whose back faces show) give False."""
+    volumes = piece_volumes(positions, indices)
+    return volumes is not None and bool((volumes > 0.0).all())
+
+
+def normals_follow_winding(mesh: Mesh) -> bool:
+    """Whether the mesh's vertex normals (when it has them) point to the side its triangles
+    wind counter-clockwise on, taken over the whole mesh: the area-weighted face normals
+    against the mean of each triangle's vertex normals. A mesh without normals gets them from
+    its winding, so it follows."""
+    if mesh.normals is None:
+        return True
+    p = mesh.positions[mesh.indices]
+    n_face = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    return bool(np.einsum("ij,ij->", n_face, mesh.normals[mesh.indices].sum(axis=1)) > 0.0)
 
 
 @dataclass(frozen=True)
 class Solidity:
     """What culling needs to know of a mesh, found once: whether it is :func:`closed_outward`,
-    and its local-space bounding box."""
+    and its local-space bounding box; and how many of its closed pieces are ``inward``: wound
+    clockwise seen from outside (negative volume) with normals that follow the winding, so
+    they are lit from inside and look dark (scene.meshes warns of them)."""
 
     solid: bool
     low: np.ndarray
     high: np.ndarray
+    inward: int = 0
+    pieces: int = 0
 
 
 _EXAMINED: weakref.WeakKeyDictionary[Mesh, Solidity] = weakref.WeakKeyDictionary()
@@ -91,7 +115,11 @@ def solidity(mesh: Mesh) -> Solidity:
     found = _EXAMINED.get(mesh)
     if found is None:
         p = mesh.positions
-        found = _EXAMINED[mesh] = Solidity(closed_outward(p, mesh.indices), p.min(axis=0), p.max(axis=0))
+        volumes = piece_volumes(p, mesh.indices)
+        solid = volumes is not None and bool((volumes > 0.0).all())
+        inward = 0 if volumes is None or not normals_follow_winding(mesh) else int((volumes < 0.0).sum())
+        pieces = 0 if volumes is None else len(volumes)
+        found = _EXAMINED[mesh] = Solidity(solid, p.min(axis=0), p.max(axis=0), inward, pieces)
     return found
 
 

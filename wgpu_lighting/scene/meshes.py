@@ -5,6 +5,7 @@ normals its ``normals`` field asks for.
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -12,11 +13,12 @@ from typing import Any
 import numpy as np
 
 from .. import checks
-from ..errors import MissingDependency, SceneError
+from ..errors import InvertedWindingWarning, MissingDependency, SceneError
 from ..geometry.builtin import build_builtin
 from ..geometry.mesh import Mesh, first_nonfinite, first_out_of_range
 from ..geometry.normal_matrix import is_mirrored, normal_matrix
 from ..geometry.normals import flat_shaded, vertex_normals
+from ..geometry.topology import solidity
 from .model import NORMAL_SOURCES, BuiltinMesh, MeshFile, SceneObject
 
 # --- Resolving a scene object's mesh ----------------------------------------------------------
@@ -90,6 +92,111 @@ def _not_this_format(path: Path) -> str | None:
     return None
 
 
+RESTART = -1
+"""The index that ends one strip of a PLY ``tristrips`` list and starts the next."""
+
+STRIP_ELEMENT = "tristrips"
+"""The PLY element some exporters (Stanford's zipper, Cyberware's) write instead of ``face``:
+each item a list of vertex indices read as triangle strips; trimesh reads it but ignores it."""
+
+
+def strip_triangles(strip: np.ndarray) -> np.ndarray:
+    """The triangles, shape (n, 3), of one index list holding triangle strips separated by
+    :data:`RESTART`: OpenGL's rule (GL 2.1 section 2.6.1), triangle i is (i, i+1, i+2) for even
+    i and (i+1, i, i+2) for odd i, counted from each restart, so every triangle keeps the first
+    one's winding. Triangles repeating an index (the stitches between strips) are dropped:
+    they have no area."""
+    strip = np.asarray(strip, dtype=np.int64).reshape(-1)
+    breaks = np.flatnonzero(strip == RESTART)
+    triangles = []
+    for run in np.split(strip, breaks):
+        run = run[run != RESTART]
+        if len(run) < 3:
+            continue
+        tri = np.stack([run[:-2], run[1:-1], run[2:]], axis=1)
+        tri[1::2, :2] = tri[1::2, 1::-1]
+        triangles.append(tri)
+    if not triangles:
+        return np.zeros((0, 3), dtype=np.int64)
+    tri = np.vstack(triangles)
+    return tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 2] != tri[:, 0])]
+
+
+def _ply_lists(data: Any, name: str) -> list[np.ndarray]:
+    """A list property of a PLY element as trimesh's reader keeps it: a dict of arrays (one
+    row a list, or an object array when lengths differ) from ASCII, a structured array with
+    fields (count, values) from binary."""
+    column = data[name]
+    if getattr(column, "dtype", None) is not None and column.dtype.names:
+        column = column[column.dtype.names[1]]
+    return [np.asarray(row) for row in column]
+
+
+def _with_strips(tm: Any, trimesh: Any) -> Any:
+    """``tm`` with the triangles of its PLY ``tristrips`` element added to its faces (trimesh
+    turns a PLY without ``face`` into a point cloud); ``tm`` itself when it has none."""
+    raw = getattr(tm, "metadata", {}).get("_ply_raw", {})
+    strips = raw.get(STRIP_ELEMENT, {}).get("data")
+    if strips is None or "vertex_indices" not in _field_names(strips):
+        return tm
+    triangles = [strip_triangles(row) for row in _ply_lists(strips, "vertex_indices")]
+    faces = np.vstack([np.asarray(getattr(tm, "faces", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3), *triangles])
+    vertex = raw.get("vertex", {}).get("data")
+    normals = None
+    if vertex is not None and all(k in _field_names(vertex) for k in ("nx", "ny", "nz")):
+        normals = np.column_stack([np.asarray(vertex[k], dtype=np.float64).reshape(-1) for k in ("nx", "ny", "nz")])
+    return trimesh.Trimesh(
+        vertices=tm.vertices, faces=faces, vertex_normals=normals, process=False, metadata=tm.metadata
+    )
+
+
+def _field_names(data: Any) -> tuple[str, ...]:
+    names = getattr(getattr(data, "dtype", None), "names", None)
+    return tuple(names) if names else tuple(data.keys())
+
+
+def _ply_elements(path: Path) -> tuple[str, list[tuple[str, int]]]:
+    """(format, [(element, count), ...]) from a PLY header, for messages."""
+    elements: list[tuple[str, int]] = []
+    form = ""
+    with path.open("rb") as file:
+        for raw_line in file:
+            words = raw_line.decode("ascii", "replace").split()
+            if words[:1] == ["format"] and len(words) > 1:
+                form = words[1]
+            elif words[:1] == ["element"] and len(words) > 2:
+                elements.append((words[1], int(words[2]) if words[2].isdigit() else -1))
+            elif words[:1] == ["end_header"]:
+                break
+    return form, elements
+
+
+def _ply_unread(path: Path, shown: str, error: Exception | None) -> SceneError | None:
+    """Why a PLY file gave no triangles (``error`` None) or failed in trimesh, in the file's
+    terms: which of its elements we do not read, or a binary list trimesh cannot read. None
+    when the header says nothing more than trimesh did."""
+    try:
+        form, elements = _ply_elements(path)
+    except OSError:
+        return None
+    listed = ", ".join(f"{name} ({count})" for name, count in elements)
+    if error is not None:
+        strips = [count for name, count in elements if name == STRIP_ELEMENT]
+        if form.startswith("binary") and strips and strips[0] > 1:
+            return SceneError(
+                "path",
+                f"{shown} cannot be read: its {strips[0]} binary '{STRIP_ELEMENT}' lists may differ in length, "
+                f"which trimesh's binary PLY reader does not support ({error}); save it as ASCII PLY, "
+                "as one strip with -1 restarts, or with 'face' triangles",
+            )
+        return None
+    return SceneError(
+        "path",
+        f"{shown} cannot be read: it holds no triangles: its elements are {listed or 'none'}, "
+        f"and we read triangles only from 'face' and '{STRIP_ELEMENT}'",
+    )
+
+
 def _raw_problem(tm: Any) -> str | None:
     """What is wrong with one mesh as the file holds it (trimesh loaded with process=False, so
     nothing is merged or dropped yet): the checks Mesh makes, said in the file's terms, with
@@ -156,6 +263,8 @@ def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
 
     try:
         scene = trimesh.load_scene(str(path), process=False)
+        for name, tm in list(scene.geometry.items()):
+            scene.geometry[name] = _with_strips(tm, trimesh)
         meshes = {name: tm for name, tm in scene.geometry.items() if hasattr(tm, "faces") and len(tm.faces)}
         for name, tm in meshes.items():
             problem = _raw_problem(tm)
@@ -169,9 +278,14 @@ def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
     except ImportError as error:
         raise _missing_module(error, shown) from None
     except Exception as error:  # trimesh raises many kinds; to a user they all mean the same
+        if path.suffix.lower() == ".ply":
+            said = _ply_unread(path, shown, error)
+            if said is not None:
+                raise said from None
         raise SceneError("path", f"{shown} cannot be read: {error}") from None
     if not parts:
-        raise SceneError("path", f"{shown} cannot be read: it holds no triangles")
+        said = _ply_unread(path, shown, None) if path.suffix.lower() == ".ply" else None
+        raise said or SceneError("path", f"{shown} cannot be read: it holds no triangles")
     try:
         return _concatenate(parts, path.stem or "mesh")
     except SceneError as error:
@@ -218,7 +332,11 @@ def _builtin_with_normals(spec: BuiltinMesh, source: str, averaged: AveragedNorm
 
 
 def resolve_mesh(
-    obj: SceneObject, base_dir: str | Path | None = None, *, averaged_normals: AveragedNormals | None = None
+    obj: SceneObject,
+    base_dir: str | Path | None = None,
+    *,
+    averaged_normals: AveragedNormals | None = None,
+    where: str | None = None,
 ) -> Mesh:
     """The mesh a SceneObject draws, with the normals its ``normals`` field asks for.
 
@@ -227,13 +345,45 @@ def resolve_mesh(
     SceneErrors under ``mesh`` (``mesh.params.segmnts``, ``mesh.path``). ``averaged_normals``
     computes averaged vertex normals (on a GPU, say) for a mesh that came without normals or an
     object that asks for ``uniform``, ``area`` or ``angle``; pass the same callable each time,
-    since built-in meshes are cached by it."""
+    since built-in meshes are cached by it. A mesh that will look dark for its winding
+    (:func:`winding_problem`) gives an InvertedWindingWarning that starts with ``where``
+    (``objects[0]``; by default the object's or the mesh's name)."""
     checks.choice("normals", obj.normals, NORMAL_SOURCES)
     source = obj.mesh
     try:
         if isinstance(source, BuiltinMesh):
-            return _builtin_with_normals(source, obj.normals, averaged_normals)
-        mesh = _load_mesh_file(source, base_dir) if isinstance(source, MeshFile) else source
+            drawn = _builtin_with_normals(source, obj.normals, averaged_normals)
+        else:
+            mesh = _load_mesh_file(source, base_dir) if isinstance(source, MeshFile) else source
     except SceneError as error:
         raise error.under("mesh") from None
-    return _with_normals(mesh, obj.normals, averaged_normals)
+    if not isinstance(source, BuiltinMesh):
+        drawn = _with_normals(mesh, obj.normals, averaged_normals)
+    warn_if_inward(drawn, where if where is not None else repr(obj.name or drawn.name), stacklevel=3)
+    return drawn
+
+
+INWARD_ADVICE = "flip the winding, or set lighting.two_sided = true"
+
+
+def winding_problem(mesh: Mesh) -> str | None:
+    """Why ``mesh`` (with the normals it is drawn with) will look dark, or None: closed pieces
+    wound clockwise seen from outside whose normals follow the winding (inwards), so the
+    lights are behind every visible surface. Found once per Mesh (topology.solidity, the
+    cull decision's cache)."""
+    found = solidity(mesh)
+    if not found.inward:
+        return None
+    some = "" if found.inward == found.pieces else f"{found.inward} of its {found.pieces} closed pieces: "
+    return (
+        f"{some}its triangles wind clockwise seen from outside (inward normals); the scene will look dark — "
+        f"{INWARD_ADVICE}"
+    )
+
+
+def warn_if_inward(mesh: Mesh, where: str = "", stacklevel: int = 2) -> None:
+    """An :class:`~wgpu_lighting.errors.InvertedWindingWarning` when :func:`winding_problem`
+    finds one, its message prefixed by ``where`` (``objects[0]``)."""
+    problem = winding_problem(mesh)
+    if problem is not None:
+        warnings.warn(f"{where}: {problem}" if where else problem, InvertedWindingWarning, stacklevel=stacklevel + 1)

@@ -38,6 +38,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -48,7 +49,7 @@ from ..scene.model import Scene
 from ..shading import reference
 from . import metrics
 from .metrics import Comparison, Tolerance
-from .visibility import TIE_RELATIVE, TIE_RELATIVE_HALF, Visibility, compare_surfaces
+from .visibility import TIE_RELATIVE, TIE_RELATIVE_HALF, Visibility, compare_surfaces, msaa_edges
 
 DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
 """What compare runs unless told: the backends that draw every scene (``fixed-function`` draws
@@ -112,6 +113,13 @@ class CrossCheckReport:
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
     excluded: int = 0  # toon pixels on a threshold, left out of every comparison
+    msaa: int = 1  # the sample count of every backend's image
+    # At msaa above 1: the pixels next to a G-buffer edge, left out of the lighting comparisons,
+    # and each pair compared on them alone with edge_tolerance.
+    edges: np.ndarray | None = None
+    edge_pairs: dict[tuple[str, str], Comparison] = field(default_factory=dict)
+    edge_tolerance: Tolerance = field(default_factory=Tolerance.msaa_edges)
+    triangle_edges: bool = True  # whether a G-buffer gave triangle indices for ``edges``
 
     @property
     def available(self) -> list[str]:
@@ -119,11 +127,20 @@ class CrossCheckReport:
 
     @property
     def comparisons(self) -> list[Comparison]:
-        return list(self.pairs.values()) + [r.vs_reference for r in self.runs.values() if r.vs_reference is not None]
+        return (
+            list(self.pairs.values())
+            + list(self.edge_pairs.values())
+            + [r.vs_reference for r in self.runs.values() if r.vs_reference is not None]
+        )
 
     @property
     def failures(self) -> list[str]:
         out = [f"{a} vs {b}: {'; '.join(c.failures)}" for (a, b), c in self.pairs.items() if not c.passed]
+        out += [
+            f"{a} vs {b} on MSAA edges: {'; '.join(c.failures)}"
+            for (a, b), c in self.edge_pairs.items()
+            if not c.passed
+        ]
         out += [
             f"{name} vs reference: {'; '.join(r.vs_reference.failures)}"
             for name, r in self.runs.items()
@@ -158,6 +175,10 @@ class CrossCheckReport:
             "pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.pairs.items()},
             "visibility": {f"{a} vs {b}": v.to_dict() for (a, b), v in self.visibility.items()},
             "excluded_ambiguous_pixels": self.excluded,
+            "msaa": self.msaa,
+            "msaa_edge_pixels": None if self.edges is None else int(self.edges.sum()),
+            "msaa_edge_pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.edge_pairs.items()},
+            "msaa_edge_tolerance": self.edge_tolerance.to_dict(),
             "tolerance": self.tolerance.to_dict(),
             "reference_tolerance": self.reference_tolerance.to_dict(),
         }
@@ -170,8 +191,9 @@ class CrossCheckReport:
             f"{'comparison':<44} {'max/255':>8} {'>1/255':>9} {'one-sided':>9} {'surfaces':>9} {'PSNR dB':>8} "
             f"{'FLIP':>8}  result"
         )
+        sampled = f", {self.msaa}x MSAA" if self.msaa != 1 else ""
         lines = [
-            f"scene {self.scene} ({self.model}, {self.frequency}) at {self.size[0]}x{self.size[1]}",
+            f"scene {self.scene} ({self.model}, {self.frequency}) at {self.size[0]}x{self.size[1]}{sampled}",
             head,
             "-" * len(head),
         ]
@@ -188,6 +210,8 @@ class CrossCheckReport:
 
         for (a, b), c in self.pairs.items():
             lines.append(row(f"{a} vs {b}", c, self.visibility.get((a, b))))
+        for (a, b), c in self.edge_pairs.items():
+            lines.append(row(f"{a} vs {b} (MSAA edges)", c, None))
         for name, run in self.runs.items():
             if run.vs_reference is not None:
                 via = "" if run.gbuffer_source == name else f" (on {run.gbuffer_source} G-buffer)"
@@ -209,6 +233,21 @@ class CrossCheckReport:
                 f"{self.excluded} toon pixels within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold "
                 "were left out"
             )
+        if self.edges is not None:
+            interior = [
+                int((r.reference_mask & ~self.edges).sum()) for r in self.runs.values() if r.reference_mask is not None
+            ]
+            judged = f"; {min(interior)} interior pixels were judged against the reference" if interior else ""
+            lines.append(
+                f"{int(self.edges.sum())} pixels within 1 pixel of an edge (of a triangle, object or the background) "
+                f"were compared between backends apart (MSAA edges, at most "
+                f"{self.edge_tolerance.max_abs * 255:.0f}/255){judged}"
+            )
+            if not self.triangle_edges:
+                lines.append(
+                    "no G-buffer here knows triangles (moderngl's does): edges between triangles of one surface "
+                    "were not left out, and MSAA blends them"
+                )
         lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
 
@@ -242,7 +281,7 @@ def judged_reference(
 
 
 def _render_run(
-    name: str, scene: Scene, size: tuple[int, int], renderer: Any | None, base_dir
+    name: str, scene: Scene, size: tuple[int, int], renderer: Any | None, base_dir, msaa: int = 1
 ) -> tuple[BackendRun, Any]:
     start = time.perf_counter()
     try:
@@ -252,7 +291,8 @@ def _render_run(
     run = BackendRun(name, available=True, description=str(getattr(renderer, "description", "")))
     gbuffer = None
     try:
-        run.image = renderer.render(scene, size, base_dir=base_dir)
+        sampled = {"msaa": msaa} if msaa != 1 else {}  # a planted test renderer may not take it
+        run.image = renderer.render(scene, size, base_dir=base_dir, **sampled)
     except LightingError as error:
         run.error = f"render failed: {error}"
         forget_renderer(name)
@@ -295,11 +335,20 @@ def crosscheck(
     renderers: Mapping[str, Any] | None = None,
     base_dir: str | Path | None = None,
     with_reference: bool = True,
+    msaa: int = 1,
+    edge_tolerance: Tolerance = Tolerance.msaa_edges(),
 ) -> CrossCheckReport:
     """Render ``scene`` with each backend, compare every pair on the pixels both cover (masks
     from their G-buffers where they have them, else from the background colour) and each
     backend with the reference on its G-buffer pixels. ``renderers`` maps backend names to
-    renderers to use instead of the shared ones (tests plant a broken one this way)."""
+    renderers to use instead of the shared ones (tests plant a broken one this way).
+
+    ``msaa`` is the sample count every backend renders its image at. G-buffers are always
+    single-sampled (the reference lights one surface per pixel centre), so at ``msaa`` above 1
+    the pixels within one pixel of an edge of a G-buffer (visibility.msaa_edges: coverage,
+    object, facing or a facet's normal changes) resolve a blend of surfaces: they are left out
+    of the comparisons with the reference and of the pairs' lighting comparison, and each pair
+    is compared on them apart, with ``edge_tolerance`` (report.edge_pairs)."""
     for name in backends:
         if name not in BACKENDS and not (renderers and name in renderers):
             raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
@@ -309,7 +358,7 @@ def crosscheck(
     runs: dict[str, BackendRun] = {}
     gbuffers: dict[str, Any] = {}
     for name in backends:
-        run, gbuffer = _render_run(name, scene, size, renderers.get(name), base_dir)
+        run, gbuffer = _render_run(name, scene, size, renderers.get(name), base_dir, msaa)
         runs[name] = run
         if gbuffer is not None:
             gbuffers[name] = gbuffer
@@ -332,8 +381,18 @@ def crosscheck(
         runs,
         tolerance=tolerance,
         reference_tolerance=reference_tolerance,
+        msaa=msaa,
+        edge_tolerance=edge_tolerance,
     )
     images = [(name, run, run.image) for name, run in runs.items() if run.image is not None]
+    edges = np.zeros((height, width), dtype=bool)
+    if msaa != 1:
+        # one mask for every backend: each G-buffer's edges, or the background's without one
+        for name, run, image in images:
+            found = gbuffers.get(name, run.surfaces)
+            edges |= msaa_edges(found) if found is not None else _background_edges(image, scene.background)
+        report.edges = edges
+        report.triangle_edges = any(hasattr(g, "triangle") for g in gbuffers.values())
     # Which surface each pixel shows: a full G-buffer, else a backend's rgba16float one.
     surfaces = {name: gbuffers.get(name, run.surfaces) for name, run, _ in images}
     surfaces = {name: g for name, g in surfaces.items() if g is not None}
@@ -363,6 +422,7 @@ def crosscheck(
             run.reference, run.reference_mask = ref, judged
             if run.visibility is not None:  # judged on another's G-buffer: not where it showed another surface
                 judged = judged & ~run.visibility.mask
+            judged = judged & ~edges  # MSAA blends surfaces there; the reference lights one
             run.vs_reference = metrics.compare(
                 ref, image, mask_a=judged, mask_b=judged & covered, tolerance=reference_tolerance
             )
@@ -375,10 +435,10 @@ def crosscheck(
     report.excluded = int(ambiguous.sum())
     for i, (a, run_a, image_a) in enumerate(images):
         for b, run_b, image_b in images[i + 1 :]:
-            left_out = ambiguous
+            left_out = ambiguous | edges
             if a in surfaces and b in surfaces:
                 report.visibility[(a, b)] = surface_differences(a, b)
-                left_out = ambiguous | report.visibility[(a, b)].mask
+                left_out = left_out | report.visibility[(a, b)].mask
             if run_a.covered is not None and run_b.covered is not None:
                 report.pairs[(a, b)] = metrics.compare(
                     image_a,
@@ -391,7 +451,22 @@ def crosscheck(
                 report.pairs[(a, b)] = metrics.compare(
                     image_a, image_b, background=scene.background, tolerance=tolerance
                 )
+            if msaa != 1:  # the edge pixels as they are, covered or not: a blend in both
+                on_edges = edges & ~ambiguous
+                report.edge_pairs[(a, b)] = metrics.compare(
+                    image_a, image_b, mask_a=on_edges, mask_b=on_edges, tolerance=edge_tolerance
+                )
     return report
+
+
+def _background_edges(image: np.ndarray, background: Sequence[float]) -> np.ndarray:
+    """msaa_edges for a run without any G-buffer: where coverage by the background colour changes
+    between neighbours (an MSAA image's blended edge pixels count as covered)."""
+
+    covered = metrics.coverage_from_background(image, background)
+    flat = SimpleNamespace(covered=covered, object_index=np.zeros(covered.shape, dtype=np.int32), facing=covered)
+    flat.normal = np.broadcast_to(np.array([0.0, 0.0, 1.0]), covered.shape + (3,))
+    return msaa_edges(flat)
 
 
 # --- writing a report ---------------------------------------------------------------------------

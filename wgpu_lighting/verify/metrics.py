@@ -49,6 +49,15 @@ def near_toon_threshold(intensity: np.ndarray, thresholds: Sequence[float]) -> n
     return near
 
 
+MSAA_EDGE_MAX_255 = 128
+"""The largest difference allowed between two backends' 4x MSAA resolve of an edge pixel, in
+levels: two of the four samples on different surfaces (half the contrast, at most 127.5). One
+straight edge moves at most one sample between the 4x pattern and its y-flip (64/255 at full
+contrast); corners and thin features move more. Measured (docs/api-differences.md): 102/255 at
+most over every built-in scene, per pixel and per vertex, wgpu, moderngl and wgpu-gl at
+256x256 (toon_bands_teapot per vertex: toon bands are high contrast), 67/255 without toon."""
+
+
 @dataclass(frozen=True)
 class Tolerance:
     """How far two images may differ and still agree.
@@ -79,6 +88,18 @@ class Tolerance:
         the same bounds, and no one-sided pixels, since both sides use one G-buffer's coverage.
         Measured on the built-in scenes: at most 0.5/255, the unorm8 rounding itself."""
         return cls(max_share_coverage_mismatch=0.0)
+
+    @classmethod
+    def msaa_edges(cls) -> Tolerance:
+        """Backend against backend on 4x MSAA edge pixels (crosscheck's ``edges``): each API places
+        its sample pattern in its own, y-flipped, framebuffer coordinates, so an edge pixel
+        resolves a different share of each surface. Only the largest difference is bounded;
+        any share of edge pixels may exceed 1/255. Measured: see MSAA_EDGE_MAX_255."""
+        return cls(
+            max_abs=MSAA_EDGE_MAX_255 / 255,
+            max_share_above_small=1.0,
+            max_share_coverage_mismatch=0.0,
+        )
 
     @classmethod
     def exact(cls) -> Tolerance:

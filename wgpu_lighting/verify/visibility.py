@@ -129,6 +129,40 @@ def _shifted(array: np.ndarray, dy: int, dx: int, fill) -> np.ndarray:
     return out
 
 
+MSAA_EDGE_NORMAL_DEGREES = 10.0
+"""Neighbouring pixels whose normals are further apart than this meet at an edge that
+multisampling blends (a facet edge, a silhouette over the same object); a smooth surface's
+normal turns less from pixel to pixel except at its outermost silhouette pixels."""
+
+
+def msaa_edges(gbuffer: Any) -> np.ndarray:
+    """(H, W) bool: the pixels within one pixel of an edge of the single-sampled ``gbuffer``,
+    where 4x MSAA resolves samples of two surfaces (or of surface and background) and the
+    resolved colour is no longer the one surface the reference lights at the pixel centre.
+    A pixel is on an edge when one of its eight neighbours differs in coverage, object or
+    facing, or in normal by more than :data:`MSAA_EDGE_NORMAL_DEGREES`; marking both pixels of
+    every such pair puts every pixel whose square an edge crosses in the mask, because the
+    edge also crosses the line from its centre to a neighbour's."""
+    covered = np.asarray(gbuffer.covered, dtype=bool)
+    objects = np.where(covered, np.asarray(gbuffer.object_index), -1)
+    facing = np.asarray(gbuffer.facing, dtype=bool) & covered
+    normal = _unit(gbuffer.normal)
+    cos_split = np.cos(np.radians(MSAA_EDGE_NORMAL_DEGREES))
+    triangle = _triangles(gbuffer)
+    edges = np.zeros(covered.shape, dtype=bool)
+    for dy, dx in _NEIGHBOURS:
+        differs = _shifted(covered, dy, dx, False) != covered
+        if triangle is not None:
+            differs |= covered & (_shifted(triangle, dy, dx, -1) != triangle)
+        differs |= _shifted(objects, dy, dx, -1) != objects
+        differs |= _shifted(facing, dy, dx, False) != facing
+        differs |= covered & ((_shifted(normal, dy, dx, 0.0) * normal).sum(axis=-1) < cos_split)
+        # pixels beyond the border are not an edge: the image ends there for both APIs
+        inside = _shifted(np.ones(covered.shape, dtype=bool), dy, dx, False)
+        edges |= differs & inside
+    return edges
+
+
 def _triangles(gbuffer: Any) -> np.ndarray | None:
     triangle = getattr(gbuffer, "triangle", None)
     return None if triangle is None else np.asarray(triangle)

@@ -5,12 +5,16 @@ series of :class:`Panel` s; each panel starts from a scene of the registry
 (:mod:`wgpu_lighting.scene.library`) and may change one thing in it (a term zeroed, the light turned,
 an exponent raised), which its label says. :func:`run_gallery` puts every panel through the
 cross-check (:func:`wgpu_lighting.verify.crosscheck.crosscheck`: wgpu on lavapipe against moderngl on
-llvmpipe, each also against the float64 reference on its own pixels) and writes into one folder:
+llvmpipe, each also against the float64 reference on its own pixels). A panel the fixed function
+can draw (per vertex, Blinn-Phong or Lambert: :func:`~wgpu_lighting.backends.fixed_function.refusal`)
+is drawn a third time by OpenGL's own glLight lighting and judged in the same cross-check, on
+another backend's G-buffer. It writes into one folder:
 
 - ``images/<figure>/<panel>-wgpu.png``, ``-moderngl.png`` and ``-diff.png`` (the difference
-  magnified: 1/255 is already red, 8/255 white, cyan where only one API covers a pixel);
-- ``report.json``: the figures, their panels, metrics, PASS or FAIL and the WGSL and GLSL of
-  the functions each figure is about;
+  magnified: 1/255 is already red, 8/255 white, cyan where only one API covers a pixel), and
+  for a fixed-function panel ``-fixed-function.png`` and ``-fixed-function-diff.png`` (against WebGPU);
+- ``report.json``: the figures, their panels, metrics, PASS or FAIL, the WGSL and GLSL of
+  the functions each figure is about and the C of its fixed-function state calls;
 - ``index.html``: the same data as a page that opens from disk (:mod:`wgpu_lighting.apps.gallery.page`).
 
 The page and the JSON are made from one dictionary (:func:`run_gallery` returns it), so they
@@ -36,6 +40,7 @@ import numpy as np
 
 from ... import __version__, atomic
 from ...backends import get_renderer
+from ...backends.fixed_function import refusal, scene_calls
 from ...errors import LightingError, SceneError
 from ...geometry.mesh import Mesh
 from ...scene.library import get_scene
@@ -48,6 +53,8 @@ from . import page as gallery_page
 
 BACKENDS = ("wgpu", "moderngl")
 """The two APIs the gallery shows side by side (the cross-check's wgpu-gl adds nothing here)."""
+FIXED_FUNCTION = "fixed-function"
+"""The third row: OpenGL's fixed-function lighting, on the panels it can draw."""
 DEFAULT_SIZE = 224
 """Pixels per side: the whole gallery (about 50 panels) renders in well under a minute on 2 cores."""
 DIFF_LEVELS = 8.0
@@ -423,7 +430,14 @@ def figure_code(fig: Figure) -> list[dict[str, Any]]:
 
 # --- rendering ------------------------------------------------------------------------------------
 
-COMPARISONS = ("wgpu vs moderngl", "wgpu vs reference", "moderngl vs reference")
+COMPARISONS = (
+    "wgpu vs moderngl",
+    "wgpu vs reference",
+    "moderngl vs reference",
+    "wgpu vs fixed-function",
+    "moderngl vs fixed-function",
+    "fixed-function vs reference",
+)
 METRICS = ("max_abs_255", "share_above_small", "coverage_mismatch", "psnr", "flip_mean")
 """What the page shows of each comparison (all of it is in report.json's ``crosscheck``)."""
 
@@ -449,11 +463,21 @@ def _panel_metrics(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: out[k] for k in COMPARISONS if k in out} | {k: v for k, v in out.items() if k not in COMPARISONS}
 
 
+def fixed_function_refusal(scene: Scene, renderer: Any) -> str | None:
+    """Why the fixed function does not draw ``scene``, in one short line (the field and the rule,
+    without the CLI hint), or None when it does."""
+    error = refusal(scene, getattr(renderer, "max_lights", 8))
+    if error is None:
+        return None
+    return f"{error.path}: {error.rule.split(' (', 1)[0]}" if error.path else error.rule
+
+
 def render_panel(
     fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]
 ) -> tuple[dict[str, Any], Any]:
-    """Cross-check one panel; write its three PNGs under ``out_dir`` (when given). Returns the
-    panel's report entry and the cross-check report (for the README composites)."""
+    """Cross-check one panel, with the fixed function too when it is running and can draw the
+    scene; write its PNGs under ``out_dir`` (when given). Returns the panel's report entry and the
+    cross-check report (for the README composites)."""
     entry: dict[str, Any] = {
         "id": panel.slug,
         "label": panel.label,
@@ -461,9 +485,17 @@ def render_panel(
         "derived": panel.derive is not None,
     }
     start = time.perf_counter()
+    fixed = renderers.get(FIXED_FUNCTION)
+    fixed_function: dict[str, Any] = {"drawn": False, "refused": None, "calls": None}
     try:
         scene = panel.build(fig.id)
-        report = crosscheck(scene, BACKENDS, (size, size), renderers=renderers)
+        backends: tuple[str, ...] = BACKENDS
+        if fixed is not None:
+            fixed_function["refused"] = fixed_function_refusal(scene, fixed)
+            if fixed_function["refused"] is None:
+                backends = (*BACKENDS, FIXED_FUNCTION)
+                fixed_function.update(drawn=True, calls=scene_calls(scene, 1.0))
+        report = crosscheck(scene, backends, (size, size), renderers=renderers)
     except LightingError as error:
         entry.update(
             passed=False,
@@ -471,6 +503,7 @@ def render_panel(
             images={},
             metrics={},
             crosscheck=None,
+            fixed_function=fixed_function,
             seconds=round(time.perf_counter() - start, 3),
         )
         return entry, None
@@ -479,41 +512,62 @@ def render_panel(
     failures = list(report.failures)
     images: dict[str, str] = {}
     runs = report.runs
-    for name in BACKENDS:
+    for name in backends:
         if runs.get(name) is None or runs[name].image is None:
             failures.append(f"{name}: no image")
     if out_dir is not None:
         folder = Path("images") / fig.id
-        for name in BACKENDS:
+        for name in backends:
             run = runs.get(name)
             if run is not None and run.image is not None:
                 images[name] = (folder / f"{panel.slug}-{name}.png").as_posix()
                 metrics.write_png(out_dir / images[name], run.image)
-        a, b = (runs.get(n) for n in BACKENDS)
-        if a is not None and b is not None and a.image is not None and b.image is not None:
-            heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
-            images["diff"] = (folder / f"{panel.slug}-diff.png").as_posix()
-            metrics.write_png(out_dir / images["diff"], heat)
+        # the difference of each row to WebGPU's image: OpenGL's in "diff", the fixed function's below it
+        for name, kind in ((BACKENDS[1], "diff"), (FIXED_FUNCTION, f"{FIXED_FUNCTION}-diff")):
+            a, b = runs.get(BACKENDS[0]), runs.get(name)
+            if a is not None and b is not None and a.image is not None and b.image is not None:
+                heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
+                images[kind] = (folder / f"{panel.slug}-{kind}.png").as_posix()
+                metrics.write_png(out_dir / images[kind], heat)
     entry.update(
         passed=not failures,
         failures=failures,
         images=images,
         metrics=_panel_metrics(data),
         crosscheck=data,
+        fixed_function=fixed_function,
         band_edge_pixels_excluded=excluded,
         seconds=round(time.perf_counter() - start, 3),
     )
     return entry, report
 
 
-def _renderers() -> dict[str, Any]:
-    """One renderer per backend for the whole run (start-up is the costly part)."""
+def figure_fixed_function(panels: Sequence[dict[str, Any]], available: bool) -> dict[str, Any]:
+    """A figure's fixed-function part: which panels it drew, the C state calls of the first of them
+    (every drawn panel's are in its own entry), or why it drew none."""
+    drawn = [p for p in panels if p["fixed_function"]["drawn"]]
+    calls = None
+    if drawn:
+        first = drawn[0]
+        calls = {"panel": first["id"], "label": first["label"], "source": first["fixed_function"]["calls"]}
+    reasons = list(dict.fromkeys(p["fixed_function"]["refused"] for p in panels if p["fixed_function"]["refused"]))
+    note = None
+    if available and not drawn:
+        note = "no panel drawn by the fixed function: " + "; ".join(reasons)
+    return {"drawn": [p["id"] for p in drawn], "calls": calls, "note": note}
+
+
+def _renderers(why_not: dict[str, str] | None = None) -> dict[str, Any]:
+    """One renderer per backend for the whole run (start-up is the costly part). A backend that
+    cannot start is left out, and why goes into ``why_not``: the cross-check reports the two
+    APIs as unavailable, with what to install; without the fixed function the page has no third row."""
     out = {}
-    for name in BACKENDS:
+    for name in (*BACKENDS, FIXED_FUNCTION):
         try:
             out[name] = get_renderer(name)
-        except LightingError:
-            pass  # the cross-check reports it as unavailable, with what to install
+        except LightingError as error:
+            if why_not is not None:
+                why_not[name] = str(error)
     return out
 
 
@@ -562,7 +616,9 @@ def run_gallery(
 
 def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: bool) -> dict[str, Any]:
     start = time.perf_counter()
-    renderers = _renderers()
+    why_not: dict[str, str] = {}
+    renderers = _renderers(why_not)
+    fixed_available = FIXED_FUNCTION in renderers
     bar = _progress(sum(len(f.panels) for f in chosen), progress)
     entries: list[dict[str, Any]] = []
     try:
@@ -582,6 +638,7 @@ def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: boo
                     "passed": all(p["passed"] for p in panels),
                     "panels": panels,
                     "code": figure_code(fig),
+                    "fixed_function": figure_fixed_function(panels, fixed_available),
                 }
             )
     finally:
@@ -593,6 +650,13 @@ def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: boo
         "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "size": [size, size],
         "backends": {name: str(getattr(r, "description", "")) for name, r in renderers.items()},
+        "fixed_function": {
+            "available": fixed_available,
+            "note": None
+            if fixed_available
+            else "no fixed-function row: the fixed-function backend is unavailable "
+            f"({why_not.get(FIXED_FUNCTION, 'not started')})",
+        },
         "diff_levels": DIFF_LEVELS,
         "passed": all(e["passed"] for e in entries),
         "figure_count": len(entries),

@@ -4,11 +4,12 @@
 The page opens straight from disk: relative image paths, inline CSS, and code highlighted here
 with Pygments, so it reads without JavaScript. It is meant to be projected: panels wrap into rows
 that fit the window, type is at least 16 px, and a small inline script enlarges a panel to the
-whole window (click an image; 1, 2, 3 or the arrow keys switch between its WebGPU, OpenGL and
-difference views; Esc closes) and sets the panel size; without it, a click opens the PNG. Images
-load eagerly, so a page opened at an anchor shows them. Every number it shows also sits in a
-``data-value`` attribute with the exact value of report.json, and every figure, panel and code
-block carries its id, so a test (or a script) can read the page back.
+whole window (click an image; 1 to 5 or the arrow keys switch between its WebGPU, OpenGL and
+difference views and, where the panel has them, its fixed-function image and difference; Esc
+closes) and sets the panel size; without it, a click opens the PNG. Images load eagerly, so a
+page opened at an anchor shows them. Every number it shows also sits in a ``data-value``
+attribute with the exact value of report.json, and every figure, panel and code block carries
+its id, so a test (or a script) can read the page back.
 """
 
 from __future__ import annotations
@@ -37,13 +38,20 @@ COMPARISON_LABELS = {
     "wgpu vs moderngl": "WebGPU vs OpenGL",
     "wgpu vs reference": "WebGPU vs float64",
     "moderngl vs reference": "OpenGL vs float64",
+    "wgpu vs fixed-function": "WebGPU vs the fixed function",
+    "moderngl vs fixed-function": "OpenGL vs the fixed function",
+    "fixed-function vs reference": "the fixed function vs float64",
 }
 SHORT_COMPARISON_LABELS = {
     "wgpu vs moderngl": "W–G",
     "wgpu vs reference": "W–ref",
     "moderngl vs reference": "G–ref",
+    "wgpu vs fixed-function": "W–F",
+    "moderngl vs fixed-function": "G–F",
+    "fixed-function vs reference": "F–ref",
 }
-LANGUAGE_LABELS = {"wgsl": "WGSL (WebGPU)", "glsl": "GLSL (OpenGL)"}
+FIXED_FUNCTION_ROW = "OpenGL fixed function (glLight)"
+LANGUAGE_LABELS = {"wgsl": "WGSL (WebGPU)", "glsl": "GLSL (OpenGL)", "c": FIXED_FUNCTION_ROW}
 
 PANEL_SIZE = 320
 """The panel images' default width in CSS pixels; the page's size control changes it."""
@@ -81,9 +89,11 @@ a.view img { width: 100%; height: auto; aspect-ratio: 1; display: block; border-
 a.view.main { grid-column: 1 / -1; }
 a.view img.diff { image-rendering: pixelated; outline: 1px solid var(--line); }
 .missing { color: var(--muted); font-size: 16px; }
+p.refused { grid-column: 1 / -1; margin: 0; color: var(--muted); font-size: 16px; line-height: 1.3; }
 table.metrics { border-collapse: collapse; font-size: 16px; line-height: 1.35; margin: 8px 0 0; width: 100%; }
 table.metrics th, table.metrics td { padding: 0 3px; text-align: right; font-variant-numeric: tabular-nums;
                                      white-space: nowrap; }
+table.metrics.fixed-function { margin-top: 6px; }
 table.metrics th { color: var(--muted); font-weight: 500; }
 table.metrics tr:first-child th { font-weight: 600; }
 .result { font-weight: 700; font-size: 18px; margin-top: 6px; }
@@ -116,6 +126,7 @@ p.legend { font-size: 17px; max-width: 60em; }
 
 SCRIPT = """
 (function () {
+  var ORDER = ["wgpu", "moderngl", "diff", "fixed-function", "fixed-function-diff"];
   var zoom = document.getElementById("zoom"), big = document.getElementById("zoom-image");
   var title = document.getElementById("zoom-title"), buttons = zoom.querySelectorAll("button[data-view]");
   var views = [], at = 0;
@@ -123,7 +134,7 @@ SCRIPT = """
     at = (i + views.length) % views.length;
     big.src = views[at].getAttribute("href");
     big.alt = views[at].querySelector("img").alt;
-    big.className = views[at].dataset.view === "diff" ? "diff" : "";
+    big.className = /diff$/.test(views[at].dataset.view) ? "diff" : "";
     buttons.forEach(function (b) {
       var here = views[at].dataset.view === b.dataset.view;
       b.setAttribute("aria-pressed", here ? "true" : "false");
@@ -153,7 +164,10 @@ SCRIPT = """
     if (event.key === "Escape") zoom.hidden = true;
     else if (event.key === "ArrowRight" || event.key === " ") show(at + 1);
     else if (event.key === "ArrowLeft") show(at - 1);
-    else if ("123".indexOf(event.key) >= 0 && event.key.length === 1) show(Number(event.key) - 1);
+    else if ("12345".indexOf(event.key) >= 0 && event.key.length === 1) {
+      var wanted = ORDER[Number(event.key) - 1];
+      views.forEach(function (v, i) { if (v.dataset.view === wanted) show(i); });
+    }
     else return;
     event.preventDefault();
   });
@@ -167,7 +181,9 @@ SCRIPT = """
 ZOOM = (
     '<div id="zoom" hidden role="dialog" aria-label="enlarged panel"><div class="bar"><b id="zoom-title"></b>'
     '<button data-view="wgpu">1 WebGPU</button><button data-view="moderngl">2 OpenGL</button>'
-    '<button data-view="diff">3 difference</button><button id="zoom-close">close (Esc)</button></div>'
+    '<button data-view="diff">3 difference</button><button data-view="fixed-function">4 glLight</button>'
+    '<button data-view="fixed-function-diff">5 its difference</button>'
+    '<button id="zoom-close">close (Esc)</button></div>'
     '<img id="zoom-image" alt=""></div>'
 )
 
@@ -189,9 +205,13 @@ def legend(diff_levels: float) -> str:
     colours = escape(metrics.HEATMAP_LEGEND.format(floor=1, levels=diff_levels))
     return (
         "How to read a figure: each card is one panel of the series: the WebGPU image on top, the OpenGL image "
-        f"and their difference magnified ×{255 / diff_levels:.0f} below it ({colours}). Click an image to enlarge "
-        "it; 1, 2, 3 or the arrow keys switch views, Esc closes. Metrics: W–G compares WebGPU with OpenGL, W–ref "
-        "and G–ref each API with the float64 reference on its own pixels; max = largest channel difference in "
+        f"and their difference magnified ×{255 / diff_levels:.0f} below it ({colours}). A panel lit per vertex "
+        f"with Blinn-Phong or Lambert has a third row, {FIXED_FUNCTION_ROW}: the image OpenGL's own lighting "
+        "draws from glLight and glMaterial state, and its difference to WebGPU; any other panel says in one line "
+        "why the fixed function cannot draw it. Click an image to enlarge it; 1 to 5 or the arrow keys switch "
+        "views, Esc closes. Metrics: W–G compares WebGPU with OpenGL, W–ref and G–ref each API with the float64 "
+        "reference on its own pixels, W–F, G–F and F–ref the fixed function with each API and with the reference "
+        "(on WebGPU's G-buffer, as it has none); max = largest channel difference in "
         "1/255; &gt;1/255 = share of compared pixels differing by more than 1/255; edge px = pixels one image "
         "covers and the other does not; PSNR in dB (∞ = identical); FLIP = mean perceptual error. A panel passes "
         "when every comparison is within its tolerance."
@@ -228,16 +248,21 @@ def _badge(passed: bool) -> str:
     return f'<span class="badge {_status(passed).lower()}">{_status(passed)}</span>'
 
 
-def _metrics_table(panel: dict[str, Any]) -> str:
-    """Rows are metrics, columns the comparisons: narrow enough to sit under a panel's image."""
-    comparisons = list(panel["metrics"])
+def _metrics_table(panel: dict[str, Any], fixed_function: bool = False) -> str:
+    """Rows are metrics, columns the comparisons: narrow enough to sit under a panel's image. The
+    fixed function's comparisons get a table of their own below (``fixed_function``), so that
+    neither is wider than the card; none when the panel has none."""
+    comparisons = [k for k in panel["metrics"] if ("fixed-function" in k) == fixed_function]
+    if not comparisons:
+        return ""
     head = "".join(
         f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" '
         f'data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
         f"{escape(SHORT_COMPARISON_LABELS.get(k, k))}{'' if panel['metrics'][k].get('passed') else ' ✗'}</th>"
         for k in comparisons
     )
-    rows = [f'<table class="metrics"><tr><th></th>{head}</tr>']
+    css = "metrics fixed-function" if fixed_function else "metrics"
+    rows = [f'<table class="{css}"><tr><th></th>{head}</tr>']
     for m, (label, meaning) in METRIC_LABELS.items():
         cells = "".join(
             f'<td data-comparison="{escape(k, quote=True)}" data-metric="{m}" '
@@ -250,16 +275,23 @@ def _metrics_table(panel: dict[str, Any]) -> str:
     return "".join(rows)
 
 
-VIEW_LABELS = {"wgpu": "WebGPU", "moderngl": "OpenGL", "diff": "difference"}
+VIEW_LABELS = {
+    "wgpu": "WebGPU",
+    "moderngl": "OpenGL",
+    "diff": "difference",
+    "fixed-function": FIXED_FUNCTION_ROW,
+    "fixed-function-diff": "its difference to WebGPU",
+}
+FIXED_FUNCTION_VIEWS = ("fixed-function", "fixed-function-diff")
 
 
 def _view(panel: dict[str, Any], kind: str, diff_levels: float) -> str:
     src = panel["images"].get(kind)
-    label = VIEW_LABELS[kind] if kind != "diff" else f"difference ×{255 / diff_levels:.0f}"
+    label = VIEW_LABELS[kind] + (f" ×{255 / diff_levels:.0f}" if kind.endswith("diff") else "")
     if not src:
         return f'<span class="missing">{escape(label)}: no image</span>'
     main = " main" if kind == "wgpu" else ""
-    css = ' class="diff"' if kind == "diff" else ""
+    css = ' class="diff"' if kind.endswith("diff") else ""
     alt = f"{panel['label']}: {label}"
     return (
         f'<a class="view{main}" href="{escape(src, quote=True)}" data-view="{kind}">'
@@ -268,15 +300,25 @@ def _view(panel: dict[str, Any], kind: str, diff_levels: float) -> str:
     )
 
 
-def _panel_card(figure_id: str, panel: dict[str, Any], diff_levels: float) -> str:
+def _panel_card(figure_id: str, panel: dict[str, Any], diff_levels: float, fixed_row: bool) -> str:
+    """One panel's card; ``fixed_row``: its figure has a fixed-function row, so a refused panel says why."""
     status = _status(panel["passed"])
     failures = "".join(f"<li>{escape(f)}</li>" for f in panel["failures"])
     failures = f'<ul class="failures">{failures}</ul>' if failures else ""
-    views = "".join(_view(panel, kind, diff_levels) for kind in VIEW_LABELS)
+    views = "".join(_view(panel, kind, diff_levels) for kind in VIEW_LABELS if kind not in FIXED_FUNCTION_VIEWS)
+    fixed = panel.get("fixed_function") or {}
+    if fixed.get("drawn"):
+        views += "".join(_view(panel, kind, diff_levels) for kind in FIXED_FUNCTION_VIEWS)
+    elif fixed_row and fixed.get("refused"):
+        views += (
+            f'<p class="refused" data-fixed-function="refused" title="{escape(fixed["refused"], quote=True)}">'
+            f"No fixed-function image: {escape(fixed['refused'].split(': ', 1)[-1])}</p>"
+        )
     return (
         f'<article class="panel" id="{escape(figure_id + "-" + panel["id"], quote=True)}" '
         f'data-label="{escape(panel["label"], quote=True)}">'
-        f'<h3>{escape(panel["label"])}</h3><div class="views">{views}</div>{_metrics_table(panel)}'
+        f'<h3>{escape(panel["label"])}</h3><div class="views">{views}</div>'
+        f"{_metrics_table(panel)}{_metrics_table(panel, fixed_function=True)}"
         f'<div class="result {status.lower()}" data-panel="{escape(panel["id"], quote=True)}" '
         f'data-status="{status}">{status}{failures}</div></article>'
     )
@@ -297,11 +339,28 @@ def _code_block(item: dict[str, Any], language: str) -> str:
     )
 
 
-def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str:
-    cards = "".join(_panel_card(fig["id"], p, diff_levels) for p in fig["panels"])
-    code = "".join(
-        f'<div class="code-pair">{_code_block(item, "wgsl")}{_code_block(item, "glsl")}</div>' for item in fig["code"]
+def _calls_block(fixed: dict[str, Any]) -> str:
+    """The C of a figure's fixed-function state calls (its first drawn panel's), highlighted as C."""
+    calls = fixed["calls"]
+    return (
+        f'<figure data-function="scene_calls" data-language="c" data-panel="{escape(calls["panel"], quote=True)}">'
+        f"<figcaption><b>{FIXED_FUNCTION_ROW}</b> · the state calls of “{escape(calls['label'])}”, "
+        "from <code>fixed_function.scene_calls</code></figcaption>"
+        f'<pre class="hl"><code>{highlighted(calls["source"], "c")}</code></pre></figure>'
     )
+
+
+def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str:
+    fixed = fig.get("fixed_function") or {}
+    fixed_row = bool(fixed.get("drawn"))
+    cards = "".join(_panel_card(fig["id"], p, diff_levels, fixed_row) for p in fig["panels"])
+    code = "".join(
+        f'<div class="code-pair">{_code_block(item, "wgsl")}{_code_block(item, "glsl")}'
+        f"{_calls_block(fixed) if fixed_row and i == 0 else ''}</div>"
+        for i, item in enumerate(fig["code"])
+    )
+    if fixed.get("note"):
+        code += f'<p class="note" data-fixed-function="none">{escape(fixed["note"])}</p>'
     return (
         f'<section class="figure" id="{escape(fig["id"], quote=True)}" data-figure="{escape(fig["id"], quote=True)}" '
         f'data-status="{_status(fig["passed"])}">'
@@ -326,6 +385,8 @@ def render_html(report: dict[str, Any]) -> str:
     )
     sections = "".join(_figure_section(i, f, report["diff_levels"]) for i, f in enumerate(figures, 1))
     size = report["size"]
+    note = (report.get("fixed_function") or {}).get("note")
+    fixed_note = f'<p class="note" data-fixed-function="unavailable">{escape(note)}</p>' if note else ""
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
@@ -333,13 +394,14 @@ def render_html(report: dict[str, Any]) -> str:
         f'<body data-status="{_status(report["passed"])}">'
         f"<header><h1>{escape(report['title'])} {_badge(report['passed'])}</h1>"
         "<p>PV112 lecture 5, <i>Lighting and materials</i>: each figure rendered by WebGPU (wgpu on Vulkan) and by "
-        "OpenGL (moderngl), the two images compared pixel by pixel, and each compared with a float64 evaluation of "
-        "the same equation on the same pixels. The magnified difference is black where the APIs agree exactly.</p>"
+        "OpenGL (moderngl), the per-vertex ones also by OpenGL's fixed-function lighting (glLight), the images "
+        "compared pixel by pixel, and each compared with a float64 evaluation of the same equation on the same "
+        "pixels. The magnified difference is black where the APIs agree exactly.</p>"
         f"<p>{len(figures)} figures, {report['panel_count']} panels at {size[0]}×{size[1]}, rendered in "
         f"{report['seconds']:.1f} s; {verdict}.</p>"
         f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
         'the same data is in <a href="report.json">report.json</a>.</p>'
-        f'<p class="legend">{legend(report["diff_levels"])}</p>'
+        f'<p class="legend">{legend(report["diff_levels"])}</p>{fixed_note}'
         f'<label class="size">panel size <input type="range" id="panel-size" min="160" max="1200" step="20" '
         f'value="{PANEL_SIZE}"></label></header>'
         f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav>\n'
