@@ -18,4 +18,6 @@ echo "ci/test-lower-bounds.sh: installing ${pins[*]}"
 .venv-min/bin/python -m pip install -q --disable-pip-version-check "${pins[@]}" 2>&1 | { grep -v '^WARNING: Location' || true; }
 .venv-min/bin/python -m pip install -q --disable-pip-version-check --no-deps -e . 2>&1 | { grep -v '^WARNING: Location' || true; }
 .venv-min/bin/python -m pip list 2>/dev/null | grep -iE "^(wgpu|numpy|trimesh|pillow|moderngl|tomli.w|flip.evaluator|pygments|pytest|hypothesis) "
-exec .venv-min/bin/python -m pytest -q "$@"
+# tests/code checks the code itself (ruff, mypy against the installed packages' type stubs, the
+# import contract): ci/test.sh runs it on the current versions; here only behaviour is tested.
+exec .venv-min/bin/python -m pytest -q --ignore tests/code "$@"
