@@ -10,29 +10,29 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from peer_common import START, job, report, uniform_bytes, user_uv_sphere
+from peer_common import START, job, report, time_frames, uniform_bytes, user_uv_sphere
 
-VERTEX = """#version 330 core
-layout(std140) uniform U {
+UNIFORMS = """layout(std140) uniform U {
     mat4 clip_from_world; vec4 eye;
     vec4 dir_direction; vec4 dir_diffuse; vec4 dir_specular;
     vec4 point_position; vec4 point_attenuation; vec4 point_diffuse; vec4 point_specular;
     vec4 spot_position; vec4 spot_direction; vec4 spot_attenuation; vec4 spot_diffuse; vec4 spot_specular;
     vec4 ambient; vec4 diffuse; vec4 specular;
 } u;
-in vec3 p_in; in vec3 n_in;
+"""
+"""The one uniform block both stages declare: the layout uniform_bytes packs."""
+VERTEX = (
+    "#version 330 core\n"
+    + UNIFORMS
+    + """in vec3 p_in; in vec3 n_in;
 out vec3 p; out vec3 n;
 void main() { p = p_in; n = n_in; gl_Position = u.clip_from_world * vec4(p_in, 1.0); }
 """
-FRAGMENT = """#version 330 core
-layout(std140) uniform U {
-    mat4 clip_from_world; vec4 eye;
-    vec4 dir_direction; vec4 dir_diffuse; vec4 dir_specular;
-    vec4 point_position; vec4 point_attenuation; vec4 point_diffuse; vec4 point_specular;
-    vec4 spot_position; vec4 spot_direction; vec4 spot_attenuation; vec4 spot_diffuse; vec4 spot_specular;
-    vec4 ambient; vec4 diffuse; vec4 specular;
-} u;
-in vec3 p; in vec3 n;
+)
+FRAGMENT = (
+    "#version 330 core\n"
+    + UNIFORMS
+    + """in vec3 p; in vec3 n;
 out vec4 colour_out;
 vec3 blinn_phong(vec3 n, vec3 l, vec3 v, vec3 diffuse, vec3 specular) {
     float n_dot_l = dot(n, l);
@@ -60,6 +60,7 @@ void main() {
     colour_out = vec4(colour, u.diffuse.a);
 }
 """
+)
 
 
 def main() -> None:
@@ -88,13 +89,7 @@ def main() -> None:
         vao.render(moderngl.TRIANGLES)
         return np.frombuffer(fbo.read(components=4), dtype=np.uint8).reshape(height, width, 4)[::-1].copy()
 
-    image = frame()
-    startup_ms = (time.perf_counter() - start) * 1e3
-    times = []
-    for _ in range(spec["frames"]):
-        t = time.perf_counter()
-        image = frame()
-        times.append((time.perf_counter() - t) * 1e3)
+    startup_ms, times, image = time_frames(frame, start, spec["frames"])
     info = ctx.info
     report(
         startup_ms,

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -74,6 +75,19 @@ def uniform_bytes(scene: dict, zero_to_one: bool) -> bytes:
     matrix = clip_from_world(scene, zero_to_one).T.reshape(-1)  # column-major
     eye = list(scene["camera"]["eye"]) + [1.0]
     return np.concatenate([matrix, eye, np.array(rows).reshape(-1)]).astype(np.float32).tobytes()
+
+
+def time_frames(frame: Callable[[], np.ndarray], start: float, frames: int) -> tuple[float, list[float], np.ndarray]:
+    """(start-up ms to the first image, each later frame's ms, the last image) of a peer's
+    ``frame()``: one first frame, then ``frames`` timed ones."""
+    image = frame()
+    startup_ms = (time.perf_counter() - start) * 1e3
+    times = []
+    for _ in range(frames):
+        t = time.perf_counter()
+        image = frame()
+        times.append((time.perf_counter() - t) * 1e3)
+    return startup_ms, times, image
 
 
 def report(startup_ms: float, frame_ms: list[float], image: np.ndarray, versions: dict, adapter: str) -> None:

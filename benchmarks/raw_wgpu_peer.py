@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from peer_common import START, job, report, uniform_bytes, user_uv_sphere
+from peer_common import START, job, report, time_frames, uniform_bytes, user_uv_sphere
 
 WGSL = """
 struct Uniforms {
@@ -141,13 +141,7 @@ def main() -> None:
         readback.unmap()
         return image
 
-    image = frame()
-    startup_ms = (time.perf_counter() - start) * 1e3
-    times = []
-    for _ in range(spec["frames"]):
-        t = time.perf_counter()
-        image = frame()
-        times.append((time.perf_counter() - t) * 1e3)
+    startup_ms, times, image = time_frames(frame, start, spec["frames"])
     info = adapter.info
     report(startup_ms, times, image, {"wgpu": wgpu.__version__}, f"{info['device']} ({info['backend_type']})")
 

@@ -191,45 +191,16 @@ def test_cli_render_paths(tmp_path):
     from wgpu_lighting.apps import cli
 
     out = tmp_path / "a.png"
-    assert cli.main(["render", "many_lights:70:1", "-o", str(out), "--size", "40x30"]) == 0  # auto: tiled
+
+    def render(scene: str, *options: str) -> int:
+        return cli.main(["render", scene, "-o", str(out), "--size", "40x30", *options])
+
+    assert render("many_lights:70:1") == 0  # auto: tiled
     assert out.stat().st_size > 0
-    assert cli.main(["render", "default", "-o", str(out), "--size", "40x30", "--path", "deferred"]) == 0
+    assert render("default", "--path", "deferred") == 0
     # forward beyond 8 lights draws from the storage list; per_vertex too (it used to exit 2, when
     # the list was per_pixel only: now the vertex stage reads it)
-    assert cli.main(["render", "many_lights:9", "-o", str(out), "--size", "40x30", "--path", "forward"]) == 0
-    assert (
-        cli.main(
-            [
-                "render",
-                "many_lights:9",
-                "-o",
-                str(out),
-                "--size",
-                "40x30",
-                "--path",
-                "forward",
-                "--frequency",
-                "per_vertex",
-            ]
-        )
-        == 0
-    )
-    assert (
-        cli.main(
-            [
-                "render",
-                "many_lights:9",
-                "-o",
-                str(out),
-                "--size",
-                "40x30",
-                "--path",
-                "forward",
-                "--frequency",
-                "per_vertex",
-                "--model",
-                "toon",
-            ]
-        )
-        == 2
-    )  # toon holds one light's worth
+    assert render("many_lights:9", "--path", "forward") == 0
+    assert render("many_lights:9", "--path", "forward", "--frequency", "per_vertex") == 0
+    assert render("many_lights:9", "--path", "forward", "--frequency", "per_vertex", "--model", "toon") == 2
+    # toon holds one light's worth

@@ -198,3 +198,22 @@ def test_a_ply_without_faces_or_strips_names_its_elements(tmp_path):
         "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n0 0 0\n1 0 0\n0 1\n"
     )
     refused(path, r"its elements are vertex \(2\), edge \(1\), and we read triangles only from 'face' and 'tristrips'")
+
+
+def test_a_mesh_file_is_read_once_until_it_changes(tmp_path, monkeypatch):
+    import trimesh
+
+    from wgpu_lighting.scene.meshes import resolve_mesh
+    from wgpu_lighting.scene.model import MeshFile, SceneObject
+
+    path = tmp_path / "tet.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    reads = []
+    real = trimesh.load_scene
+    monkeypatch.setattr(trimesh, "load_scene", lambda *a, **k: reads.append(a) or real(*a, **k))
+    obj = SceneObject(MeshFile(str(path)))
+    first = resolve_mesh(obj)
+    again = resolve_mesh(obj)
+    assert len(reads) == 1 and (again.positions == first.positions).all()  # the check and the draw share one read
+    path.write_text(path.read_text() + "v 2 2 2\nf 2 3 5\n")  # edited: another size
+    assert len(resolve_mesh(obj).positions) == 5 and len(reads) == 2

@@ -104,8 +104,8 @@ def scene_from_argument(text: str) -> Scene:
 
 
 def scene_to_draw(text: str) -> Scene:
-    """:func:`scene_from_argument` with every object's mesh built (built-in meshes are cached,
-    so the renderer reuses them; a mesh file is read once more), so that a mesh error reads
+    """:func:`scene_from_argument` with every object's mesh built (built-in meshes and mesh
+    files are cached, so the renderer reuses what this reads), so that a mesh error reads
     ``s.toml: objects[0].mesh.segments: ...`` like the scene file's other errors, and a mesh
     that will look dark for its winding is a one-line warning (``objects[0]: ...``)."""
     scene = scene_from_argument(text)

@@ -259,6 +259,17 @@ def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
         raise SceneError("path", f"{shown} cannot be read: {error.strerror or error}") from None
     if wrong is not None:
         raise SceneError("path", f"{shown} {wrong}")
+    stat = path.stat()
+    return _read_mesh_file(str(path.absolute()), stat.st_size, stat.st_mtime_ns, shown)
+
+
+@functools.lru_cache(maxsize=8)
+def _read_mesh_file(resolved: str, size: int, mtime_ns: int, shown: str) -> Mesh:
+    """The mesh in a file, read once per content: a command that checks every object's mesh
+    before drawing (cli.scene_to_draw) and the renderer that draws it share one read. The file's
+    size and modification time are in the key, so an edited file is read again; the Mesh's
+    arrays are read-only, so sharing it is safe."""
+    path = Path(resolved)
     import trimesh  # imported here: it takes a while, and only file meshes need it
 
     try:
