@@ -75,3 +75,10 @@ def test_ruff(command):
 def test_mypy():
     done = _run(str(BIN / "mypy"))
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
+
+
+def test_the_top_level_holds_only_subpackages_and_three_small_modules():
+    modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
+    assert modules == ["atomic", "checks", "errors"], modules
+    packages = sorted(p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file())
+    assert packages == ["apps", "backends", "geometry", "scene", "shaders", "shading", "verify"], packages
