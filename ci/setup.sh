@@ -5,8 +5,10 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 # lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context;
-# libopengl0 (GLVND's libOpenGL) for PyOpenGL, which the fixed-function backend draws through.
-SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0)
+# libopengl0 (GLVND's libOpenGL) for PyOpenGL, which the fixed-function backend draws through;
+# chromium for the browser backends (WebGPU through Dawn on SwiftShader, WebGL2 through ANGLE),
+# which Playwright drives: its own browser download is not used, so the distribution's is needed.
+SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 chromium)
 
 as_root() {
     if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
