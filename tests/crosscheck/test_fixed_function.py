@@ -21,10 +21,11 @@ from wgpu_lighting.verify.metrics import Tolerance
 SIZE = (128, 96)
 BACKENDS = ("wgpu", "moderngl", "fixed-function")
 
-# Guards of ours that the fixed function does not have: it follows the GL equation as written.
+# Guards of ours that the fixed function does not have: it follows the GL equation as written,
+# so these scenes are refused (the field that names the case) rather than drawn wrong.
 GUARDS_IT_LACKS = {
-    "hard_light_on_surface": "d = 0: we take L = N; the fixed function normalises a zero vector",
-    "hard_attenuation_tiny": "we cap the attenuation factor at 1e6; the fixed function does not",
+    "hard_light_on_surface": ("lights[0].position", "d = 0"),
+    "hard_attenuation_tiny": ("lights[0].attenuation", "cap the factor"),
 }
 # Precision: OpenGL moves GL_POSITION by the modelview in float32 (our renderers: float64 on the CPU).
 FAR_FROM_ORIGIN = "hard_far_from_origin"
@@ -55,7 +56,21 @@ def test_the_drawable_scenes_are_the_blinn_phong_and_lambert_ones():
     assert "hard_singular_matrix" not in names
 
 
-@pytest.mark.parametrize("name", [n for n in drawable() if n not in GUARDS_IT_LACKS and n != FAR_FROM_ORIGIN])
+def test_every_blinn_phong_and_lambert_scene_is_drawn_or_refused_for_a_named_reason():
+    """Issue 14: every built-in Blinn-Phong or Lambert scene passes compare in its per-vertex form
+    (the test below), but for the refusals that name a case the fixed function cannot draw."""
+    named_refusals = {"hard_singular_matrix": "objects[0].model"} | {n: f for n, (f, _) in GUARDS_IT_LACKS.items()}
+    drawn = set(drawable())
+    for name in scene_names():
+        if get_scene(name).lighting.model not in ("blinn_phong", "lambert"):
+            continue
+        if name in named_refusals:
+            assert name not in drawn and ff.refusal(per_vertex(name)).path == named_refusals[name]
+        else:
+            assert name in drawn, f"{name}: {ff.refusal(per_vertex(name))}"
+
+
+@pytest.mark.parametrize("name", drawable())
 def test_every_drawable_scene_passes_compare_in_its_per_vertex_form(name, tmp_path):
     report = cc.crosscheck(per_vertex(name), backends=BACKENDS, size=SIZE)
     if not report.passed:
@@ -69,21 +84,42 @@ def test_every_drawable_scene_passes_compare_in_its_per_vertex_form(name, tmp_pa
 
 
 @pytest.mark.parametrize("name", sorted(GUARDS_IT_LACKS))
-def test_a_guard_the_fixed_function_lacks_shows_as_a_difference(name):
-    """wgpu and moderngl agree (the guard); the fixed function differs from both and the reference."""
+def test_a_guard_the_fixed_function_lacks_is_refused_and_would_show_as_a_difference(name, monkeypatch):
+    """Refused by the field, since drawn anyway (the refusal taken away) the fixed function
+    differs from wgpu and the reference, while wgpu and moderngl agree (the guard)."""
+    field, why = GUARDS_IT_LACKS[name]
+    refused = ff.refusal(per_vertex(name))
+    assert refused is not None and refused.path == field and why in refused.rule
+    monkeypatch.setattr(ff, "_guard_refusal", lambda scene, base_dir: None)
     report = cc.crosscheck(per_vertex(name), backends=BACKENDS, size=SIZE)
     assert report.pairs[("wgpu", "moderngl")].passed
-    assert not report.pairs[("wgpu", "fixed-function")].passed, GUARDS_IT_LACKS[name]
+    assert not report.pairs[("wgpu", "fixed-function")].passed, why
     assert not report.runs["fixed-function"].vs_reference.passed
 
 
-def test_far_from_the_origin_the_float32_light_transform_shows_against_the_reference(monkeypatch):
-    """Backends agree within 1/255 and the reference within 2/255, but on more pixels than the
-    share allowed: GL_POSITION is moved by a float32 modelview. Composing the modelview on the
-    GPU as well (glMultMatrixd after the view) is far worse: that is why view_from_local is
-    multiplied in float64 and loaded whole."""
+def test_the_guard_refusals_look_at_the_vertices_only():
+    """A light just off the plane's vertex, and an attenuation floor met at every vertex, draw."""
+    scene = per_vertex("hard_light_on_surface")
+    assert ff.refusal(replace(scene, lights=(replace(scene.lights[0], position=(0.0, 0.0, 1e-3)),))) is None
+    tiny = per_vertex("hard_attenuation_tiny")
+    assert ff.refusal(replace(tiny, lights=(replace(tiny.lights[0], attenuation=(0.0, 0.0, 1e-5)),))) is None
+
+
+def test_far_from_the_origin_lights_are_placed_relative_to_the_eye():
+    """GL_POSITION is moved by a float32 modelview: with the view loaded as it is, 1e5 from the
+    origin, the fixed function is off the reference on more pixels than the share allowed.
+    Placing the lights relative to the eye (light - eye in float64, the view's rotation loaded)
+    passes; composing the modelview on the GPU as well (glMultMatrixd after the view) is far
+    worse: that is why view_from_local is multiplied in float64 and loaded whole."""
     scene = per_vertex(FAR_FROM_ORIGIN)
-    report = cc.crosscheck(scene, backends=BACKENDS, size=SIZE)
+    assert ff.needs_camera_relative_lights(scene) and not ff.needs_camera_relative_lights(per_vertex("light_spot"))
+    assert "glLoadMatrixd(view_rotation)" in ff.scene_calls(scene)
+    view_loaded = ff.FixedFunctionRenderer()
+    view_loaded.CAMERA_RELATIVE = False
+    try:
+        report = cc.crosscheck(scene, backends=BACKENDS, size=SIZE, renderers={"fixed-function": view_loaded})
+    finally:
+        view_loaded.close()
     for pair in (("wgpu", "fixed-function"), ("moderngl", "fixed-function")):
         assert report.pairs[pair].passed
     against = report.runs["fixed-function"].vs_reference
@@ -215,7 +251,7 @@ def _lights_without_view(calls):
     ]
 
 
-def _lights_in_eye_space_twice(scene, aspect):
+def _lights_in_eye_space_twice(scene, aspect, **placement):
     """A planted bug: eye-space light values given with the view loaded, so moved twice."""
     from wgpu_lighting.shading.transforms import view_lights
 
@@ -226,12 +262,14 @@ def _lights_in_eye_space_twice(scene, aspect):
             moved.append(replace(light, direction=tuple(v.position[:3])))
         else:
             moved.append(replace(light, position=tuple(v.position[:3])))
-    return ORIGINAL_FRAME_CALLS(replace(scene, lights=tuple(moved)), aspect)
+    return ORIGINAL_FRAME_CALLS(replace(scene, lights=tuple(moved)), aspect, **placement)
 
 
 ORIGINAL_FRAME_CALLS = ff.frame_calls
 MUTATIONS = {
-    "not moved by the view": lambda scene, aspect: _lights_without_view(ORIGINAL_FRAME_CALLS(scene, aspect)),
+    "not moved by the view": lambda scene, aspect, **placement: _lights_without_view(
+        ORIGINAL_FRAME_CALLS(scene, aspect, **placement)
+    ),
     "in eye space twice": _lights_in_eye_space_twice,
 }
 
@@ -307,3 +345,13 @@ def test_render_with_the_fixed_function(tmp_path, capsys):
     args = ["render", "coarse_sphere_per_vertex", "--backend", "fixed-function", "--size", "64x48"]
     assert cli.main([*args, "--output", str(out)]) == 0
     assert out.exists() and "fixed function on" in capsys.readouterr().out
+
+
+def test_every_drawable_scene_passes_compare_at_the_default_size():
+    """The same, at compare's default size (one test: every scene, so the failures list in one go)."""
+    failed = []
+    for name in drawable():
+        report = cc.crosscheck(per_vertex(name), backends=BACKENDS)
+        if not report.passed:
+            failed.append(f"{name}:\n{report.table()}")
+    assert not failed, "\n".join(failed)

@@ -484,13 +484,13 @@ def run_compare(args: argparse.Namespace) -> int:
     scene = scene_to_draw(args.scene)
     if args.per_vertex:
         scene = scene.with_lighting(frequency="per_vertex")
+    base_dir = _scene_dir(args.scene)
     if "fixed-function" in backends:
         from ..backends.fixed_function import refusal
 
-        refused = refusal(scene)
+        refused = refusal(scene, base_dir=base_dir)
         if refused is not None:  # before any backend starts: say what to change
             raise SceneError(f"fixed-function: {refused.path}", refused.rule)
-    base_dir = _scene_dir(args.scene)
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir, msaa=args.msaa)
     print(report.table())
     if args.out:

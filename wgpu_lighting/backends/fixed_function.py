@@ -51,7 +51,8 @@ from ..errors import BackendUnavailable, RenderError, SceneError, image_size
 from ..geometry.mesh import Mesh
 from ..geometry.topology import window_cull
 from ..scene.meshes import resolve_mesh
-from ..scene.model import DirectionalLight, Material, Scene, SceneObject, SpotLight
+from ..scene.model import DirectionalLight, Material, PointLight, Scene, SceneObject, SpotLight
+from ..shading.reference import ATTENUATION_MIN_DENOMINATOR
 from ..shading.transforms import clip_from_view, model_matrix, object_matrices, view_from_world
 
 INSTALL = "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -65,6 +66,15 @@ SAMPLE_COUNTS = (1, 4)
 FLOAT_FORMATS = ("rgba32float", "rgba16float")
 NO_GBUFFER = "the fixed function writes colour only"
 MESH_CACHE_SIZE = 64
+CAMERA_RELATIVE_BEYOND = 2.0**12
+"""World coordinates (of the eye or a light) beyond which lights are placed relative to the eye.
+Mesa moves GL_POSITION by the modelview in float32, whose spacing at 4096 is 2^-12: beyond it the
+view's translation cancels against the light's position with too few digits left
+(hard_far_from_origin). There ``light - eye`` is taken in float64 and only the view's rotation is
+loaded, as fixed-function programs far from the origin placed their lights."""
+LIGHT_ON_VERTEX = 1e-9
+"""A light this close to a vertex (relative to the light's distance from the origin, at least
+1) sits on it: d = 0, where the fixed function normalises a zero vector."""
 
 
 @dataclass
@@ -78,8 +88,9 @@ class Timing:
 # --- what the fixed function can draw -------------------------------------------------------------
 
 
-def refusal(scene: Scene, max_lights: int = 8) -> SceneError | None:
-    """Why the fixed function cannot draw ``scene`` (a SceneError naming the field), or None."""
+def refusal(scene: Scene, max_lights: int = 8, base_dir: str | Path | None = None) -> SceneError | None:
+    """Why the fixed function cannot draw ``scene`` (a SceneError naming the field), or None.
+    ``base_dir`` resolves mesh files: two refusals look at the vertices, where it lights."""
     lighting = scene.lighting
     if lighting.frequency != "per_vertex":
         return SceneError(
@@ -120,13 +131,45 @@ def refusal(scene: Scene, max_lights: int = 8) -> SceneError | None:
                 f"lights[{i}].spot_exponent",
                 f"{light.spot_exponent:g} is above 128, the fixed function's range (GL_INVALID_VALUE)",
             )
+    return _guard_refusal(scene, base_dir)
+
+
+def _guard_refusal(scene: Scene, base_dir: str | Path | None) -> SceneError | None:
+    """Where the fixed function, lacking two guards of ours, has no value the equation can give:
+    a light on a vertex (d = 0; we take L = N) and an attenuation denominator below our floor
+    (we cap the factor at 1e6; it divides by nearly zero). Both are judged at the vertices,
+    since the fixed function lights there."""
+    for i, light in enumerate(scene.lights):
+        if isinstance(light, DirectionalLight):
+            continue
+        p_light = np.asarray(light.position, dtype=np.float64)
+        k0, k1, k2 = light.attenuation
+        for j, obj in enumerate(scene.objects):
+            p_world = resolve_mesh(obj, base_dir).positions @ model_matrix(obj)[:3, :3].T + model_matrix(obj)[:3, 3]
+            d = np.linalg.norm(p_world - p_light, axis=1)
+            if d.size == 0:
+                continue
+            if d.min() <= LIGHT_ON_VERTEX * max(1.0, float(np.linalg.norm(p_light))):
+                return SceneError(
+                    f"lights[{i}].position",
+                    f"lies on a vertex of objects[{j}] (d = 0): the fixed function normalises the zero "
+                    "vector there, where our renderers take L = N",
+                )
+            denominator = float((k0 + k1 * d + k2 * d * d).min())
+            if denominator < ATTENUATION_MIN_DENOMINATOR:
+                return SceneError(
+                    f"lights[{i}].attenuation",
+                    f"k0 + k1 d + k2 d^2 falls to {denominator:.3g} at a vertex of objects[{j}], below "
+                    f"{ATTENUATION_MIN_DENOMINATOR:g}: our renderers cap the factor at "
+                    f"{1 / ATTENUATION_MIN_DENOMINATOR:g}, the fixed function does not",
+                )
     return None
 
 
-def check_drawable(scene: Any, max_lights: int = 8) -> Scene:
+def check_drawable(scene: Any, max_lights: int = 8, base_dir: str | Path | None = None) -> Scene:
     if not isinstance(scene, Scene):
         raise RenderError(f"{type(scene).__name__} is not a Scene")
-    error = refusal(scene, max_lights)
+    error = refusal(scene, max_lights, base_dir)
     if error is not None:
         raise error
     return scene
@@ -159,10 +202,25 @@ def _vec(values: Sequence[float], w: float | None = None) -> tuple[float, ...]:
     return out + (float(w),) if w is not None else out
 
 
-def frame_calls(scene: Scene, aspect: float) -> list[Call]:
-    """The state of one frame: projection, light model and lights (placed with the view loaded)."""
+def needs_camera_relative_lights(scene: Scene) -> bool:
+    """Whether the eye or a point or spot light lies beyond CAMERA_RELATIVE_BEYOND."""
+    points = [scene.camera.eye] + [light.position for light in scene.lights if not isinstance(light, DirectionalLight)]
+    return float(np.abs(np.asarray(points, dtype=np.float64)).max()) > CAMERA_RELATIVE_BEYOND
+
+
+def frame_calls(scene: Scene, aspect: float, *, camera_relative: bool | None = None) -> list[Call]:
+    """The state of one frame: projection, light model and lights, placed with the view loaded.
+    ``camera_relative`` (by default: where needs_camera_relative_lights says) loads only the
+    view's rotation and gives each position as ``light - eye``, subtracted in float64."""
     lighting = scene.lighting
-    view = Matrix("view_from_world", view_from_world(scene.camera))
+    if camera_relative is None:
+        camera_relative = needs_camera_relative_lights(scene)
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    view_matrix = view_from_world(scene.camera)
+    if camera_relative:
+        view_matrix = view_matrix.copy()
+        view_matrix[:3, 3] = 0.0
+    view = Matrix("view_rotation" if camera_relative else "view_from_world", view_matrix)
     projection = Matrix("clip_from_view", clip_from_view(scene.camera, aspect, "negative_one_to_one"))
     calls = [
         Call("glMatrixMode", ("GL_PROJECTION",)),
@@ -176,6 +234,11 @@ def frame_calls(scene: Scene, aspect: float) -> list[Call]:
         Call("glMatrixMode", ("GL_MODELVIEW",)),
         Call("glLoadMatrixd", (view,)),  # GL_POSITION and GL_SPOT_DIRECTION are moved by it
     ]
+
+    def position(light: PointLight | SpotLight) -> tuple[float, ...]:
+        p_world = np.asarray(light.position, dtype=np.float64)
+        return _vec(tuple(p_world - eye if camera_relative else p_world), 1.0)
+
     for i, light in enumerate(scene.lights):
         gl_light = f"GL_LIGHT{i}"
         calls.append(Call("glEnable", (gl_light,)))
@@ -185,7 +248,7 @@ def frame_calls(scene: Scene, aspect: float) -> list[Call]:
             calls.append(Call("glLightfv", (gl_light, "GL_POSITION", _vec(light.direction, 0.0))))
             calls.append(Call("glLightf", (gl_light, "GL_SPOT_CUTOFF", 180.0)))
             continue
-        calls.append(Call("glLightfv", (gl_light, "GL_POSITION", _vec(light.position, 1.0))))
+        calls.append(Call("glLightfv", (gl_light, "GL_POSITION", position(light))))
         k0, k1, k2 = light.attenuation
         calls.append(Call("glLightf", (gl_light, "GL_CONSTANT_ATTENUATION", k0)))
         calls.append(Call("glLightf", (gl_light, "GL_LINEAR_ATTENUATION", k1)))
@@ -331,6 +394,7 @@ class FixedFunctionRenderer:
     name = "fixed-function"
     no_gbuffer = NO_GBUFFER
     COMPOSE_ON_GPU = False  # True: glMultMatrixd(model) after the view (see object_calls); a test sets it
+    CAMERA_RELATIVE: bool | None = None  # None: where needs_camera_relative_lights says (frame_calls); a test sets it
 
     def __init__(self) -> None:
         GL, EGL = _import_opengl()
@@ -451,7 +515,7 @@ class FixedFunctionRenderer:
             getattr(GL, call.function)(*args)
 
     def _draw(self, scene: Scene, size, internal: int, pixel_type: int, msaa: int, base_dir) -> np.ndarray:
-        check_drawable(scene, self.max_lights)
+        check_drawable(scene, self.max_lights, base_dir)
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
         width, height = image_size(size, self.max_size, "GL_MAX_RENDERBUFFER_SIZE")
@@ -481,7 +545,7 @@ class FixedFunctionRenderer:
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         for i in range(self.max_lights):
             GL.glDisable(GL.GL_LIGHT0 + i)  # a light of the previous scene stays off
-        self._execute(frame_calls(scene, width / height))
+        self._execute(frame_calls(scene, width / height, camera_relative=self.CAMERA_RELATIVE))
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
         for obj, (mesh, positions, normals, indices) in zip(scene.objects, meshes, strict=True):
