@@ -1,10 +1,13 @@
 """Light a mesh loaded from a file (any format trimesh reads: OBJ, PLY, STL, OFF, glTF).
 
-Without an argument it writes a small OBJ first (a capsule made by trimesh), so the example runs
-anywhere; pass your own file to light that instead. The scene is also written as TOML beside it,
-ready to edit and render with `wgpu-lighting render capsule_scene.toml -o out.png`.
+Without an argument it writes a small OBJ first (a capsule made by trimesh, standing along z as
+scans and CAD files do), so the example runs anywhere; pass your own file to light that instead
+(add "y" after it for a y-up file). The camera is fitted to the mesh, whatever its size and place,
+and the light rides on the camera, so any mesh comes out framed and lit. The scene is also written
+as TOML beside it (`camera.fit = true` keeps it framed), ready to edit and render with
+`wgpu-lighting render capsule_scene.toml -o out.png`.
 
-    python examples/mesh_from_file.py [MESH_FILE] [OUT.png]
+    python examples/mesh_from_file.py [MESH_FILE [UP_AXIS]] [OUT.png]
 """
 
 import sys
@@ -15,14 +18,18 @@ from PIL import Image
 
 from wgpu_lighting.backends.wgpu.renderer import Renderer
 from wgpu_lighting.scene.files import load_scene, save_scene
+from wgpu_lighting.scene.framing import fit_camera
 from wgpu_lighting.scene.model import Camera, Material, MeshFile, PointLight, Scene, SceneObject
 
-if len(sys.argv) > 1:
-    mesh_path = Path(sys.argv[1])
+args = sys.argv[1:]
+if args and not args[0].endswith(".png"):
+    mesh_path = Path(args.pop(0))
+    up_axis = args.pop(0) if args and args[0] in ("y", "z") else "z"
 else:
     mesh_path = Path("capsule.obj")
-    trimesh.creation.capsule(height=1.0, radius=0.5, count=[24, 24]).export(mesh_path)
-out = sys.argv[2] if len(sys.argv) > 2 else "mesh_from_file.png"
+    trimesh.creation.capsule(height=1.0, radius=0.5, count=[24, 24]).export(mesh_path)  # along z
+    up_axis = "z"
+out = args[0] if args else "mesh_from_file.png"
 
 scene = Scene(
     objects=(
@@ -30,11 +37,14 @@ scene = Scene(
             MeshFile(str(mesh_path.resolve())),
             normals="angle",
             material=Material(diffuse=(0.3, 0.8, 0.4), specular=(0.6, 0.6, 0.6), shininess=32),
+            up_axis=up_axis,
         ),
     ),
-    lights=(PointLight(position=(3, 3, 2), attenuation=(1, 0.05, 0)),),
-    camera=Camera(eye=(3.2, 1.0, 1.2)),
+    # above and to the right of the viewer, in units of the viewing distance: the light moves with the camera
+    lights=(PointLight(camera_offset=(0.6, 0.8, 0.0)),),
+    camera=Camera(eye=(3.2, 1.0, 1.2)),  # only the direction counts: the fit sets the distance
 )
+scene = fit_camera(scene)  # the mesh's bounding sphere fills the view
 
 scene_file = mesh_path.with_name(mesh_path.stem + "_scene.toml")
 save_scene(scene, scene_file)  # the mesh path is stored relative to the TOML file

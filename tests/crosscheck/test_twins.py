@@ -347,3 +347,47 @@ def test_one_changed_operator_or_swapped_select_is_a_difference():
     )  # WGSL's operand order, kept
     assert not _compare_mutated("blinn_phong", "half_vector", "normalize_per_light(l + v)", "normalize_or_zero(l + v)")
     assert not _compare_mutated("per_pixel", "fs_per_pixel", "object_.front", "object_.back")
+
+
+# --- the GLSL ES 3.00 text (shaders/glsl_es.py) says the same -------------------------------------
+
+ES_ONLY_REMOVED = {("gbuffer", "fs_gbuffer"): GLSL_ONLY_STATEMENTS[("gbuffer", "fs_gbuffer")]}
+"""What the ES rewrite drops (glsl_es.DROPPED_OUTPUTS): gl_PrimitiveID's statement, which ES 3.00 cannot run."""
+
+
+def normal_glsl_es(stem: str, name: str) -> list[str]:
+    """An ES function brought back to the GLSL 330 spelling: each stage variable
+    ``Block_member`` read or written as the 330 block's ``instance.member`` (vertex entry points
+    write the ``out`` instance, the others read the ``in`` one)."""
+    from wgpu_lighting.shaders.glsl_es import glsl_es, interface_renames
+
+    desktop = shader_text("glsl", stem)
+    es = glsl_es(desktop)
+    if (stem, name) in ES_ONLY_REMOVED:
+        assert "gl_PrimitiveID" not in tokens(es) and "triangle_index" not in glsl_functions(es)[name][2]
+    toks = tokens(glsl_functions(es)[name][2])
+    back = {}
+    for (instance, member), variable in interface_renames(desktop).items():
+        writes = instance.endswith("_out")
+        if writes == name.startswith("vs_"):
+            back[variable] = [instance, ".", member]
+    body = " ".join(" ".join(back.get(t, [t])) for t in toks)
+    parameters, returns, _ = glsl_functions(es)[name]
+    # GLSL_ONLY_STATEMENTS is not looked up: the ES text no longer holds them (checked above)
+    return normal_glsl(f"{stem} (ES)", name, (parameters, returns, body))
+
+
+@pytest.mark.parametrize("stem, name", _pairs(), ids=[f"{s}.{n}" for s, n in _pairs()])
+def test_the_es_twins_say_the_same(stem, name):
+    wgsl = normal_wgsl(name, wgsl_functions(shader_text("wgsl", stem))[name])
+    assert " ".join(normal_glsl_es(stem, name)) == " ".join(wgsl), f"GLSL ES of glsl/{stem}.glsl differs in {name}"
+
+
+def test_the_es_text_has_only_mechanical_differences():
+    from wgpu_lighting.shaders.glsl_es import ES_HEADER, glsl_es
+
+    for stem in shader_stems("glsl"):
+        es = glsl_es(shader_text("glsl", stem))
+        assert "#version 330" not in es and not re.search(r"^(in|out)\s+\w+\s*\{", es, re.M), stem
+        assert set(glsl_functions(es)) == set(glsl_functions(shader_text("glsl", stem))), stem
+    assert glsl_es("#version 330 core\n#define X\n").startswith(ES_HEADER)

@@ -664,3 +664,17 @@ def test_resolve_unreadable_file(tmp_path, name, content):
     with pytest.raises(SceneError, match="cannot be read") as caught:
         resolve_mesh(SceneObject(MeshFile(name)), base_dir=tmp_path)
     assert caught.value.path == "mesh.path"
+
+
+def test_with_normals_checks_only_the_normals_and_shares_the_rest():
+    from wgpu_lighting.errors import SceneError
+    from wgpu_lighting.geometry.mesh import Mesh
+
+    mesh = Mesh(np.eye(3), np.array([[0, 1, 2]]), name="tri")
+    lit = mesh.with_normals(np.ones((3, 3)))
+    assert lit.positions is mesh.positions and lit.indices is mesh.indices and lit.name == "tri"
+    assert not lit.normals.flags.writeable
+    with pytest.raises(SceneError, match="tri.normals"):
+        mesh.with_normals(np.ones((2, 3)))
+    with pytest.raises(SceneError, match="tri.normals"):
+        mesh.with_normals(np.full((3, 3), np.nan))

@@ -394,8 +394,8 @@ def test_mesh_normals_must_match_positions():
         ),
         (
             "[camera]\nfovy = 30\n" + OBJECT_TOML,
-            "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far; "
-            "did you mean fov_y?",
+            "camera.fovy: unknown key; known: eye, target, up, projection, fov_y, ortho_height, near, far, "
+            "fit; did you mean fov_y?",
         ),
         (
             "[lighting]\ntwo_side = true\n" + OBJECT_TOML,
@@ -405,7 +405,7 @@ def test_mesh_normals_must_match_positions():
         (
             '[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutof = 20\n' + OBJECT_TOML,
             "lights[1].spot_cutof: unknown key; known: kind, position, spot_direction, spot_cutoff, spot_exponent, "
-            "attenuation, ambient, diffuse, specular; did you mean spot_cutoff?",
+            "attenuation, ambient, diffuse, specular, camera_offset; did you mean spot_cutoff?",
         ),
         (
             '[[lights]]\nkind = "directional"\nposition = [1, 2, 3]\n' + OBJECT_TOML,
@@ -413,7 +413,7 @@ def test_mesh_normals_must_match_positions():
         ),
         (
             OBJECT_TOML + "colour = 3\n",
-            "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name, cull",
+            "objects[0].colour: unknown key; known: mesh, model, material, back_material, normals, name, cull, up_axis",
         ),
         (
             OBJECT_TOML + "[objects.material]\nshinyness = 3\n",

@@ -10,12 +10,18 @@ The scene, the shader variants and the backend names are imported here; the back
 verification and the apps (wgpu, moderngl, matplotlib) are imported by the command that runs
 them, so that ``wgpu-lighting scenes`` starts without a GPU and in a fraction of a second.
 
-Errors the package raises on purpose (:class:`~wgpu_lighting.errors.LightingError`), file
-errors and any other ValueError (a bad value that got past the checks) print
-``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as argparse does for usage
-errors; no traceback. Output files are checked before any rendering (a name that cannot be
-written, an image extension we do not write), and the meshes of a scene are built before it is
-drawn, so that a mesh error names the object and the scene file whichever backend draws it.
+Exit status, the same rule for every command (:func:`exit_status_epilog` prints it under each
+command's --help): 0 success or pass, 1 a comparison or check failed, 2 bad input or a missing
+component (a file, the browser, OpenGL, a Python module). A command that checks something says
+what fails it with ``parser.set_defaults(fails_when="...")`` and returns :func:`exit_status`
+of its verdict; everything else it returns 0. Errors the package raises on purpose
+(:class:`~wgpu_lighting.errors.LightingError`, which includes BackendUnavailable and
+MissingDependency), file errors, a missing module and any other ValueError (a bad value that got
+past the checks) print ``wgpu-lighting: error: <message>`` on stderr and exit with status 2, as
+argparse does for usage errors; no traceback. Output files are checked before any rendering (a
+name that cannot be written, an image extension we do not write), and the meshes of a scene are
+built before it is drawn, so that a mesh error names the object and the scene file whichever
+backend draws it.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ import argparse
 import json
 import os
 import sys
+import textwrap
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -34,13 +41,53 @@ from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
 from ..checks import format_number
 from ..errors import InvertedWindingWarning, LightingError, RenderError, SceneError
 from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
+from ..scene.framing import fit_camera
 from ..scene.library import MAX_MANY_LIGHTS, SCENES, LightScene, get_scene, many_lights
 from ..scene.meshes import resolve_mesh
 from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
 from ..shaders.variants import ShaderKey
 
 PROG = "wgpu-lighting"
-ERROR_STATUS = 2
+PASSED, FAILED, BROKEN = 0, 1, 2
+"""The exit statuses: success or pass; a comparison or check failed; bad input or a missing component."""
+ERROR_STATUS = BROKEN
+
+EXIT_STATUS_TITLE = "exit status:"
+BROKEN_MEANS = (
+    "bad input (a missing or invalid scene, mesh or option) or a missing component (a file, the "
+    "browser, OpenGL, a GPU adapter, a Python module)"
+)
+
+
+def exit_status(passed: bool) -> int:
+    """The status of a command that checks something: PASSED (0) or FAILED (1). Bad input and
+    missing components never get here: they raise, and :func:`main` exits BROKEN (2)."""
+    return PASSED if passed else FAILED
+
+
+def exit_status_epilog(
+    fails_when: str | None = None, broken: str = BROKEN_MEANS, passed: str = "every check passed"
+) -> str:
+    """The exit-status table under a command's --help: what fails it (``fails_when``; None for a
+    command that checks nothing), what breaks it, and what 0 means for a command that checks."""
+    failed = fails_when or "not used: this command checks nothing"
+    return "\n".join(
+        (
+            EXIT_STATUS_TITLE,
+            f"  0  {passed}" if fails_when else "  0  success",
+            *textwrap.wrap(f"1  {failed}", 96, initial_indent="  ", subsequent_indent="     "),
+            *textwrap.wrap(f"2  {broken}", 96, initial_indent="  ", subsequent_indent="     "),
+        )
+    )
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's formatter, which rewraps descriptions, except that the exit-status table keeps its lines."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        if text.startswith(EXIT_STATUS_TITLE):
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -51,12 +98,12 @@ def main(argv: list[str] | None = None) -> int:
             # would repeat them as Python warnings
             warnings.simplefilter("ignore", InvertedWindingWarning)
             return args.run(args) or 0
-    except (LightingError, OSError, ValueError) as error:
+    except (LightingError, OSError, ValueError, ImportError) as error:
         if isinstance(error, BrokenPipeError):  # `wgpu-lighting scenes | head`: stop quietly
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             return 1
         print(f"{PROG}: error: {_message(error)}", file=sys.stderr)
-        return ERROR_STATUS
+        return BROKEN
     except KeyboardInterrupt:
         return 130
 
@@ -66,15 +113,27 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="The classic OpenGL lighting pipeline on WebGPU, cross-checked against OpenGL "
         "and a float64 reference.",
+        epilog=exit_status_epilog(
+            "a comparison or check failed (compare, gallery, hardcases, ...)", passed="success, or every check passed"
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", required=True)
     for add in COMMANDS:
         add(subparsers)
+    for command in subparsers.choices.values():
+        # every command, also one added later, states the rule; fails_when says what fails it
+        if command.epilog is None:
+            command.epilog = exit_status_epilog(command.get_default("fails_when"))
+            if command.formatter_class is argparse.HelpFormatter:
+                command.formatter_class = HelpFormatter
     return parser
 
 
 def _message(error: BaseException) -> str:
+    if isinstance(error, ImportError) and not isinstance(error, LightingError):
+        return f"the Python module {error.name!r} is not installed here" if error.name else str(error)
     if isinstance(error, OSError) and error.strerror:
         return f"{error.filename}: {error.strerror}" if error.filename else error.strerror
     return str(error)
@@ -256,6 +315,12 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="image size (default 512x512)")
     parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
     parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
+    parser.add_argument(
+        "--fit",
+        action="store_true",
+        help="place the camera so the meshes fill the image, looking along the scene camera's direction (as "
+        "camera.fit = true in the scene file; a scene that asks is fitted to --size either way)",
+    )
     parser.add_argument("--msaa", type=int, choices=(1, 4), default=1, help="samples per pixel (1 or 4)")
     parser.add_argument(
         "--float",
@@ -315,8 +380,10 @@ def run_render(args: argparse.Namespace) -> int:
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
     if changes:
         scene = scene.with_lighting(**changes)
-    lights = lit.lights if lit else scene.lights
     base_dir = _scene_dir(args.scene)
+    if args.fit or scene.camera.fit:  # a file's fit was for a square frame; this one is --size
+        scene = fit_camera(scene, aspect=args.size[0] / args.size[1], base_dir=base_dir)
+    lights = lit.lights if lit else scene.lights
     epsilon = args.epsilon if args.error_budget is None else epsilon_for_budget(args.error_budget, len(lights))
     renderer = make_renderer(args.backend, adapter=args.adapter, gpu_normals=args.gpu_normals)
     if args.backend in WGPU_BACKENDS and args.msaa == 1:
@@ -397,6 +464,9 @@ def add_shader(subparsers: argparse._SubParsersAction) -> None:
     )
     add_scene_argument(parser)
     parser.add_argument("--glsl", action="store_true", help="the GLSL 330 twin (moderngl) instead of the WGSL")
+    parser.add_argument(
+        "--glsl-es", action="store_true", help="the GLSL ES 3.00 generated from the GLSL twin (browser-webgl2)"
+    )
     parser.add_argument("--model", choices=REFLECTION_MODELS, help="reflection model")
     parser.add_argument("--frequency", choices=FREQUENCIES, help="per_vertex or per_pixel")
     parser.set_defaults(run=run_shader)
@@ -408,13 +478,15 @@ def run_shader(args: argparse.Namespace) -> int:
     if changes:
         scene = scene.with_lighting(**changes)
     key = ShaderKey.for_scene(scene)
-    if not args.glsl:
+    if not (args.glsl or args.glsl_es):
         sys.stdout.write(f"// {key.label}: {', '.join(key.modules)}\n\n" + key.source())
         return 0
     from ..backends.gl import stage_source
+    from ..shaders.glsl_es import glsl_es
 
     for stage in ("vertex", "fragment"):
-        sys.stdout.write(f"// ==== {stage} stage of {key.label}\n" + stage_source(key, stage) + "\n")
+        text = glsl_es(stage_source(key, stage)) if args.glsl_es else stage_source(key, stage)
+        sys.stdout.write(f"// ==== {stage} stage of {key.label}\n" + text + "\n")
     return 0
 
 
@@ -423,11 +495,12 @@ def run_shader(args: argparse.Namespace) -> int:
 
 
 DEFAULT_COMPARE_BACKENDS = "wgpu,moderngl,wgpu-gl"
-COMPARE_EXIT_STATUS = """exit status:
-  0  every comparison passed
-  1  the APIs disagree: a comparison failed its tolerance
-  2  the test is broken: bad input (missing or invalid scene or mesh file, bad option), a backend
-     named in --backends that cannot start, a render that failed, or nothing to compare"""
+COMPARE_EXIT_STATUS = exit_status_epilog(
+    "the APIs disagree: a comparison failed its tolerance",
+    f"the test is broken: {BROKEN_MEANS}, a backend named in --backends that cannot start, a render that "
+    "failed, or nothing to compare",
+    passed="every comparison passed",
+)
 
 
 def add_compare(subparsers: argparse._SubParsersAction) -> None:
@@ -472,7 +545,7 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
         "1/255, rounding; red to white: above 1/255, white from 8/255; cyan: covered by one image only)",
     )
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
-    parser.set_defaults(run=run_compare)
+    parser.set_defaults(run=run_compare, fails_when="a comparison failed its tolerance")
 
 
 def run_compare(args: argparse.Namespace) -> int:
@@ -484,6 +557,8 @@ def run_compare(args: argparse.Namespace) -> int:
     scene = scene_to_draw(args.scene)
     if args.per_vertex:
         scene = scene.with_lighting(frequency="per_vertex")
+    if scene.camera.fit:  # the file's fit was for a square frame; this one is --size
+        scene = fit_camera(scene, aspect=args.size[0] / args.size[1], base_dir=_scene_dir(args.scene))
     base_dir = _scene_dir(args.scene)
     if "fixed-function" in backends:
         from ..backends.fixed_function import refusal
@@ -506,8 +581,8 @@ def run_compare(args: argparse.Namespace) -> int:
     broken = compare_broken(report, required=backends if args.backends else ())
     if broken:
         print(f"{PROG}: error: the comparison could not be made: {broken}", file=sys.stderr)
-        return ERROR_STATUS
-    return 0 if report.passed else 1
+        return BROKEN
+    return exit_status(report.passed)
 
 
 def compare_broken(report: Any, required: tuple[str, ...] = ()) -> str:
@@ -604,7 +679,7 @@ def add_gallery(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--readme-images", metavar="DIR", help="instead, write the README's composite PNGs into DIR")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.set_defaults(run=run_gallery)
+    parser.set_defaults(run=run_gallery, fails_when="a figure fails its cross-check (or a README image)")
 
 
 def run_gallery(args: argparse.Namespace) -> int:
@@ -618,7 +693,7 @@ def run_gallery(args: argparse.Namespace) -> int:
             print(f"wrote {path}")
         for failure in failures:
             print(f"FAIL {failure}", file=sys.stderr)
-        return 1 if failures else 0
+        return exit_status(not failures)
     report = gallery.run_gallery(args.out, args.size, figures=args.figures, progress=not args.no_progress)
     width = max(len(f["id"]) for f in report["figures"])
     for fig in report["figures"]:
@@ -635,7 +710,7 @@ def run_gallery(args: argparse.Namespace) -> int:
     verdict = "PASS" if report["passed"] else "FAIL"
     page = os.path.join(args.out, "index.html")
     print(f"{report['panel_count']} panels in {report['seconds']:.1f} s: {verdict}; wrote {page}")
-    return 0 if report["passed"] else 1
+    return exit_status(report["passed"])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -662,7 +737,7 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--markdown", metavar="FILE", help="also write the table as Markdown to FILE (docs/hard-cases.md)"
     )
-    parser.set_defaults(run=run_hardcases)
+    parser.set_defaults(run=run_hardcases, fails_when="a case fails: NaN or Inf, or an error beyond its bound")
 
 
 def run_hardcases(args: argparse.Namespace) -> int:
@@ -684,7 +759,11 @@ def run_hardcases(args: argparse.Namespace) -> int:
         )
         atomic.write_text(args.markdown, hardcases.markdown(report, command))
         print(f"wrote {args.markdown}")
-    return 0 if report.passed else 1
+    if report.unavailable:  # a missing backend says nothing about the guards: exit status 2, not 1
+        missing = "; ".join(f"{name} unavailable: {why}" for name, why in report.unavailable.items())
+        print(f"{PROG}: error: the cases could not be run: {missing}", file=sys.stderr)
+        return BROKEN
+    return exit_status(report.passed)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -795,6 +874,12 @@ def add_bench_peers(subparsers: argparse._SubParsersAction) -> None:
     peers.add_command(subparsers)
 
 
+def add_live(subparsers: argparse._SubParsersAction) -> None:
+    from .live import command  # its parser and run live beside the page (issue 16)
+
+    command.add_command(subparsers, scene_to_draw)
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_info,
     add_scenes,
@@ -807,6 +892,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_hardcases,
     add_bench_lights,
     add_bench_peers,
+    add_live,
 ]
 """The subcommands in help order; each adds its parser and sets ``run``."""
 

@@ -2,7 +2,9 @@
 
 ``wgpu`` (WebGPU through wgpu-py, lavapipe by default), ``wgpu-gl`` (wgpu-py on its OpenGL
 adapter), ``moderngl`` (OpenGL 3.3 core, GLSL) and ``fixed-function`` (OpenGL's own glLight and
-glMaterial lighting, no shader of ours; per vertex only). Each name maps to one renderer class
+glMaterial lighting, no shader of ours; per vertex only), ``browser-webgpu`` and ``browser-webgl2``
+(headless Chromium: our WGSL through Dawn and Tint, the GLSL twin as GLSL ES 3.00 through ANGLE;
+backends/browser). Each name maps to one renderer class
 with the same methods (``render``, ``render_float``, ``render_gbuffer``; the fixed function has
 no G-buffer); this module is the one place that maps names to classes, and the renderers are
 imported only when a name asks for them.
@@ -12,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any
 
-BACKENDS = ("wgpu", "moderngl", "wgpu-gl", "fixed-function")
+BACKENDS = ("wgpu", "moderngl", "wgpu-gl", "fixed-function", "browser-webgpu", "browser-webgl2")
 """Every backend name, in the order reports list them."""
 
 _RENDERERS: dict[str, Any] = {}
@@ -32,6 +34,10 @@ def make_renderer(name: str, *, adapter: str | None = None, gpu_normals: bool = 
         from .gl import GLRenderer
 
         return GLRenderer()
+    if name in ("browser-webgpu", "browser-webgl2"):
+        from .browser.renderer import WebGL2Renderer, WebGPURenderer
+
+        return WebGPURenderer() if name == "browser-webgpu" else WebGL2Renderer()
     if name == "fixed-function":
         from .fixed_function import FixedFunctionRenderer
 

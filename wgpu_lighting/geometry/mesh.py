@@ -68,7 +68,9 @@ class Mesh:
         if idx.size and not np.issubdtype(idx.dtype, np.integer):
             if not np.all(np.mod(idx, 1) == 0):
                 raise SceneError(f"{field}.indices", "indices must be integers")
-        idx = np.array(idx, dtype=np.int64, copy=True).reshape(-1, 3) if idx.size % 3 == 0 else idx
+        if not np.issubdtype(idx.dtype, np.integer):
+            idx = idx.astype(np.int64)  # whole numbers, checked above
+        idx = idx.reshape(-1, 3) if idx.size % 3 == 0 else idx
         if idx.ndim != 2 or idx.shape[1] != 3:
             raise SceneError(f"{field}.indices", f"{np.asarray(self.indices).size} indices do not make whole triangles")
         if len(idx) == 0:
@@ -77,14 +79,8 @@ class Mesh:
         if outside is not None:
             t, c = outside
             raise SceneError(f"{field}.indices[{t}][{c}]", f"{int(idx[t, c])} is out of range for {len(pos)} vertices")
-        nrm = None
-        if self.normals is not None:
-            nrm = np.array(self.normals, dtype=np.float64, copy=True)
-            if nrm.shape != pos.shape:
-                raise SceneError(f"{field}.normals", f"shape {nrm.shape} does not match positions {pos.shape}")
-            _finite_rows(f"{field}.normals", nrm)
-            nrm.setflags(write=False)
-        idx = idx.astype(np.uint32)
+        nrm = None if self.normals is None else _checked_normals(field, self.normals, pos.shape)
+        idx = idx.astype(np.uint32)  # a copy: the caller's array stays theirs
         pos.setflags(write=False)
         idx.setflags(write=False)
         object.__setattr__(self, "positions", pos)
@@ -100,4 +96,21 @@ class Mesh:
         return len(self.indices)
 
     def with_normals(self, normals: np.ndarray) -> Mesh:
-        return Mesh(self.positions, self.indices, normals, self.name)
+        """This mesh with other normals; only they are checked (positions and indices were, and
+        are read-only, so they are shared rather than copied: a million-triangle mesh's copy and
+        checks cost tens of milliseconds)."""
+        mesh = object.__new__(Mesh)
+        for name, value in (("positions", self.positions), ("indices", self.indices), ("name", self.name)):
+            object.__setattr__(mesh, name, value)
+        object.__setattr__(mesh, "normals", _checked_normals(self.name, normals, self.positions.shape))
+        return mesh
+
+
+def _checked_normals(field: str, normals: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only float64 copy of (N, 3) normals matching positions of ``shape``, all finite."""
+    nrm = np.array(normals, dtype=np.float64, copy=True)
+    if nrm.shape != shape:
+        raise SceneError(f"{field}.normals", f"shape {nrm.shape} does not match positions {shape}")
+    _finite_rows(f"{field}.normals", nrm)
+    nrm.setflags(write=False)
+    return nrm

@@ -10,6 +10,7 @@ cached per :class:`~wgpu_lighting.geometry.mesh.Mesh` object, whose arrays are r
 from __future__ import annotations
 
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,16 +26,71 @@ a seam computed as sin(2 pi) = -2.4e-16 against 0, which an exact comparison wou
 
 def weld(positions: np.ndarray) -> np.ndarray:
     """Index of each vertex's first copy among the vertices at the same position (to
-    :data:`WELD_TOLERANCE`), by one sort of the rounded positions."""
+    :data:`WELD_TOLERANCE`), by one stable sort of the rounded positions."""
     p = np.asarray(positions, dtype=np.float64)
-    scale = float(np.abs(p).max()) if p.size else 0.0
+    if len(p) == 0:
+        return np.zeros(0, dtype=np.int32)
+    scale = float(np.abs(p).max())
     step = WELD_TOLERANCE * scale if scale > 0.0 else 1.0
     # round to integers: the origin is the middle of a cell, so -0.0, 0 and 1e-16 all weld
-    keys = np.ascontiguousarray(np.rint(p / step).astype(np.int32))  # |keys| <= 2^30
-    _, first, inverse = np.unique(
-        keys.view(np.dtype((np.void, 12))).reshape(-1), return_index=True, return_inverse=True
-    )
-    return first.astype(np.int32)[inverse.reshape(-1)]
+    keys = np.rint(p / step).astype(np.int32)  # |keys| <= 2^30
+    # x and y in one int64 (y's bits unsigned: an order, not numeric, but equal pairs sort together):
+    # two sort keys instead of three halve the time; stable, so copies stay in index order
+    x_y = (keys[:, 0].astype(np.int64) << 32) | (keys[:, 1].astype(np.int64) & 0xFFFFFFFF)
+    order = np.lexsort((keys[:, 2], x_y))
+    in_order = keys[order]
+    starts = np.ones(len(p), dtype=bool)
+    starts[1:] = (in_order[1:] != in_order[:-1]).any(axis=1)
+    first = np.empty(len(p), dtype=np.int32)
+    first[order] = order[starts][np.cumsum(starts) - 1]
+    return first
+
+
+def _closed_edges(tri: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The edges (u, v) with u < v of triangles whose every directed edge appears once and its
+    reverse once (closed, consistently wound surfaces), each edge once; None when some does not.
+    The edges running up (u < v) and those running down, as sorted keys, must be the same set."""
+    a = tri.reshape(-1)
+    b = tri[:, [1, 2, 0]].reshape(-1)
+    up = a < b
+    if 2 * int(np.count_nonzero(up)) != len(a):
+        return None
+    u, v = a[up], b[up]
+    up_keys = u.astype(np.int64) * count + v
+    down_keys = b[~up].astype(np.int64) * count + a[~up]
+    up_keys.sort()
+    down_keys.sort()
+    if not np.array_equal(up_keys, down_keys) or not (up_keys[1:] != up_keys[:-1]).all():
+        return None
+    return u, v
+
+
+def _components(count: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """A label (the smallest vertex index) per vertex of the graph of edges (u, v): every
+    round hooks each tree's root under the smallest root it shares an edge with, then jumps
+    every pointer to its root, dropping the edges already inside one tree. Each round hooks at
+    least one root, so it ends; a UV sphere takes two rounds."""
+    parent = np.arange(count, dtype=np.int64)
+    while len(u):
+        root_u, root_v = parent[u], parent[v]
+        apart = root_u != root_v
+        u, v, root_u, root_v = u[apart], v[apart], root_u[apart], root_v[apart]
+        if not len(u):
+            break
+        np.minimum.at(parent, np.maximum(root_u, root_v), np.minimum(root_u, root_v))
+        while True:  # pointers only go to smaller indices, so this reaches the roots
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+    return parent
+
+
+def _triple_products(a: Sequence[np.ndarray], b: Sequence[np.ndarray], c: Sequence[np.ndarray]) -> np.ndarray:
+    """a . (b x c) per row, each vector given as its (x, y, z) columns: by components, since
+    np.cross and row gathers are several times slower on big arrays."""
+    (ax, ay, az), (bx, by, bz), (cx, cy, cz) = a, b, c
+    return ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
 
 
 def piece_volumes(positions: np.ndarray, indices: np.ndarray) -> np.ndarray | None:
@@ -43,29 +99,24 @@ def piece_volumes(positions: np.ndarray, indices: np.ndarray) -> np.ndarray | No
 
     Closed means: the triangles welded by position (:func:`weld`), after dropping the triangles
     that repeat a welded vertex (the pole rows of a UV sphere; they have no area under any
-    matrix, so they never cover a pixel), have every directed edge once and its reverse once."""
-    import scipy.sparse.csgraph  # here: 0.15 s to import, and only the first mesh drawn needs it
-
+    matrix, so they never cover a pixel), have every directed edge once and its reverse once.
+    numpy alone (sorts and ``minimum.at``): importing scipy.sparse.csgraph cost 0.15 s of the first frame."""
     welded = weld(positions)
     tri = welded[np.asarray(indices).reshape(-1, 3)]
     tri = tri[(tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 2] != tri[:, 0])]
     if len(tri) == 0:
         return None
-    count = len(welded)
-    a, b = tri.reshape(-1), tri[:, [1, 2, 0]].reshape(-1)
-    # The directed edges as a sparse matrix: closed and consistently wound means every entry
-    # is 1 (no edge twice in one direction) and the matrix is its own transpose.
-    edges = scipy.sparse.coo_matrix((np.ones(len(a), dtype=np.int32), (a, b)), shape=(count, count)).tocsr()
-    edges.sum_duplicates()
-    if edges.nnz != len(a) or (edges != edges.T).nnz != 0:
+    edges = _closed_edges(tri, len(welded))
+    if edges is None:
         return None
-    _, label = scipy.sparse.csgraph.connected_components(edges, directed=False)
+    label = _components(len(welded), *edges)
     centred = np.asarray(positions, dtype=np.float64)
     centred = centred - centred.mean(axis=0)  # volume is translation-free; this keeps digits
-    p0, p1, p2 = (centred[tri[:, corner]] for corner in range(3))
-    volume = np.einsum("ij,ij->i", p0, np.cross(p1, p2))  # six times the signed volume
+    columns = [np.ascontiguousarray(centred[:, axis]) for axis in range(3)]
+    corners = [np.ascontiguousarray(tri[:, corner]) for corner in range(3)]
+    volume = _triple_products(*([column[corner] for column in columns] for corner in corners))
     piece = label[tri[:, 0]]
-    return np.bincount(piece, weights=volume)[np.unique(piece)]
+    return np.bincount(piece, weights=volume)[np.bincount(piece) > 0]  # in label order, as np.unique
 
 
 def closed_outward(positions: np.ndarray, indices: np.ndarray) -> bool:
@@ -87,9 +138,10 @@ def normals_follow_winding(mesh: Mesh) -> bool:
     its winding, so it follows."""
     if mesh.normals is None:
         return True
-    p = mesh.positions[mesh.indices]
-    n_face = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    return bool(np.einsum("ij,ij->", n_face, mesh.normals[mesh.indices].sum(axis=1)) > 0.0)
+    p0, p1, p2 = (mesh.positions[mesh.indices[:, corner]] for corner in range(3))
+    n_sum = mesh.normals[mesh.indices[:, 0]] + mesh.normals[mesh.indices[:, 1]] + mesh.normals[mesh.indices[:, 2]]
+    # (p1 - p0) x (p2 - p0) . n_sum as a triple product
+    return bool(_triple_products(n_sum.T, (p1 - p0).T, (p2 - p0).T).sum() > 0.0)
 
 
 @dataclass(frozen=True)
@@ -117,7 +169,8 @@ def solidity(mesh: Mesh) -> Solidity:
         p = mesh.positions
         volumes = piece_volumes(p, mesh.indices)
         solid = volumes is not None and bool((volumes > 0.0).all())
-        inward = 0 if volumes is None or not normals_follow_winding(mesh) else int((volumes < 0.0).sum())
+        inverted = 0 if volumes is None else int((volumes < 0.0).sum())
+        inward = inverted if inverted and normals_follow_winding(mesh) else 0  # the normals only when needed
         pieces = 0 if volumes is None else len(volumes)
         found = _EXAMINED[mesh] = Solidity(solid, p.min(axis=0), p.max(axis=0), inward, pieces)
     return found

@@ -8,9 +8,9 @@ object draws. The model's types and the entry points a user starts from are re-e
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ..geometry.mesh import Mesh
-from .files import dumps_scene, load_scene, loads_scene, save_scene
-from .library import SCENES, get_scene, many_lights
 from .model import (
     FREQUENCIES,
     MAX_LIGHTS,
@@ -27,6 +27,34 @@ from .model import (
     SceneObject,
     SpotLight,
 )
+
+if TYPE_CHECKING:
+    from .files import dumps_scene, load_scene, loads_scene, save_scene
+    from .library import SCENES, get_scene, many_lights
+
+_LAZY = {
+    "dumps_scene": "files",
+    "load_scene": "files",
+    "loads_scene": "files",
+    "save_scene": "files",
+    "SCENES": "library",
+    "get_scene": "library",
+    "many_lights": "library",
+}
+"""Names imported on first use: drawing a Mesh needs neither TOML nor the named scenes
+(about 20 ms of a renderer's start-up)."""
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "FREQUENCIES",

@@ -10,20 +10,22 @@ default; ``dumps_scene`` writes every key, so a written file documents itself::
     lights = []                           # only to say "no lights": a missing list means
                                           # Scene's default (one directional light)
     [camera]                              # Camera: eye, target, up, projection, fov_y,
-    eye = [0.0, 0.0, 4.0]                 #   ortho_height, near, far
+    eye = [0.0, 0.0, 4.0]                 #   ortho_height, near, far, fit (framed when read)
     [lighting]                            # Lighting: model, frequency, local_viewer,
     model = "blinn_phong"                 #   two_sided, global_ambient, toon_thresholds,
                                           #   toon_colours (an array of [r, g, b])
     [[lights]]                            # one table per light, up to MAX_LIGHTS
     kind = "spot"                         # "directional" | "point" | "spot", then the
     position = [0.0, 2.0, 3.0]            #   fields of DirectionalLight / PointLight /
-    spot_cutoff = 25.0                    #   SpotLight
-    [[objects]]                           # SceneObject: name, mesh, normals, cull, model
+    spot_cutoff = 25.0                    #   SpotLight (camera_offset instead of position:
+                                          #   the light rides on the camera)
+    [[objects]]                           # SceneObject: name, mesh, normals, cull, up_axis, model
     mesh = { builtin = "uv_sphere", segments = 32 }   # a built-in mesh and its parameters
     # mesh = { path = "bunny.obj" }       # or a file trimesh reads
     model = [[1.0, 0.0, 0.0, 0.0], ...]   # world_from_local as 4 rows (p' = M p)
     [objects.material]                    # Material: emission, ambient, diffuse,
     diffuse = [0.8, 0.2, 0.2]             #   specular, shininess, alpha
+    # material = "from_file"              # or the MTL's or glTF's colours, read when loaded
     [objects.back_material]               # optional; used by two-sided lighting
 
 Errors name the value's full path: an unknown key is reported with the keys that table knows
@@ -60,6 +62,8 @@ from .. import atomic
 from ..errors import SceneError
 from ..geometry.builtin import BUILTIN_MESHES
 from ..geometry.mesh import Mesh
+from .framing import fit_camera
+from .meshes import file_material
 from .model import LIGHT_TYPES, BuiltinMesh, Camera, Lighting, Material, MeshFile, Scene, SceneObject, field_names
 
 __all__ = [
@@ -131,7 +135,9 @@ def scene_from_dict(data: dict[str, Any], base_dir: PathLike | None = None) -> S
         kwargs["lights"] = tuple(_light(p, t) for p, t in _array_of_tables("lights", data["lights"]))
     objects = data.get("objects", [])
     kwargs["objects"] = tuple(_object(p, t, base_dir) for p, t in _array_of_tables("objects", objects))
-    return Scene(**kwargs)
+    scene = Scene(**kwargs)
+    # the file asks for a frame, so reading it gives the framed scene (square; render refits for its size)
+    return fit_camera(scene, base_dir=base_dir) if scene.camera.fit else scene
 
 
 def _join(prefix: str, key: str) -> str:
@@ -184,6 +190,10 @@ def _light(path: str, table: dict[str, Any]) -> Any:
         raise SceneError(_join(path, "kind"), f"{kind!r} is not one of {kinds}")
     cls = LIGHT_TYPES[kind]
     _known_keys(path, table, ("kind",) + field_names(cls))
+    if "camera_offset" in table and "position" in table:
+        raise SceneError(
+            _join(path, "position"), "the light has a camera_offset, which places it; write one of the two"
+        )
     return _construct(path, cls, {k: v for k, v in table.items() if k != "kind"})
 
 
@@ -196,9 +206,26 @@ def _object(path: str, table: dict[str, Any], base_dir: PathLike | None) -> Scen
     kwargs = dict(table)
     kwargs["mesh"] = _mesh(_join(path, "mesh"), table["mesh"], base_dir)
     for key in ("material", "back_material"):
-        if key in table:
+        if key == "material" and table.get(key) == FROM_FILE:
+            kwargs[key] = _material_from_file(_join(path, key), kwargs["mesh"], base_dir)
+        elif isinstance(table.get(key), str):
+            raise SceneError(_join(path, key), f'{table[key]!r} is neither a table nor "{FROM_FILE}"')
+        elif key in table:
             kwargs[key] = _build(_join(path, key), Material, table[key])
     return _construct(path, SceneObject, kwargs)
+
+
+FROM_FILE = "from_file"
+"""``material = "from_file"``: the object's material is the one its mesh file names."""
+
+
+def _material_from_file(path: str, mesh: BuiltinMesh | MeshFile, base_dir: PathLike | None) -> Material:
+    if not isinstance(mesh, MeshFile):
+        raise SceneError(path, f'"{FROM_FILE}" needs a mesh read from a file (mesh = {{ path = "..." }})')
+    try:
+        return Material(**file_material(mesh, None if base_dir is None else os.fspath(base_dir)))
+    except SceneError as error:  # the fault is the mesh file's: report it under objects[i].mesh.path
+        raise SceneError(_join(path.rsplit(".", 1)[0], "mesh." + error.path), error.rule) from None
 
 
 def _mesh(path: str, value: Any, base_dir: PathLike | None) -> BuiltinMesh | MeshFile:
@@ -268,7 +295,7 @@ def scene_to_dict(scene: Scene, base_dir: PathLike | None = None) -> dict[str, A
     doc["camera"] = _fields(scene.camera)
     doc["lighting"] = _fields(scene.lighting)
     # always written: an empty array says "no lights", a missing one would mean Scene's default light
-    doc["lights"] = [{"kind": light.kind, **_fields(light)} for light in scene.lights]
+    doc["lights"] = [_light_dict(light) for light in scene.lights]
     doc["objects"] = [_object_dict(f"objects[{i}]", obj, base_dir) for i, obj in enumerate(scene.objects)]
     return doc
 
@@ -283,10 +310,22 @@ def _fields(obj: Any) -> dict[str, Any]:
     return {f.name: _plain(getattr(obj, f.name)) for f in fields(obj)}
 
 
+def _light_dict(light: Any) -> dict[str, Any]:
+    """A light's table; a camera-placed light's position is left out, since its camera_offset
+    and the camera give it (and TOML has no null for an offset it does not have)."""
+    table = {"kind": light.kind, **_fields(light)}
+    if table.get("camera_offset") is None:
+        table.pop("camera_offset", None)
+    else:
+        table.pop("position")
+    return table
+
+
 def _object_dict(path: str, obj: SceneObject, base_dir: PathLike | None) -> dict[str, Any]:
     table: dict[str, Any] = {"name": obj.name, "mesh": _mesh_dict(_join(path, "mesh"), obj.mesh, base_dir)}
     table["normals"] = obj.normals
     table["cull"] = obj.cull
+    table["up_axis"] = obj.up_axis
     table["model"] = _plain(obj.model)
     table["material"] = _fields(obj.material)
     if obj.back_material is not None:

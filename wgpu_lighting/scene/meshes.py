@@ -35,12 +35,17 @@ def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | 
         if not hasattr(tm, "faces") or len(tm.faces) == 0:
             continue  # point clouds and paths have nothing to draw
         world_from_node = np.asarray(world_from_node, dtype=np.float64)
-        positions = np.asarray(tm.vertices, dtype=np.float64) @ world_from_node[:3, :3].T + world_from_node[:3, 3]
+        moved = not np.array_equal(world_from_node, np.identity(4))  # most files: one mesh, not moved
+        positions = np.asarray(tm.vertices, dtype=np.float64)
+        if moved:
+            positions = positions @ world_from_node[:3, :3].T + world_from_node[:3, 3]
         indices = np.asarray(tm.faces, dtype=np.int64)
         normals = None
         # trimesh keeps normals read from the file in its cache, and would compute them otherwise
         if "vertex_normals" in tm._cache:
-            normals = np.asarray(tm.vertex_normals, dtype=np.float64) @ normal_matrix(world_from_node).T
+            normals = np.asarray(tm.vertex_normals, dtype=np.float64)
+            if moved:
+                normals = normals @ normal_matrix(world_from_node).T
         if is_mirrored(world_from_node):
             indices = indices[:, ::-1]
         parts.append((positions, indices, normals))
@@ -49,6 +54,8 @@ def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | 
 
 def _concatenate(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:
     """One Mesh from several parts; normals are kept only when every part has them."""
+    if len(parts) == 1:  # Mesh copies the arrays itself: no stacking copy first
+        return Mesh(*parts[0], name)
     offsets = np.cumsum([0] + [len(p) for p, _, _ in parts[:-1]])
     positions = np.vstack([p for p, _, _ in parts])
     indices = np.vstack([i + offset for (_, i, _), offset in zip(parts, offsets, strict=True)])
@@ -398,3 +405,107 @@ def warn_if_inward(mesh: Mesh, where: str = "", stacklevel: int = 2) -> None:
     problem = winding_problem(mesh)
     if problem is not None:
         warnings.warn(f"{where}: {problem}" if where else problem, InvertedWindingWarning, stacklevel=stacklevel + 1)
+
+
+# --- What a framing and a material need from a file -------------------------------------------
+
+
+def local_positions(obj: SceneObject, base_dir: str | Path | None = None) -> np.ndarray:
+    """The vertex positions of the mesh ``obj`` draws, in its local space, without computing
+    normals or warning about winding (what scene.framing needs for a bounding sphere). Errors
+    are under ``mesh``, as :func:`resolve_mesh`'s."""
+    source = obj.mesh
+    try:
+        if isinstance(source, BuiltinMesh):
+            return build_builtin(source.name, source.params).positions
+        if isinstance(source, MeshFile):
+            return _load_mesh_file(source, base_dir).positions
+    except SceneError as error:
+        raise error.under("mesh") from None
+    return source.positions
+
+
+def _unit_colour(values: Any) -> tuple[float, float, float]:
+    """The RGB of a colour trimesh holds as uint8 (0-255) or floats (0-1)."""
+    rgb = np.asarray(values, dtype=np.float64).reshape(-1)[:3]
+    if np.asarray(values).dtype.kind in "ui":
+        rgb = rgb / 255.0
+    return float(rgb[0]), float(rgb[1]), float(rgb[2])
+
+
+def _file_material(trimesh_material: Any) -> dict[str, Any] | None:
+    """Material fields from one trimesh material: an MTL's Ka, Kd, Ks, Ns (SimpleMaterial; the
+    values as written when trimesh kept them, else its 8-bit copies) or glTF's base colour factor
+    as the diffuse colour (PBRMaterial; metallic and roughness have no glMaterial term). None
+    when it holds neither."""
+    kind = type(trimesh_material).__name__
+    if kind == "PBRMaterial":
+        factor = getattr(trimesh_material, "baseColorFactor", None)
+        return None if factor is None else {"diffuse": _unit_colour(factor)}
+    if kind != "SimpleMaterial":
+        return None
+    written = {k.lower(): v for k, v in (getattr(trimesh_material, "kwargs", None) or {}).items()}
+    fields: dict[str, Any] = {}
+    for key, name in (("ka", "ambient"), ("kd", "diffuse"), ("ks", "specular")):
+        if key in written:
+            fields[name] = tuple(float(c) for c in np.asarray(written[key], dtype=np.float64).reshape(-1)[:3])
+        elif getattr(trimesh_material, name, None) is not None:
+            fields[name] = _unit_colour(getattr(trimesh_material, name))
+    shininess = written.get("ns", getattr(trimesh_material, "glossiness", None))
+    if shininess is not None:
+        fields["shininess"] = float(np.asarray(shininess, dtype=np.float64).reshape(-1)[0])
+    return fields or None
+
+
+@functools.lru_cache(maxsize=8)
+def _read_file_materials(resolved: str, size: int, mtime_ns: int) -> tuple[tuple[str, str, Any], ...]:
+    """(mesh name, material name, fields or None) for each triangle mesh in a file, read once per
+    content like the mesh itself."""
+    import trimesh
+
+    scene = trimesh.load_scene(resolved, process=False)
+    found = []
+    for name, tm in scene.geometry.items():
+        if not hasattr(tm, "faces") or len(tm.faces) == 0:
+            continue
+        material = getattr(getattr(tm, "visual", None), "material", None)
+        found.append((str(name), str(getattr(material, "name", None) or ""), _file_material(material)))
+    return tuple(found)
+
+
+def file_material(source: MeshFile, base_dir: str | Path | None = None) -> dict[str, Any]:
+    """The Material fields the mesh file names (``material = "from_file"`` in a scene file): an
+    OBJ's MTL Ka/Kd/Ks/Ns as ambient/diffuse/specular/shininess, a glTF's base colour factor as
+    the diffuse colour. A SceneError under ``path`` names the file when it holds no material, or
+    several different ones (one scene object has one material)."""
+    _load_mesh_file(source, base_dir)  # the file's own checks and messages first, as for drawing it
+    path = Path(source.path).expanduser()
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    stat = path.stat()
+    shown = repr(str(path))
+    try:
+        parts = _read_file_materials(str(path.absolute()), stat.st_size, stat.st_mtime_ns)
+    except ImportError as error:
+        raise _missing_module(error, shown) from None
+    found = [fields for _, _, fields in parts if fields is not None]
+    if not found:
+        hint = (
+            " (an OBJ names its MTL with mtllib and usemtl; is the .mtl beside it?)"
+            if path.suffix.lower() == ".obj"
+            else ""
+        )
+        raise SceneError(
+            "path", f'{shown} holds no material for material = "from_file"{hint}; write the material instead'
+        )
+    if len(found) < len(parts):
+        bare = ", ".join(mesh_name for mesh_name, _, fields in parts if fields is None)
+        raise SceneError(
+            "path", f"{shown}: {len(parts) - len(found)} of its {len(parts)} meshes have no material ({bare})"
+        )
+    if any(fields != found[0] for fields in found[1:]):
+        names = ", ".join(sorted({name or mesh_name for mesh_name, name, _ in parts}))
+        raise SceneError(
+            "path", f"{shown} holds {len(found)} meshes with different materials ({names}); a scene object has one"
+        )
+    return dict(found[0])

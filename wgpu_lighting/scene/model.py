@@ -41,8 +41,13 @@ REFLECTION_MODELS: tuple[ReflectionModel, ...] = ("lambert", "phong", "blinn_pho
 FREQUENCIES: tuple[Frequency, ...] = ("per_vertex", "per_pixel")
 NORMAL_SOURCES: tuple[NormalSource, ...] = ("given", "face", "uniform", "area", "angle")
 CULL_MODES: tuple[CullMode, ...] = ("auto", "back", "front", "none")
+UpAxis = Literal["y", "z"]
+UP_AXES: tuple[UpAxis, ...] = ("y", "z")
 PROJECTIONS = ("perspective", "orthographic")
 IDENTITY: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+Y_UP_FROM_Z_UP: Matrix4 = ((1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, -1.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+"""-90 degrees about x: a z-up file's +z becomes +y and its +y becomes -z (a rotation, so the
+winding and the handedness stay)."""
 
 
 def _under(prefix: str, check, *args):
@@ -80,6 +85,11 @@ def _light_colours(light: Any) -> None:
         _set(light, name, checks.vector(name, getattr(light, name), 3))
 
 
+def _camera_offset(light: Any) -> None:
+    if light.camera_offset is not None:
+        _set(light, "camera_offset", checks.vector("camera_offset", light.camera_offset, 3))
+
+
 def _attenuation(value: Any) -> tuple[float, float, float]:
     k = checks.vector("attenuation", value, 3)
     for i, c in enumerate(k):
@@ -108,13 +118,18 @@ class DirectionalLight:
 
 @dataclass(frozen=True)
 class PointLight:
-    """A positional light (w = 1) with attenuation 1 / (k0 + k1 d + k2 d^2)."""
+    """A positional light (w = 1) with attenuation 1 / (k0 + k1 d + k2 d^2).
+
+    ``camera_offset``, when set, places the light relative to the camera instead (see
+    :meth:`Camera.point_from_view`): a Scene then derives ``position`` from it, so the lamp moves
+    with the camera, also when the camera is fitted to the meshes."""
 
     position: Vec3 = (0.0, 0.0, 5.0)
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
     ambient: RGB = (0.0, 0.0, 0.0)
     diffuse: RGB = (1.0, 1.0, 1.0)
     specular: RGB = (1.0, 1.0, 1.0)
+    camera_offset: Vec3 | None = None
 
     kind = "point"
 
@@ -122,13 +137,15 @@ class PointLight:
         _set(self, "position", checks.vector("position", self.position, 3))
         _set(self, "attenuation", _attenuation(self.attenuation))
         _light_colours(self)
+        _camera_offset(self)
 
 
 @dataclass(frozen=True)
 class SpotLight:
     """A positional light limited to a cone: half-angle ``spot_cutoff`` degrees around
     ``spot_direction``, falling off as cos^spot_exponent inside it. A cutoff of exactly 180
-    makes it a point light, as in OpenGL."""
+    makes it a point light, as in OpenGL. ``camera_offset`` as for :class:`PointLight` (the
+    position only: ``spot_direction`` stays in world space)."""
 
     position: Vec3 = (0.0, 0.0, 5.0)
     spot_direction: Vec3 = (0.0, 0.0, -1.0)
@@ -138,6 +155,7 @@ class SpotLight:
     ambient: RGB = (0.0, 0.0, 0.0)
     diffuse: RGB = (1.0, 1.0, 1.0)
     specular: RGB = (1.0, 1.0, 1.0)
+    camera_offset: Vec3 | None = None
 
     kind = "spot"
 
@@ -151,16 +169,39 @@ class SpotLight:
         _set(self, "spot_exponent", checks.non_negative("spot_exponent", self.spot_exponent))
         _set(self, "attenuation", _attenuation(self.attenuation))
         _light_colours(self)
+        _camera_offset(self)
 
 
 Light = DirectionalLight | PointLight | SpotLight
 LIGHT_TYPES = {"directional": DirectionalLight, "point": PointLight, "spot": SpotLight}
 
 
+FIT_MARGIN = 1.05
+"""How much wider than the meshes' bounding sphere a fitted view is, so the silhouette does not
+touch the frame."""
+
+
+def _sub(a: Vec3, b: Vec3) -> Vec3:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _cross(a: Vec3, b: Vec3) -> Vec3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _unit(v: Vec3) -> Vec3:
+    length = math.sqrt(math.fsum(c * c for c in v))
+    return (v[0] / length, v[1] / length, v[2] / length)
+
+
 @dataclass(frozen=True)
 class Camera:
     """A look-at camera. ``fov_y`` is the vertical field of view in degrees (perspective);
-    ``ortho_height`` the height of the view volume in world units (orthographic)."""
+    ``ortho_height`` the height of the view volume in world units (orthographic).
+
+    ``fit``: place the camera so that the scene's meshes fill the view, looking along the
+    direction from ``eye`` to ``target`` (scene.framing.fit_camera does it, and load_scene and
+    ``render`` call it for a scene that asks); the other fields are then the fitted ones."""
 
     eye: Vec3 = (0.0, 0.0, 4.0)
     target: Vec3 = (0.0, 0.0, 0.0)
@@ -170,8 +211,10 @@ class Camera:
     ortho_height: float = 2.5
     near: float = 0.1
     far: float = 100.0
+    fit: bool = False
 
     def __post_init__(self) -> None:
+        checks.boolean("fit", self.fit)
         for name in ("eye", "target"):
             _set(self, name, checks.vector(name, getattr(self, name), 3))
         _set(self, "up", checks.nonzero_vector("up", self.up))
@@ -200,6 +243,41 @@ class Camera:
             )
         _set(self, "near", near)
         _set(self, "far", far)
+
+    def fitted_to(self, center: Vec3, radius: float, aspect: float = 1.0) -> Camera:
+        """This camera moved along its view direction so that a sphere (``center``, ``radius``, in
+        world space) fills a frame of width/height ``aspect``: the distance at which the sphere
+        touches the narrower field of view (perspective) or the view-volume height that holds it
+        (orthographic), with near and far hugging the sphere. ``fit`` is set on the result."""
+        cx, cy, cz = checks.vector("center", center, 3)
+        radius = checks.positive("radius", radius) * FIT_MARGIN
+        aspect = checks.positive("aspect", aspect)
+        forward = _unit(_sub(self.target, self.eye))
+        if self.projection == "perspective":
+            half_y = math.radians(self.fov_y) / 2.0
+            half = min(half_y, math.atan(math.tan(half_y) * aspect))  # the narrower of the two half-angles
+            distance = radius / math.sin(half)  # the sphere's tangent cone has this half-angle
+            changes: dict[str, Any] = {"near": (distance - radius) * 0.5}
+        else:
+            distance = 2.0 * radius
+            changes = {"near": 0.5 * radius, "ortho_height": 2.0 * radius / min(1.0, aspect)}
+        eye = (cx - forward[0] * distance, cy - forward[1] * distance, cz - forward[2] * distance)
+        return replace(self, eye=eye, target=(cx, cy, cz), far=distance + 2.0 * radius, fit=True, **changes)
+
+    def point_from_view(self, offset: Vec3) -> Vec3:
+        """The world position of ``offset`` given in the camera's frame (x right, y up, z back
+        towards the viewer: view space, docs/spec.md section 2) in units of the eye's distance to
+        the target, so that a lamp keeps its angle to the view at any scale of a fitted scene."""
+        view = _sub(self.target, self.eye)
+        distance = math.sqrt(math.fsum(c * c for c in view))
+        back = _unit((-view[0], -view[1], -view[2]))
+        right = _unit(_cross(view, self.up))
+        up = _cross(back, right)
+        x, y, z = (
+            e + distance * (offset[0] * r + offset[1] * u + offset[2] * b)
+            for e, r, u, b in zip(self.eye, right, up, back, strict=True)
+        )
+        return x, y, z
 
 
 @dataclass(frozen=True)
@@ -256,7 +334,10 @@ class SceneObject:
     out, so a mirroring model matrix flips the window-space winding culled, as flipping
     glFrontFace would), ``none`` draws both (OpenGL's default). ``auto`` culls back faces only
     where that cannot change the image: a closed, outward mesh (welded by position, so texture
-    seams do not count as holes) wholly in front of the camera (docs/renderer.md, "Culling")."""
+    seams do not count as holes) wholly in front of the camera (docs/renderer.md, "Culling").
+
+    ``up_axis`` is the mesh's up: ``z`` (common for scans and CAD files) turns it to stand up
+    along +y before ``model`` applies (:attr:`world_from_local` is the product the renderers use)."""
 
     mesh: MeshSource
     model: Matrix4 = IDENTITY
@@ -265,6 +346,7 @@ class SceneObject:
     normals: NormalSource = "given"
     name: str = ""
     cull: CullMode = "auto"
+    up_axis: UpAxis = "y"
 
     def __post_init__(self) -> None:
         if not isinstance(self.mesh, (BuiltinMesh, MeshFile, Mesh)):
@@ -277,6 +359,18 @@ class SceneObject:
         checks.choice("normals", self.normals, NORMAL_SOURCES)
         checks.text("name", self.name)
         checks.choice("cull", self.cull, CULL_MODES)
+        checks.choice("up_axis", self.up_axis, UP_AXES)
+
+    @property
+    def world_from_local(self) -> Matrix4:
+        """``model`` after the turn ``up_axis`` asks for: world from the file's own coordinates."""
+        if self.up_axis == "y":
+            return self.model
+        rows = []
+        for row in self.model:
+            a, b, c, d = (math.fsum(row[k] * Y_UP_FROM_Z_UP[k][j] for k in range(4)) for j in range(4))
+            rows.append((a, b, c, d))
+        return tuple(rows)
 
     @property
     def back(self) -> Material:
@@ -374,7 +468,7 @@ class Scene:
         if self.lighting.model == "toon" and not lights:
             raise SceneError("lighting.model", "toon needs at least one light for its intensity")
         _set(self, "objects", objects)
-        _set(self, "lights", lights)
+        _set(self, "lights", tuple(_placed(light, self.camera) for light in lights))
         background = checks.vector("background", self.background, 4)
         for i, c in enumerate(background):
             if not 0.0 <= c <= 1.0:
@@ -393,6 +487,15 @@ class Scene:
     @property
     def light_kinds(self) -> frozenset[str]:
         return frozenset(light.kind for light in self.lights)
+
+
+def _placed(light: Light, camera: Camera) -> Light:
+    """``light`` with its world position derived from its camera_offset, if it has one."""
+    if isinstance(light, PointLight) and light.camera_offset is not None:
+        return replace(light, position=camera.point_from_view(light.camera_offset))
+    if isinstance(light, SpotLight) and light.camera_offset is not None:
+        return replace(light, position=camera.point_from_view(light.camera_offset))
+    return light
 
 
 def field_names(cls: type) -> tuple[str, ...]:

@@ -484,7 +484,12 @@ class _PixelTriangles(NamedTuple):
 
 
 def _pixel_triangles(
-    scene: Scene, obj: SceneObject, p_pixels: np.ndarray, triangles: np.ndarray, base_dir: str | os.PathLike | None
+    scene: Scene,
+    obj: SceneObject,
+    p_pixels: np.ndarray,
+    triangles: np.ndarray,
+    base_dir: str | os.PathLike | None,
+    min_weight: float | None = None,
 ) -> _PixelTriangles:
     mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
     view_from_local, normal_matrix, _ = object_matrices(scene, obj)
@@ -493,6 +498,8 @@ def _pixel_triangles(
     valid = (triangles >= 0) & (triangles < mesh.triangle_count)
     corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
     weights = barycentric(p_pixels, *(p_view[corners[:, k]] for k in range(3)))
+    if min_weight is not None:  # a triangle index from another rasterizer: only well inside it
+        valid &= weights.min(axis=-1) >= min_weight
     return _PixelTriangles(p_view, normals @ normal_matrix.T, corners, weights, valid)
 
 
@@ -540,6 +547,7 @@ def shade_gbuffer(
     clamp: bool = True,
     triangles: np.ndarray | None = None,
     base_dir: str | os.PathLike | None = None,
+    min_weight: float | None = None,
 ) -> np.ndarray:
     """The reference on exactly the pixels a backend shaded, (H, W, 4) float64: its G-buffer's
     view-space positions, normals, facing and object index (any object with those fields and
@@ -552,7 +560,9 @@ def shade_gbuffer(
     barycentric weights solved from its view-space position; a pixel whose triangle index is
     not one of its mesh's has no reference and is NaN. ``lights`` (world space) replace the
     scene's, in any number (the light lists of the many-light paths); ``clamp`` as in
-    :func:`shade`; ``base_dir`` is where the scene's mesh files are (per vertex only)."""
+    :func:`shade`; ``base_dir`` is where the scene's mesh files are (per vertex only).
+    ``min_weight``: ``triangles`` come from another backend's rasterization, so a pixel with a
+    barycentric weight in its triangle below ``min_weight`` may be in a neighbour and is NaN too."""
     lighting = scene.lighting
     eye, parts = _gbuffer_objects(scene, gbuffer, lights)
     out = np.empty(np.shape(gbuffer.covered) + (4,))
@@ -564,7 +574,7 @@ def shade_gbuffer(
                 p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing, clamp=clamp
             )
             continue
-        vertices = _pixel_triangles(scene, obj, p_view, np.asarray(triangles)[pixels], base_dir)
+        vertices = _pixel_triangles(scene, obj, p_view, np.asarray(triangles)[pixels], base_dir, min_weight)
         lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
         if lighting.model == "toon":
             intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
@@ -588,6 +598,7 @@ def toon_intensity_gbuffer(
     lights: Sequence[Light] | None = None,
     triangles: np.ndarray | None = None,
     base_dir: str | os.PathLike | None = None,
+    min_weight: float | None = None,
 ) -> np.ndarray:
     """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
     (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
@@ -603,7 +614,9 @@ def toon_intensity_gbuffer(
         if triangles is None:
             out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
             continue
-        vertices = _pixel_triangles(scene, scene.objects[index], p_view, np.asarray(triangles)[pixels], base_dir)
+        vertices = _pixel_triangles(
+            scene, scene.objects[index], p_view, np.asarray(triangles)[pixels], base_dir, min_weight
+        )
         intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
         out[pixels] = np.where(vertices.valid, intensity, np.nan)
     return out

@@ -3,7 +3,7 @@
 Spaces (named destination_from_source, so products read right to left):
 
 - local: the mesh's own coordinates;
-- world: the scene's; ``SceneObject.model`` is world_from_local;
+- world: the scene's; ``SceneObject.world_from_local`` (its model after its up_axis turn);
 - view (eye): the camera at the origin looking down -z, +y up, right-handed (as in OpenGL);
   all lighting happens here (docs/spec.md section 2);
 - clip: after the projection. OpenGL maps view depth to [-1, 1], WebGPU to [0, 1], so each
@@ -64,8 +64,8 @@ def clip_from_view(camera: Camera, aspect: float, depth: DepthRange = "zero_to_o
 
 
 def model_matrix(obj: SceneObject) -> np.ndarray:
-    """world_from_local of an object as a float64 array."""
-    return np.array(obj.model, dtype=np.float64)
+    """world_from_local of an object as a float64 array (its model after its up_axis turn)."""
+    return np.array(obj.world_from_local, dtype=np.float64)
 
 
 def cos_degrees(angle: float) -> float:

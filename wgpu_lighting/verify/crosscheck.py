@@ -49,7 +49,13 @@ from ..scene.model import Scene
 from ..shading import reference
 from . import metrics
 from .metrics import Comparison, Tolerance
-from .visibility import TIE_RELATIVE, TIE_RELATIVE_HALF, Visibility, compare_surfaces, msaa_edges
+from .visibility import (
+    TIE_RELATIVE,
+    TIE_RELATIVE_HALF,
+    Visibility,
+    compare_surfaces,
+    msaa_edges,
+)
 
 DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
 """What compare runs unless told: the backends that draw every scene (``fixed-function`` draws
@@ -110,6 +116,8 @@ class CrossCheckReport:
     pairs: dict[tuple[str, str], Comparison] = field(default_factory=dict)
     # where both backends of a pair said which surface each pixel shows
     visibility: dict[tuple[str, str], Visibility] = field(default_factory=dict)
+    # pixels where a pair's two rasterizations of one point moved the reference (_moved_inputs)
+    splits: dict[tuple[str, str], int] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
     excluded: int = 0  # toon pixels on a threshold, left out of every comparison
@@ -174,6 +182,7 @@ class CrossCheckReport:
             "backends": {name: run.to_dict() for name, run in self.runs.items()},
             "pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.pairs.items()},
             "visibility": {f"{a} vs {b}": v.to_dict() for (a, b), v in self.visibility.items()},
+            "reference_splits": {f"{a} vs {b}": n for (a, b), n in self.splits.items()},
             "excluded_ambiguous_pixels": self.excluded,
             "msaa": self.msaa,
             "msaa_edge_pixels": None if self.edges is None else int(self.edges.sum()),
@@ -221,6 +230,12 @@ class CrossCheckReport:
         for label, visibility in shown:
             if visibility.pixels:
                 lines.append(f"{label}: {visibility.summary()}; left out of the lighting comparison")
+        for (a, b), count in self.splits.items():
+            if count:
+                lines.append(
+                    f"{a} vs {b}: {count} pixels where the two rasterizations moved the reference by over 0.5/255; "
+                    "compared on the difference it does not explain"
+                )
         for name, run in self.runs.items():
             if not run.available:
                 lines.append(f"{name:<44} unavailable: {run.error}")
@@ -255,8 +270,18 @@ class CrossCheckReport:
 # --- the reference on a G-buffer ----------------------------------------------------------------
 
 
+BORROWED_MIN_WEIGHT = 2e-3
+"""A triangle index from another backend's G-buffer judges a pixel only where the pixel's
+barycentric weights in that triangle are all above this: near an edge its own rasterizer may have
+put the pixel centre in the neighbouring triangle, and per vertex the colour jumps there."""
+
+
 def judged_reference(
-    scene: Scene, gbuffer: Any, triangles: np.ndarray | None = None, base_dir: str | Path | None = None
+    scene: Scene,
+    gbuffer: Any,
+    triangles: np.ndarray | None = None,
+    base_dir: str | Path | None = None,
+    min_weight: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """The float64 reference on a G-buffer's pixels (reference.shade_gbuffer: (H, W, 4),
     background elsewhere), the mask of pixels it judges, and how many covered pixels it leaves
@@ -268,11 +293,13 @@ def judged_reference(
     if per_vertex and triangles is None:
         raise ValueError("a per-vertex reference needs each pixel's triangle (the OpenGL G-buffer's)")
     triangles = triangles if per_vertex else None
-    image = reference.shade_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir)
+    image = reference.shade_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight)
     covered = np.asarray(gbuffer.covered, dtype=bool)
     left_out = covered & ~np.isfinite(image).all(axis=-1)
     if scene.lighting.model == "toon":
-        intensity = reference.toon_intensity_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir)
+        intensity = reference.toon_intensity_gbuffer(
+            scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight
+        )
         left_out |= covered & metrics.near_toon_threshold(intensity, scene.lighting.toon_thresholds)
     return image, covered & ~left_out, int(left_out.sum())
 
@@ -412,13 +439,30 @@ def crosscheck(
             if run.gbuffer_source is None or covered is None:
                 continue
             gbuffer = gbuffers[run.gbuffer_source]
-            triangles = None
+            triangles, borrowed = None, False
             if scene.lighting.frequency == "per_vertex":
                 if triangles_from is None:
                     run.gbuffer_note = "per-vertex reference skipped: it needs the moderngl G-buffer's triangle index"
                     continue
                 triangles = gbuffers[triangles_from].triangle
+                borrowed = triangles_from != run.gbuffer_source
+                if borrowed:
+                    # another rasterizer's triangle index (the browser's SwiftShader, say) is
+                    # only this pixel's where it shows the same object: elsewhere none is known
+                    same = gbuffers[triangles_from].object_index == gbuffer.object_index
+                    triangles = np.where(same, triangles, -1)
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
+            if triangles is not None and borrowed:
+                # where the two G-buffers put another point, the borrowed triangle is trusted
+                # only well inside it: near an edge this rasterizer may have picked the neighbour
+                source = gbuffers[triangles_from]
+                p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(source.position, np.float64)
+                distance = np.linalg.norm(p_run, axis=-1)
+                agree = np.linalg.norm(p_run - p_source, axis=-1) <= MOVED_RELATIVE[0] * distance
+                strict, judged_strict, _ = judged_reference(scene, gbuffer, triangles, base_dir, BORROWED_MIN_WEIGHT)
+                ref = np.where(agree[..., None], ref, strict)
+                judged = np.where(agree, judged, judged_strict)
+                run.ambiguous = int((np.asarray(gbuffer.covered, dtype=bool) & ~judged).sum())
             run.reference, run.reference_mask = ref, judged
             if run.visibility is not None:  # judged on another's G-buffer: not where it showed another surface
                 judged = judged & ~run.visibility.mask
@@ -439,10 +483,19 @@ def crosscheck(
             if a in surfaces and b in surfaces:
                 report.visibility[(a, b)] = surface_differences(a, b)
                 left_out = left_out | report.visibility[(a, b)].mask
+            pair_images = (image_a, image_b)
+            moved = _moved_inputs(run_a, run_b, gbuffers)
+            if moved is not None:
+                # the part of the difference the moved inputs explain is not the APIs' (image_b
+                # is brought toward image_a by at most what the reference itself moved there)
+                same_point, explained = moved
+                colour_a = np.asarray(image_a, np.float64) / 255.0
+                colour_b = np.asarray(image_b, np.float64) / 255.0
+                pair_images = (colour_a, colour_b + np.clip(colour_a - colour_b, -explained, explained))
+                report.splits[(a, b)] = int((same_point & ~left_out & (explained.max(-1) > 0.5 / 255)).sum())
             if run_a.covered is not None and run_b.covered is not None:
                 report.pairs[(a, b)] = metrics.compare(
-                    image_a,
-                    image_b,
+                    *pair_images,
                     mask_a=run_a.covered & ~left_out,
                     mask_b=run_b.covered & ~left_out,
                     tolerance=tolerance,
@@ -457,6 +510,44 @@ def crosscheck(
                     image_a, image_b, mask_a=on_edges, mask_b=on_edges, tolerance=edge_tolerance
                 )
     return report
+
+
+MOVED_RELATIVE = (1e-6, 1e-2)
+"""At one pixel, two G-buffers' positions this far apart, as a share of the distance to the eye,
+are one surface point rasterized on two sub-pixel grids (measured, SwiftShader against llvmpipe:
+1e-4 typical, 6e-3 at a silhouette). Below the first bound the rasterizers agree (Mesa's two:
+1e-7), and nothing is explained away."""
+MOVED_DEGREES = 8.0
+"""...and their normals within this angle. SwiftShader's interpolated normals stray from
+llvmpipe's more than the positions explain: above 2 degrees on at most 1.2% of a scene's pixels,
+12 degrees at most (faceted_teapot, 128x96). A normal transformed by the model-view matrix is
+off by more than 10 degrees on 96% of nonuniform_scale's pixels (tests/browser/test_mutations.py)."""
+
+
+def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any]):
+    """Where two backends, each judged on its own G-buffer, rasterized one surface point on two
+    sub-pixel grids (MOVED_RELATIVE, MOVED_DEGREES), and how far the reference on their two
+    G-buffers moved there, per channel (0 elsewhere): that much of the pair's difference is the
+    rasterizers', not the lighting's (a spot cone's edge, a toon band, a steep highlight). Each
+    backend's lighting is judged against the reference on its own pixels all the same. None when
+    the pair has no two references."""
+    name_a, name_b = run_a.gbuffer_source, run_b.gbuffer_source
+    if name_a is None or name_b is None or name_a == name_b or run_a.reference is None or run_b.reference is None:
+        return None
+    if run_a.reference_mask is None or run_b.reference_mask is None:
+        return None
+    g_a, g_b = gbuffers[name_a], gbuffers[name_b]
+    p_a, p_b = np.asarray(g_a.position, np.float64), np.asarray(g_b.position, np.float64)
+    n_a, n_b = np.asarray(g_a.normal, np.float64), np.asarray(g_b.normal, np.float64)
+    moved = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (n_a * n_b).sum(-1) / (np.linalg.norm(n_a, axis=-1) * np.linalg.norm(n_b, axis=-1))
+    along = np.nan_to_num(cos) >= np.cos(np.radians(MOVED_DEGREES))
+    near = (moved > MOVED_RELATIVE[0]) & (moved <= MOVED_RELATIVE[1])
+    same_point = run_a.reference_mask & run_b.reference_mask & near & along
+    clamped = [np.clip(np.nan_to_num(reference), 0.0, 1.0) for reference in (run_a.reference, run_b.reference)]
+    explained = np.where(same_point[..., None], np.abs(clamped[0] - clamped[1]), 0.0)
+    return same_point, explained
 
 
 def _background_edges(image: np.ndarray, background: Sequence[float]) -> np.ndarray:

@@ -133,13 +133,21 @@ def run_renderer_worker(spec: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _run_once(peer: str, spec: dict[str, Any], python: str) -> dict[str, Any]:
+BEFORE = "renderer_before"
+"""The Renderer of another source tree (``--before``, a ``git archive`` of an earlier commit), in
+the same alternating rounds: a before/after pair measured under the same load."""
+
+
+def _run_once(peer: str, spec: dict[str, Any], python: str, before: str | None = None) -> dict[str, Any]:
+    env = None
     if peer.startswith("renderer"):
         cull = {"renderer_cull_none": "none"}.get(peer, "")
         command = [python, "-c", _RENDERER_WORKER, json.dumps({**spec, "cull": cull})]
+        if peer == BEFORE:
+            env = {**os.environ, "PYTHONPATH": str(before)}
     else:
         command = [python, str(BENCHMARKS / WORKER_FILES[peer]), json.dumps(spec)]
-    done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=str(BENCHMARKS))
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=str(BENCHMARKS), env=env)
     if done.returncode != 0:
         raise RuntimeError(f"{peer} worker failed ({done.returncode}): {done.stderr.strip()[-2000:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -162,12 +170,15 @@ def run(
     sizes: dict[str, tuple[int, int]] | None = None,
     python: str = sys.executable,
     progress=None,
+    before: str | None = None,
 ) -> dict[str, Any]:
     """Every peer on every mesh, a fresh process per run, ``rounds`` alternating rounds (the
     peers' order rotates each round, so load falls on all alike); medians of the frames of every
-    run and of the runs' start-ups. The last round's images are compared with moderngl's."""
+    run and of the runs' start-ups. The last round's images are compared with moderngl's.
+    ``before``: a source tree whose Renderer runs too, as peer :data:`BEFORE`."""
     sizes = {**SIZES, **(sizes or {})}
     peers = [p for p in PEERS if p.startswith("renderer") or (BENCHMARKS / WORKER_FILES[p]).exists()]
+    peers += [BEFORE] if before else []
     results: dict[str, Any] = {"meshes": {}, "size": size, "rounds": rounds, "frames": frames}
     with tempfile.TemporaryDirectory() as folder:
         for mesh_name in meshes:
@@ -185,7 +196,7 @@ def run(
                 for peer in order:
                     last = round_index == rounds - 1
                     image = os.path.join(folder, f"{mesh_name}-{peer}.npy") if last else ""
-                    runs[peer].append(_run_once(peer, {**spec, "image": image}, python))
+                    runs[peer].append(_run_once(peer, {**spec, "image": image}, python, before))
                     if progress:
                         progress(f"{mesh_name} round {round_index + 1}/{rounds} {peer}")
             table = {}
@@ -207,7 +218,7 @@ def run(
             results["meshes"][mesh_name] = {"triangles": 2 * rows * cols, "peers": table}
     results["python"] = platform.python_version()
     results["numpy"] = np.__version__
-    results["machine"] = f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}"
+    results["machine"] = f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f} at the end"
     return results
 
 
@@ -255,12 +266,21 @@ def add_command(subparsers) -> None:
         "--quick", action="store_true", help="2 rounds of 3 frames at 64x64 on an 8x16 sphere: checks it runs"
     )
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="also write the results as JSON")
+    parser.add_argument(
+        "--before", metavar="TREE", help=f"also run the Renderer of this source tree (a git archive) as {BEFORE}"
+    )
     parser.set_defaults(run=run_command)
 
 
 def run_command(args) -> int:
     from ... import atomic
+    from ...errors import SceneError
 
+    for option in ("rounds", "frames", "size"):
+        if getattr(args, option) < 1:  # bad input is exit status 2 with its name, before minutes of timing
+            raise SceneError(f"--{option}", f"{getattr(args, option)} must be >= 1")
+    if args.json_output:
+        atomic.check_target(args.json_output)
     if args.quick:
         results = run(["16k"], rounds=2, frames=3, size=64, sizes={"16k": (8, 16)})
     else:
@@ -270,6 +290,7 @@ def run_command(args) -> int:
             frames=args.frames,
             size=args.size,
             progress=lambda text: print(text, file=sys.stderr, flush=True),
+            before=args.before,
         )
     for line in report_lines(results):
         print(line)

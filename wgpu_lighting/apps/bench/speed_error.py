@@ -937,6 +937,8 @@ def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path:
         )
     axes.set_xscale("log")
     axes.set_yscale("log")
+    for axis in (axes.xaxis, axes.yaxis):
+        readable_log_ticks(axis)
     axes.set_xlabel("median GPU time of the render pass (ms)")
     axes.set_ylabel("RMSE against the truth (1/255)")
     res = picture[3]
@@ -948,6 +950,20 @@ def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path:
         return atomic.write_with(path, lambda file: figure.savefig(file, format="png", dpi=110))
     finally:
         plt.close(figure)
+
+
+def readable_log_ticks(axis: Any) -> None:
+    """Labels at 1, 2 and 5 of each decade written as plain numbers (0.2, 5, 20), the other
+    ticks unlabelled: matplotlib labels every minor tick of a log axis spanning less than a
+    decade in 10^x form, and those labels run into each other."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    low, high = sorted(axis.get_view_interval())
+    decades = np.log10(high / low) if low > 0 else 0.0
+    subs = (1.0,) if decades > 3 else (1.0, 2.0, 5.0) if decades > 0.7 else tuple(range(1, 10))
+    axis.set_major_locator(LogLocator(base=10, subs=subs))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
 def _short(n: int) -> str:

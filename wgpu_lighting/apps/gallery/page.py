@@ -118,6 +118,7 @@ p.legend { font-size: 17px; max-width: 60em; }
 #zoom button { font: inherit; padding: 2px 10px; border-radius: 4px; border: 1px solid #888; background: #2a2d34;
                color: #fff; cursor: pointer; }
 #zoom button[aria-pressed="true"] { background: #fff; color: #111; }
+#zoom button:disabled { opacity: .3; cursor: default; }
 #zoom img { width: min(94vw, calc(100vh - 80px)); height: auto; aspect-ratio: 1; }
 #zoom img.diff { image-rendering: pixelated; }
 """.replace("PANEL_SIZE", str(PANEL_SIZE))

@@ -19,6 +19,7 @@ os.environ.setdefault("NODEVICE_SELECT", "1")
 import wgpu
 
 from ...errors import BackendUnavailable
+from . import precompiled_ffi
 
 ADAPTER_ENV = "WGPU_LIGHTING_ADAPTER"
 OPTIONAL_FEATURES = ("timestamp-query", "shader-f16", "float32-filterable")
@@ -168,7 +169,8 @@ def describe(adapter: wgpu.GPUAdapter) -> str:
 def choose_adapter(preference: str | None = None) -> wgpu.GPUAdapter:
     """The adapter ``preference`` names (see the module docstring); Vulkan when it names none."""
     wanted = (preference or os.environ.get(ADAPTER_ENV) or "vulkan").strip()
-    preparse_ffi_types()
+    precompiled_ffi.install()
+    preparse_ffi_types()  # wgpu-py's own parser's cache, when the precompiled declarations are not in use
     adapters = wgpu.gpu.enumerate_adapters_sync()
     backend = _BACKEND_ALIASES.get(wanted.lower())
     if backend is not None:

@@ -1,0 +1,160 @@
+"""The gallery page in a real browser (issue 17): headless Chromium through Playwright opens the
+built gallery at 1024x768, as a lecturer's projector shows it, and checks what a static read of
+the HTML cannot: no sideways scroll, every image loaded (also when opened at an anchor), a click
+enlarges a panel and keys step between its views, code is coloured, type is large enough.
+
+Chromium is Debian's (ci/setup.sh installs it): a machine without it fails here rather than
+skipping, since a skipped test would say nothing about the page.
+
+    python tests/apps/test_gallery_page.py docs/images/gallery.png   # rebuild the docs screenshot
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+from wgpu_lighting.apps import cli
+
+VIEWPORT = {"width": 1024, "height": 768}
+SIZE = 128
+
+
+def chromium_path() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert path, "no chromium on PATH: the page tests need it (ci/setup.sh installs Debian's chromium)"
+    return path
+
+
+def build_gallery(out: Path, size: int = SIZE) -> Path:
+    assert cli.main(["gallery", "--out", str(out), "--size", str(size), "--no-progress"]) == 0
+    return out / "index.html"
+
+
+@pytest.fixture(scope="module")
+def gallery(tmp_path_factory) -> Path:
+    return build_gallery(tmp_path_factory.mktemp("gallery"))
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=["--no-sandbox"])
+        yield browser
+        browser.close()
+
+
+@pytest.fixture
+def page(browser):
+    page = browser.new_page(viewport=VIEWPORT)
+    yield page
+    page.close()
+
+
+IMAGES_LOADED = """() => Array.from(document.querySelectorAll("img[data-image]"))
+    .filter(img => !(img.complete && img.naturalWidth > 0)).map(img => img.getAttribute("src"))"""
+
+
+def test_chromium_is_there():
+    assert Path(chromium_path()).exists()
+
+
+def test_no_sideways_scroll_at_1024_and_every_image_loads(page, gallery):
+    page.goto(gallery.as_uri(), wait_until="load")
+    widths = page.evaluate("() => [document.documentElement.scrollWidth, window.innerWidth]")
+    assert widths[0] <= widths[1], f"the page is {widths[0]} px wide in a {widths[1]} px window"
+    assert page.evaluate("() => document.querySelectorAll('img[data-image]').length") > 100
+    assert page.evaluate(IMAGES_LOADED) == []
+
+
+def test_panels_wrap_into_rows_that_fit_and_are_large(page, gallery):
+    page.goto(gallery.as_uri(), wait_until="load")
+    boxes = page.evaluate(
+        """() => Array.from(document.querySelectorAll("#lambert_law article.panel"))
+        .map(p => { const r = p.getBoundingClientRect(); return [r.left, r.right, r.top]; })"""
+    )
+    assert len(boxes) == 5 and all(right <= VIEWPORT["width"] for _, right, _ in boxes)
+    assert len({round(top) for _, _, top in boxes}) > 1  # the fifth panel (90 degrees) wraps, not scrolls away
+    image_width = page.evaluate("() => document.querySelector('a.view.main img').getBoundingClientRect().width")
+    assert image_width >= 320
+    sizes = page.evaluate(
+        """() => ["p.caption", "table.metrics td", "table.metrics th", "a.view", "pre", ".result"]
+        .map(s => parseFloat(getComputedStyle(document.querySelector(s)).fontSize))"""
+    )
+    assert min(sizes) >= 16, sizes
+
+
+def test_opened_at_an_anchor_its_images_show(page, gallery):
+    page.goto(gallery.as_uri() + "#toon", wait_until="load")
+    assert page.evaluate("() => window.scrollY") > 1000  # the browser went to the figure
+    shown = page.evaluate(
+        """() => Array.from(document.querySelectorAll("#toon img[data-image]")).map(img => {
+            const r = img.getBoundingClientRect();
+            return [img.complete && img.naturalWidth > 0, r.top < window.innerHeight && r.bottom > 0];
+        })"""
+    )
+    assert shown and all(loaded for loaded, _ in shown) and any(visible for _, visible in shown)
+    assert page.evaluate(IMAGES_LOADED) == []
+
+
+def test_a_click_enlarges_a_panel_and_keys_step_between_its_views(page, gallery):
+    page.goto(gallery.as_uri() + "#lambert_law", wait_until="load")
+    panel = page.locator("#lambert_law article.panel").first
+    small = panel.locator("a.view.main img").bounding_box()
+    panel.locator("a.view.main img").click()
+    zoom = page.locator("#zoom")
+    assert zoom.is_visible()
+    big = page.locator("#zoom-image")
+    page.wait_for_function("() => document.getElementById('zoom-image').naturalWidth > 0")
+    box = big.bounding_box()
+    assert box["height"] >= 2 * small["height"] and box["height"] >= 0.8 * VIEWPORT["height"] - 80
+    assert big.get_attribute("src").endswith("-wgpu.png")
+    for key, ending in (
+        ("2", "-moderngl.png"),
+        ("3", "-diff.png"),
+        ("1", "-wgpu.png"),
+        ("ArrowRight", "-moderngl.png"),
+    ):
+        page.keyboard.press(key)
+        assert big.get_attribute("src").endswith(ending), key
+    assert page.locator('#zoom button[data-view="moderngl"]').get_attribute("aria-pressed") == "true"
+    page.keyboard.press("Escape")
+    assert not zoom.is_visible()
+
+
+def test_code_blocks_are_highlighted(page, gallery):
+    page.goto(gallery.as_uri(), wait_until="load")
+    colours = page.evaluate(
+        """() => {
+            const pre = document.querySelector('pre.hl'), keyword = pre.querySelector('span.k');
+            return [getComputedStyle(pre).color, keyword && getComputedStyle(keyword).color,
+                    document.querySelectorAll('pre.hl').length, document.querySelectorAll('pre.hl span').length];
+        }"""
+    )
+    plain, keyword, blocks, spans = colours
+    assert keyword is not None and keyword != plain
+    assert blocks >= 28 and spans > 50 * blocks
+
+
+def screenshot(out_png: Path, anchor: str = "lambert_law") -> None:
+    """Build a gallery and photograph it at 1024x768 opened at ``anchor``, as a lecturer projects it."""
+    import tempfile
+
+    from playwright.sync_api import sync_playwright
+
+    with tempfile.TemporaryDirectory() as folder, sync_playwright() as playwright:
+        index = build_gallery(Path(folder) / "gallery", size=224)
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=["--no-sandbox"])
+        page = browser.new_page(viewport=VIEWPORT)
+        page.goto(f"{index.as_uri()}#{anchor}", wait_until="load")
+        page.screenshot(path=str(out_png))
+        browser.close()
+
+
+if __name__ == "__main__":
+    screenshot(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/images/gallery.png"))

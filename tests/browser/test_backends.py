@@ -1,0 +1,110 @@
+"""The browser backends draw what the others draw: images top row first, the G-buffer, the float
+output, every bad input named, and a missing Chromium or Playwright reported with what to install."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wgpu_lighting.apps import cli
+from wgpu_lighting.backends.browser import session as browser_session
+from wgpu_lighting.backends.browser.renderer import WebGPURenderer, js_sizes
+from wgpu_lighting.errors import BackendUnavailable, RenderError
+from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.shading import layout
+from wgpu_lighting.verify import metrics
+
+SIZE = (128, 96)
+
+
+def test_both_apis_run_on_swiftshader(webgpu, webgl2):
+    assert "swiftshader" in webgpu.description.lower()
+    assert "SwiftShader" in webgl2.description and "WebGL 2.0" in webgl2.description
+    assert (webgpu.depth_range, webgl2.depth_range) == ("zero_to_one", "negative_one_to_one")
+
+
+def test_the_js_sizes_are_the_layout():
+    assert js_sizes() == {
+        "frame": layout.FRAME.size,
+        "lights": layout.LIGHTS.size,
+        "toon": layout.TOON.size,
+        "object": layout.OBJECT.size,
+        "objectStride": layout.OBJECT_STRIDE,
+    }
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_image_rows_come_top_row_first(backend, request, renderer):
+    # light_spot: the floor fills the bottom, the sky the top; a flipped image misses every pixel
+    scene = get_scene("light_spot")
+    browser = request.getfixturevalue(backend)
+    ours = metrics.coverage_from_background(browser.render(scene, SIZE), scene.background)
+    native = renderer.render_gbuffer(scene, SIZE).covered
+    assert (ours != native).mean() < 0.005
+    assert (browser.render_gbuffer(scene, SIZE).covered != native).mean() < 0.005
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_float_output_is_unclamped_and_matches_the_rgba8_image(backend, request):
+    browser = request.getfixturevalue(backend)
+    scene = get_scene("default")
+    unorm, floats = browser.render(scene, SIZE), browser.render_float(scene, SIZE)
+    assert floats.dtype == np.float32 and np.isfinite(floats).all()
+    assert np.abs(np.clip(floats, 0, 1) * 255 - unorm).max() <= 0.51
+
+
+def test_the_two_apis_agree_exactly_on_one_rasterizer(webgpu, webgl2):
+    # Both are SwiftShader underneath: the same pixels, and per-pixel lighting to the last level
+    scene = get_scene("lights_all_kinds")
+    assert np.abs(webgpu.render(scene, SIZE).astype(int) - webgl2.render(scene, SIZE)).max() <= 1
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_bad_input_is_named(backend, request):
+    browser = request.getfixturevalue(backend)
+    with pytest.raises(RenderError, match="msaa"):
+        browser.render(get_scene("default"), SIZE, msaa=4)
+    with pytest.raises(RenderError, match="not one of"):
+        browser.render_float(get_scene("default"), SIZE, format="rgba16float")
+    with pytest.raises(RenderError):
+        browser.render(get_scene("default"), (0, 10))
+    with pytest.raises(RenderError, match="not a Scene"):
+        browser.render("default", SIZE)
+
+
+def test_a_broken_shader_is_a_render_error_naming_the_compiler():
+    broken = WebGPURenderer(overrides={"math": "fn safe_pow(base: f32) -> f32 { return base }"})
+    try:
+        with pytest.raises(RenderError, match="Tint rejects the WGSL"):
+            broken.render(get_scene("default"), SIZE)
+    finally:
+        broken.close()
+
+
+def test_a_missing_chromium_says_what_to_install(monkeypatch, tmp_path):
+    monkeypatch.setenv(browser_session.CHROMIUM_ENV, str(tmp_path / "no-such-chromium"))
+    with pytest.raises(BackendUnavailable, match="not an executable"):
+        browser_session.chromium_path()
+    monkeypatch.delenv(browser_session.CHROMIUM_ENV)
+    monkeypatch.setattr(browser_session.shutil, "which", lambda name: None)
+    with pytest.raises(BackendUnavailable, match="apt-get install chromium"):
+        browser_session.chromium_path()
+
+
+def test_render_through_the_cli(tmp_path):
+    out = tmp_path / "webgpu.png"
+    assert cli.main(["render", "default", "-o", str(out), "--size", "64x48", "--backend", "browser-webgpu"]) == 0
+    assert out.stat().st_size > 0
+
+
+def test_the_shader_command_shows_the_glsl_es(capsys):
+    from wgpu_lighting.backends.gl import stage_source
+    from wgpu_lighting.shaders.glsl_es import glsl_es
+    from wgpu_lighting.shaders.variants import ShaderKey
+
+    assert cli.main(["shader", "light_spot", "--glsl-es"]) == 0
+    printed = capsys.readouterr().out
+    key = ShaderKey.for_scene(get_scene("light_spot"))
+    for stage in ("vertex", "fragment"):
+        assert glsl_es(stage_source(key, stage)) in printed
+    assert "#version 300 es" in printed and "#version 330" not in printed

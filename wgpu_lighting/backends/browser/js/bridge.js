@@ -1,0 +1,79 @@
+// bridge.js: the Python backends' glue (backends/browser/session.py), not part of the renderer
+// API: bytes cross page.evaluate as base64 strings, and one call draws a whole frame, so a
+// frame costs one round trip. A page that uses webgpu.js or webgl2.js needs none of this.
+"use strict";
+
+(function () {
+  const renderers = new Map();
+  let nextId = 1;
+
+  async function decode(base64, Type) {
+    // a data: URL decodes in native code, far faster than atob and a loop for megabytes
+    const response = await fetch(`data:application/octet-stream;base64,${base64}`);
+    return new Type(await response.arrayBuffer());
+  }
+
+  function encode(array) {
+    const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
+    return new Promise((resolve, reject) => {
+      const reader = new FileReader();
+      reader.onload = () => resolve(reader.result.slice(reader.result.indexOf(",") + 1));
+      reader.onerror = () => reject(reader.error);
+      reader.readAsDataURL(new Blob([bytes]));
+    });
+  }
+
+  function renderer(id) {
+    const found = renderers.get(id);
+    if (!found) throw new Error(`WgpuLightingBridge: no renderer ${id} (destroyed?)`);
+    return found;
+  }
+
+  async function create(api, sizes) {
+    const canvas = document.createElement("canvas");
+    const made = api === "webgpu" ? await WgpuLightingWebGPU.create(canvas, sizes) : await WgpuLightingWebGL2.create(canvas, sizes);
+    const id = nextId;
+    nextId += 1;
+    renderers.set(id, made);
+    return { id, description: made.description, depthRange: made.depthRange, maxTextureSize: made.maxTextureSize };
+  }
+
+  // request: { shader?, meshes?: {name: {positions, normals, indices} as base64}, uniforms?: {name: base64},
+  //            draw: draw options, read: "pixels" | "float" | "gbuffer" }
+  async function frame(id, request) {
+    const made = renderer(id);
+    if (request.shader) await made.setShader(request.shader);
+    for (const [name, mesh] of Object.entries(request.meshes || {})) {
+      made.setMesh(name, {
+        positions: await decode(mesh.positions, Float32Array),
+        normals: await decode(mesh.normals, Float32Array),
+        indices: await decode(mesh.indices, Uint32Array),
+      });
+    }
+    for (const name of request.forget || []) made.deleteMesh(name);
+    const uniforms = {};
+    for (const [name, base64] of Object.entries(request.uniforms || {})) uniforms[name] = await decode(base64, Uint8Array);
+    made.setUniforms(uniforms);
+    const start = performance.now();
+    await made.draw(request.draw);
+    let images;
+    if (request.read === "pixels") images = [await made.readPixels()];
+    else if (request.read === "float") images = [await made.readFloat()];
+    else {
+      const gbuffer = await made.readGBuffer();
+      images = [gbuffer.positionObject, gbuffer.normalFacing];
+    }
+    const drawMs = performance.now() - start; // draw and readback, inside the page
+    return { images: await Promise.all(images.map(encode)), drawMs };
+  }
+
+  function destroy(id) {
+    const found = renderers.get(id);
+    if (found) {
+      found.destroy();
+      renderers.delete(id);
+    }
+  }
+
+  globalThis.WgpuLightingBridge = { create, frame, destroy };
+})();

@@ -1,0 +1,354 @@
+// webgl2.js: the GLSL twin through the browser's WebGL2 (in Chromium: ANGLE, GLSL ES 3.00), the
+// twin of backends/gl.py. A classic script defining one global, WgpuLightingWebGL2 (README.md
+// beside this file is the API). It runs the GLSL ES that shaders/glsl_es.py generates from the
+// GLSL 330 files and the uniform bytes shading/layout.py packs: this file copies bytes, draws and
+// reads back; it never lights.
+"use strict";
+
+(function () {
+  // uniform block -> binding point, in layout.BINDINGS order (ES 3.00 has no layout(binding=))
+  const BLOCK_BINDINGS = { FrameBlock: 0, LightsBlock: 1, ToonBlock: 2, ObjectBlock: 3 };
+  const TARGETS = ["rgba8unorm", "rgba32float", "gbuffer"];
+  const CULL_MODES = ["none", "front", "back"];
+  const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
+
+  function fail(where, message) {
+    throw new Error(`WgpuLightingWebGL2.${where}: ${message}`);
+  }
+
+  function bytesOf(where, name, value) {
+    if (value instanceof ArrayBuffer) return new Uint8Array(value);
+    if (ArrayBuffer.isView(value)) return new Uint8Array(value.buffer, value.byteOffset, value.byteLength);
+    fail(where, `${name} is ${typeof value}, not an ArrayBuffer or typed array`);
+  }
+
+  function checkSizes(sizes) {
+    if (sizes === null || typeof sizes !== "object") fail("create", "sizes must be an object of struct byte sizes");
+    for (const name of SIZE_NAMES) {
+      const value = sizes[name];
+      if (!Number.isInteger(value) || value <= 0 || value % 16 !== 0) {
+        fail("create", `sizes.${name} is ${value}, not a positive multiple of 16 bytes`);
+      }
+    }
+    if (sizes.objectStride < sizes.object) fail("create", `sizes.objectStride ${sizes.objectStride} is below sizes.object`);
+  }
+
+  function checkTypedArray(where, name, value, type, per) {
+    if (!(value instanceof type)) fail(where, `${name} is not a ${type.name}`);
+    if (value.length === 0 || value.length % per !== 0) {
+      fail(where, `${name} has ${value.length} entries, not a positive multiple of ${per}`);
+    }
+  }
+
+  // Rows: WebGL's readPixels gives the bottom row first; every read here returns top row first.
+  function topRowFirst(array, width, height) {
+    const row = width * 4;
+    const out = new array.constructor(array.length);
+    for (let y = 0; y < height; y += 1) out.set(array.subarray(y * row, (y + 1) * row), (height - 1 - y) * row);
+    return out;
+  }
+
+  async function create(canvas, sizes) {
+    checkSizes(sizes);
+    if (!canvas || typeof canvas.getContext !== "function") fail("create", "give a canvas (HTMLCanvasElement or OffscreenCanvas)");
+    const gl = canvas.getContext("webgl2", { antialias: false, depth: true, alpha: true, premultipliedAlpha: false, preserveDrawingBuffer: true });
+    if (!gl) fail("create", "canvas.getContext('webgl2') gave no context");
+    if (!gl.getExtension("EXT_color_buffer_float")) fail("create", "EXT_color_buffer_float is missing: no float targets");
+    const alignment = gl.getParameter(gl.UNIFORM_BUFFER_OFFSET_ALIGNMENT);
+    if (sizes.objectStride % alignment !== 0) {
+      fail("create", `sizes.objectStride ${sizes.objectStride} is not a multiple of UNIFORM_BUFFER_OFFSET_ALIGNMENT ${alignment}`);
+    }
+    return new Renderer(canvas, sizes, gl);
+  }
+
+  class Renderer {
+    constructor(canvas, sizes, gl) {
+      this.api = "webgl2";
+      this.depthRange = "negative_one_to_one"; // OpenGL's clip depth, as backends/gl.py
+      const debug = gl.getExtension("WEBGL_debug_renderer_info");
+      const renderer = debug ? gl.getParameter(debug.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+      this.description = `WebGL2: ${renderer} (${gl.getParameter(gl.VERSION)})`;
+      this.maxTextureSize = Math.min(gl.getParameter(gl.MAX_TEXTURE_SIZE), gl.getParameter(gl.MAX_RENDERBUFFER_SIZE));
+      this.canvas = canvas;
+      this.gl = gl;
+      this.sizes = { ...sizes };
+      this.uniformBuffers = {};
+      for (const name of ["frame", "lights", "toon", "objects"]) {
+        const buffer = gl.createBuffer();
+        gl.bindBuffer(gl.UNIFORM_BUFFER, buffer);
+        gl.bufferData(gl.UNIFORM_BUFFER, name === "objects" ? sizes.objectStride : sizes[name], gl.DYNAMIC_DRAW);
+        this.uniformBuffers[name] = buffer;
+      }
+      this.objectCount = 0;
+      this.program = null;
+      this.meshes = new Map();
+      this.targets = null;
+      this.drawn = null; // the target of the last offscreen draw, for read*
+    }
+
+    live(where) {
+      if (this.gl === null) fail(where, "this renderer is destroyed");
+      if (this.gl.isContextLost()) fail(where, "the WebGL2 context was lost");
+    }
+
+    // --- input ------------------------------------------------------------------------------
+
+    compile(type, text, stage) {
+      const gl = this.gl;
+      const shader = gl.createShader(type);
+      gl.shaderSource(shader, text);
+      gl.compileShader(shader);
+      if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) {
+        const log = gl.getShaderInfoLog(shader);
+        gl.deleteShader(shader);
+        fail("setShader", `ANGLE rejects the ${stage} stage:\n${log}`);
+      }
+      return shader;
+    }
+
+    async setShader(shader) {
+      this.live("setShader");
+      if (!shader || typeof shader.vertex !== "string" || typeof shader.fragment !== "string") {
+        fail("setShader", "shader must be { vertex, fragment }: the GLSL ES 3.00 text of both stages");
+      }
+      const gl = this.gl;
+      const vertex = this.compile(gl.VERTEX_SHADER, shader.vertex, "vertex");
+      const fragment = this.compile(gl.FRAGMENT_SHADER, shader.fragment, "fragment");
+      const program = gl.createProgram();
+      gl.attachShader(program, vertex);
+      gl.attachShader(program, fragment);
+      gl.linkProgram(program);
+      gl.deleteShader(vertex);
+      gl.deleteShader(fragment);
+      if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
+        const log = gl.getProgramInfoLog(program);
+        gl.deleteProgram(program);
+        fail("setShader", `the stages do not link:\n${log}`);
+      }
+      for (const [block, point] of Object.entries(BLOCK_BINDINGS)) {
+        const index = gl.getUniformBlockIndex(program, block);
+        if (index !== gl.INVALID_INDEX) gl.uniformBlockBinding(program, index, point);
+      }
+      if (this.program) gl.deleteProgram(this.program);
+      this.program = program;
+    }
+
+    setMesh(name, mesh) {
+      this.live("setMesh");
+      const where = `setMesh(${JSON.stringify(name)})`;
+      if (typeof name !== "string" || !name) fail("setMesh", "a mesh needs a non-empty string name");
+      checkTypedArray(where, "positions", mesh && mesh.positions, Float32Array, 3);
+      checkTypedArray(where, "normals", mesh.normals, Float32Array, 3);
+      checkTypedArray(where, "indices", mesh.indices, Uint32Array, 3);
+      if (mesh.normals.length !== mesh.positions.length) {
+        fail(where, `normals has ${mesh.normals.length} entries, positions ${mesh.positions.length}`);
+      }
+      const vertexCount = mesh.positions.length / 3;
+      const largest = mesh.indices.reduce((a, b) => (a > b ? a : b), 0);
+      if (largest >= vertexCount) fail(where, `index ${largest} is out of range for ${vertexCount} vertices`);
+      const gl = this.gl;
+      this.deleteMesh(name);
+      // one vertex array per mesh: p_local at location 0, n_local at 1 (bindings.glsl)
+      const vao = gl.createVertexArray();
+      gl.bindVertexArray(vao);
+      const buffers = [mesh.positions, mesh.normals].map((array, location) => {
+        const buffer = gl.createBuffer();
+        gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+        gl.bufferData(gl.ARRAY_BUFFER, array, gl.STATIC_DRAW);
+        gl.enableVertexAttribArray(location);
+        gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 12, 0);
+        return buffer;
+      });
+      const indices = gl.createBuffer();
+      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh.indices, gl.STATIC_DRAW);
+      gl.bindVertexArray(null);
+      this.meshes.set(name, { vao, buffers: [...buffers, indices], indexCount: mesh.indices.length });
+    }
+
+    hasMesh(name) {
+      return this.meshes.has(name);
+    }
+
+    deleteMesh(name) {
+      const old = this.meshes.get(name);
+      if (old) {
+        for (const buffer of old.buffers) this.gl.deleteBuffer(buffer);
+        this.gl.deleteVertexArray(old.vao);
+        this.meshes.delete(name);
+      }
+    }
+
+    setUniforms(bytes) {
+      this.live("setUniforms");
+      if (!bytes || typeof bytes !== "object") fail("setUniforms", "give an object of ArrayBuffers");
+      const unknown = Object.keys(bytes).filter((name) => !(name in this.uniformBuffers));
+      if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")}`);
+      const checked = {};
+      for (const name of ["frame", "lights", "toon"]) {
+        if (bytes[name] === undefined) continue;
+        checked[name] = bytesOf("setUniforms", name, bytes[name]);
+        if (checked[name].byteLength !== this.sizes[name]) {
+          fail("setUniforms", `${name} is ${checked[name].byteLength} bytes, not ${this.sizes[name]}`);
+        }
+      }
+      if (bytes.objects !== undefined) {
+        const objects = bytesOf("setUniforms", "objects", bytes.objects);
+        if (objects.byteLength === 0 || objects.byteLength % this.sizes.objectStride !== 0) {
+          fail("setUniforms", `objects is ${objects.byteLength} bytes, not a positive multiple of ${this.sizes.objectStride}`);
+        }
+        checked.objects = objects;
+      }
+      // checked first, written after: a bad argument leaves every buffer as it was
+      const gl = this.gl;
+      for (const [name, data] of Object.entries(checked)) {
+        gl.bindBuffer(gl.UNIFORM_BUFFER, this.uniformBuffers[name]);
+        gl.bufferData(gl.UNIFORM_BUFFER, data, gl.DYNAMIC_DRAW);
+      }
+      if (checked.objects) this.objectCount = checked.objects.byteLength / this.sizes.objectStride;
+    }
+
+    // --- drawing ----------------------------------------------------------------------------
+
+    offscreenTargets(width, height, target) {
+      const t = this.targets;
+      if (t && t.width === width && t.height === height && t.target === target) return t;
+      const gl = this.gl;
+      if (t) {
+        for (const texture of t.colours) gl.deleteTexture(texture);
+        gl.deleteRenderbuffer(t.depth);
+        gl.deleteFramebuffer(t.framebuffer);
+      }
+      const framebuffer = gl.createFramebuffer();
+      gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+      const internal = target === "rgba8unorm" ? gl.RGBA8 : gl.RGBA32F;
+      const count = target === "gbuffer" ? 2 : 1;
+      const colours = [];
+      for (let i = 0; i < count; i += 1) {
+        const texture = gl.createTexture();
+        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.texStorage2D(gl.TEXTURE_2D, 1, internal, width, height);
+        gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + i, gl.TEXTURE_2D, texture, 0);
+        colours.push(texture);
+      }
+      const depth = gl.createRenderbuffer();
+      gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+      gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, width, height);
+      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+      gl.drawBuffers(colours.map((_, i) => gl.COLOR_ATTACHMENT0 + i));
+      const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
+      if (status !== gl.FRAMEBUFFER_COMPLETE) fail("draw", `the ${target} framebuffer is incomplete (0x${status.toString(16)})`);
+      this.targets = { width, height, target, framebuffer, colours, depth, count };
+      return this.targets;
+    }
+
+    checkDraw(options) {
+      if (!options || typeof options !== "object") fail("draw", "give an options object");
+      const { width, height, target = "rgba8unorm", clear = [0, 0, 0, 0], objects, toCanvas = false } = options;
+      for (const [name, value] of [["width", width], ["height", height]]) {
+        if (!Number.isInteger(value) || value < 1 || value > this.maxTextureSize) {
+          fail("draw", `${name} ${value} is not an integer in [1, ${this.maxTextureSize}]`);
+        }
+      }
+      if (!TARGETS.includes(target)) fail("draw", `target ${JSON.stringify(target)} is not one of ${TARGETS.join(", ")}`);
+      if (!Array.isArray(clear) || clear.length !== 4 || !clear.every(Number.isFinite)) fail("draw", "clear must be 4 finite numbers");
+      if (!Array.isArray(objects) || objects.length === 0) fail("draw", "objects must be a non-empty array");
+      if (objects.length > this.objectCount) {
+        fail("draw", `${objects.length} objects but setUniforms gave ${this.objectCount} object slots`);
+      }
+      objects.forEach((object, i) => {
+        if (!this.meshes.has(object.mesh)) fail("draw", `objects[${i}].mesh ${JSON.stringify(object.mesh)} was never set`);
+        if (!CULL_MODES.includes(object.cull)) fail("draw", `objects[${i}].cull ${JSON.stringify(object.cull)} is not one of ${CULL_MODES.join(", ")}`);
+      });
+      if (toCanvas && target !== "rgba8unorm") fail("draw", "toCanvas draws rgba8unorm only");
+      if (!this.program) fail("draw", "setShader first");
+      return { width, height, target, clear, objects, toCanvas };
+    }
+
+    async draw(options) {
+      this.live("draw");
+      const { width, height, target, clear, objects, toCanvas } = this.checkDraw(options);
+      const gl = this.gl;
+      let count = 1;
+      if (toCanvas) {
+        this.canvas.width = width;
+        this.canvas.height = height;
+        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      } else {
+        count = this.offscreenTargets(width, height, target).count;
+        gl.bindFramebuffer(gl.FRAMEBUFFER, this.targets.framebuffer);
+      }
+      gl.viewport(0, 0, width, height);
+      gl.disable(gl.BLEND);
+      gl.disable(gl.SCISSOR_TEST);
+      gl.enable(gl.DEPTH_TEST);
+      gl.depthFunc(gl.LESS);
+      gl.depthMask(true);
+      gl.colorMask(true, true, true, true);
+      gl.frontFace(gl.CCW);
+      const clearValue = target === "gbuffer" ? [0, 0, 0, 0] : clear; // w = 0: nothing drawn here
+      for (let i = 0; i < count; i += 1) gl.clearBufferfv(gl.COLOR, i, clearValue);
+      gl.clearBufferfv(gl.DEPTH, 0, [1.0]);
+      gl.useProgram(this.program);
+      for (const name of ["frame", "lights", "toon"]) {
+        gl.bindBufferBase(gl.UNIFORM_BUFFER, BLOCK_BINDINGS[`${name[0].toUpperCase()}${name.slice(1)}Block`], this.uniformBuffers[name]);
+      }
+      objects.forEach((object, i) => {
+        if (object.cull === "none") {
+          gl.disable(gl.CULL_FACE);
+        } else {
+          gl.enable(gl.CULL_FACE);
+          gl.cullFace(object.cull === "front" ? gl.FRONT : gl.BACK);
+        }
+        // WGSL's dynamic offset: one ObjectBlock range per object
+        gl.bindBufferRange(gl.UNIFORM_BUFFER, BLOCK_BINDINGS.ObjectBlock, this.uniformBuffers.objects, i * this.sizes.objectStride, this.sizes.object);
+        const mesh = this.meshes.get(object.mesh);
+        gl.bindVertexArray(mesh.vao);
+        gl.drawElements(gl.TRIANGLES, mesh.indexCount, gl.UNSIGNED_INT, 0);
+      });
+      gl.bindVertexArray(null);
+      const error = gl.getError();
+      this.drawn = toCanvas || error !== gl.NO_ERROR ? null : target;
+      if (error !== gl.NO_ERROR) fail("draw", `WebGL reported error 0x${error.toString(16)}`);
+    }
+
+    // --- reading back -----------------------------------------------------------------------
+
+    read(where, target, attachment) {
+      this.live(where);
+      if (this.drawn !== target) fail(where, `the last draw was not an offscreen draw into ${target}`);
+      const gl = this.gl;
+      const { width, height, framebuffer } = this.targets;
+      gl.bindFramebuffer(gl.READ_FRAMEBUFFER, framebuffer);
+      gl.readBuffer(gl.COLOR_ATTACHMENT0 + attachment);
+      const float = target !== "rgba8unorm";
+      const pixels = float ? new Float32Array(width * height * 4) : new Uint8Array(width * height * 4);
+      gl.readPixels(0, 0, width, height, gl.RGBA, float ? gl.FLOAT : gl.UNSIGNED_BYTE, pixels);
+      const error = gl.getError();
+      if (error !== gl.NO_ERROR) fail(where, `WebGL reported error 0x${error.toString(16)}`);
+      return topRowFirst(pixels, width, height);
+    }
+
+    async readPixels() {
+      return this.read("readPixels", "rgba8unorm", 0);
+    }
+
+    async readFloat() {
+      return this.read("readFloat", "rgba32float", 0);
+    }
+
+    async readGBuffer() {
+      return { positionObject: this.read("readGBuffer", "gbuffer", 0), normalFacing: this.read("readGBuffer", "gbuffer", 1) };
+    }
+
+    destroy() {
+      if (this.gl) {
+        const lose = this.gl.getExtension("WEBGL_lose_context");
+        if (lose) lose.loseContext();
+        this.gl = null;
+      }
+    }
+  }
+
+  globalThis.WgpuLightingWebGL2 = { create };
+})();
