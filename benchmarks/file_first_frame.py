@@ -24,6 +24,7 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -145,10 +146,13 @@ def _worker_main(name: str, path: str, size: int, image_out: str) -> None:
     print(json.dumps({"first_image_ms": result["first_image_ms"]}))
 
 
-def run_once(name: str, path: Path, size: int, image_out: str = "", tree: str = "") -> dict:
-    """One worker in a fresh process; ``tree``: a source tree whose wgpu_lighting it imports."""
+def run_once(name: str, path: Path, size: int, bytecode: str, image_out: str = "", tree: str = "") -> dict:
+    """One worker in a fresh process, bytecode cached in ``bytecode`` as for installed packages
+    (peers.worker_environment); ``tree``: a source tree whose wgpu_lighting it imports."""
+    from wgpu_lighting.apps.bench.peers import worker_environment
+
     command = [sys.executable, "-c", _WORKER, name, str(path), str(size), image_out]
-    env = {**os.environ, "PYTHONPATH": tree} if tree else None
+    env = worker_environment(bytecode, tree)
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, timeout=900, cwd=str(HERE), env=env)
     process_ms = (time.perf_counter() - start) * 1e3
@@ -196,14 +200,16 @@ def main() -> None:
     names = list(WORKERS) + (["renderer_before"] if args.before else [])
     runs: dict[str, list[dict]] = {name: [] for name in names}
     loads = [os.getloadavg()[0]]
-    for round_index in range(args.rounds):
-        order = names[round_index % len(names) :] + names[: round_index % len(names)]
-        for name in order:
-            image = str(HERE.parent / "build" / f"first_frame_{name}.npy") if round_index == args.rounds - 1 else ""
-            worker, tree = ("renderer", args.before) if name == "renderer_before" else (name, "")
-            runs[name].append(run_once(worker, path, args.size, image, tree))
-            print(f"round {round_index + 1}/{args.rounds} {name}: {runs[name][-1]}", file=sys.stderr, flush=True)
-        loads.append(os.getloadavg()[0])
+    with tempfile.TemporaryDirectory() as bytecode:
+        for round_index in range(args.rounds):
+            order = names[round_index % len(names) :] + names[: round_index % len(names)]
+            for name in order:
+                last = round_index == args.rounds - 1
+                image = str(HERE.parent / "build" / f"first_frame_{name}.npy") if last else ""
+                worker, tree = ("renderer", args.before) if name == "renderer_before" else (name, "")
+                runs[name].append(run_once(worker, path, args.size, bytecode, image, tree))
+                print(f"round {round_index + 1}/{args.rounds} {name}: {runs[name][-1]}", file=sys.stderr, flush=True)
+            loads.append(os.getloadavg()[0])
     triangles = args.rows * args.cols * 2
     print(
         f"first frame of {path.name} ({triangles:,} triangles, {path.stat().st_size / 1e6:.0f} MB), {args.size}^2; "

@@ -9,7 +9,8 @@ or since issue 13 loaded precompiled); the wgpu instance and adapters; Renderer(
 layouts, buffers); making the mesh; the cull decision (topology.solidity, cached for the frame);
 the first frame (shader module, pipeline, upload, llvmpipe's JIT, readback); and a second frame.
 ``--before TREE`` alternates the processes with a source tree of an earlier commit (a ``git
-archive``), so both sides share the machine's load. Prints the median of each span.
+archive``), so both sides share the machine's load. Bytecode is cached (after one warm-up process a
+side), as for installed packages. Prints the median of each span.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 
 _SPANS = r"""
 import json, sys, time
@@ -54,8 +56,10 @@ print(json.dumps(spans))
 """
 
 
-def run_once(rows: int, cols: int, tree: str = "") -> dict[str, float]:
-    env = {**os.environ, "PYTHONPATH": tree} if tree else None
+def run_once(rows: int, cols: int, bytecode: str, tree: str = "") -> dict[str, float]:
+    from wgpu_lighting.apps.bench.peers import worker_environment  # bytecode cached, as installed
+
+    env = worker_environment(bytecode, tree)
     done = subprocess.run(  # cwd: not the source tree's root, which would shadow ``tree`` on sys.path
         [sys.executable, "-c", _SPANS, str(rows), str(cols)],
         capture_output=True,
@@ -79,10 +83,13 @@ def main() -> None:
     sides = {"after": ""} | ({"before": args.before} if args.before else {})
     runs: dict[str, list[dict[str, float]]] = {side: [] for side in sides}
     loads = [os.getloadavg()[0]]
-    for _ in range(args.runs):
-        for side, tree in sides.items():
-            runs[side].append(run_once(args.rows, args.cols, tree))
-        loads.append(os.getloadavg()[0])
+    with tempfile.TemporaryDirectory() as bytecode:
+        for tree in sides.values():
+            run_once(args.rows, args.cols, bytecode, tree)  # warm-up: compiles the bytecode
+        for _ in range(args.runs):
+            for side, tree in sides.items():
+                runs[side].append(run_once(args.rows, args.cols, bytecode, tree))
+            loads.append(os.getloadavg()[0])
     names = list(runs["after"][0])
     print(
         f"start-up spans, {2 * args.rows * args.cols:,}-triangle seamed sphere, 512x512; medians of {args.runs} "

@@ -108,3 +108,17 @@ def test_the_shader_command_shows_the_glsl_es(capsys):
     for stage in ("vertex", "fragment"):
         assert glsl_es(stage_source(key, stage)) in printed
     assert "#version 300 es" in printed and "#version 330" not in printed
+
+
+def test_the_cli_exits_2_with_what_to_install_when_chromium_is_missing(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    environment = {**os.environ, browser_session.CHROMIUM_ENV: str(tmp_path / "no-such-chromium")}
+    command = [sys.executable, "-m", "wgpu_lighting", "render", "default", "-o", str(tmp_path / "x.png")]
+    done = subprocess.run(
+        command + ["--backend", "browser-webgl2"], env=environment, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 2, done.stderr
+    assert "no-such-chromium is not an executable file" in done.stderr and "Traceback" not in done.stderr

@@ -6,7 +6,10 @@ Backends:
 - ``moderngl``: :class:`wgpu_lighting.backends.gl.GLRenderer`, the GLSL ports on llvmpipe (EGL);
 - ``wgpu-gl``: the same wgpu Renderer on wgpu's OpenGL adapter (``Renderer(adapter="gl")``);
 - ``fixed-function``: :class:`wgpu_lighting.backends.fixed_function.FixedFunctionRenderer`,
-  OpenGL's own glLight/glMaterial lighting on llvmpipe, per vertex only, no G-buffer.
+  OpenGL's own glLight/glMaterial lighting on llvmpipe, per vertex only, no G-buffer;
+- ``browser-webgpu``, ``browser-webgl2``: :mod:`wgpu_lighting.backends.browser`, the WGSL through
+  Chromium's Dawn and Tint and the GLSL ES twin through ANGLE, both on SwiftShader, each with a
+  float G-buffer of its own (no triangle index).
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
 Each backend's image is compared with the reference evaluated on that backend's own G-buffer
@@ -25,6 +28,11 @@ backends' G-buffers show different surfaces (a depth tie between coincident face
 the pixels are counted as a visibility difference of their own and left out of the lighting
 comparison of that pair. A backend without a full G-buffer of its own still renders an
 rgba16float one where it can, to say which surface each pixel shows.
+
+Two rasterizers (SwiftShader against Mesa's) put one surface point at a pixel a hair apart; where
+a pair's G-buffers show that, the pair is compared on the difference the reference on the two
+G-buffers does not explain (:func:`_moved_inputs`), and a per-vertex reference borrows another
+backend's triangle index only where it is sure to be the pixel's (:data:`BORROWED_MIN_WEIGHT`).
 
 A backend that cannot start is reported as unavailable with the reason (what to install) and
 the remaining ones are still compared; ``passed`` needs at least one comparison.
@@ -452,7 +460,7 @@ def crosscheck(
                     same = gbuffers[triangles_from].object_index == gbuffer.object_index
                     triangles = np.where(same, triangles, -1)
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
-            if triangles is not None and borrowed:
+            if triangles is not None and borrowed and triangles_from is not None:
                 # where the two G-buffers put another point, the borrowed triangle is trusted
                 # only well inside it: near an edge this rasterizer may have picked the neighbour
                 source = gbuffers[triangles_from]
@@ -521,7 +529,7 @@ MOVED_DEGREES = 8.0
 """...and their normals within this angle. SwiftShader's interpolated normals stray from
 llvmpipe's more than the positions explain: above 2 degrees on at most 1.2% of a scene's pixels,
 12 degrees at most (faceted_teapot, 128x96). A normal transformed by the model-view matrix is
-off by more than 10 degrees on 96% of nonuniform_scale's pixels (tests/browser/test_mutations.py)."""
+off by more than 10 degrees on 96% of nonuniform_scale's pixels (tests/browser/test_browser_mutations.py)."""
 
 
 def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any]):

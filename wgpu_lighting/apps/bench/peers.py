@@ -138,15 +138,27 @@ BEFORE = "renderer_before"
 the same alternating rounds: a before/after pair measured under the same load."""
 
 
-def _run_once(peer: str, spec: dict[str, Any], python: str, before: str | None = None) -> dict[str, Any]:
-    env = None
+def worker_environment(bytecode_folder: str, tree: str | None = None) -> dict[str, str]:
+    """A worker's environment: Python's compiled bytecode kept (in ``bytecode_folder``), as for
+    any installed package, even where the shell sets PYTHONDONTWRITEBYTECODE (this project's
+    machines do: every run then recompiled wgpu_lighting's sources, ~35 ms of its start-up that
+    the peers' installed packages never pay); ``tree``: a source tree to import instead."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = bytecode_folder
+    if tree:
+        env["PYTHONPATH"] = tree
+    return env
+
+
+def _run_once(
+    peer: str, spec: dict[str, Any], python: str, before: str | None = None, bytecode_folder: str = ""
+) -> dict[str, Any]:
     if peer.startswith("renderer"):
         cull = {"renderer_cull_none": "none"}.get(peer, "")
         command = [python, "-c", _RENDERER_WORKER, json.dumps({**spec, "cull": cull})]
-        if peer == BEFORE:
-            env = {**os.environ, "PYTHONPATH": str(before)}
     else:
         command = [python, str(BENCHMARKS / WORKER_FILES[peer]), json.dumps(spec)]
+    env = worker_environment(bytecode_folder or tempfile.gettempdir(), before if peer == BEFORE else None)
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=str(BENCHMARKS), env=env)
     if done.returncode != 0:
         raise RuntimeError(f"{peer} worker failed ({done.returncode}): {done.stderr.strip()[-2000:]}")
@@ -174,7 +186,8 @@ def run(
 ) -> dict[str, Any]:
     """Every peer on every mesh, a fresh process per run, ``rounds`` alternating rounds (the
     peers' order rotates each round, so load falls on all alike); medians of the frames of every
-    run and of the runs' start-ups. The last round's images are compared with moderngl's.
+    run and of the runs' start-ups (bytecode is cached from the first round on, as for installed
+    packages: :func:`worker_environment`). The last round's images are compared with moderngl's.
     ``before``: a source tree whose Renderer runs too, as peer :data:`BEFORE`."""
     sizes = {**SIZES, **(sizes or {})}
     peers = [p for p in PEERS if p.startswith("renderer") or (BENCHMARKS / WORKER_FILES[p]).exists()]
@@ -196,7 +209,8 @@ def run(
                 for peer in order:
                     last = round_index == rounds - 1
                     image = os.path.join(folder, f"{mesh_name}-{peer}.npy") if last else ""
-                    runs[peer].append(_run_once(peer, {**spec, "image": image}, python, before))
+                    job = {**spec, "image": image}
+                    runs[peer].append(_run_once(peer, job, python, before, os.path.join(folder, "bytecode")))
                     if progress:
                         progress(f"{mesh_name} round {round_index + 1}/{rounds} {peer}")
             table = {}

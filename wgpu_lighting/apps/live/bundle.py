@@ -40,6 +40,7 @@ from ...scene.model import (
     REFLECTION_MODELS,
     BuiltinMesh,
     DirectionalLight,
+    Light,
     MeshFile,
     PointLight,
     Scene,
@@ -370,7 +371,7 @@ def scene_presets(scenes: Sequence[tuple[Scene, str | None]], meshes: MeshStore)
 def defaults_json() -> dict[str, Any]:
     """What a light added on the page, or turned into another kind, starts from: the model's
     defaults for that kind, as the TOML schema names them."""
-    lights = (DirectionalLight(), PointLight(), SpotLight())
+    lights: tuple[Light, ...] = (DirectionalLight(), PointLight(), SpotLight())
     tables = scene_to_dict(Scene(objects=(SceneObject(BuiltinMesh("cube")),), lights=lights))["lights"]
     return {
         "lights": {light.kind: table for light, table in zip(lights, tables, strict=True)},

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import atexit
 import os
+import queue
 import shutil
 import threading
 from importlib.resources import files
@@ -58,35 +59,70 @@ def script_text(name: str) -> str:
 
 
 class BrowserSession:
-    """A launched Chromium with the renderer page open. Playwright's sync API belongs to the thread
-    that started it, so a session serves that thread only (the others get a RenderError)."""
+    """A launched Chromium with the renderer page open, driven from a thread of its own: Playwright's
+    sync API belongs to the thread that starts it and refuses a second one on the same thread, so
+    keeping it off the caller's thread lets any thread draw (one call at a time) and leaves the
+    caller's free for its own Playwright (the live page's tests open pages of their own)."""
 
     def __init__(self) -> None:
         try:
-            from playwright.sync_api import Error as PlaywrightError
-            from playwright.sync_api import sync_playwright
+            import playwright.sync_api  # noqa: F401 - checked here, used on the session's thread
         except ImportError as error:
             raise BackendUnavailable(f"playwright is not installed ({error}); {INSTALL_PLAYWRIGHT}") from None
-        executable = chromium_path()
-        self._error_type: type[Exception] = PlaywrightError
-        self._thread = threading.get_ident()
-        self.lock = threading.RLock()
-        self._playwright: Any = sync_playwright().start()
-        self._browser: Any = None
+        self.executable = chromium_path()
+        self.version = ""
+        self.lock = threading.Lock()
+        self._requests: queue.Queue = queue.Queue()
+        self._started: queue.Queue = queue.Queue()
+        self._thread = threading.Thread(target=self._run, name="wgpu-lighting browser", daemon=True)
+        self._thread.start()
+        failure = self._started.get()
+        if failure is not None:
+            self._thread.join(timeout=10)
+            raise BackendUnavailable(f"cannot start Chromium ({self.executable}): {failure}")
+
+    # --- the session's thread -------------------------------------------------------------------
+
+    def _run(self) -> None:
+        from playwright.sync_api import Error as PlaywrightError
+        from playwright.sync_api import sync_playwright
+
         try:
-            self._browser = self._playwright.chromium.launch(
-                executable_path=executable, args=list(CHROMIUM_ARGS), headless=True
+            playwright = sync_playwright().start()
+        except Exception as error:  # reported to the starting thread, never lost
+            self._started.put(_first_line(error))
+            return
+        try:
+            browser = playwright.chromium.launch(
+                executable_path=self.executable, args=list(CHROMIUM_ARGS), headless=True
             )
-            self.version = self._browser.version
-            self.page = self._browser.new_page()
-            self.page.set_default_timeout(CALL_TIMEOUT_MS)
-            self.page.route(f"{ORIGIN}**", self._serve)
-            self.page.goto(f"{ORIGIN}index.html")
-            self.page.wait_for_function("() => globalThis.WgpuLightingBridge !== undefined")
+            self.version = browser.version
+            page = browser.new_page()
+            page.set_default_timeout(CALL_TIMEOUT_MS)
+            page.route(f"{ORIGIN}**", self._serve)
+            page.goto(f"{ORIGIN}index.html")
+            page.wait_for_function("() => globalThis.WgpuLightingBridge !== undefined")
         except PlaywrightError as error:
-            self.close()
-            raise BackendUnavailable(f"cannot start Chromium ({executable}): {_first_line(error)}") from None
-        self.executable = executable
+            self._started.put(_first_line(error))
+            playwright.stop()
+            return
+        self._started.put(None)
+        while True:
+            request = self._requests.get()
+            if request is None:
+                break
+            expression, arguments, reply = request
+            try:
+                reply.put((True, page.evaluate(expression, arguments)))
+            except PlaywrightError as error:
+                reply.put((False, _first_line(error)))
+            except Exception as error:  # any failure goes back to the caller
+                reply.put((False, f"{type(error).__name__}: {error}"))
+        for stop in (browser.close, playwright.stop):
+            try:
+                stop()
+            except Exception:  # at exit the browser may be gone already
+                pass
 
     def _serve(self, route: Any) -> None:
         name = route.request.url.removeprefix(ORIGIN)
@@ -97,33 +133,30 @@ class BrowserSession:
         else:
             route.fulfill(status=404, body="")
 
+    # --- any thread -------------------------------------------------------------------------------
+
     @property
     def alive(self) -> bool:
-        return getattr(self, "_browser", None) is not None and self._browser.is_connected()
+        return self._thread.is_alive()
 
     def call(self, function: str, *arguments: Any) -> Any:
         """``WgpuLightingBridge.<function>(...arguments)`` in the page; a JavaScript error comes
         back as a RenderError with its message."""
-        if threading.get_ident() != self._thread:
-            raise RenderError("the browser session is driven from the thread that started it")
         if not self.alive:
             raise RenderError("the browser is closed")
+        reply: queue.Queue = queue.Queue()
         with self.lock:
-            try:
-                return self.page.evaluate(f"(args) => WgpuLightingBridge.{function}(...args)", list(arguments))
-            except self._error_type as error:
-                raise RenderError(f"in the browser: {_first_line(error)}") from None
+            self._requests.put((f"(args) => WgpuLightingBridge.{function}(...args)", list(arguments), reply))
+            ok, value = reply.get()
+        if not ok:
+            raise RenderError(f"in the browser: {value}")
+        return value
 
     def close(self) -> None:
         """Close the browser and stop Playwright; closing twice is fine."""
-        browser, self._browser = getattr(self, "_browser", None), None
-        playwright, self._playwright = getattr(self, "_playwright", None), None
-        for stop in (browser.close if browser else None, playwright.stop if playwright else None):
-            try:
-                if stop is not None:
-                    stop()
-            except Exception:  # at exit the browser may be gone already
-                pass
+        if self.alive:
+            self._requests.put(None)
+            self._thread.join(timeout=30)
 
 
 def _first_line(error: Exception) -> str:

@@ -18,6 +18,7 @@ already, or WGPU_LIGHTING_NO_PRECOMPILED_FFI=1 leaves wgpu-py's own import as it
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import importlib
 import importlib.util
 import io
@@ -41,8 +42,7 @@ def cache_folder() -> Path:
 
 
 def header_digest(header: str) -> str:
-    import hashlib  # here: 3 ms of start-up, and only install() needs it
-
+    """The compiled module's name part: the header and the cffi version that compiled it."""
     import cffi
 
     return hashlib.sha256(f"cffi {cffi.__version__}\n{header}".encode()).hexdigest()[:20]
@@ -133,7 +133,7 @@ def _install() -> bool:
     except Exception:  # no cache folder, a changed cffi: wgpu-py's own import follows
         return False
     ordinary = cffi.FFI
-    cffi.FFI = lambda *args, **kwargs: PrecompiledFFI(compiled, digest)  # type: ignore[misc]
+    cffi.FFI = lambda *args, **kwargs: PrecompiledFFI(compiled, digest)
     try:
         importlib.import_module(BACKEND)
         return True
@@ -142,4 +142,4 @@ def _install() -> bool:
             del sys.modules[name]
         return False
     finally:
-        cffi.FFI = ordinary  # type: ignore[misc]
+        cffi.FFI = ordinary
