@@ -154,7 +154,7 @@ def test_shader_prints_the_variant_the_renderer_compiles(capsys, renderer):
 
 
 def test_shader_glsl_prints_both_stages_with_the_options_applied(capsys):
-    from wgpu_lighting.backends.gl import stage_source
+    from wgpu_lighting.shaders.glsl_stage import stage_source
     from wgpu_lighting.shaders.variants import ShaderKey
 
     assert cli.main(["shader", "light_spot", "--glsl", "--frequency", "per_vertex", "--model", "phong"]) == 0

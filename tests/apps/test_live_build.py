@@ -14,8 +14,8 @@ import pytest
 from wgpu_lighting.apps.cli import main
 from wgpu_lighting.apps.live import bundle, controls
 from wgpu_lighting.apps.live.page import embedded_json, render_html
-from wgpu_lighting.backends.gl import stage_source
 from wgpu_lighting.shaders.glsl_es import glsl_es
+from wgpu_lighting.shaders.glsl_stage import stage_source
 from wgpu_lighting.shaders.variants import ShaderKey
 
 

@@ -98,8 +98,8 @@ def test_render_through_the_cli(tmp_path):
 
 
 def test_the_shader_command_shows_the_glsl_es(capsys):
-    from wgpu_lighting.backends.gl import stage_source
     from wgpu_lighting.shaders.glsl_es import glsl_es
+    from wgpu_lighting.shaders.glsl_stage import stage_source
     from wgpu_lighting.shaders.variants import ShaderKey
 
     assert cli.main(["shader", "light_spot", "--glsl-es"]) == 0

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from wgpu_lighting.apps import cli
-from wgpu_lighting.backends.gl import GLRenderer, module_text
+from wgpu_lighting.backends.gl import GLRenderer
 from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.shaders.glsl_stage import module_text
 from wgpu_lighting.verify import crosscheck as cc
 from wgpu_lighting.verify.metrics import MSAA_EDGE_MAX_255
 

@@ -16,7 +16,7 @@ from wgpu_lighting.errors import BackendUnavailable, RenderError
 from wgpu_lighting.geometry.mesh import Mesh
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.scene.model import Camera, DirectionalLight, Material, Scene, SceneObject
-from wgpu_lighting.shaders import shader_text
+from wgpu_lighting.shaders import glsl_stage, shader_text
 from wgpu_lighting.shaders.variants import FILE_ORDER, all_keys, iter_functions
 from wgpu_lighting.shaders.variants import module_text as wgsl_text
 from wgpu_lighting.shading import layout
@@ -85,7 +85,7 @@ def test_dispatch_mirrors_the_wgsl_dispatch():
     for key in _gl_keys():
         wgsl = list(iter_functions(dispatch_wgsl(key)))
         assert _glsl_functions(dispatch_glsl(key)) == wgsl, key.label
-        assert (dispatch_glsl(key) in gl_backend.stage_source(key, "fragment")) == ("<dispatch>" in key.modules)
+        assert (dispatch_glsl(key) in glsl_stage.stage_source(key, "fragment")) == ("<dispatch>" in key.modules)
     phong = next(k for k in _gl_keys() if k.model == "phong")
     assert {"specular_power", "normalize_per_light"} <= set(_glsl_functions(dispatch_glsl(phong)))
 
@@ -107,13 +107,13 @@ def test_compute_variants_are_refused_clearly():
     for pass_name in ("vertices", "deferred", "tiled"):
         key = next(k for k in all_keys() if k.pass_name == pass_name)
         with pytest.raises(RenderError, match="no compute shaders"):
-            gl_backend.stage_source(key, "vertex")
+            glsl_stage.stage_source(key, "vertex")
     for key in (
         next(k for k in all_keys() if k.lights == "list" and k.pass_name == "colour"),
         next(k for k in all_keys() if k.approximation != "exact"),
     ):
         with pytest.raises(RenderError, match="wgpu only"):
-            gl_backend.stage_source(key, "vertex")
+            glsl_stage.stage_source(key, "vertex")
 
 
 # --- images -------------------------------------------------------------------------------------
@@ -359,7 +359,7 @@ def wgsl_eval(expr: str, a: float, b: float, library: str = "") -> float:
 def test_pow_zero_zero_is_zero_in_both_and_safe_pow_fixes_it(gl):
     assert glsl_eval(gl, "pow(u.x, u.y)", 0.0, 0.0) == 0.0
     assert wgsl_eval("pow(u.x, u.y)", 0.0, 0.0) == 0.0
-    glsl_lib, wgsl_lib = gl_backend.module_text("math"), wgsl_text("math")
+    glsl_lib, wgsl_lib = glsl_stage.module_text("math"), wgsl_text("math")
     assert glsl_eval(gl, "safe_pow(u.x, u.y)", 0.0, 0.0, glsl_lib) == 1.0
     assert wgsl_eval("safe_pow(u.x, u.y)", 0.0, 0.0, wgsl_lib) == 1.0
     assert np.isnan(glsl_eval(gl, "pow(u.x, u.y)", -0.5, 2.0))
@@ -370,7 +370,7 @@ def test_pow_zero_zero_is_zero_in_both_and_safe_pow_fixes_it(gl):
 def test_glsl_mod_floors_and_wgsl_remainder_truncates(gl):
     assert glsl_eval(gl, "mod(u.x, u.y)", -1.0, 3.0) == 2.0
     assert wgsl_eval("u.x % u.y", -1.0, 3.0) == -1.0
-    shaders = [gl_backend.module_text(n) for n in MIRRORED] + [wgsl_text(n) for n in MIRRORED]
+    shaders = [glsl_stage.module_text(n) for n in MIRRORED] + [wgsl_text(n) for n in MIRRORED]
     assert not any(re.search(r"\bmod\s*\(|[^/]%", s) for s in shaders), "no port relies on either"
 
 
@@ -382,7 +382,7 @@ def test_select_and_the_conditional_operator_take_their_operands_in_opposite_ord
 def test_normalize_of_zero_is_nan_in_both(gl):
     assert np.isnan(glsl_eval(gl, "normalize(vec3(u.x, u.y, 0.0)).x", 0.0, 0.0))
     assert np.isnan(wgsl_eval("normalize(vec3<f32>(u.x, u.y, 0.0)).x", 0.0, 0.0))
-    lib = gl_backend.module_text("math")
+    lib = glsl_stage.module_text("math")
     assert glsl_eval(gl, "normalize_or_zero(vec3(u.x, u.y, 0.0)).x", 0.0, 0.0, lib) == 0.0
 
 

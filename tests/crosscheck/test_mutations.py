@@ -9,9 +9,10 @@ from dataclasses import replace
 
 import pytest
 
-from wgpu_lighting.backends.gl import GLRenderer, module_text
+from wgpu_lighting.backends.gl import GLRenderer
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.scene.model import DirectionalLight
+from wgpu_lighting.shaders.glsl_stage import module_text
 from wgpu_lighting.verify import crosscheck as cc
 
 SIZE = (128, 128)

@@ -11,9 +11,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from wgpu_lighting.backends.gl import GLRenderer, module_text
+from wgpu_lighting.backends.gl import GLRenderer
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.scene.model import Scene
+from wgpu_lighting.shaders.glsl_stage import module_text
 from wgpu_lighting.verify import crosscheck as cc
 from wgpu_lighting.verify.visibility import compare_surfaces
 

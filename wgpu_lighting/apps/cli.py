@@ -481,8 +481,8 @@ def run_shader(args: argparse.Namespace) -> int:
     if not (args.glsl or args.glsl_es):
         sys.stdout.write(f"// {key.label}: {', '.join(key.modules)}\n\n" + key.source())
         return 0
-    from ..backends.gl import stage_source
     from ..shaders.glsl_es import glsl_es
+    from ..shaders.glsl_stage import stage_source
 
     for stage in ("vertex", "fragment"):
         text = glsl_es(stage_source(key, stage)) if args.glsl_es else stage_source(key, stage)

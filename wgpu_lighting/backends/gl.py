@@ -42,12 +42,11 @@ from ..geometry.mesh import Mesh
 from ..geometry.topology import window_cull
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene, SceneObject
-from ..shaders import shader_text, shown_path
-from ..shaders.variants import ShaderKey, dispatch_glsl
+from ..shaders.glsl_stage import stage_source
+from ..shaders.variants import ShaderKey
 from ..shading import layout
 from ..shading.transforms import DepthRange, object_matrices
 
-GLSL_VERSION = "#version 330 core"
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
 INSTALL_MODERNGL = "pip install moderngl"
 BLOCK_BINDINGS = {f"{struct.name}Block": point for point, (_, _, struct, _) in enumerate(layout.BINDINGS)}
@@ -65,34 +64,6 @@ class Timing:
 
     wall_ms: float
     gpu_ms: float | None = None
-
-
-def module_text(name: str) -> str:
-    """One GLSL file of the shaders' ``glsl/``."""
-    return shader_text("glsl", name)
-
-
-def stage_source(key: ShaderKey, stage: str, overrides: Mapping[str, str] | None = None) -> str:
-    """The GLSL of one stage (``vertex`` or ``fragment``) of a variant: the same modules as the
-    WGSL variant, in the same order, with the dispatch from the same table
-    (:func:`~wgpu_lighting.shaders.variants.dispatch`), then ``main`` calling the WGSL entry
-    point's namesake. ``overrides`` maps a module name to replacement text (tests swap a file to
-    plant a bug)."""
-    if key.pass_name not in ("colour", "gbuffer"):
-        raise RenderError(f"the '{key.pass_name}' pass is a compute pass; GLSL 330 has no compute shaders")
-    if key.lights == "list" or key.approximation != "exact":
-        raise RenderError(f"{key.label} is wgpu only: the GLSL port reads the Lights uniform and is exact")
-    overrides = overrides or {}
-    define = {"vertex": "VERTEX_STAGE", "fragment": "FRAGMENT_STAGE"}[stage]
-    entry = key.entry_points[0 if stage == "vertex" else 1]
-    parts = [f"{GLSL_VERSION}\n#define {define}\n"]
-    for name in key.modules:
-        if name == "<dispatch>":
-            parts.append(overrides.get(name, dispatch_glsl(key)))
-        else:
-            parts.append(f"// ---- {shown_path('glsl', name)}\n" + overrides.get(name, module_text(name)))
-    parts.append(f"void main() {{\n    {entry}();\n}}\n")
-    return "\n".join(parts)
 
 
 # --- the renderer -------------------------------------------------------------------------------

@@ -28,7 +28,6 @@ from pygments.formatters import HtmlFormatter
 from pygments.lexers import get_lexer_by_name
 
 from ... import __version__
-from ...backends.gl import stage_source
 from ...geometry.builtin import BUILTIN_MESHES
 from ...geometry.mesh import Mesh
 from ...geometry.topology import FLATTENED, solidity
@@ -48,6 +47,7 @@ from ...scene.model import (
     SpotLight,
 )
 from ...shaders.glsl_es import glsl_es
+from ...shaders.glsl_stage import stage_source
 from ...shaders.variants import ShaderKey
 from ...shading import layout
 from ...verify import metrics

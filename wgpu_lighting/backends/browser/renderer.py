@@ -37,10 +37,10 @@ from ...scene.meshes import resolve_mesh
 from ...scene.model import Scene, SceneObject
 from ...shaders import shader_text, shown_path
 from ...shaders.glsl_es import glsl_es
+from ...shaders.glsl_stage import stage_source
 from ...shaders.variants import ShaderKey, dispatch_wgsl
 from ...shading import layout
 from ...shading.transforms import DepthRange, object_matrices
-from ..gl import stage_source
 from .session import BrowserSession, browser_session
 
 MESH_CACHE_SIZE = 64
