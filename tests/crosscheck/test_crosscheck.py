@@ -94,9 +94,9 @@ def test_report_to_dict_and_files(tmp_path):
             "two_sided-moderngl.png",
             "two_sided-reference-on-wgpu.png",
             "two_sided-reference-on-moderngl.png",
-            "two_sided-diff-wgpu-vs-reference.png",
-            "two_sided-diff-moderngl-vs-reference.png",
-            "two_sided-diff-wgpu-vs-moderngl.png",
+            "two_sided-diff-wgpu-vs-reference-ramp1to8.png",
+            "two_sided-diff-moderngl-vs-reference-ramp1to8.png",
+            "two_sided-diff-wgpu-vs-moderngl-ramp1to8.png",
             "r.json",
         ]
     )

@@ -573,7 +573,7 @@ def run_compare(args: argparse.Namespace) -> int:
         stem = Path(args.scene).stem if os.path.exists(args.scene) else None
         written = crosscheck.write_report(report, args.out, json_path=args.json_output, stem=stem)
         print(f"wrote {len(written)} files to {args.out}")
-        print("diff images: " + metrics.HEATMAP_LEGEND.format(floor=1, levels=8))
+        print(f"diff images (*-{metrics.heatmap_scale()}.png): " + metrics.HEATMAP_LEGEND.format(floor=1, levels=8))
     elif args.json_output:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
     if args.json_output:

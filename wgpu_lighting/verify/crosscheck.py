@@ -614,12 +614,12 @@ def write_report(
                 run.reference, run.image, mask_a=run.reference_mask, mask_b=run.reference_mask & run.covered
             )
             heat[~run.reference_mask] = (0, 0, 0, 255)
-            written[f"{name}-vs-reference"] = metrics.write_png(path(f"diff-{name}-vs-reference.png"), heat)
+            written[f"{name}-vs-reference"] = metrics.write_png(path(f"diff-{name}-vs-reference-{metrics.heatmap_scale()}.png"), heat)
     for a, b in report.pairs:
         run_a, run_b = report.runs[a], report.runs[b]
         assert run_a.image is not None and run_b.image is not None, "only runs with images are paired"
         heat = metrics.diff_heatmap(run_a.image, run_b.image, mask_a=run_a.covered, mask_b=run_b.covered)
-        written[f"{a}-vs-{b}"] = metrics.write_png(path(f"diff-{a}-vs-{b}.png"), heat)
+        written[f"{a}-vs-{b}"] = metrics.write_png(path(f"diff-{a}-vs-{b}-{metrics.heatmap_scale()}.png"), heat)
     text = json.dumps(report.to_dict(), indent=2) + "\n"
     written["json"] = metrics.write_text(json_path if json_path is not None else path("report.json"), text)
     return written

@@ -342,6 +342,12 @@ HEATMAP_LEGEND = (
 """What the colours of :func:`diff_heatmap` mean; ``.format(floor=..., levels=...)`` in levels."""
 
 
+def heatmap_scale(floor: float = 1.0, levels: float = 8.0) -> str:
+    """The scale of a :func:`diff_heatmap` for a file name: ``ramp1to8`` is dim blue up to 1/255,
+    then red to white at 8/255 (:data:`HEATMAP_LEGEND`), so a file read alone says its scale."""
+    return f"ramp{floor:g}to{levels:g}"
+
+
 def _ramp(t: np.ndarray) -> np.ndarray:
     """Black -> red -> yellow -> white for t in [0, 1]."""
     t = np.clip(t, 0.0, 1.0)
