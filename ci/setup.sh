@@ -6,9 +6,11 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 # lavapipe (software Vulkan) for wgpu; EGL + Mesa's GL drivers for moderngl's headless context;
 # libopengl0 (GLVND's libOpenGL) for PyOpenGL, which the fixed-function backend draws through;
+SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0)
 # chromium for the browser backends (WebGPU through Dawn on SwiftShader, WebGL2 through ANGLE),
 # which Playwright drives: its own browser download is not used, so the distribution's is needed.
-SYSTEM_PACKAGES=(mesa-vulkan-drivers libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 chromium)
+# Debian packages it; Ubuntu's "chromium" is a snap, which a container cannot run.
+BROWSER_PACKAGE=chromium
 
 as_root() {
     if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
@@ -40,6 +42,19 @@ for pkg in "${SYSTEM_PACKAGES[@]}"; do
 done
 command -v python3 >/dev/null || missing+=(python3)
 [ ${#missing[@]} -eq 0 ] || apt_install "${missing[@]}"
+
+browser_present() {
+    [ -n "${WGPU_LIGHTING_CHROMIUM:-}" ] || command -v chromium >/dev/null || command -v chromium-browser >/dev/null
+}
+if ! browser_present; then
+    if [ -z "${apt_updated:-}" ]; then as_root apt-get update -qq; apt_updated=1; fi
+    if apt-cache show "$BROWSER_PACKAGE" 2>/dev/null | grep -q '^Filename:'; then
+        apt_install "$BROWSER_PACKAGE"
+    else
+        echo "ci/setup.sh: warning: no $BROWSER_PACKAGE package here; the browser backends and the page" \
+            "tests need a Chromium (set WGPU_LIGHTING_CHROMIUM to its executable)" >&2
+    fi
+fi
 
 python=$(find_python) || { apt_install python3.11 python3.11-venv; python=python3.11; }
 # Debian's Python ships without venv and ensurepip; they come as python3.X-venv.

@@ -11,22 +11,26 @@ skipping, since a skipped test would say nothing about the page.
 
 from __future__ import annotations
 
-import shutil
 import sys
 from pathlib import Path
 
 import pytest
 
 from wgpu_lighting.apps import cli
+from wgpu_lighting.backends.browser import session
+from wgpu_lighting.errors import BackendUnavailable
 
 VIEWPORT = {"width": 1024, "height": 768}
 SIZE = 128
 
 
 def chromium_path() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    assert path, "no chromium on PATH: the page tests need it (ci/setup.sh installs Debian's chromium)"
-    return path
+    """The browser backends' own choice (WGPU_LIGHTING_CHROMIUM, else chromium on the PATH); a
+    missing one fails the test, since ci/setup.sh installs Debian's chromium."""
+    try:
+        return session.chromium_path()
+    except BackendUnavailable as error:
+        pytest.fail(f"the page tests need Chromium: {error}")
 
 
 def build_gallery(out: Path, size: int = SIZE) -> Path:

@@ -9,7 +9,6 @@ CI has Chromium and Playwright (ci/setup.sh): a missing one FAILS here, never sk
 from __future__ import annotations
 
 import base64
-import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -21,15 +20,15 @@ import pytest
 from wgpu_lighting.apps.gallery.figures import figure
 from wgpu_lighting.apps.live import bundle
 from wgpu_lighting.apps.live.page import write_live_page
+from wgpu_lighting.backends.browser import session
 from wgpu_lighting.backends.browser.renderer import BrowserGBuffer
+from wgpu_lighting.errors import BackendUnavailable
 from wgpu_lighting.scene.files import loads_scene
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.shading import layout
 from wgpu_lighting.verify.crosscheck import crosscheck
 
-CHROMIUM = "/usr/bin/chromium"
 SIZE = (128, 128)
-CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-webgpu"]
 APIS = ("webgpu", "webgl2")
 BASE64 = """(bytes) => { let text = "";
     for (let i = 0; i < bytes.length; i += 8192) text += String.fromCharCode(...bytes.subarray(i, i + 8192));
@@ -47,11 +46,12 @@ def browser():
         from playwright.sync_api import sync_playwright
     except ImportError as error:
         pytest.fail(f"playwright is missing (CI installs the test extras): {error}")
-    executable = CHROMIUM if Path(CHROMIUM).exists() else shutil.which("chromium")
-    if executable is None:
-        pytest.fail("chromium is missing (CI installs it with apt: ci/setup.sh)")
+    try:
+        executable = session.chromium_path()  # the browser backends' own choice of Chromium
+    except BackendUnavailable as error:
+        pytest.fail(f"chromium is missing (CI installs it with apt: ci/setup.sh): {error}")
     with sync_playwright() as playwright:
-        launched = playwright.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        launched = playwright.chromium.launch(executable_path=executable, args=list(session.CHROMIUM_ARGS))
         yield launched
         launched.close()
 
