@@ -8,12 +8,10 @@ import pytest
 
 from wgpu_lighting.verify import hardcases
 
-KNOWN_FAILURES = {
-    # SwiftShader's interpolated normals stray from the positions it interpolates near the
-    # silhouette: 4.1 degrees at the 99th percentile (5.4 at 256x256) against 1.4 on lavapipe and
-    # llvmpipe; the lighting on its own G-buffer is still within 0.5/255 (docs/api-differences.md).
-    "nonuniform_scale": "SwiftShader: interpolated normals 4.1 deg from the sphere at the 99th percentile (limit 3)",
-}
+# Empty since hard_nonuniform_scale's blade left the near plane: SwiftShader's normals there were
+# 4.1 degrees off the sphere at the 99th percentile where a third of the vertices lay behind the
+# camera, 2.07 now (limit 3; lavapipe 0.22) (docs/api-differences.md).
+KNOWN_FAILURES: dict[str, str] = {}
 
 
 def _cases():

@@ -5,12 +5,13 @@ with triangle indices, which the per-vertex reference needs (WGSL and GLSL ES 3.
 primitive index). Batched: one test per size, so a failure lists every scene at once.
 
 Each browser backend is judged against the float64 reference on its own G-buffer (both have
-one: WebGL2 renders rgba32float through EXT_color_buffer_float) and passes on every form but the
-one of KNOWN_REFERENCE_FAILURES. The pairs across rasterizers (SwiftShader against llvmpipe) fail
-the strict 1/255 tolerance on the 13 forms of KNOWN_PAIR_FAILURES (of 212), each for a cause
-measured and written in docs/api-differences.md (hard_nonuniform_scale: WebGPU against WebGL2
-too, their depth ranges resolving a depth fight apart). Every known failure is checked to still
-fail, so the lists cannot go stale."""
+one: WebGL2 renders rgba32float through EXT_color_buffer_float), and every pair across
+rasterizers (SwiftShader against llvmpipe) with the strict 1/255 tolerance, leaving out only the
+pixels beside a projected edge that the two sub-pixel grids gave to different surfaces
+(crosscheck.snap_distance, docs/api-differences.md). 211 of the 212 forms pass; the one left
+(hard_nonuniform_scale per vertex at 128x96) is in KNOWN_PAIR_FAILURES and KNOWN_REFERENCE_FAILURES
+with its measured cause, and every known failure is checked to still fail, so the lists cannot go
+stale."""
 
 from __future__ import annotations
 
@@ -22,28 +23,18 @@ from wgpu_lighting.verify import crosscheck as cc
 BROWSERS = ("browser-webgpu", "browser-webgl2")
 FORMS = ("own", "per_vertex", "per_pixel")
 
-_TEAPOT = "teapot: pixels on thin features where the two rasterizers show triangles of different normals"
-_TOON = "toon: a band flips where SwiftShader's interpolated normal strays from llvmpipe's"
-_FIGHT = "flattened object: a depth fight resolved apart (WebGPU's [0, 1] and WebGL2's [-1, 1] depth apart too)"
+_BORROWED = (
+    "per vertex beside an edge (every pixel within 0.04 px of one): SwiftShader on its 1/16 grid lit the "
+    "triangle across it, and the one borrowed from moderngl is the other (13/255 at 7 pixels); no browser "
+    "G-buffer names its triangle, and leaving out every pixel that close would leave out 59% of components' "
+    "per-vertex pixels"
+)
 KNOWN_PAIR_FAILURES = {
-    ((128, 96), "teapot_toon", "per_pixel"): _TOON,
-    ((128, 96), "toon_bands_teapot", "per_pixel"): _TOON,
-    ((128, 96), "multi_object", "own"): "one pixel whose normals are 8.9 degrees apart: 13/255",
-    ((128, 96), "multi_object", "per_pixel"): "one pixel whose normals are 8.9 degrees apart: 13/255",
-    ((128, 96), "components", "own"): _TEAPOT,
-    ((128, 96), "components", "per_pixel"): _TEAPOT,
-    ((256, 256), "components", "own"): _TEAPOT,
-    ((128, 96), "faceted_teapot", "own"): "silhouette coverage: 7 one-sided pixels, 0.44% > 0.2%",
-    ((128, 96), "faceted_teapot", "per_vertex"): "silhouette coverage: 4 one-sided pixels, 0.25% > 0.2%",
-    ((128, 96), "faceted_teapot", "per_pixel"): "silhouette coverage: 7 one-sided pixels, 0.44% > 0.2%",
-    ((128, 96), "hard_nonuniform_scale", "own"): _FIGHT,
-    ((128, 96), "hard_nonuniform_scale", "per_pixel"): _FIGHT,
-    ((256, 256), "hard_nonuniform_scale", "own"): _FIGHT,
+    ((128, 96), "hard_nonuniform_scale", "per_vertex"): _BORROWED + " (pairs: 12.85/255, 5 pixels, 0.12% > 0.1%)",
 }
 """(size, scene, form) -> why its cross-rasterizer pairs fail, measured (docs/api-differences.md)."""
 KNOWN_REFERENCE_FAILURES = {
-    ((128, 96), "hard_nonuniform_scale", "per_vertex"): "the depth fight again: where the browser shows the other "
-    "coplanar half, moderngl's borrowed triangle is in the same plane and passes the inside test (18/255, 5 pixels)",
+    ((128, 96), "hard_nonuniform_scale", "per_vertex"): _BORROWED,
 }
 """(size, scene, form) -> why a browser backend fails against the reference there."""
 
@@ -85,6 +76,18 @@ def test_every_built_in_scene_through_the_browser_at_128x96():
 def test_every_built_in_scene_through_the_browser_at_the_default_size():
     problems = judged((256, 256), ("own",))
     assert not problems, "\n".join(problems)
+
+
+def test_without_the_sub_pixel_grids_the_faceted_teapot_fails_on_its_silhouette(monkeypatch):
+    """The snap rule is what makes faceted_teapot pass: its 7 one-sided pixels (0.44% > 0.2%) all
+    lie within 0.0104 px of a projected edge (0.047 allowed: SwiftShader's 1/16 grid and Mesa's
+    1/256), and without the rule they fail the coverage bound as before."""
+    scene = form_of("faceted_teapot", "own")
+    report = cc.crosscheck(scene, backends=("wgpu", "browser-webgpu"), size=(128, 96))
+    assert report.passed and report.snapped[("wgpu", "browser-webgpu")] > 0, report.table()
+    monkeypatch.setattr(cc, "SUBPIXEL_BITS", {})
+    report = cc.crosscheck(scene, backends=("wgpu", "browser-webgpu"), size=(128, 96))
+    assert any("covered by the first image only" in f for f in report.failures), report.table()
 
 
 @pytest.mark.parametrize("name", ["default", "light_spot", "lights_all_kinds"])

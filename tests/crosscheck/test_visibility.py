@@ -16,7 +16,7 @@ from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.scene.model import Scene
 from wgpu_lighting.shaders.glsl_stage import module_text
 from wgpu_lighting.verify import crosscheck as cc
-from wgpu_lighting.verify.visibility import compare_surfaces
+from wgpu_lighting.verify.visibility import compare_surfaces, near_segments
 
 
 def _flattened_sphere_unculled() -> Scene:
@@ -158,3 +158,61 @@ def test_without_the_visibility_split_the_flattened_sphere_fails(monkeypatch, ba
         pytest.skip(f"{backends[1]} is not available here: {report.runs[backends[1]].error}")
     assert not report.pairs[backends].passed
     assert report.pairs[backends].max_abs_255 > 100  # measured: 160/255, front against back
+
+
+def test_near_segments_finds_the_pixel_centres_a_brute_force_search_finds():
+    rng = np.random.default_rng(15)
+    segments = rng.uniform(-4.0, 36.0, (200, 2, 2))
+    rows, columns = np.mgrid[0:24, 0:32]
+    centres = np.stack([columns + 0.5, rows + 0.5], axis=-1).reshape(-1, 1, 2)
+    start, along = segments[:, 0], segments[:, 1] - segments[:, 0]
+    t = np.clip(((centres - start) * along).sum(-1) / (along * along).sum(-1), 0.0, 1.0)
+    nearest = np.linalg.norm(start + t[..., None] * along - centres, axis=-1).min(axis=1).reshape(24, 32)
+    for distance in (0.047, 0.3):
+        assert np.array_equal(near_segments(segments, (24, 32), distance), nearest <= distance)
+
+
+def test_only_rasterizers_on_different_sub_pixel_grids_get_a_snap_distance():
+    mesa = ("wgpu", "moderngl", "wgpu-gl", "fixed-function")
+    assert all(cc.snap_distance(a, b) == 0.0 for a in mesa for b in mesa)
+    assert cc.snap_distance("browser-webgpu", "browser-webgl2") == 0.0
+    assert cc.snap_distance("wgpu", "browser-webgpu") == pytest.approx(np.sqrt(2) / 2 * (1 / 16 + 1 / 256))
+
+
+def _own_run(name: str) -> cc.BackendRun:
+    return cc.BackendRun(name, available=True, gbuffer_source=name)
+
+
+@pytest.mark.parametrize("offset, left_out", [(0.02, True), (0.2, False)])
+def test_a_one_sided_pixel_is_left_out_only_beside_an_edge_within_the_snap_distance(offset, left_out):
+    covered = np.ones(SHAPE, dtype=bool)
+    covered[2, 3] = False  # the browser leaves out a pixel that wgpu covers
+    gbuffers = {"wgpu": gbuffer(), "browser-webgpu": gbuffer(covered=covered)}
+    edge = np.array([[[3.5 + offset, 0.0], [3.5 + offset, 8.0]]])  # vertical, beside the pixel's centre (3.5, 2.5)
+    runs = [_own_run("wgpu"), _own_run("browser-webgpu")]
+    scene = get_scene("default")
+    snapped = cc._snapped_apart("wgpu", "browser-webgpu", *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
+    assert snapped is not None and bool(snapped[2, 3]) is left_out and snapped.sum() == int(left_out)
+    mesa = cc._snapped_apart(
+        "wgpu",
+        "moderngl",
+        runs[0],
+        _own_run("moderngl"),
+        {**gbuffers, "moderngl": gbuffers["browser-webgpu"]},
+        scene,
+        SHAPE[::-1],
+        None,
+        {"edges": edge},
+    )
+    assert mesa is None  # one grid: nothing beside an edge is explained away
+
+
+def test_a_wrong_normal_beside_an_edge_is_left_out_but_not_one_away_from_it():
+    normal = np.broadcast_to(UP, SHAPE + (3,)).copy()
+    normal[2, 3] = normal[6, 6] = (0.0, 0.6, 0.8)  # 37 degrees apart: another surface, or a bug
+    gbuffers = {"wgpu": gbuffer(), "browser-webgpu": gbuffer(normal=normal)}
+    edge = np.array([[[3.52, 0.0], [3.52, 8.0]]])
+    runs = [_own_run("wgpu"), _own_run("browser-webgpu")]
+    scene = get_scene("default")
+    snapped = cc._snapped_apart("wgpu", "browser-webgpu", *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
+    assert snapped is not None and snapped[2, 3] and not snapped[6, 6]

@@ -666,7 +666,14 @@ def _hard_sliver_triangles() -> Scene:
     "hard-case",
 )
 def _hard_nonuniform_scale() -> Scene:
-    model = compose(rotate((0.0, 1.0, 0.0), 70.0), rotate((1.0, 0.0, 0.0), 50.0), scale(1.0, 0.01, 100.0))
+    # The long axis lies across the view (turned about x onto -y, then about y and z): a blade
+    # through the camera would clip a third of its vertices at the near plane, a hard case of its own.
+    model = compose(
+        rotate((0.0, 0.0, 1.0), 35.0),
+        rotate((0.0, 1.0, 0.0), 50.0),
+        rotate((1.0, 0.0, 0.0), 90.0),
+        scale(1.0, 0.01, 100.0),
+    )
     return Scene(
         objects=(SceneObject(SPHERE, model=model, material=GREEN_PLASTIC, name="blade"),),
         lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05))),

@@ -33,6 +33,9 @@ Two rasterizers (SwiftShader against Mesa's) put one surface point at a pixel a 
 a pair's G-buffers show that, the pair is compared on the difference the reference on the two
 G-buffers does not explain (:func:`_moved_inputs`), and a per-vertex reference borrows another
 backend's triangle index only where it is sure to be the pixel's (:data:`BORROWED_MIN_WEIGHT`).
+Their vertices snap to different sub-pixel grids, so a pixel centre beside a projected edge may fall
+to either side: such pixels, where the pair shows different surfaces or one covers only, are left
+out of that pair (:func:`snap_distance`, :func:`_snapped_apart`).
 
 A backend that cannot start is reported as unavailable with the reason (what to install) and
 the remaining ones are still compared; ``passed`` needs at least one comparison.
@@ -41,6 +44,7 @@ the remaining ones are still compared; ``passed`` needs at least one comparison.
 from __future__ import annotations
 
 import json
+import math
 import re
 import time
 from collections.abc import Mapping, Sequence
@@ -53,8 +57,10 @@ import numpy as np
 
 from ..backends import BACKENDS, forget_renderer, get_renderer
 from ..errors import LightingError
+from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene
 from ..shading import reference
+from ..shading.transforms import clip_from_view, object_matrices
 from . import metrics
 from .metrics import Comparison, Tolerance
 from .visibility import (
@@ -63,6 +69,7 @@ from .visibility import (
     Visibility,
     compare_surfaces,
     msaa_edges,
+    near_segments,
 )
 
 DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
@@ -126,6 +133,8 @@ class CrossCheckReport:
     visibility: dict[tuple[str, str], Visibility] = field(default_factory=dict)
     # pixels where a pair's two rasterizations of one point moved the reference (_moved_inputs)
     splits: dict[tuple[str, str], int] = field(default_factory=dict)
+    # pixels beside a projected edge that two sub-pixel grids gave to different surfaces (snap_distance)
+    snapped: dict[tuple[str, str], int] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
     excluded: int = 0  # toon pixels on a threshold, left out of every comparison
@@ -191,6 +200,7 @@ class CrossCheckReport:
             "pairs": {f"{a} vs {b}": c.to_dict() for (a, b), c in self.pairs.items()},
             "visibility": {f"{a} vs {b}": v.to_dict() for (a, b), v in self.visibility.items()},
             "reference_splits": {f"{a} vs {b}": n for (a, b), n in self.splits.items()},
+            "snapped_edge_pixels": {f"{a} vs {b}": n for (a, b), n in self.snapped.items()},
             "excluded_ambiguous_pixels": self.excluded,
             "msaa": self.msaa,
             "msaa_edge_pixels": None if self.edges is None else int(self.edges.sum()),
@@ -243,6 +253,12 @@ class CrossCheckReport:
                 lines.append(
                     f"{a} vs {b}: {count} pixels where the two rasterizations moved the reference by over 0.5/255; "
                     "compared on the difference it does not explain"
+                )
+        for (a, b), count in self.snapped.items():
+            if count:
+                lines.append(
+                    f"{a} vs {b}: {count} pixels within {snap_distance(a, b):.3f} px of a projected edge shown as "
+                    "different surfaces (or one only) by sub-pixel grids apart; left out of the pair comparison"
                 )
         for name, run in self.runs.items():
             if not run.available:
@@ -485,12 +501,17 @@ def crosscheck(
         if run.covered is not None and run.reference_mask is not None:
             ambiguous |= run.covered & ~run.reference_mask
     report.excluded = int(ambiguous.sum())
+    edge_cache: dict[str, np.ndarray] = {}  # the scene's projected edges, made once, for the pairs that need them
     for i, (a, run_a, image_a) in enumerate(images):
         for b, run_b, image_b in images[i + 1 :]:
             left_out = ambiguous | edges
             if a in surfaces and b in surfaces:
                 report.visibility[(a, b)] = surface_differences(a, b)
                 left_out = left_out | report.visibility[(a, b)].mask
+            snapped = _snapped_apart(a, b, run_a, run_b, gbuffers, scene, size, base_dir, edge_cache)
+            if snapped is not None:
+                report.snapped[(a, b)] = int((snapped & ~left_out).sum())
+                left_out = left_out | snapped
             pair_images = (image_a, image_b)
             moved = _moved_inputs(run_a, run_b, gbuffers)
             if moved is not None:
@@ -558,6 +579,94 @@ def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, A
     return same_point, explained
 
 
+MESA_SUBPIXEL_BITS = 8
+"""lavapipe and llvmpipe snap vertices to 1/256 pixel (llvmpipe's FIXED_ORDER; lavapipe reports
+subPixelPrecisionBits 8)."""
+SUBPIXEL_BITS = {"browser-webgpu": 4, "browser-webgl2": 4}
+"""The backends whose rasterizer snaps vertices to another grid: SwiftShader, under both browser
+APIs, to 1/16 pixel (SUBPIXEL_PRECISION_BITS = 4 in its VkConfig.hpp). Every other backend here is
+Mesa's (MESA_SUBPIXEL_BITS)."""
+
+
+def snap_distance(a: str, b: str) -> float:
+    """How far apart, in pixels, backends ``a`` and ``b`` may put one projected triangle edge: each
+    snaps a vertex to its own sub-pixel grid, up to half a step on each axis (sqrt(2)/2 of a step)
+    away. 0 for two rasterizers on one grid: they snap to the same points, and no edge moves
+    (Mesa's pairs, and the two browser APIs on SwiftShader). SwiftShader against Mesa: 0.047."""
+    bits_a, bits_b = (SUBPIXEL_BITS.get(name, MESA_SUBPIXEL_BITS) for name in (a, b))
+    if bits_a == bits_b:
+        return 0.0
+    return math.sqrt(2.0) / 2.0 * (2.0**-bits_a + 2.0**-bits_b)
+
+
+def projected_edges(scene: Scene, size: tuple[int, int], base_dir: str | Path | None = None) -> np.ndarray:
+    """(E, 2, 2): every triangle edge of the scene's meshes in pixels (x right, y down from the top
+    left corner), in float64; an edge through the near plane is cut there (its part in front)."""
+    width, height = size
+    clip_from_view_ = clip_from_view(scene.camera, width / height)
+    found = []
+    for obj in scene.objects:
+        mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
+        view_from_local, _, _ = object_matrices(scene, obj)
+        clip = np.c_[mesh.positions, np.ones(len(mesh.positions))] @ (clip_from_view_ @ view_from_local).T
+        corners = np.asarray(mesh.indices, dtype=np.int64).reshape(-1, 3)
+        pairs = np.sort(np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]], corners[:, [2, 0]]]), axis=1)
+        start, end = clip[np.unique(pairs, axis=0)].transpose(1, 0, 2)
+        near_w = scene.camera.near if scene.camera.projection == "perspective" else 0.5  # orthographic: w = 1
+        kept = (start[:, 3] >= near_w) | (end[:, 3] >= near_w)
+        start, end = start[kept], end[kept]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cut = np.clip((near_w - start[:, 3]) / (end[:, 3] - start[:, 3]), 0.0, 1.0)[:, None]
+        start, end = (
+            np.where(start[:, 3:] < near_w, start + cut * (end - start), start),
+            np.where(end[:, 3:] < near_w, start + cut * (end - start), end),
+        )
+        for_pixels = [
+            np.stack([(p[:, 0] / p[:, 3] + 1.0) / 2.0 * width, (1.0 - p[:, 1] / p[:, 3]) / 2.0 * height], -1)
+            for p in (start, end)
+        ]
+        found.append(np.stack(for_pixels, axis=1))
+    return np.concatenate(found) if found else np.zeros((0, 2, 2))
+
+
+def _snapped_apart(
+    a: str,
+    b: str,
+    run_a: BackendRun,
+    run_b: BackendRun,
+    gbuffers: Mapping[str, Any],
+    scene: Scene,
+    size: tuple[int, int],
+    base_dir: str | Path | None,
+    edge_cache: dict[str, np.ndarray],
+) -> np.ndarray | None:
+    """Where two rasterizers on different sub-pixel grids (snap_distance) may put a pixel centre on
+    either side of a triangle edge, and did: pixels within snap_distance of an edge of the scene
+    (projected_edges) that one covers only, or where their own G-buffers show different surfaces
+    (another object or facing, normals further apart than MOVED_DEGREES, or positions than
+    MOVED_RELATIVE allows for one point). None for a pair on one grid or without two G-buffers."""
+    snap = snap_distance(a, b)
+    name_a, name_b = run_a.gbuffer_source, run_b.gbuffer_source
+    if snap == 0.0 or name_a is None or name_b is None or name_a == name_b:
+        return None
+    g_a, g_b = gbuffers[name_a], gbuffers[name_b]
+    covered_a, covered_b = np.asarray(g_a.covered, dtype=bool), np.asarray(g_b.covered, dtype=bool)
+    p_a, p_b = np.asarray(g_a.position, np.float64), np.asarray(g_b.position, np.float64)
+    n_a, n_b = np.asarray(g_a.normal, np.float64), np.asarray(g_b.normal, np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (n_a * n_b).sum(-1) / (np.linalg.norm(n_a, axis=-1) * np.linalg.norm(n_b, axis=-1))
+        moved = np.linalg.norm(p_a - p_b, axis=-1) / np.linalg.norm(p_a, axis=-1)
+    apart = np.asarray(g_a.object_index) != np.asarray(g_b.object_index)
+    apart |= np.asarray(g_a.facing, dtype=bool) != np.asarray(g_b.facing, dtype=bool)
+    apart |= ~(np.nan_to_num(cos) >= np.cos(np.radians(MOVED_DEGREES))) | ~(moved <= MOVED_RELATIVE[1])
+    candidates = (covered_a != covered_b) | (covered_a & covered_b & apart)
+    if not candidates.any():
+        return candidates
+    if "edges" not in edge_cache:
+        edge_cache["edges"] = projected_edges(scene, size, base_dir)
+    return candidates & near_segments(edge_cache["edges"], candidates.shape, snap)
+
+
 def _background_edges(image: np.ndarray, background: Sequence[float]) -> np.ndarray:
     """msaa_edges for a run without any G-buffer: where coverage by the background colour changes
     between neighbours (an MSAA image's blended edge pixels count as covered)."""
@@ -614,7 +723,9 @@ def write_report(
                 run.reference, run.image, mask_a=run.reference_mask, mask_b=run.reference_mask & run.covered
             )
             heat[~run.reference_mask] = (0, 0, 0, 255)
-            written[f"{name}-vs-reference"] = metrics.write_png(path(f"diff-{name}-vs-reference-{metrics.heatmap_scale()}.png"), heat)
+            written[f"{name}-vs-reference"] = metrics.write_png(
+                path(f"diff-{name}-vs-reference-{metrics.heatmap_scale()}.png"), heat
+            )
     for a, b in report.pairs:
         run_a, run_b = report.runs[a], report.runs[b]
         assert run_a.image is not None and run_b.image is not None, "only runs with images are paired"

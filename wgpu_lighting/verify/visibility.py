@@ -218,3 +218,43 @@ def compare_surfaces(a: Any, b: Any, *, tie_relative: float = TIE_RELATIVE) -> V
         occlusions=int(occlusion.sum()),
         mask=tie | edge | occlusion,
     )
+
+
+def near_segments(segments: np.ndarray, shape: tuple[int, int], distance: float) -> np.ndarray:
+    """(H, W) bool: the pixels whose centre lies within ``distance`` (below 0.5) pixels of one of
+    ``segments`` ((E, 2, 2): two (x, y) ends each, in pixels from the top left corner). Walks each
+    segment along its major axis, one pixel centre at a time, and tests the two centres beside it
+    across: with a slope of at most 1 a centre that close is one of them."""
+    height, width = shape
+    mask = np.zeros((height, width), dtype=bool)
+    segments = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
+    if distance <= 0.0 or not len(segments):
+        return mask
+    delta = segments[:, 1] - segments[:, 0]
+    steep = np.abs(delta[:, 1]) > np.abs(delta[:, 0])
+    for major in (0, 1):  # x is the major axis of the shallow segments, y of the steep ones
+        picked = segments[steep == bool(major)]
+        if not len(picked):
+            continue
+        start, end = picked[:, 0, [major, 1 - major]], picked[:, 1, [major, 1 - major]]
+        first = np.ceil(np.minimum(start[:, 0], end[:, 0]) - distance - 0.5).astype(np.int64)
+        last = np.floor(np.maximum(start[:, 0], end[:, 0]) + distance - 0.5).astype(np.int64)
+        counts = np.maximum(last - first + 1, 0)
+        which = np.repeat(np.arange(len(picked)), counts)
+        step = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        u = (first[which] + step) + 0.5
+        a, b = start[which], end[which]
+        ab = b - a
+        span = np.where(ab[:, 0] != 0.0, ab[:, 0], 1.0)
+        t = np.clip((u - a[:, 0]) / span, 0.0, 1.0)
+        v = a[:, 1] + t * ab[:, 1]
+        for side in (0.0, 1.0):
+            centre = np.stack([u, np.floor(v - 0.5) + 0.5 + side], axis=-1)
+            length2 = np.maximum((ab * ab).sum(-1), 1e-30)
+            s = np.clip(((centre - a) * ab).sum(-1) / length2, 0.0, 1.0)
+            close = np.linalg.norm(a + s[:, None] * ab - centre, axis=-1) <= distance
+            column, row = (centre[:, 0], centre[:, 1]) if major == 0 else (centre[:, 1], centre[:, 0])
+            x, y = np.floor(column).astype(np.int64), np.floor(row).astype(np.int64)
+            inside = close & (x >= 0) & (x < width) & (y >= 0) & (y < height)
+            mask[y[inside], x[inside]] = True
+    return mask
