@@ -3,7 +3,17 @@ because opening a device and compiling pipelines is most of wgpu's cost."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
+
+# CI judges a submission once, so there the property tests draw the same examples every run
+# (derandomize): a new counterexample is found by developers' runs, which stay random, not by
+# the gate. Locally the example database remembers what failed.
+settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 
 @pytest.fixture(scope="session")

@@ -563,7 +563,11 @@ def test_bad_matrix_shape_is_rejected():
         normal_matrix(np.eye(2))
 
 
-matrices = hnp.arrays(np.float64, (3, 3), elements=st.floats(-10, 10, allow_nan=False, allow_infinity=False))
+# No subnormal entries: they carry fewer bits (2e-313 has ~35), so the 1e-12 relative bound
+# would measure their lost precision, not the normal matrix.
+matrices = hnp.arrays(
+    np.float64, (3, 3), elements=st.floats(-10, 10, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+)
 vectors = hnp.arrays(np.float64, 3, elements=st.floats(-1, 1, allow_nan=False)).filter(
     lambda v: np.linalg.norm(v) > 0.1
 )
