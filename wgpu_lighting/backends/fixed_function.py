@@ -50,7 +50,7 @@ import numpy as np
 from ..errors import BackendUnavailable, RenderError, SceneError, image_size
 from ..geometry.mesh import Mesh
 from ..geometry.topology import window_cull
-from ..scene.meshes import resolve_mesh
+from ..scene.meshes import mesh_key, resolve_mesh
 from ..scene.model import DirectionalLight, Material, PointLight, Scene, SceneObject, SpotLight
 from ..shading.reference import ATTENUATION_MIN_DENOMINATOR
 from ..shading.transforms import clip_from_view, model_matrix, object_matrices, view_from_world
@@ -452,7 +452,7 @@ class FixedFunctionRenderer:
 
     def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]:
         """The mesh and its client-side vertex arrays: float32 positions, normals, uint32 indices."""
-        key = (obj.mesh, obj.normals, base_dir if not isinstance(obj.mesh, Mesh) else None)
+        key = mesh_key(obj, base_dir)
         entry = self._meshes.get(key)
         if entry is None:
             mesh = resolve_mesh(obj, base_dir)

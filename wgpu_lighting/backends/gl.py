@@ -40,8 +40,8 @@ import numpy as np
 from ..errors import BackendUnavailable, RenderError, image_size
 from ..geometry.mesh import Mesh
 from ..geometry.topology import window_cull
-from ..scene.meshes import resolve_mesh
-from ..scene.model import Scene, SceneObject
+from ..scene.meshes import mesh_key, resolve_mesh
+from ..scene.model import Scene, SceneObject, require_scene
 from ..shaders.glsl_stage import stage_source
 from ..shaders.variants import ShaderKey
 from ..shading import layout
@@ -95,16 +95,6 @@ def _release_context(ctx) -> None:
     """Free an OpenGL context and every object made in it (buffers, programs, framebuffers)."""
     ctx.__enter__()  # release this context's objects, not those of whichever is current
     ctx.release()
-
-
-def _check_scene(scene: Any) -> None:
-    if not isinstance(scene, Scene):
-        raise RenderError(f"{type(scene).__name__} is not a Scene")
-
-
-def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
-    where = base_dir if not isinstance(obj.mesh, Mesh) else None
-    return (obj.mesh, obj.normals, where)
 
 
 class GLRenderer:
@@ -212,7 +202,7 @@ class GLRenderer:
         return program
 
     def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, Any, Any]:
-        cache_key = _mesh_cache_key(obj, base_dir)
+        cache_key = mesh_key(obj, base_dir)
         entry = self._meshes.get(cache_key)
         if entry is None:
             mesh = resolve_mesh(obj, base_dir)
@@ -235,9 +225,8 @@ class GLRenderer:
         return entry
 
     def _vao(self, program, obj: SceneObject, base_dir: str | None):
-        mesh_key = _mesh_cache_key(obj, base_dir)
         _, vbo, ibo = self._mesh(obj, base_dir)
-        vao_key = (program.glo, mesh_key)
+        vao_key = (program.glo, mesh_key(obj, base_dir))
         vao = self._vaos.get(vao_key)
         if vao is None:
             attributes = [a for a in ("p_local", "n_local") if a in program]
@@ -362,7 +351,7 @@ class GLRenderer:
         all_features: bool = False,
     ) -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
-        _check_scene(scene)
+        require_scene(scene)
         key = ShaderKey.for_scene(scene, all_features=all_features)
         (image,) = self._draw(scene, size, key, ("f1",), msaa, scene.background, base_dir)
         return image
@@ -379,7 +368,7 @@ class GLRenderer:
     ) -> np.ndarray:
         """The scene as (H, W, 4) float32 from an RGBA32F (or RGBA16F) target, unclamped like the
         wgpu one."""
-        _check_scene(scene)
+        require_scene(scene)
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {tuple(FLOAT_FORMATS)}")
         key = ShaderKey.for_scene(scene, all_features=all_features)
@@ -391,7 +380,7 @@ class GLRenderer:
     ) -> GLGBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades, plus the
         triangle index (see :class:`GLGBuffer`)."""
-        _check_scene(scene)
+        require_scene(scene)
         key = ShaderKey.gbuffer()
         position_object, normal_facing, triangle = self._draw(
             scene, size, key, ("f4", "f4", "f4"), 1, (0.0, 0.0, 0.0, 0.0), base_dir

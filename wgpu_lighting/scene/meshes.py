@@ -349,6 +349,14 @@ def _builtin_with_normals(spec: BuiltinMesh, source: str, averaged: AveragedNorm
     return _with_normals(build_builtin(spec.name, spec.params), source, averaged)
 
 
+def mesh_key(obj: SceneObject, base_dir: str | Path | None) -> tuple:
+    """What a renderer's mesh cache keys ``resolve_mesh(obj, base_dir)`` by. BuiltinMesh and
+    MeshFile are frozen values (a file's path depends on ``base_dir``); a Mesh hashes by
+    identity (eq=False), which is what we want: its arrays are read-only, so one Mesh is one upload."""
+    where = base_dir if not isinstance(obj.mesh, Mesh) else None
+    return (obj.mesh, obj.normals, where)
+
+
 def resolve_mesh(
     obj: SceneObject,
     base_dir: str | Path | None = None,

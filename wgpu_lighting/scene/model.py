@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal
 
 from .. import checks
-from ..errors import SceneError
+from ..errors import RenderError, SceneError
 from ..geometry.mesh import Mesh
 
 RGB = tuple[float, float, float]
@@ -500,3 +500,10 @@ def _placed(light: Light, camera: Camera) -> Light:
 
 def field_names(cls: type) -> tuple[str, ...]:
     return tuple(f.name for f in fields(cls))
+
+
+def require_scene(scene: Any) -> Scene:
+    """``scene`` itself when it is a Scene; otherwise a RenderError naming what a renderer got."""
+    if not isinstance(scene, Scene):
+        raise RenderError(f"{type(scene).__name__} is not a Scene")
+    return scene

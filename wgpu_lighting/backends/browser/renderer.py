@@ -33,8 +33,8 @@ import numpy as np
 from ...errors import RenderError, image_size
 from ...geometry.mesh import Mesh
 from ...geometry.topology import window_cull
-from ...scene.meshes import resolve_mesh
-from ...scene.model import Scene, SceneObject
+from ...scene.meshes import mesh_key, resolve_mesh
+from ...scene.model import Scene, require_scene
 from ...shaders import shader_text, shown_path
 from ...shaders.glsl_es import glsl_es
 from ...shaders.glsl_stage import stage_source
@@ -81,16 +81,6 @@ class BrowserGBuffer:
 
 def _b64(array: np.ndarray, dtype: Any) -> str:
     return base64.b64encode(np.ascontiguousarray(array, dtype=dtype).tobytes()).decode("ascii")
-
-
-def _check_scene(scene: Any) -> None:
-    if not isinstance(scene, Scene):
-        raise RenderError(f"{type(scene).__name__} is not a Scene")
-
-
-def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
-    where = base_dir if not isinstance(obj.mesh, Mesh) else None
-    return (obj.mesh, obj.normals, where)
 
 
 class BrowserRenderer:
@@ -141,7 +131,7 @@ class BrowserRenderer:
         """The page's mesh name of every object, the meshes the page lacks, and those to forget."""
         named, upload, forget = [], {}, []
         for obj in scene.objects:
-            cache_key = _mesh_cache_key(obj, base_dir)
+            cache_key = mesh_key(obj, base_dir)
             entry = self._meshes.get(cache_key)
             if entry is None:
                 mesh = resolve_mesh(obj, base_dir)
@@ -216,7 +206,7 @@ class BrowserRenderer:
         all_features: bool = False,
     ) -> np.ndarray:
         """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
-        _check_scene(scene)
+        require_scene(scene)
         self._check_options(msaa)
         key = ShaderKey.for_scene(scene, all_features=all_features)
         (data,) = self._frame(scene, size, key, "rgba8unorm", scene.background, base_dir)
@@ -234,7 +224,7 @@ class BrowserRenderer:
         all_features: bool = False,
     ) -> np.ndarray:
         """The scene as (H, W, 4) float32 from an rgba32float target, unclamped like the wgpu one."""
-        _check_scene(scene)
+        require_scene(scene)
         self._check_options(msaa)
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS} (the browser backends)")
@@ -247,7 +237,7 @@ class BrowserRenderer:
         self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
     ) -> BrowserGBuffer:
         """View-space position and normal of every pixel the per-pixel pass shades."""
-        _check_scene(scene)
+        require_scene(scene)
         position_bytes, normal_bytes = self._frame(scene, size, ShaderKey.gbuffer(), "gbuffer", (0, 0, 0, 0), base_dir)
         width, height = (int(v) for v in size)
         position_object = np.frombuffer(position_bytes, dtype=np.float32).reshape(height, width, 4)

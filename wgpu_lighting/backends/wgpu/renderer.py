@@ -52,7 +52,7 @@ import wgpu
 from ...errors import LightingError, RenderError, image_size
 from ...geometry.mesh import Mesh
 from ...geometry.topology import window_cull
-from ...scene.meshes import resolve_mesh
+from ...scene.meshes import mesh_key, resolve_mesh
 from ...scene.model import Scene, SceneObject
 from ...shaders.variants import ShaderKey, all_keys
 from ...shading import layout
@@ -142,13 +142,6 @@ class RenderTargets:
     readback: Any = None  # one MAP_READ buffer: every target's padded rows, then the timestamps
     offsets: tuple[int, ...] = ()
     timestamp_offset: int = 0
-
-
-def _mesh_cache_key(obj: SceneObject, base_dir: str | None) -> tuple:
-    # BuiltinMesh and MeshFile are frozen values; a Mesh hashes by identity (eq=False), which
-    # is what we want: its arrays are read-only, so one Mesh object is one upload.
-    where = base_dir if not isinstance(obj.mesh, Mesh) else None
-    return (obj.mesh, obj.normals, where)
 
 
 _Args = ParamSpec("_Args")
@@ -461,7 +454,7 @@ class Renderer:
         return pipeline
 
     def _gpu_mesh(self, obj: SceneObject, base_dir: str | None) -> _GpuMesh:
-        cache_key = _mesh_cache_key(obj, base_dir)
+        cache_key = mesh_key(obj, base_dir)
         entry = self._meshes.get(cache_key)
         if entry is not None:
             self._meshes.move_to_end(cache_key)
