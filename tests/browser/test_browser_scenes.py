@@ -24,10 +24,11 @@ BROWSERS = ("browser-webgpu", "browser-webgl2")
 FORMS = ("own", "per_vertex", "per_pixel")
 
 _BORROWED = (
-    "per vertex beside an edge (every pixel within 0.04 px of one): SwiftShader on its 1/16 grid lit the "
-    "triangle across it, and the one borrowed from moderngl is the other (13/255 at 7 pixels); no browser "
-    "G-buffer names its triangle, and leaving out every pixel that close would leave out 59% of components' "
-    "per-vertex pixels"
+    "per vertex on two sliver triangles (0.046 and 0.136 px wide on screen, 200-270 px long): SwiftShader's "
+    "1/16-pixel snapping moves a vertex by up to 0.044 px, as much as the sliver's width, so its interpolation "
+    "weights inside the same triangle differ from the float64 ones (13/255 at 7 pixels); neither the triangle "
+    "borrowed from moderngl nor any neighbour across an edge explains them, and no browser G-buffer names its "
+    "triangle"
 )
 KNOWN_PAIR_FAILURES = {
     ((128, 96), "hard_nonuniform_scale", "per_vertex"): _BORROWED + " (pairs: 12.85/255, 5 pixels, 0.12% > 0.1%)",
