@@ -307,6 +307,22 @@ def _locked_folder(folder: Path) -> Iterator[None]:
         os.close(fd)
 
 
+def refuse_foreign_folder(folder: str | os.PathLike, owned: frozenset[str], owner: str, label: str = "") -> None:
+    """Refuse a ``folder`` that :func:`replace_folder` would swap out while it holds files other
+    than ``owned`` (``--out .``, say): a SceneError naming up to three of them, never an emptied
+    folder. ``owner`` names what writes the folder ("a gallery"); ``label`` prefixes the path."""
+    if not os.path.isdir(folder):
+        return
+    foreign = sorted(set(os.listdir(folder)) - owned)
+    if foreign:
+        shown = ", ".join(map(repr, foreign[:3])) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise SceneError(
+            "",
+            f"{label}{os.fspath(folder)!r} holds {shown}, which {owner} does not write; {owner} replaces its whole "
+            f"folder, so give a new or empty folder or an earlier {owner.split(' ', 1)[1]}'s",
+        )
+
+
 def replace_folder(folder: str | os.PathLike, build: Callable[[Path], T]) -> T:
     """Call ``build(temporary)`` on a new folder beside ``folder``, then swap it in for
     ``folder`` whole and remove the old one, so that ``folder`` always holds one build's output.

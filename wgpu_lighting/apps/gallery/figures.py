@@ -41,7 +41,7 @@ import numpy as np
 from ... import __version__, atomic
 from ...backends import get_renderer
 from ...backends.fixed_function import refusal, scene_calls
-from ...errors import LightingError, SceneError
+from ...errors import LightingError
 from ...geometry.mesh import Mesh
 from ...scene.library import get_scene
 from ...scene.meshes import resolve_mesh
@@ -589,19 +589,6 @@ GALLERY_FILES = frozenset({"images", "report.json", "index.html"})
 (``--out .``, say) is refused rather than emptied."""
 
 
-def _refuse_foreign_folder(out: Path) -> None:
-    if not out.is_dir():
-        return
-    foreign = sorted(set(os.listdir(out)) - GALLERY_FILES)
-    if foreign:
-        shown = ", ".join(map(repr, foreign[:3])) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
-        raise SceneError(
-            "",
-            f"{os.fspath(out)!r} holds {shown}, which a gallery does not write; a gallery replaces its whole "
-            "folder, so give a new or empty folder or an earlier gallery's",
-        )
-
-
 def run_gallery(
     out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures: Sequence[str] | None = None, progress: bool = True
 ) -> dict[str, Any]:
@@ -610,7 +597,7 @@ def run_gallery(
     both files were written from."""
     chosen = FIGURES if not figures else tuple(figure(f) for f in figures)
     out = Path(out_dir)
-    _refuse_foreign_folder(out)
+    atomic.refuse_foreign_folder(out, GALLERY_FILES, "a gallery")
     return atomic.replace_folder(out, lambda folder: _build_gallery(folder, chosen, size, progress))
 
 

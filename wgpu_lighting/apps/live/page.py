@@ -19,7 +19,6 @@ from typing import Any
 from pygments.formatters import HtmlFormatter
 
 from ... import atomic
-from ...errors import SceneError
 from ...scene.model import Scene
 from . import bundle
 
@@ -71,26 +70,13 @@ def render_html(data: dict[str, Any]) -> str:
     )
 
 
-def _refuse_foreign_folder(out: Path) -> None:
-    if not out.is_dir():
-        return
-    foreign = sorted(set(os.listdir(out)) - PAGE_FILES)
-    if foreign:
-        shown = ", ".join(map(repr, foreign[:3])) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
-        raise SceneError(
-            "",
-            f"--out {os.fspath(out)!r} holds {shown}, which a live page does not write; the page replaces its "
-            "whole folder, so give a new or empty folder or an earlier live page's",
-        )
-
-
 def write_live_page(
     out_dir: str | os.PathLike, scenes: Sequence[tuple[Scene, str | None]] = (), figures: bool = True
 ) -> Path:
     """Build the page for ``scenes`` (each with the folder its mesh paths are relative to) and
     the gallery's figures into ``out_dir``; returns the path of index.html."""
     out = Path(out_dir)
-    _refuse_foreign_folder(out)
+    atomic.refuse_foreign_folder(out, PAGE_FILES, "a live page", label="--out ")
     html = render_html(bundle.page_data(scenes, figures))  # every error before the folder is touched
 
     def build(folder: Path) -> None:
