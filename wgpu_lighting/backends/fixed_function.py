@@ -420,6 +420,9 @@ class FixedFunctionRenderer:
             self.max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
         self.description = f"fixed function on {renderer} ({version})"
         self.last_timing: Timing | None = None
+        # The last (scene, base_dir) found drawable: the guard refusals look at every vertex, so a
+        # scene drawn frame after frame is checked once (Scene is frozen; a Mesh compares by identity).
+        self._drawable: tuple[Scene, str | None] | None = None
 
     # --- life cycle ---------------------------------------------------------------------------
 
@@ -515,11 +518,13 @@ class FixedFunctionRenderer:
             getattr(GL, call.function)(*args)
 
     def _draw(self, scene: Scene, size, internal: int, pixel_type: int, msaa: int, base_dir) -> np.ndarray:
-        check_drawable(scene, self.max_lights, base_dir)
+        base = str(base_dir) if base_dir is not None else None
+        if self._drawable != (scene, base):
+            check_drawable(scene, self.max_lights, base)
+            self._drawable = (scene, base)
         if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
             raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
         width, height = image_size(size, self.max_size, "GL_MAX_RENDERBUFFER_SIZE")
-        base = str(base_dir) if base_dir is not None else None
         start = time.perf_counter()
         GL = self._gl
         with self.lock, self._current():
