@@ -122,10 +122,10 @@ def test_an_unavailable_backend_is_reported_and_the_rest_still_compared(monkeypa
     assert report.runs["wgpu"].vs_reference is not None
 
 
-def test_per_vertex_reference_needs_the_gl_triangle_index(monkeypatch):
+def test_per_vertex_reference_needs_a_g_buffer_with_triangle_indices(monkeypatch):
     report = cc.crosscheck(get_scene("coarse_sphere_per_vertex"), backends=("wgpu",), size=(48, 48))
     assert report.runs["wgpu"].vs_reference is None
-    assert "triangle index" in report.runs["wgpu"].gbuffer_note
+    assert "triangle indices" in report.runs["wgpu"].gbuffer_note
     assert not report.passed and "nothing was compared" in report.failures[0]
 
 

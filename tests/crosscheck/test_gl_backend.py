@@ -67,7 +67,7 @@ def _gl_keys() -> list:
     return [
         k
         for k in all_keys()
-        if k.pass_name in ("colour", "gbuffer") and k.lights != "list" and k.approximation == "exact"
+        if k.pass_name in ("colour", "gbuffer", "triangles") and k.lights != "list" and k.approximation == "exact"
     ]
 
 

@@ -26,10 +26,15 @@ WGSL_TYPES = {"f32": "float", "u32": "uint", "i32": "int"}
 WGSL_RENAMES = {"object": "object_"}
 """Names the GLSL spells differently: the per-object block's instance (layout: ``object_``)."""
 
-STAGE_INPUTS = {"PixelVarying": "pixel_in", "VertexValue": "vertex_in", "VertexValues": "vertex_in"}
+STAGE_INPUTS = {
+    "PixelVarying": "pixel_in",
+    "VertexValue": "vertex_in",
+    "VertexValues": "vertex_in",
+    "TriangleVarying": "triangle_in",
+}
 """An entry point's ``in`` parameter -> the GLSL interface block instance it reads."""
-BUILTIN_INPUTS = {"front_facing": "gl_FrontFacing"}
-"""A ``@builtin`` parameter -> the GLSL built-in variable."""
+BUILTIN_INPUTS = {"front_facing": "gl_FrontFacing", "vertex_index": "uint(gl_VertexID)"}
+"""A ``@builtin`` parameter -> the GLSL built-in variable (gl_VertexID is an int; WGSL's index a u32)."""
 VERTEX_INPUT = "VertexInput"
 """The vertex buffer: a struct parameter in WGSL (``v.p_local``), globals in GLSL (``p_local``)."""
 STAGE_OUTPUTS = {
@@ -37,6 +42,7 @@ STAGE_OUTPUTS = {
     "VertexValue": ("gl_Position", "vertex_out.value"),
     "VertexValues": ("gl_Position", "vertex_out.front", "vertex_out.back"),
     "GBuffer": ("position_object", "normal_facing"),
+    "TriangleVarying": ("gl_Position", "triangle_out.triangle"),
     "@location(0) vec4": ("fragment_colour",),
 }
 """What an entry point returns -> the GLSL variables its members are written to, in order."""
@@ -250,7 +256,7 @@ def _stage_interface(toks: list[str], parameters: str, returns: str) -> list[str
         if toks[i] in dropped and toks[i + 1] == ".":
             i += 2
         else:
-            read.append(renames.get(toks[i], toks[i]))
+            read += tokens(renames.get(toks[i], toks[i]))
             i += 1
     toks, out, i = read, [], 0
     while i < len(toks):

@@ -15,13 +15,13 @@ from wgpu_lighting.shaders import LANGUAGES, shader_stems, shader_text, variants
 from wgpu_lighting.shaders.variants import COMBINATIONS, ShaderKey, all_keys, iter_functions
 from wgpu_lighting.shading import layout
 
-VARIANT_COUNT = 180
+VARIANT_COUNT = 181
 """The rows of variants.COMBINATIONS, counted:
 
 - colour, lights from the uniform: 4 models x 2 frequencies x 8 light-kind sets x 2 sidednesses,
   toon collapsing the kinds: 100; plus the all-features variant for each frequency: 2;
 - vertices (the per-vertex stage read back by a compute pass): 50, and its all-features one: 1;
-- the G-buffer: 1;
+- the G-buffer: 1, and the triangle index drawn unindexed for the browsers (tests/browser): 1;
 - deferred over the G-buffer: 4 models x 2 sidednesses: 8 (the lit ones read the storage list,
   whose kinds are data, so they do not multiply by the kind sets; toon reads its one light from
   the uniform);

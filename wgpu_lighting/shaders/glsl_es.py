@@ -30,7 +30,7 @@ DROPPED_OUTPUTS = ("triangle_index",)
 """Fragment outputs of the GLSL 330 twin that GLSL ES 3.00 cannot compute (gl_PrimitiveID)."""
 
 _BLOCK = re.compile(r"^(in|out)\s+(\w+)\s*\{([^}]*)\}\s*(\w+)\s*;[^\n]*\n", re.M)
-_MEMBER = re.compile(r"^\s*(\w+)\s+(\w+)\s*;", re.M)
+_MEMBER = re.compile(r"^\s*(?:flat\s+)?(\w+)\s+(\w+)\s*;", re.M)
 
 
 def interface_renames(text: str) -> dict[tuple[str, str], str]:
@@ -48,7 +48,7 @@ def _flatten_block(block: re.Match) -> str:
     lines = []
     for member in _MEMBER.finditer(re.sub(r"//[^\n]*", "", members)):
         type_, field = member.groups()
-        # integer varyings must be flat in ES as in 330; none is today, so this only guards the rule
+        # integer varyings must be flat in ES as in 330 (triangle_index.glsl's triangle)
         flat = "flat " if type_.startswith(("uint", "int", "uvec", "ivec")) else ""
         lines.append(f"{flat}{direction} {type_} {name}_{field};\n")
     return "".join(lines)

@@ -28,7 +28,7 @@ def stage_source(key: ShaderKey, stage: str, overrides: Mapping[str, str] | None
     (:func:`~wgpu_lighting.shaders.variants.dispatch`), then ``main`` calling the WGSL entry
     point's namesake. ``overrides`` maps a module name to replacement text (tests swap a file to
     plant a bug)."""
-    if key.pass_name not in ("colour", "gbuffer"):
+    if key.pass_name not in ("colour", "gbuffer", "triangles"):
         raise RenderError(f"the '{key.pass_name}' pass is a compute pass; GLSL 330 has no compute shaders")
     if key.lights == "list" or key.approximation != "exact":
         raise RenderError(f"{key.label} is wgpu only: the GLSL port reads the Lights uniform and is exact")

@@ -6,7 +6,8 @@ its ``lights`` come from (and the benchmark's ``approximation``). It is frozen a
 is the renderer's pipeline cache key (together with the target format and the sample count).
 
 The passes (:data:`PASSES`): ``colour`` draws the scene (rgba8 and float targets alike),
-``gbuffer`` writes what the per-pixel pass shades, ``vertices`` is the compute pass that reads
+``gbuffer`` writes what the per-pixel pass shades, ``triangles`` each pixel's triangle where the
+API has no primitive index (the browsers'), ``vertices`` is the compute pass that reads
 the per-vertex values back, and ``deferred`` and ``tiled`` are compute passes over the G-buffer
 (:mod:`wgpu_lighting.backends.wgpu.light_paths`). The light sources (:data:`LIGHT_SOURCES`):
 ``uniform`` is the ``Lights`` uniform (at most MAX_LIGHTS, sorted by kind: the variant holds
@@ -58,8 +59,10 @@ from . import shader_text, shown_path
 LIT_MODELS = ("lambert", "phong", "blinn_phong")
 ALL = "all"
 NONE = "none"
-PASSES = ("colour", "gbuffer", "vertices", "deferred", "tiled")
+PASSES = ("colour", "gbuffer", "triangles", "vertices", "deferred", "tiled")
 LIGHT_SOURCES = ("uniform", "list", "none")
+PIXEL_RECORD_PASSES = ("gbuffer", "triangles")
+"""The passes that record what each pixel shows for the reference instead of lighting it."""
 
 APPROXIMATIONS = ("exact", "schlick_specular", "f16", "inverse_sqrt")
 """Shader approximations, the exact one first (benchmark only; wgpu only, see the module doc)."""
@@ -104,6 +107,7 @@ COMBINATIONS = (
     Combination("forward_list", "colour", "list", LIT_MODELS, light_kinds="every"),
     Combination("vertices", "vertices", "uniform", REFLECTION_MODELS + (ALL,), ("per_vertex",)),
     Combination("gbuffer", "gbuffer", "none", (NONE,), ("per_pixel",), light_kinds="none", sides=(False,)),
+    Combination("triangles", "triangles", "none", (NONE,), ("per_pixel",), light_kinds="none", sides=(False,)),
     Combination("deferred", "deferred", "list", LIT_MODELS, ("per_pixel",), light_kinds="every"),
     Combination("deferred", "deferred", "uniform", ("toon",), ("per_pixel",), light_kinds="none"),
     Combination("tiled", "tiled", "list", LIT_MODELS, ("per_pixel",), light_kinds="every"),
@@ -160,6 +164,7 @@ FILE_ORDER = (
     "per_vertex",
     "per_vertex_two_sided",
     "gbuffer",
+    "triangle_index",
     "vertex_check",
     "light_span",
     "light_list",
@@ -172,6 +177,7 @@ FILE_ORDER = (
 
 _PASS_FILES = {
     "gbuffer": ("pixel_varying", "gbuffer"),
+    "triangles": ("triangle_index",),
     "vertices": ("vertex_check",),
     "deferred": ("light_span", "deferred"),  # its entry points set light_span, even toon's
     "tiled": ("light_span", "deferred", "tiled"),
@@ -214,7 +220,7 @@ class ShaderKey:
             raise ValueError(f"light kinds {self.light_kinds!r} are not a subset of {LIGHT_KINDS}")
         if self.model not in REFLECTION_MODELS + (ALL, NONE):
             raise ValueError(f"model {self.model!r} is not one of {REFLECTION_MODELS + (ALL,)}")
-        if self.pass_name == "gbuffer":  # the G-buffer is one variant, whatever the scene
+        if self.pass_name in PIXEL_RECORD_PASSES:  # one variant each, whatever the scene
             object.__setattr__(self, "model", NONE)
             object.__setattr__(self, "lights", "none")
         row = combination(self.pass_name, self.lights, self.model)
@@ -240,7 +246,7 @@ class ShaderKey:
         # (lambert has no highlight, toon no light loop) draws exact, as toon drops its light kinds.
         if self.approximation not in APPROXIMATIONS:
             raise ValueError(f"approximation {self.approximation!r} is not one of {APPROXIMATIONS}")
-        if self.approximation == "exact" or self.pass_name == "gbuffer":
+        if self.approximation == "exact" or self.pass_name in PIXEL_RECORD_PASSES:
             object.__setattr__(self, "approximation", "exact")
             return
         if self.approximation not in row.approximations or self.model == ALL:
@@ -268,6 +274,8 @@ class ShaderKey:
         lighting = scene.lighting
         if pass_name == "gbuffer":
             return cls.gbuffer()
+        if pass_name == "triangles":
+            return cls.triangles()
         if all_features:
             if approximation != "exact":
                 raise ValueError("approximations are for the specialised variants, not all_features")
@@ -287,6 +295,12 @@ class ShaderKey:
     @classmethod
     def gbuffer(cls) -> ShaderKey:
         return cls(NONE, "per_pixel", (), False, pass_name="gbuffer")
+
+    @classmethod
+    def triangles(cls) -> ShaderKey:
+        """Each pixel's triangle index, drawn unindexed (triangle_index.wgsl): the G-buffer's
+        complement where no primitive index exists (WGSL without the extension, GLSL ES 3.00)."""
+        return cls(NONE, "per_pixel", (), False, pass_name="triangles")
 
     @classmethod
     def all_features(cls, frequency: str = "per_pixel", pass_name: str = "colour") -> ShaderKey:
@@ -311,6 +325,8 @@ class ShaderKey:
         """(vertex, fragment) entry points, or the compute ones."""
         if self.pass_name == "gbuffer":
             return ("vs_per_pixel", "fs_gbuffer")
+        if self.pass_name == "triangles":
+            return ("vs_triangle_index", "fs_triangle_index")
         if self.pass_name == "vertices":
             return ("cs_vertex_values",)
         if self.pass_name == "deferred":

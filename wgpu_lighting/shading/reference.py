@@ -469,6 +469,66 @@ def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
     return np.stack([1.0 - s - t, s, t], axis=-1)
 
 
+SCREEN_SLACK_PX = 0.05
+"""How far on screen the point a rasterizer interpolated at a pixel may lie from the G-buffer's
+position of it: every rasterizer snaps vertices to a sub-pixel grid before it interpolates
+(SwiftShader's 1/16 pixel moves a vertex by up to 0.044 px; Mesa's 1/256 by 0.003)."""
+
+
+def _screen_xy(p: np.ndarray, camera: Any, height: int) -> np.ndarray:
+    """(..., 2) view-space points in pixels on screen (up to an offset), for distances only."""
+    if camera.projection == "orthographic":
+        return p[..., :2] * (height / camera.ortho_height)
+    focal = (height / 2.0) / np.tan(np.radians(camera.fov_y) / 2.0)
+    depth = np.where(p[..., 2] < 0.0, -p[..., 2], np.inf)  # behind the eye: no pixel, never accepted
+    return p[..., :2] * (focal / depth)[..., None]
+
+
+def interpolation_weights(
+    p: np.ndarray,
+    n: np.ndarray,
+    corner_p: Sequence[np.ndarray],
+    corner_n: Sequence[np.ndarray],
+    camera: Any,
+    height: int,
+) -> np.ndarray:
+    """(K, 3): the weights a rasterizer interpolated a pixel's vertex values with, recovered
+    from what its G-buffer holds there: the position ``p`` (K, 3) and the unit normal ``n``
+    (K, 3), both interpolated with those weights from the triangle's ``corner_p`` and
+    ``corner_n`` (three (K, 3) arrays each; normals as the vertex stage outputs them).
+
+    The position alone (:func:`barycentric`) fixes them where the triangle faces the eye. A
+    triangle seen edge-on is a sliver on screen, and there a float32 position that is off by a
+    little along the view ray (SwiftShader's: up to 4e-5 of the distance) moves the weights by
+    several per cent, while the interpolated normal still tells them apart (it turns across the
+    sliver). So the weights are also solved from position and normal together (least squares,
+    each relative to its size, the normal's length free), and those are taken wherever they put
+    the point within :data:`SCREEN_SLACK_PX` on screen of the G-buffer's position: along the
+    view ray the position may be off, across the screen it may not. A normal that does not
+    follow from the vertices' (a wrong normal transform) moves the point across the screen and
+    is judged on the position's weights, as before."""
+    from_position = barycentric(p, *corner_p)
+    a, b, c = corner_p
+    na, nb, nc = corner_n
+    distance = np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-30)
+    normal_size = np.maximum(
+        (np.linalg.norm(na, axis=-1) + np.linalg.norm(nb, axis=-1) + np.linalg.norm(nc, axis=-1)) / 3.0, 1e-30
+    )[:, None]
+    zeros = np.zeros_like(p)
+    # unknowns (w_b, w_c, s), w_a = 1 - w_b - w_c: w_b (b - a) + w_c (c - a) = p - a, and
+    # na + w_b (nb - na) + w_c (nc - na) = s n (the G-buffer's normal is unit, the sum is not)
+    position_rows = np.stack([(b - a) / distance, (c - a) / distance, zeros], axis=-1)
+    normal_rows = np.stack([(nb - na) / normal_size, (nc - na) / normal_size, -n / normal_size], axis=-1)
+    matrix = np.concatenate([position_rows, normal_rows], axis=1)  # (K, 6, 3)
+    target = np.concatenate([(p - a) / distance, -na / normal_size], axis=1)  # (K, 6)
+    solution = np.einsum("kij,kj->ki", np.linalg.pinv(matrix), target)
+    both = np.stack([1.0 - solution[:, 0] - solution[:, 1], solution[:, 0], solution[:, 1]], axis=-1)
+    point = both[:, :1] * a + both[:, 1:2] * b + both[:, 2:] * c
+    moved = np.linalg.norm(_screen_xy(point, camera, height) - _screen_xy(p, camera, height), axis=-1)
+    usable = (np.linalg.norm(n, axis=-1) > 0.5) & np.isfinite(both).all(axis=-1) & (moved <= SCREEN_SLACK_PX)
+    return np.where(usable[:, None], both, from_position)
+
+
 class _PixelTriangles(NamedTuple):
     """One object's vertices in view space and, for each of its pixels, the triangle under it."""
 
@@ -487,20 +547,30 @@ def _pixel_triangles(
     scene: Scene,
     obj: SceneObject,
     p_pixels: np.ndarray,
+    n_pixels: np.ndarray,
     triangles: np.ndarray,
     base_dir: str | os.PathLike | None,
+    height: int,
     min_weight: float | None = None,
 ) -> _PixelTriangles:
     mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
     view_from_local, normal_matrix, _ = object_matrices(scene, obj)
     p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
     normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+    n_view = normals @ normal_matrix.T
     valid = (triangles >= 0) & (triangles < mesh.triangle_count)
     corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
-    weights = barycentric(p_pixels, *(p_view[corners[:, k]] for k in range(3)))
+    weights = interpolation_weights(
+        p_pixels,
+        n_pixels,
+        [p_view[corners[:, k]] for k in range(3)],
+        [n_view[corners[:, k]] for k in range(3)],
+        scene.camera,
+        height,
+    )
     if min_weight is not None:  # a triangle index from another rasterizer: only well inside it
         valid &= weights.min(axis=-1) >= min_weight
-    return _PixelTriangles(p_view, normals @ normal_matrix.T, corners, weights, valid)
+    return _PixelTriangles(p_view, n_view, corners, weights, valid)
 
 
 def _interpolated_toon_intensity(
@@ -574,7 +644,9 @@ def shade_gbuffer(
                 p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing, clamp=clamp
             )
             continue
-        vertices = _pixel_triangles(scene, obj, p_view, np.asarray(triangles)[pixels], base_dir, min_weight)
+        vertices = _pixel_triangles(
+            scene, obj, p_view, n_view, np.asarray(triangles)[pixels], base_dir, pixels.shape[0], min_weight
+        )
         lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
         if lighting.model == "toon":
             intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
@@ -615,7 +687,14 @@ def toon_intensity_gbuffer(
             out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
             continue
         vertices = _pixel_triangles(
-            scene, scene.objects[index], p_view, np.asarray(triangles)[pixels], base_dir, min_weight
+            scene,
+            scene.objects[index],
+            p_view,
+            n_view,
+            np.asarray(triangles)[pixels],
+            base_dir,
+            pixels.shape[0],
+            min_weight,
         )
         intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
         out[pixels] = np.where(vertices.valid, intensity, np.nan)

@@ -465,11 +465,14 @@ def crosscheck(
             gbuffer = gbuffers[run.gbuffer_source]
             triangles, borrowed = None, False
             if scene.lighting.frequency == "per_vertex":
-                if triangles_from is None:
-                    run.gbuffer_note = "per-vertex reference skipped: it needs the moderngl G-buffer's triangle index"
+                if hasattr(gbuffer, "triangle"):  # its own rasterizer's (moderngl's, the browsers')
+                    triangles = gbuffer.triangle
+                elif triangles_from is None:
+                    run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
                     continue
-                triangles = gbuffers[triangles_from].triangle
-                borrowed = triangles_from != run.gbuffer_source
+                else:
+                    triangles = gbuffers[triangles_from].triangle
+                    borrowed = True
                 if borrowed:
                     # another rasterizer's triangle index (the browser's SwiftShader, say) is
                     # only this pixel's where it shows the same object: elsewhere none is known

@@ -14,9 +14,11 @@ Each renderer has the methods of :class:`wgpu_lighting.backends.gl.GLRenderer` (
 
 The JavaScript (``js/``, README.md there is its API) copies the bytes into buffers, draws and
 reads back. Images come back top row first, as every backend's. Both have a float G-buffer:
-WebGL2 renders into RGBA32F through EXT_color_buffer_float; neither has a triangle index
-(WGSL has no primitive index without an extension, GLSL ES 3.00 no gl_PrimitiveID), so per-vertex
-references take it from the moderngl G-buffer, as wgpu's do.
+WebGL2 renders into RGBA32F through EXT_color_buffer_float. Neither API has a primitive index
+(WGSL without the ``primitive-index`` feature, which SwiftShader lacks; GLSL ES 3.00 has no
+gl_PrimitiveID), so the G-buffer's ``triangle`` comes from a second pass that draws each mesh
+unindexed and names the triangle by its vertex index (``ShaderKey.triangles()``): the per-vertex
+reference of each browser is then judged on its own rasterizer's triangles, as moderngl's is.
 """
 
 from __future__ import annotations
@@ -70,13 +72,17 @@ class Timing:
 
 @dataclass(frozen=True)
 class BrowserGBuffer:
-    """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row first)."""
+    """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row
+    first), and ``triangle`` as :class:`wgpu_lighting.backends.gl.GLGBuffer`'s: the index of the
+    triangle each pixel shows in its object's mesh, -1 where nothing is, or where the triangle
+    pass showed another object than the G-buffer pass (a depth tie the two passes broke apart)."""
 
     position: np.ndarray
     normal: np.ndarray
     facing: np.ndarray
     covered: np.ndarray
     object_index: np.ndarray
+    triangle: np.ndarray
 
 
 def _b64(array: np.ndarray, dtype: Any) -> str:
@@ -173,7 +179,9 @@ class BrowserRenderer:
                 "objects": base64.b64encode(layout.pack_objects(scene)).decode(),
             },
             "draw": {"width": width, "height": height, "target": target, "clear": list(clear), "objects": objects},
-            "read": {"rgba8unorm": "pixels", "rgba32float": "float", "gbuffer": "gbuffer"}[target],
+            "read": {"rgba8unorm": "pixels", "rgba32float": "float", "gbuffer": "gbuffer", "triangles": "triangles"}[
+                target
+            ],
         }
         if shader_id != self._shader:
             request["shader"] = self.shader(key, ends)
@@ -236,19 +244,25 @@ class BrowserRenderer:
     def render_gbuffer(
         self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
     ) -> BrowserGBuffer:
-        """View-space position and normal of every pixel the per-pixel pass shades."""
+        """View-space position and normal of every pixel the per-pixel pass shades, and the
+        triangle under it (a second, unindexed pass: see the module doc)."""
         require_scene(scene)
         position_bytes, normal_bytes = self._frame(scene, size, ShaderKey.gbuffer(), "gbuffer", (0, 0, 0, 0), base_dir)
+        (triangle_bytes,) = self._frame(scene, size, ShaderKey.triangles(), "triangles", (0, 0, 0, 0), base_dir)
         width, height = (int(v) for v in size)
         position_object = np.frombuffer(position_bytes, dtype=np.float32).reshape(height, width, 4)
         normal_facing = np.frombuffer(normal_bytes, dtype=np.float32).reshape(height, width, 4)
+        triangle_object = np.frombuffer(triangle_bytes, dtype=np.float32).reshape(height, width, 4)
         covered = position_object[..., 3] > 0.0
+        object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
+        same_object = triangle_object[..., 1].astype(np.int64) - 1 == object_index
         return BrowserGBuffer(
             position=position_object[..., :3].copy(),
             normal=normal_facing[..., :3].copy(),
             facing=normal_facing[..., 3] > 0.0,
             covered=covered,
-            object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
+            object_index=object_index,
+            triangle=np.where(covered & same_object, triangle_object[..., 0].astype(np.int64) - 1, -1),
         )
 
 

@@ -865,7 +865,9 @@ class Renderer:
         for key in keys:
             if key.pass_name in LIGHT_PATH_PASSES:
                 raise RenderError(f"{key.label} is a compute pass of the light paths: use LightPaths.compile_all")
-            formats = (GBUFFER_FORMAT, GBUFFER_FORMAT) if key.pass_name == "gbuffer" else (COLOUR_FORMAT,)
+            formats = {"gbuffer": (GBUFFER_FORMAT, GBUFFER_FORMAT), "triangles": (GBUFFER_FORMAT,)}.get(
+                key.pass_name, (COLOUR_FORMAT,)
+            )
             self.guarded(self.pipeline, key, formats)
         return len(keys)
 

@@ -39,7 +39,7 @@
   }
 
   // request: { shader?, meshes?: {name: {positions, normals, indices} as base64}, uniforms?: {name: base64},
-  //            draw: draw options, read: "pixels" | "float" | "gbuffer" }
+  //            draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
   async function frame(id, request) {
     const made = renderer(id);
     if (request.shader) await made.setShader(request.shader);
@@ -59,6 +59,7 @@
     let images;
     if (request.read === "pixels") images = [await made.readPixels()];
     else if (request.read === "float") images = [await made.readFloat()];
+    else if (request.read === "triangles") images = [await made.readTriangles()];
     else {
       const gbuffer = await made.readGBuffer();
       images = [gbuffer.positionObject, gbuffer.normalFacing];

@@ -8,7 +8,10 @@
 (function () {
   // uniform block -> binding point, in layout.BINDINGS order (ES 3.00 has no layout(binding=))
   const BLOCK_BINDINGS = { FrameBlock: 0, LightsBlock: 1, ToonBlock: 2, ObjectBlock: 3 };
-  const TARGETS = ["rgba8unorm", "rgba32float", "gbuffer"];
+  // gbuffer: position_object, normal_facing; triangles: triangle_index.glsl's triangle and
+  // object, drawn unindexed (ES 3.00 has no gl_PrimitiveID)
+  const TARGETS = ["rgba8unorm", "rgba32float", "gbuffer", "triangles"];
+  const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
   const CULL_MODES = ["none", "front", "back"];
   const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
 
@@ -149,9 +152,21 @@
       const gl = this.gl;
       this.deleteMesh(name);
       // one vertex array per mesh: p_local at location 0, n_local at 1 (bindings.glsl)
+      const { vao, buffers } = this.vertexArray([mesh.positions, mesh.normals]);
+      const indices = gl.createBuffer();
+      gl.bindVertexArray(vao);
+      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh.indices, gl.STATIC_DRAW);
+      gl.bindVertexArray(null);
+      // source: for the unindexed copy the triangles target draws, made when first needed
+      this.meshes.set(name, { vao, buffers: [...buffers, indices], indexCount: mesh.indices.length, source: mesh, unindexed: null });
+    }
+
+    vertexArray(arrays) {
+      const gl = this.gl;
       const vao = gl.createVertexArray();
       gl.bindVertexArray(vao);
-      const buffers = [mesh.positions, mesh.normals].map((array, location) => {
+      const buffers = arrays.map((array, location) => {
         const buffer = gl.createBuffer();
         gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
         gl.bufferData(gl.ARRAY_BUFFER, array, gl.STATIC_DRAW);
@@ -159,11 +174,23 @@
         gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 12, 0);
         return buffer;
       });
-      const indices = gl.createBuffer();
-      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
-      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh.indices, gl.STATIC_DRAW);
       gl.bindVertexArray(null);
-      this.meshes.set(name, { vao, buffers: [...buffers, indices], indexCount: mesh.indices.length });
+      return { vao, buffers };
+    }
+
+    // Three vertices a triangle, in index-buffer order: gl_VertexID / 3 names the triangle
+    // (triangle_index.glsl), and the positions are the indexed draw's, so are its pixels.
+    unindexedArray(mesh) {
+      if (!mesh.unindexed) {
+        const { positions, normals, indices } = mesh.source;
+        const expand = (values) => {
+          const out = new Float32Array(indices.length * 3);
+          indices.forEach((vertex, i) => out.set(values.subarray(vertex * 3, vertex * 3 + 3), i * 3));
+          return out;
+        };
+        mesh.unindexed = this.vertexArray([expand(positions), expand(normals)]);
+      }
+      return mesh.unindexed;
     }
 
     hasMesh(name) {
@@ -173,8 +200,10 @@
     deleteMesh(name) {
       const old = this.meshes.get(name);
       if (old) {
-        for (const buffer of old.buffers) this.gl.deleteBuffer(buffer);
-        this.gl.deleteVertexArray(old.vao);
+        for (const { vao, buffers } of [old, old.unindexed].filter((arrays) => arrays)) {
+          for (const buffer of buffers) this.gl.deleteBuffer(buffer);
+          this.gl.deleteVertexArray(vao);
+        }
         this.meshes.delete(name);
       }
     }
@@ -286,7 +315,7 @@
       gl.depthMask(true);
       gl.colorMask(true, true, true, true);
       gl.frontFace(gl.CCW);
-      const clearValue = target === "gbuffer" ? [0, 0, 0, 0] : clear; // w = 0: nothing drawn here
+      const clearValue = RECORD_TARGETS.includes(target) ? [0, 0, 0, 0] : clear;
       for (let i = 0; i < count; i += 1) gl.clearBufferfv(gl.COLOR, i, clearValue);
       gl.clearBufferfv(gl.DEPTH, 0, [1.0]);
       gl.useProgram(this.program);
@@ -303,8 +332,13 @@
         // WGSL's dynamic offset: one ObjectBlock range per object
         gl.bindBufferRange(gl.UNIFORM_BUFFER, BLOCK_BINDINGS.ObjectBlock, this.uniformBuffers.objects, i * this.sizes.objectStride, this.sizes.object);
         const mesh = this.meshes.get(object.mesh);
-        gl.bindVertexArray(mesh.vao);
-        gl.drawElements(gl.TRIANGLES, mesh.indexCount, gl.UNSIGNED_INT, 0);
+        if (target === "triangles") {
+          gl.bindVertexArray(this.unindexedArray(mesh).vao);
+          gl.drawArrays(gl.TRIANGLES, 0, mesh.indexCount);
+        } else {
+          gl.bindVertexArray(mesh.vao);
+          gl.drawElements(gl.TRIANGLES, mesh.indexCount, gl.UNSIGNED_INT, 0);
+        }
       });
       gl.bindVertexArray(null);
       const error = gl.getError();
@@ -339,6 +373,10 @@
 
     async readGBuffer() {
       return { positionObject: this.read("readGBuffer", "gbuffer", 0), normalFacing: this.read("readGBuffer", "gbuffer", 1) };
+    }
+
+    async readTriangles() {
+      return this.read("readTriangles", "triangles", 0);
     }
 
     destroy() {

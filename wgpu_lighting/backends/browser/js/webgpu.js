@@ -6,12 +6,15 @@
 "use strict";
 
 (function () {
-  // target name -> the colour attachments' formats (gbuffer: position_object, normal_facing)
+  // target name -> the colour attachments' formats (gbuffer: position_object, normal_facing;
+  // triangles: triangle_index.wgsl's triangle and object, drawn unindexed)
   const TARGET_FORMATS = {
     rgba8unorm: ["rgba8unorm"],
     rgba32float: ["rgba32float"],
     gbuffer: ["rgba32float", "rgba32float"],
+    triangles: ["rgba32float"],
   };
+  const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
   const CULL_MODES = ["none", "front", "back"];
   const DEPTH_FORMAT = "depth32float";
   const BYTES_PER_ROW_ALIGNMENT = 256; // copyTextureToBuffer's rule
@@ -183,7 +186,29 @@
         normals: upload("normals", mesh.normals, GPUBufferUsage.VERTEX),
         indices: upload("indices", mesh.indices, GPUBufferUsage.INDEX),
         indexCount: mesh.indices.length,
+        source: mesh, // for the unindexed copy the triangles target draws, made when first needed
+        unindexed: null,
       });
+    }
+
+    // Three vertices a triangle, in index-buffer order: the vertex index names the triangle
+    // (triangle_index.wgsl), and the positions are the indexed draw's, so are its pixels.
+    unindexedBuffers(mesh) {
+      if (!mesh.unindexed) {
+        const { positions, normals, indices } = mesh.source;
+        const expand = (values) => {
+          const out = new Float32Array(indices.length * 3);
+          indices.forEach((vertex, i) => out.set(values.subarray(vertex * 3, vertex * 3 + 3), i * 3));
+          return out;
+        };
+        const upload = (label, array) => {
+          const buffer = this.device.createBuffer({ label, size: array.byteLength, usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST });
+          this.device.queue.writeBuffer(buffer, 0, array);
+          return buffer;
+        };
+        mesh.unindexed = { positions: upload("unindexed positions", expand(positions)), normals: upload("unindexed normals", expand(normals)) };
+      }
+      return mesh.unindexed;
     }
 
     hasMesh(name) {
@@ -193,7 +218,8 @@
     deleteMesh(name) {
       const old = this.meshes.get(name);
       if (old) {
-        for (const buffer of [old.positions, old.normals, old.indices]) buffer.destroy();
+        const unindexed = old.unindexed ? [old.unindexed.positions, old.unindexed.normals] : [];
+        for (const buffer of [old.positions, old.normals, old.indices, ...unindexed]) buffer.destroy();
         this.meshes.delete(name);
       }
     }
@@ -326,7 +352,7 @@
         views = targets.colours.map((texture) => texture.createView());
         depth = targets.depth;
       }
-      const clearValue = target === "gbuffer" ? [0, 0, 0, 0] : clear; // w = 0: nothing drawn here
+      const clearValue = RECORD_TARGETS.includes(target) ? [0, 0, 0, 0] : clear;
       const encoder = device.createCommandEncoder({ label: "draw" });
       const pass = encoder.beginRenderPass({
         colorAttachments: views.map((view) => ({ view, clearValue, loadOp: "clear", storeOp: "store" })),
@@ -337,10 +363,17 @@
         const mesh = this.meshes.get(object.mesh);
         pass.setPipeline(this.pipeline(formats, object.cull));
         pass.setBindGroup(1, this.objectGroup, [i * this.sizes.objectStride]);
-        pass.setVertexBuffer(0, mesh.positions);
-        pass.setVertexBuffer(1, mesh.normals);
-        pass.setIndexBuffer(mesh.indices, "uint32");
-        pass.drawIndexed(mesh.indexCount);
+        if (target === "triangles") {
+          const unindexed = this.unindexedBuffers(mesh);
+          pass.setVertexBuffer(0, unindexed.positions);
+          pass.setVertexBuffer(1, unindexed.normals);
+          pass.draw(mesh.indexCount);
+        } else {
+          pass.setVertexBuffer(0, mesh.positions);
+          pass.setVertexBuffer(1, mesh.normals);
+          pass.setIndexBuffer(mesh.indices, "uint32");
+          pass.drawIndexed(mesh.indexCount);
+        }
       });
       pass.end();
       if (this.readback) for (const buffer of this.readback.buffers) buffer.destroy();
@@ -406,6 +439,11 @@
     async readGBuffer() {
       const [positionObject, normalFacing] = await this.read("readGBuffer", "gbuffer");
       return { positionObject: new Float32Array(positionObject.buffer), normalFacing: new Float32Array(normalFacing.buffer) };
+    }
+
+    async readTriangles() {
+      const [triangleObject] = await this.read("readTriangles", "triangles");
+      return new Float32Array(triangleObject.buffer);
     }
 
     destroy() {
