@@ -122,3 +122,29 @@ def test_the_cli_exits_2_with_what_to_install_when_chromium_is_missing(tmp_path)
     )
     assert done.returncode == 2, done.stderr
     assert "no-such-chromium is not an executable file" in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_the_g_buffer_names_the_triangle_each_pixel_shows(backend, request):
+    """The triangles pass (the mesh drawn unindexed, the vertex index naming the triangle): on a
+    faceted mesh each triangle's vertex normals are its face's, so the G-buffer's normal at a
+    pixel must be the normal of the triangle named there; an index off by one names a
+    neighbour, whose face turns by 22.5 degrees or more. And it is the triangle Mesa shows there,
+    away from its edges."""
+    from wgpu_lighting.backends import get_renderer
+    from wgpu_lighting.scene.meshes import resolve_mesh
+    from wgpu_lighting.shading.transforms import object_matrices
+
+    scene = get_scene("faceted_teapot")
+    gbuffer = request.getfixturevalue(backend).render_gbuffer(scene, (128, 96))
+    covered = gbuffer.covered
+    assert (gbuffer.triangle[covered] >= 0).all() and (gbuffer.triangle[~covered] == -1).all()
+    obj = scene.objects[0]
+    mesh = resolve_mesh(obj, None)
+    _, normal_matrix, _ = object_matrices(scene, obj)
+    named = mesh.normals[mesh.indices[gbuffer.triangle[covered], 0]] @ normal_matrix.T
+    named /= np.linalg.norm(named, axis=-1, keepdims=True)
+    cos = (named * gbuffer.normal[covered]).sum(axis=-1)
+    assert (cos > np.cos(np.radians(1.0))).mean() > 0.995, np.degrees(np.arccos(np.clip(cos.min(), -1, 1)))
+    mesa = get_renderer("moderngl").render_gbuffer(scene, (128, 96))
+    assert (gbuffer.triangle == mesa.triangle)[covered & mesa.covered].mean() > 0.97

@@ -1,17 +1,16 @@
 """Every built-in scene through the browser: `compare --backends wgpu,browser-webgpu,browser-webgl2`
-in its own form and its per-vertex and per-pixel forms at 128x96, and in its own form at the
-command's default size (256x256). Per-vertex forms add moderngl: its G-buffer is the only one
-with triangle indices, which the per-vertex reference needs (WGSL and GLSL ES 3.00 have no
-primitive index). Batched: one test per size, so a failure lists every scene at once.
+in its own form and its per-vertex and per-pixel forms, at 128x96 and at the command's default
+size (256x256). Per-vertex forms add moderngl, whose G-buffer's triangle index (gl_PrimitiveID)
+the wgpu per-vertex reference borrows (WGSL has no primitive index); the browsers draw their own
+(ShaderKey.triangles(): the mesh unindexed, the vertex index naming the triangle). Batched: one
+test per size, so a failure lists every scene and form at once.
 
 Each browser backend is judged against the float64 reference on its own G-buffer (both have
-one: WebGL2 renders rgba32float through EXT_color_buffer_float), and every pair across
-rasterizers (SwiftShader against llvmpipe) with the strict 1/255 tolerance, leaving out only the
-pixels beside a projected edge that the two sub-pixel grids gave to different surfaces
-(crosscheck.snap_distance, docs/api-differences.md). 211 of the 212 forms pass; the one left
-(hard_nonuniform_scale per vertex at 128x96) is in KNOWN_PAIR_FAILURES and KNOWN_REFERENCE_FAILURES
-with its measured cause, and every known failure is checked to still fail, so the lists cannot go
-stale."""
+one: WebGL2 renders rgba32float through EXT_color_buffer_float), per vertex on its own triangles
+with the weights its position and normal give (reference.interpolation_weights), and every pair
+across rasterizers (SwiftShader against llvmpipe) with the strict 1/255 tolerance, leaving out
+only the pixels beside a projected edge that the two sub-pixel grids gave to different surfaces
+(crosscheck.snap_distance, docs/api-differences.md). All 318 forms pass."""
 
 from __future__ import annotations
 
@@ -22,22 +21,6 @@ from wgpu_lighting.verify import crosscheck as cc
 
 BROWSERS = ("browser-webgpu", "browser-webgl2")
 FORMS = ("own", "per_vertex", "per_pixel")
-
-_BORROWED = (
-    "per vertex on two sliver triangles (0.046 and 0.136 px wide on screen, 200-270 px long): SwiftShader's "
-    "1/16-pixel snapping moves a vertex by up to 0.044 px, as much as the sliver's width, so its interpolation "
-    "weights inside the same triangle differ from the float64 ones (13/255 at 7 pixels); neither the triangle "
-    "borrowed from moderngl nor any neighbour across an edge explains them, and no browser G-buffer names its "
-    "triangle"
-)
-KNOWN_PAIR_FAILURES = {
-    ((128, 96), "hard_nonuniform_scale", "per_vertex"): _BORROWED + " (pairs: 12.85/255, 5 pixels, 0.12% > 0.1%)",
-}
-"""(size, scene, form) -> why its cross-rasterizer pairs fail, measured (docs/api-differences.md)."""
-KNOWN_REFERENCE_FAILURES = {
-    ((128, 96), "hard_nonuniform_scale", "per_vertex"): _BORROWED,
-}
-"""(size, scene, form) -> why a browser backend fails against the reference there."""
 
 
 def form_of(name: str, form: str):
@@ -53,19 +36,12 @@ def judged(size: tuple[int, int], forms: tuple[str, ...]) -> list[str]:
             per_vertex = scene.lighting.frequency == "per_vertex"
             backends = ("wgpu", "moderngl", *BROWSERS) if per_vertex else ("wgpu", *BROWSERS)
             report = cc.crosscheck(scene, backends=backends, size=size)
-            where = f"{name} ({form}) at {size[0]}x{size[1]}"
-            key = (size, name, form)
-            against_reference = [f for f in report.failures if "vs reference" in f]
             unavailable = [b for b in BROWSERS if not report.runs[b].available or report.runs[b].error]
-            if unavailable or (against_reference and key not in KNOWN_REFERENCE_FAILURES):
-                problems.append(f"{where}: against the reference:\n{report.table()}")
-            if key in KNOWN_REFERENCE_FAILURES and not against_reference:
-                problems.append(f"{where} passes the reference now: take it out of KNOWN_REFERENCE_FAILURES")
-            pairs = [f for f in report.failures if "vs reference" not in f]
-            if key in KNOWN_PAIR_FAILURES and not pairs:
-                problems.append(f"{where} passes now: take it out of KNOWN_PAIR_FAILURES")
-            if key not in KNOWN_PAIR_FAILURES and pairs:
-                problems.append(f"{where}: {pairs}")
+            if unavailable or not report.passed:
+                problems.append(f"{name} ({form}) at {size[0]}x{size[1]}: {report.failures}\n{report.table()}")
+            for browser in BROWSERS:  # judged on its own pixels, not on another backend's G-buffer
+                if report.runs[browser].gbuffer_source != browser or report.runs[browser].vs_reference is None:
+                    problems.append(f"{name} ({form}): {browser} was not judged on its own G-buffer")
     return problems
 
 
@@ -75,7 +51,7 @@ def test_every_built_in_scene_through_the_browser_at_128x96():
 
 
 def test_every_built_in_scene_through_the_browser_at_the_default_size():
-    problems = judged((256, 256), ("own",))
+    problems = judged((256, 256), FORMS)
     assert not problems, "\n".join(problems)
 
 

@@ -40,13 +40,15 @@ def test_edge_pixels_are_reported_apart_and_differ_there_only():
 
 @pytest.mark.parametrize("name", ["wgpu", "moderngl"])
 def test_msaa_images_are_multisampled_and_differ_only_on_the_edges(name):
-    # the edges need the triangle index of the moderngl G-buffer (WGSL has no primitive index)
+    # the edges between triangles need a G-buffer's triangle index: moderngl's gl_PrimitiveID, or
+    # wgpu's from its unindexed triangles pass (WGSL has no primitive index)
     report = cc.crosscheck(get_scene("multi_object"), backends=("wgpu", "moderngl"), size=SIZE, msaa=4)
     single = cc.crosscheck(get_scene("multi_object"), backends=("wgpu", "moderngl"), size=SIZE)
     differs = np.any(report.runs[name].image != single.runs[name].image, axis=-1)
     assert differs.any() and not (differs & ~report.edges).any()
     wgpu_only = cc.crosscheck(get_scene("multi_object"), backends=("wgpu",), size=SIZE, msaa=4)
-    assert not wgpu_only.triangle_edges and "no G-buffer here knows triangles" in wgpu_only.table()
+    assert wgpu_only.triangle_edges and "no G-buffer here knows triangles" not in wgpu_only.table()
+    assert np.array_equal(wgpu_only.edges, report.edges)  # its own triangles: the edges moderngl's give
 
 
 # Diffuse without its clamp (abs(N.L): faces turned from a light are lit) in the OpenGL port only:

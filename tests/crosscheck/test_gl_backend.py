@@ -139,6 +139,9 @@ def test_gbuffer_matches_wgpu(gl, wgpu_renderer):
     # two compilers, two roundings: measured 2.7e-5 at most (unit normals)
     assert np.abs(ga.normal[both] - gb.normal[both]).max() < 1e-4
     assert (gb.triangle[both] >= 0).all() and (gb.triangle[~both] == -1).all()
+    # wgpu's triangles come from the unindexed pass (ShaderKey.triangles()), moderngl's from
+    # gl_PrimitiveID: one Mesa rasterizer, so the same triangle at every pixel
+    assert np.array_equal(ga.triangle, gb.triangle)
 
 
 def test_float_output_is_unclamped_and_matches_wgpu(gl, wgpu_renderer):

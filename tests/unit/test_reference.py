@@ -651,6 +651,68 @@ def test_barycentric_weights():
     assert np.allclose(w, [[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]])
 
 
+def _sliver(grazing_degrees: float, across: float = 1.0):
+    """A triangle 1 unit wide and ``across`` units the other way, 5 units in front of the eye,
+    tilted until the view ray meets it ``grazing_degrees`` above its plane; vertex normals that
+    turn across it, as at the rim of a blade (hard_nonuniform_scale: a sphere scaled to 0.01)."""
+    tilt = math.radians(90.0 - grazing_degrees)
+    side = np.array([0.0, math.cos(tilt), math.sin(tilt)]) * across
+    centre = np.array([0.0, 0.0, -5.0])
+    corners = [
+        centre + np.array([-0.5, 0, 0]) - 0.3 * side,
+        centre + np.array([0.5, 0, 0]) - 0.3 * side,
+        centre + 0.6 * side,
+    ]
+    normals = [np.array([0.0, -1.0, 0.3]), np.array([0.2, -1.0, 0.3]), np.array([0.0, 1.0, 0.3])]
+    return corners, normals
+
+
+def _interpolated(weights, corners, normals):
+    p = sum(w * c for w, c in zip(weights, corners, strict=True))
+    n = sum(w * c for w, c in zip(weights, normals, strict=True))
+    return p, n / np.linalg.norm(n)
+
+
+def test_interpolation_weights_are_the_barycentric_ones_on_a_triangle_facing_the_eye():
+    corners, normals = _sliver(90.0)
+    true = np.array([0.2, 0.5, 0.3])
+    p, n = _interpolated(true, corners, normals)
+    k = lambda v: np.asarray(v)[None]  # noqa: E731
+    w = ref.interpolation_weights(k(p), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    np.testing.assert_allclose(w[0], true, atol=1e-12)
+    np.testing.assert_allclose(w, ref.barycentric(k(p), *[k(c) for c in corners]), atol=1e-12)
+
+
+def test_on_a_sliver_the_normal_recovers_the_weights_a_position_off_along_the_ray_loses():
+    # 0.01 units across, seen 20 degrees above its plane: about 0.04 px tall at 96 px and 45 degrees
+    corners, normals = _sliver(20.0, across=0.01)
+    true = np.array([0.2, 0.5, 0.3])
+    p, n = _interpolated(true, corners, normals)
+    # 1e-4 of the distance along the ray: within what SwiftShader's G-buffer showed on
+    # hard_nonuniform_scale (its positions up to 1.5e-4 of the distance off their triangle's plane)
+    off = p * (1.0 + 1e-4)
+    k = lambda v: np.asarray(v)[None]  # noqa: E731
+    from_position = ref.barycentric(k(off), *[k(c) for c in corners])[0]
+    assert np.abs(from_position - true).max() > 0.02, "the position alone is ill-conditioned here"
+    w = ref.interpolation_weights(k(off), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    np.testing.assert_allclose(w[0], true, atol=2e-3)
+
+
+def test_a_normal_the_vertices_cannot_give_leaves_the_position_weights():
+    # a wrong normal transform: the G-buffer's normal turned 30 degrees; the weights that would
+    # explain it move the point across the screen, so the position's weights judge the pixel
+    corners, normals = _sliver(90.0)
+    true = np.array([0.2, 0.5, 0.3])
+    p, n = _interpolated(true, corners, normals)
+    turn = math.radians(30.0)
+    wrong = np.array(
+        [n[0] * math.cos(turn) - n[2] * math.sin(turn), n[1], n[0] * math.sin(turn) + n[2] * math.cos(turn)]
+    )
+    k = lambda v: np.asarray(v)[None]  # noqa: E731
+    w = ref.interpolation_weights(k(p), k(wrong), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    np.testing.assert_allclose(w[0], true, atol=1e-12)
+
+
 # --- properties ----------------------------------------------------------------------------------------
 
 coordinate = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)

@@ -497,16 +497,17 @@ def interpolation_weights(
     (K, 3), both interpolated with those weights from the triangle's ``corner_p`` and
     ``corner_n`` (three (K, 3) arrays each; normals as the vertex stage outputs them).
 
-    The position alone (:func:`barycentric`) fixes them where the triangle faces the eye. A
-    triangle seen edge-on is a sliver on screen, and there a float32 position that is off by a
-    little along the view ray (SwiftShader's: up to 4e-5 of the distance) moves the weights by
-    several per cent, while the interpolated normal still tells them apart (it turns across the
-    sliver). So the weights are also solved from position and normal together (least squares,
-    each relative to its size, the normal's length free), and those are taken wherever they put
-    the point within :data:`SCREEN_SLACK_PX` on screen of the G-buffer's position: along the
-    view ray the position may be off, across the screen it may not. A normal that does not
-    follow from the vertices' (a wrong normal transform) moves the point across the screen and
-    is judged on the position's weights, as before."""
+    The position alone (:func:`barycentric`) fixes them on a triangle of some size. On a thin
+    one (the rim of a sphere scaled to a blade: 0.01 units across, a sliver on screen) a float32
+    position a little off moves them by per cents: SwiftShader's G-buffer positions lie up to
+    1.5e-4 of the distance off their own triangle's plane there (Mesa's 2.5e-5), and their
+    position-only weights were up to 0.29 from the ones below. The interpolated normal still
+    tells the weights apart there (it turns across the rim). So the weights are also solved from
+    position and normal together (least squares, each relative to its size, the normal's length
+    free), and those are taken wherever they put the point within :data:`SCREEN_SLACK_PX` on
+    screen of the G-buffer's position: the rasterizer's grid allows that much, no more. A normal
+    that does not follow from the vertices' (a wrong normal transform) moves the point across the
+    screen and is judged on the position's weights, as before."""
     from_position = barycentric(p, *corner_p)
     a, b, c = corner_p
     na, nb, nc = corner_n

@@ -70,6 +70,7 @@ from .visibility import (
     compare_surfaces,
     msaa_edges,
     near_segments,
+    triangles_of,
 )
 
 DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
@@ -137,7 +138,9 @@ class CrossCheckReport:
     snapped: dict[tuple[str, str], int] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
-    excluded: int = 0  # toon pixels on a threshold, left out of every comparison
+    # pixels some backend's reference could not judge (toon on a threshold; per vertex, no
+    # triangle known), left out of every comparison
+    excluded: int = 0
     msaa: int = 1  # the sample count of every backend's image
     # At msaa above 1: the pixels next to a G-buffer edge, left out of the lighting comparisons,
     # and each pair compared on them alone with edge_tolerance.
@@ -268,9 +271,15 @@ class CrossCheckReport:
             elif run.gbuffer_note:
                 lines.append(f"{name:<44} note: {run.gbuffer_note}")
         if self.excluded:
+            reasons = []
+            if self.model == "toon":
+                reasons.append(f"toon: within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold")
+            if self.frequency == "per_vertex":
+                reasons.append("per vertex: no triangle of the pixel's object known there")
+            reasons = reasons or ["the reference is not finite there"]
             lines.append(
-                f"{self.excluded} toon pixels within {metrics.TOON_THRESHOLD_TOLERANCE:g} of a band threshold "
-                "were left out"
+                f"{self.excluded} pixels without a reference in some backend's G-buffer ({'; '.join(reasons)}) "
+                "were left out of every comparison"
             )
         if self.edges is not None:
             interior = [
@@ -443,7 +452,7 @@ def crosscheck(
             found = gbuffers.get(name, run.surfaces)
             edges |= msaa_edges(found) if found is not None else _background_edges(image, scene.background)
         report.edges = edges
-        report.triangle_edges = any(hasattr(g, "triangle") for g in gbuffers.values())
+        report.triangle_edges = any(triangles_of(g) is not None for g in gbuffers.values())
     # Which surface each pixel shows: a full G-buffer, else a backend's rgba16float one.
     surfaces = {name: gbuffers.get(name, run.surfaces) for name, run, _ in images}
     surfaces = {name: g for name, g in surfaces.items() if g is not None}
@@ -451,13 +460,14 @@ def crosscheck(
 
     def surface_differences(a: str, b: str) -> Visibility:
         tie = TIE_RELATIVE_HALF if {a, b} & coarse else TIE_RELATIVE
-        return compare_surfaces(surfaces[a], surfaces[b], tie_relative=tie)
+        apart = snap_distance(a, b) > 0.0  # triangles then say which side of an edge, not which surface
+        return compare_surfaces(surfaces[a], surfaces[b], tie_relative=tie, triangle_ties_only=apart)
 
     for name, run, _ in images:
         if run.gbuffer_source is not None and run.gbuffer_source != name and name in surfaces:
             run.visibility = surface_differences(name, run.gbuffer_source)
     if with_reference:
-        triangles_from = next((n for n, g in gbuffers.items() if hasattr(g, "triangle")), None)
+        triangles_from = next((n for n, g in gbuffers.items() if triangles_of(g) is not None), None)
         for _, run, image in images:
             covered = run.covered  # set with gbuffer_source, from that G-buffer
             if run.gbuffer_source is None or covered is None:
@@ -465,19 +475,17 @@ def crosscheck(
             gbuffer = gbuffers[run.gbuffer_source]
             triangles, borrowed = None, False
             if scene.lighting.frequency == "per_vertex":
-                if hasattr(gbuffer, "triangle"):  # its own rasterizer's (moderngl's, the browsers')
+                if triangles_of(gbuffer) is not None:  # its own rasterizer's
                     triangles = gbuffer.triangle
                 elif triangles_from is None:
                     run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
                     continue
                 else:
-                    triangles = gbuffers[triangles_from].triangle
+                    # another rasterizer's triangle index (wgpu borrows moderngl's) is only this
+                    # pixel's where it shows the same object: elsewhere none is known
+                    source = gbuffers[triangles_from]
+                    triangles = np.where(source.object_index == gbuffer.object_index, source.triangle, -1)
                     borrowed = True
-                if borrowed:
-                    # another rasterizer's triangle index (the browser's SwiftShader, say) is
-                    # only this pixel's where it shows the same object: elsewhere none is known
-                    same = gbuffers[triangles_from].object_index == gbuffer.object_index
-                    triangles = np.where(same, triangles, -1)
             ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
             if triangles is not None and borrowed and triangles_from is not None:
                 # where the two G-buffers put another point, the borrowed triangle is trusted

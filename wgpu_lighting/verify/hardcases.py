@@ -357,7 +357,7 @@ def expect_on_surface(ctx: Context):
         got, _ = ctx.renderer.vertex_values(scene)
         measured["vertex_err"] = float(np.abs(got - want).max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
-    elif hasattr(ctx.gbuffer, "triangle"):
+    elif getattr(ctx.gbuffer, "triangle", None) is not None:
         per_vertex = reference.shade_gbuffer(scene, ctx.gbuffer, triangles=ctx.gbuffer.triangle)
         judged = ctx.gbuffer.covered & np.isfinite(per_vertex).all(axis=-1)  # NaN: no valid triangle
         got = ctx.renderer.render_float(scene, ctx.size)

@@ -148,7 +148,7 @@ def msaa_edges(gbuffer: Any) -> np.ndarray:
     facing = np.asarray(gbuffer.facing, dtype=bool) & covered
     normal = _unit(gbuffer.normal)
     cos_split = np.cos(np.radians(MSAA_EDGE_NORMAL_DEGREES))
-    triangle = _triangles(gbuffer)
+    triangle = triangles_of(gbuffer)
     edges = np.zeros(covered.shape, dtype=bool)
     for dy, dx in _NEIGHBOURS:
         differs = _shifted(covered, dy, dx, False) != covered
@@ -163,15 +163,18 @@ def msaa_edges(gbuffer: Any) -> np.ndarray:
     return edges
 
 
-def _triangles(gbuffer: Any) -> np.ndarray | None:
+def triangles_of(gbuffer: Any) -> np.ndarray | None:
+    """A G-buffer's triangle indices, or None where it has none (an rgba16float one)."""
     triangle = getattr(gbuffer, "triangle", None)
     return None if triangle is None else np.asarray(triangle)
 
 
-def _shown_nearby(seen: Any, seen_normal: np.ndarray, other: Any, other_normal: np.ndarray) -> np.ndarray:
+def _shown_nearby(
+    seen: Any, seen_normal: np.ndarray, other: Any, other_normal: np.ndarray, by_triangle: bool = True
+) -> np.ndarray:
     """Where the surface ``other`` shows at a pixel is what ``seen`` shows at a neighbour."""
     cos_match = np.cos(np.radians(NORMAL_MATCH_DEGREES))
-    seen_triangle, other_triangle = _triangles(seen), _triangles(other)
+    seen_triangle, other_triangle = (triangles_of(seen), triangles_of(other)) if by_triangle else (None, None)
     found = np.zeros(np.shape(seen.covered), dtype=bool)
     for dy, dx in _NEIGHBOURS:
         same = _shifted(np.asarray(seen.covered, dtype=bool), dy, dx, False)
@@ -184,31 +187,44 @@ def _shown_nearby(seen: Any, seen_normal: np.ndarray, other: Any, other_normal: 
     return found
 
 
-def compare_surfaces(a: Any, b: Any, *, tie_relative: float = TIE_RELATIVE) -> Visibility:
+def compare_surfaces(
+    a: Any, b: Any, *, tie_relative: float = TIE_RELATIVE, triangle_ties_only: bool = False
+) -> Visibility:
     """Where G-buffers ``a`` and ``b`` (each with covered, object_index, facing, normal,
-    position, and optionally triangle, top row first) show different surfaces."""
+    position, and optionally triangle, top row first) show different surfaces.
+
+    ``triangle_ties_only``: for two rasterizers on different sub-pixel grids, a different
+    triangle counts only where both show one point (a tie: two patches meeting at a crease, say).
+    Elsewhere it tells which side of a shared edge each grid put the pixel centre, which differs
+    all along a smooth mesh's edges, so the normal split stands in, as where one G-buffer has no
+    triangles."""
     covered_a, covered_b = np.asarray(a.covered, dtype=bool), np.asarray(b.covered, dtype=bool)
     if covered_a.shape != covered_b.shape:
         raise ValueError(f"G-buffer sizes differ: {covered_a.shape} and {covered_b.shape}")
     both = covered_a & covered_b
     normal_a, normal_b = _unit(a.normal), _unit(b.normal)
-    discrete = (np.asarray(a.object_index) != np.asarray(b.object_index)) | (
-        np.asarray(a.facing, dtype=bool) != np.asarray(b.facing, dtype=bool)
-    )
-    triangle_a, triangle_b = _triangles(a), _triangles(b)
-    if triangle_a is not None and triangle_b is not None:
-        discrete |= triangle_a != triangle_b
-    discrete &= both
-    cos_split = np.cos(np.radians(NORMAL_SPLIT_DEGREES))
-    normal_only = both & ~discrete & ((normal_a * normal_b).sum(axis=-1) < cos_split)
     position_a, position_b = np.asarray(a.position, np.float64), np.asarray(b.position, np.float64)
     distance = np.maximum(np.linalg.norm(position_a, axis=-1), np.linalg.norm(position_b, axis=-1))
     with np.errstate(invalid="ignore"):
-        tie = discrete & (np.linalg.norm(position_a - position_b, axis=-1) <= tie_relative * distance)
+        one_point = np.linalg.norm(position_a - position_b, axis=-1) <= tie_relative * distance
+    discrete = (np.asarray(a.object_index) != np.asarray(b.object_index)) | (
+        np.asarray(a.facing, dtype=bool) != np.asarray(b.facing, dtype=bool)
+    )
+    triangle_a, triangle_b = triangles_of(a), triangles_of(b)
+    if triangle_a is not None and triangle_b is not None:
+        discrete |= (triangle_a != triangle_b) & (one_point if triangle_ties_only else True)
+    discrete &= both
+    cos_split = np.cos(np.radians(NORMAL_SPLIT_DEGREES))
+    normal_only = both & ~discrete & ((normal_a * normal_b).sum(axis=-1) < cos_split)
+    tie = discrete & one_point
     candidates = (discrete & ~tie) | normal_only
     edge = np.zeros_like(both)
     if candidates.any():
-        edge = candidates & (_shown_nearby(a, normal_a, b, normal_b) | _shown_nearby(b, normal_b, a, normal_a))
+        by_triangle = not triangle_ties_only
+        nearby = _shown_nearby(a, normal_a, b, normal_b, by_triangle) | _shown_nearby(
+            b, normal_b, a, normal_a, by_triangle
+        )
+        edge = candidates & nearby
     occlusion = discrete & ~tie & ~edge
     return Visibility(
         shape=(int(both.shape[0]), int(both.shape[1])),

@@ -108,13 +108,17 @@ class GBuffer:
     re-normalised, before the two-sided flip (pass it with ``facing`` to reference.shade,
     which flips it itself); ``facing`` is True on front faces (winding corrected for
     mirroring); ``covered`` where an object was drawn; ``object_index`` its index in
-    scene.objects (-1 where not covered)."""
+    scene.objects (-1 where not covered); ``triangle`` the index of the triangle each pixel shows
+    in its object's mesh (-1 where not covered, or where the triangle pass showed another object),
+    from a second pass drawn unindexed (``ShaderKey.triangles()``: WGSL has no primitive index
+    without an extension), None for an rgba16float G-buffer, which cannot hold the indices."""
 
     position: np.ndarray
     normal: np.ndarray
     facing: np.ndarray
     covered: np.ndarray
     object_index: np.ndarray
+    triangle: np.ndarray | None = None
 
 
 @dataclass
@@ -123,6 +127,7 @@ class _GpuMesh:
     vertices: Any
     indices: Any
     index_count: int
+    unindexed: Any = None  # the vertices three a triangle, in index order: the triangles pass's
 
 
 @dataclass
@@ -479,6 +484,18 @@ class Renderer:
             self._meshes.popitem(last=False)
         return entry
 
+    def _unindexed(self, gpu_mesh: _GpuMesh) -> Any:
+        """The mesh's vertex buffer expanded to three vertices a triangle (made on first use)."""
+        if gpu_mesh.unindexed is None:
+            mesh = gpu_mesh.mesh
+            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+            corners = mesh.indices.reshape(-1).astype(np.int64)
+            expanded = np.ascontiguousarray(np.hstack([mesh.positions, normals])[corners].astype(np.float32))
+            gpu_mesh.unindexed = self.device.create_buffer_with_data(
+                label=f"{mesh.name} vertices, unindexed", data=expanded, usage=wgpu.BufferUsage.VERTEX
+            )
+        return gpu_mesh.unindexed
+
     def _targets_for(self, size: tuple[int, int], formats: tuple[str, ...], msaa: int) -> RenderTargets:
         cache_key = (size, formats, msaa)
         targets = self._targets.get(cache_key)
@@ -684,9 +701,13 @@ class Renderer:
                 render_pass.set_pipeline(pipelines[mode])
                 bound = mode
             render_pass.set_bind_group(1, self._object_group, [i * layout.OBJECT_STRIDE])
-            render_pass.set_vertex_buffer(0, gpu_mesh.vertices)
-            render_pass.set_index_buffer(gpu_mesh.indices, wgpu.IndexFormat.uint32)
-            render_pass.draw_indexed(gpu_mesh.index_count)
+            if key.pass_name == "triangles":  # the vertex index names the triangle
+                render_pass.set_vertex_buffer(0, self._unindexed(gpu_mesh))
+                render_pass.draw(gpu_mesh.index_count)
+            else:
+                render_pass.set_vertex_buffer(0, gpu_mesh.vertices)
+                render_pass.set_index_buffer(gpu_mesh.indices, wgpu.IndexFormat.uint32)
+                render_pass.draw_indexed(gpu_mesh.index_count)
         render_pass.end()
         width, height = size
         copies = list(zip(targets.resolved, formats, targets.offsets, strict=True))
@@ -796,12 +817,19 @@ class Renderer:
         zero = (0.0, 0.0, 0.0, 0.0)
         position_object, normal_facing = self.draw(scene, size, key, (format, format), 1, [zero, zero], base_dir)
         covered = position_object[..., 3] > 0.0
+        object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
+        triangle = None
+        if format == "rgba32float":  # exact below 2^24; rgba16float's 11 bits would not hold them
+            (triangle_object,) = self.draw(scene, size, ShaderKey.triangles(), (format,), 1, [zero], base_dir)
+            same_object = triangle_object[..., 1].astype(np.int64) - 1 == object_index
+            triangle = np.where(covered & same_object, triangle_object[..., 0].astype(np.int64) - 1, -1)
         return GBuffer(
             position=position_object[..., :3],
             normal=normal_facing[..., :3],
             facing=normal_facing[..., 3] > 0.0,
             covered=covered,
-            object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
+            object_index=object_index,
+            triangle=triangle,
         )
 
     @serialised
