@@ -656,13 +656,15 @@ def run_bench(args: argparse.Namespace) -> int:
 
 
 def add_gallery(subparsers: argparse._SubParsersAction) -> None:
+    from .gallery.figures import BACKENDS as GALLERY_BACKENDS
     from .gallery.figures import DEFAULT_SIZE, FIGURE_IDS
 
     parser = subparsers.add_parser(
         "gallery",
         help="render every figure of the lecture with WebGPU and OpenGL side by side",
         description="Render every figure of the lecture through wgpu and moderngl with the cross-check (and the "
-        "per-vertex panels the fixed function can draw through glLight too), and write "
+        "per-vertex panels the fixed function can draw through glLight too; with --backends, a row for each "
+        "backend named, such as the browser's), and write "
         "DIR/index.html (opens from disk), DIR/report.json and the PNGs. Exit status 1 if a figure fails.",
     )
     parser.add_argument("--out", metavar="DIR", default="out/gallery", help="output folder (default: out/gallery)")
@@ -677,6 +679,15 @@ def add_gallery(subparsers: argparse._SubParsersAction) -> None:
         dest="figures",
         help="render only this figure (repeatable); one of: " + ", ".join(FIGURE_IDS),
     )
+    parser.add_argument(
+        "--backends",
+        metavar="B,B",
+        help=f"comma-separated, from {', '.join(BACKENDS)}; must include {' and '.join(GALLERY_BACKENDS)}, and "
+        "each further one is a row of every card: its image and its difference to WebGPU (e.g. "
+        "wgpu,moderngl,browser-webgpu,fixed-function; without fixed-function there is no glLight row). Each "
+        "must start (exit 2 otherwise, saying what to install). Default: wgpu, moderngl and the fixed function "
+        "where it starts, no browser",
+    )
     parser.add_argument("--readme-images", metavar="DIR", help="instead, write the README's composite PNGs into DIR")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(run=run_gallery, fails_when="a figure fails its cross-check (or a README image)")
@@ -687,6 +698,9 @@ def run_gallery(args: argparse.Namespace) -> int:
 
     if args.size < 16 or args.size > 2048:
         raise SceneError("--size", f"{args.size} is not in [16, 2048] pixels")
+    backends = None if args.backends is None else gallery.gallery_backends(_backends(args.backends))
+    if args.readme_images and backends is not None:  # the composites are WebGPU and OpenGL only
+        raise SceneError("--backends", "the README images show wgpu and moderngl only; leave out --backends")
     if args.readme_images:
         written, failures = gallery.write_readme_images(args.readme_images, size=min(args.size, 192))
         for path in written:
@@ -694,7 +708,11 @@ def run_gallery(args: argparse.Namespace) -> int:
         for failure in failures:
             print(f"FAIL {failure}", file=sys.stderr)
         return exit_status(not failures)
-    report = gallery.run_gallery(args.out, args.size, figures=args.figures, progress=not args.no_progress)
+    report = gallery.run_gallery(
+        args.out, args.size, figures=args.figures, progress=not args.no_progress, backends=backends
+    )
+    if backends is not None:
+        print(f"backends: {', '.join(report['backends'])}")
     width = max(len(f["id"]) for f in report["figures"])
     for fig in report["figures"]:
         worst = max((m["max_abs_255"] for p in fig["panels"] for m in p["metrics"].values()), default=0.0)

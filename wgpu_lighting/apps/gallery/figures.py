@@ -8,11 +8,16 @@ cross-check (:func:`wgpu_lighting.verify.crosscheck.crosscheck`: wgpu on lavapip
 llvmpipe, each also against the float64 reference on its own pixels). A panel the fixed function
 can draw (per vertex, Blinn-Phong or Lambert: :func:`~wgpu_lighting.backends.fixed_function.refusal`)
 is drawn a third time by OpenGL's own glLight lighting and judged in the same cross-check, on
-another backend's G-buffer. It writes into one folder:
+another backend's G-buffer. Asked for by name (``backends``, the command's ``--backends``), any
+further backend, the browser ones say, gets a row of its own the same way: its image of each
+panel and its difference to WebGPU's, judged in the same cross-check. The default leaves the
+browser out, to stay fast; a backend named that cannot start stops the run before the folder is
+touched. It writes into one folder:
 
 - ``images/<figure>/<panel>-wgpu.png``, ``-moderngl.png`` and ``-diff.png`` (the difference
   magnified: 1/255 is already red, 8/255 white, cyan where only one API covers a pixel), and
-  for a fixed-function panel ``-fixed-function.png`` and ``-fixed-function-diff.png`` (against WebGPU);
+  for each further row ``-<backend>.png`` and ``-<backend>-diff.png`` (against WebGPU), such as
+  ``-fixed-function.png`` and ``-fixed-function-diff.png`` on a fixed-function panel;
 - ``report.json``: the figures, their panels, metrics, PASS or FAIL, the WGSL and GLSL of
   the functions each figure is about and the C of its fixed-function state calls;
 - ``index.html``: the same data as a page that opens from disk (:mod:`wgpu_lighting.apps.gallery.page`).
@@ -39,9 +44,10 @@ from typing import Any
 import numpy as np
 
 from ... import __version__, atomic
+from ...backends import BACKENDS as ALL_BACKENDS
 from ...backends import get_renderer
 from ...backends.fixed_function import refusal, scene_calls
-from ...errors import LightingError
+from ...errors import BackendUnavailable, LightingError, SceneError
 from ...geometry.mesh import Mesh
 from ...scene.library import get_scene
 from ...scene.meshes import resolve_mesh
@@ -52,9 +58,14 @@ from ...verify.crosscheck import crosscheck
 from . import page as gallery_page
 
 BACKENDS = ("wgpu", "moderngl")
-"""The two APIs the gallery shows side by side (the cross-check's wgpu-gl adds nothing here)."""
-FIXED_FUNCTION = "fixed-function"
+"""The two APIs the gallery shows side by side, in every run: each card is WebGPU's image over
+OpenGL's and their difference, and every further row is a difference to WebGPU's image."""
+FIXED_FUNCTION = gallery_page.FIXED_FUNCTION
 """The third row: OpenGL's fixed-function lighting, on the panels it can draw."""
+DEFAULT_ROWS = (FIXED_FUNCTION,)
+"""The rows below the two APIs unless ``backends`` says otherwise: the fixed function, where it
+starts (without it the gallery still builds, with a note). The browser backends are left out, so
+that the default stays a few seconds; ``--backends`` asks for them."""
 DEFAULT_SIZE = 224
 """Pixels per side: the whole gallery (about 50 panels) renders in well under a minute on 2 cores."""
 DIFF_LEVELS = 8.0
@@ -473,11 +484,16 @@ def fixed_function_refusal(scene: Scene, renderer: Any) -> str | None:
 
 
 def render_panel(
-    fig: Figure, panel: Panel, size: int, out_dir: Path | None, renderers: dict[str, Any]
+    fig: Figure,
+    panel: Panel,
+    size: int,
+    out_dir: Path | None,
+    renderers: dict[str, Any],
+    rows: Sequence[str] = DEFAULT_ROWS,
 ) -> tuple[dict[str, Any], Any]:
-    """Cross-check one panel, with the fixed function too when it is running and can draw the
-    scene; write its PNGs under ``out_dir`` (when given). Returns the panel's report entry and the
-    cross-check report (for the README composites)."""
+    """Cross-check one panel with the two APIs and the backends of ``rows`` (the fixed function
+    only when it is running and can draw the scene); write its PNGs under ``out_dir`` (when
+    given). Returns the panel's report entry and the cross-check report (for the README composites)."""
     entry: dict[str, Any] = {
         "id": panel.slug,
         "label": panel.label,
@@ -485,16 +501,16 @@ def render_panel(
         "derived": panel.derive is not None,
     }
     start = time.perf_counter()
-    fixed = renderers.get(FIXED_FUNCTION)
+    fixed = renderers.get(FIXED_FUNCTION) if FIXED_FUNCTION in rows else None
     fixed_function: dict[str, Any] = {"drawn": False, "refused": None, "calls": None}
     try:
         scene = panel.build(fig.id)
-        backends: tuple[str, ...] = BACKENDS
         if fixed is not None:
             fixed_function["refused"] = fixed_function_refusal(scene, fixed)
             if fixed_function["refused"] is None:
-                backends = (*BACKENDS, FIXED_FUNCTION)
                 fixed_function.update(drawn=True, calls=scene_calls(scene, 1.0))
+        drawn = tuple(row for row in rows if row != FIXED_FUNCTION or fixed_function["drawn"])
+        backends = (*BACKENDS, *drawn)
         report = crosscheck(scene, backends, (size, size), renderers=renderers)
     except LightingError as error:
         entry.update(
@@ -522,8 +538,8 @@ def render_panel(
             if run is not None and run.image is not None:
                 images[name] = (folder / f"{panel.slug}-{name}.png").as_posix()
                 metrics.write_png(out_dir / images[name], run.image)
-        # the difference of each row to WebGPU's image: OpenGL's in "diff", the fixed function's below it
-        for name, kind in ((BACKENDS[1], "diff"), (FIXED_FUNCTION, f"{FIXED_FUNCTION}-diff")):
+        # the difference of each row to WebGPU's image: OpenGL's in "diff", each further row's below it
+        for name, kind in ((BACKENDS[1], "diff"), *((row, f"{row}-diff") for row in drawn)):
             a, b = runs.get(BACKENDS[0]), runs.get(name)
             if a is not None and b is not None and a.image is not None and b.image is not None:
                 heat = metrics.diff_heatmap(a.image, b.image, mask_a=a.covered, mask_b=b.covered, levels=DIFF_LEVELS)
@@ -558,16 +574,50 @@ def figure_fixed_function(panels: Sequence[dict[str, Any]], available: bool) -> 
 
 
 def _renderers(why_not: dict[str, str] | None = None) -> dict[str, Any]:
-    """One renderer per backend for the whole run (start-up is the costly part). A backend that
-    cannot start is left out, and why goes into ``why_not``: the cross-check reports the two
-    APIs as unavailable, with what to install; without the fixed function the page has no third row."""
+    """One renderer per backend of the default gallery for the whole run (start-up is the costly
+    part). A backend that cannot start is left out, and why goes into ``why_not``: the cross-check
+    reports the two APIs as unavailable, with what to install; without the fixed function the page
+    has no third row."""
     out = {}
-    for name in (*BACKENDS, FIXED_FUNCTION):
+    for name in (*BACKENDS, *DEFAULT_ROWS):
         try:
             out[name] = get_renderer(name)
         except LightingError as error:
             if why_not is not None:
                 why_not[name] = str(error)
+    return out
+
+
+def gallery_backends(names: Sequence[str]) -> tuple[str, ...]:
+    """The backends of a gallery asked for by name: the two APIs first, then the further rows in
+    the order given, each once, except that the fixed function's row goes last: it is the row a
+    panel may lack, so the rows every panel has stay in one place on every card. A SceneError
+    (worded for ``--backends``) names a name that is no backend, or the API that is missing:
+    every card is WebGPU's image against OpenGL's, and every further row is compared with both."""
+    unknown = [name for name in names if name not in ALL_BACKENDS]
+    if unknown:
+        raise SceneError("--backends", f"{', '.join(unknown)} is not one of {', '.join(ALL_BACKENDS)}")
+    missing = [name for name in BACKENDS if name not in names]
+    if missing:
+        raise SceneError(
+            "--backends",
+            f"the gallery draws every figure with {' and '.join(BACKENDS)} (each card is WebGPU's image against "
+            f"OpenGL's, and every further row is compared with both); add {', '.join(missing)}",
+        )
+    further = sorted((name for name in dict.fromkeys(names) if name not in BACKENDS), key=lambda n: n == FIXED_FUNCTION)
+    return (*BACKENDS, *further)
+
+
+def _named_renderers(names: Sequence[str]) -> dict[str, Any]:
+    """One renderer per backend asked for, for the whole run. Unlike the default gallery's, a
+    backend that cannot start is an error (BackendUnavailable with what to install): a gallery
+    asked to show Chromium's images and quietly showing none would look like one that has them."""
+    out = {}
+    for name in names:
+        try:
+            out[name] = get_renderer(name)
+        except LightingError as error:
+            raise BackendUnavailable(f"--backends: {name} cannot start here: {error}") from None
     return out
 
 
@@ -590,22 +640,43 @@ GALLERY_FILES = frozenset({"images", "report.json", "index.html"})
 
 
 def run_gallery(
-    out_dir: str | os.PathLike, size: int = DEFAULT_SIZE, *, figures: Sequence[str] | None = None, progress: bool = True
+    out_dir: str | os.PathLike,
+    size: int = DEFAULT_SIZE,
+    *,
+    figures: Sequence[str] | None = None,
+    progress: bool = True,
+    backends: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Render the figures (all, or those named) into ``out_dir``: PNGs, report.json and index.html,
-    and nothing else (a folder holding other files is refused). Returns the report dictionary
-    both files were written from."""
+    and nothing else (a folder holding other files is refused). ``backends`` names the backends
+    to draw (:func:`gallery_backends`; each must start); without it, the two APIs and the fixed
+    function where it starts. Returns the report dictionary both files were written from."""
     chosen = FIGURES if not figures else tuple(figure(f) for f in figures)
+    rows = DEFAULT_ROWS if backends is None else gallery_backends(backends)[len(BACKENDS) :]
     out = Path(out_dir)
     atomic.refuse_foreign_folder(out, GALLERY_FILES, "a gallery")
-    return atomic.replace_folder(out, lambda folder: _build_gallery(folder, chosen, size, progress))
-
-
-def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: bool) -> dict[str, Any]:
     start = time.perf_counter()
     why_not: dict[str, str] = {}
-    renderers = _renderers(why_not)
-    fixed_available = FIXED_FUNCTION in renderers
+    # Started before the folder is: a backend asked for that cannot start stops the run with the old gallery intact.
+    asked = None if backends is None else (*BACKENDS, *rows)
+    renderers = _renderers(why_not) if asked is None else _named_renderers(asked)
+    return atomic.replace_folder(
+        out, lambda folder: _build_gallery(folder, chosen, size, progress, rows, asked, renderers, why_not, start)
+    )
+
+
+def _build_gallery(
+    out: Path,
+    chosen: Sequence[Figure],
+    size: int,
+    progress: bool,
+    rows: Sequence[str],
+    backends: Sequence[str] | None,
+    renderers: dict[str, Any],
+    why_not: dict[str, str],
+    start: float,
+) -> dict[str, Any]:
+    fixed_available = FIXED_FUNCTION in rows and FIXED_FUNCTION in renderers
     bar = _progress(sum(len(f.panels) for f in chosen), progress)
     entries: list[dict[str, Any]] = []
     try:
@@ -614,7 +685,7 @@ def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: boo
             for panel in fig.panels:
                 if bar is not None:
                     bar.set_postfix_str(f"{fig.id}/{panel.slug}", refresh=False)
-                panels.append(render_panel(fig, panel, size, out, renderers)[0])
+                panels.append(render_panel(fig, panel, size, out, renderers, rows)[0])
                 if bar is not None:
                     bar.update(1)
             entries.append(
@@ -637,10 +708,12 @@ def _build_gallery(out: Path, chosen: Sequence[Figure], size: int, progress: boo
         "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "size": [size, size],
         "backends": {name: str(getattr(r, "description", "")) for name, r in renderers.items()},
+        "rows": list(rows),  # the backends below the two APIs, in the cards' order
+        "backends_asked": None if backends is None else list(backends),  # None: the default gallery
         "fixed_function": {
             "available": fixed_available,
             "note": None
-            if fixed_available
+            if fixed_available or FIXED_FUNCTION not in rows
             else "no fixed-function row: the fixed-function backend is unavailable "
             f"({why_not.get(FIXED_FUNCTION, 'not started')})",
         },

@@ -4,9 +4,10 @@
 The page opens straight from disk: relative image paths, inline CSS, and code highlighted here
 with Pygments, so it reads without JavaScript. It is meant to be projected: panels wrap into rows
 that fit the window, type is at least 16 px, and a small inline script enlarges a panel to the
-whole window (click an image; 1 to 5 or the arrow keys switch between its WebGPU, OpenGL and
-difference views and, where the panel has them, its fixed-function image and difference; Esc
-closes) and sets the panel size; without it, a click opens the PNG. Images load eagerly, so a
+whole window (click an image; 1 to 9 or the arrow keys switch between its WebGPU, OpenGL and
+difference views and, where the panel has them, the image and difference of each further row:
+the fixed function's, a browser's; Esc closes) and sets the panel size; without it, a click
+opens the PNG. Images load eagerly, so a
 page opened at an anchor shows them. Every number it shows also sits in a ``data-value``
 attribute with the exact value of report.json, and every figure, panel and code block carries
 its id, so a test (or a script) can read the page back.
@@ -16,9 +17,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from html import escape
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from pygments import highlight
 from pygments.formatters import HtmlFormatter
@@ -34,24 +36,49 @@ METRIC_LABELS = {
     "psnr": ("PSNR", "peak signal-to-noise ratio, dB"),
     "flip_mean": ("FLIP", "mean FLIP error (0 = identical)"),
 }
-COMPARISON_LABELS = {
-    "wgpu vs moderngl": "WebGPU vs OpenGL",
-    "wgpu vs reference": "WebGPU vs float64",
-    "moderngl vs reference": "OpenGL vs float64",
-    "wgpu vs fixed-function": "WebGPU vs the fixed function",
-    "moderngl vs fixed-function": "OpenGL vs the fixed function",
-    "fixed-function vs reference": "the fixed function vs float64",
-}
-SHORT_COMPARISON_LABELS = {
-    "wgpu vs moderngl": "W–G",
-    "wgpu vs reference": "W–ref",
-    "moderngl vs reference": "G–ref",
-    "wgpu vs fixed-function": "W–F",
-    "moderngl vs fixed-function": "G–F",
-    "fixed-function vs reference": "F–ref",
-}
+FIXED_FUNCTION = "fixed-function"
+"""The fixed function's backend name: its row is the one a panel may lack (it draws per vertex only)."""
 FIXED_FUNCTION_ROW = "OpenGL fixed function (glLight)"
 LANGUAGE_LABELS = {"wgsl": "WGSL (WebGPU)", "glsl": "GLSL (OpenGL)", "c": FIXED_FUNCTION_ROW}
+
+
+class BackendNames(NamedTuple):
+    """How the page names a backend: under its image (``view``), on its button in the enlarged
+    view (``button``), in a sentence or a comparison's tooltip (``noun``) and in a metrics
+    table's head (``letter``: W–G is WebGPU against OpenGL)."""
+
+    view: str
+    button: str
+    noun: str
+    letter: str
+
+
+BACKEND_NAMES = {
+    "wgpu": BackendNames("WebGPU", "WebGPU", "WebGPU", "W"),
+    "moderngl": BackendNames("OpenGL", "OpenGL", "OpenGL", "G"),
+    FIXED_FUNCTION: BackendNames(FIXED_FUNCTION_ROW, "glLight", "the fixed function", "F"),
+    "wgpu-gl": BackendNames("wgpu on its OpenGL adapter", "wgpu-gl", "wgpu on OpenGL", "WGL"),
+    "browser-webgpu": BackendNames("Chromium WebGPU (Dawn, Tint)", "Chromium WebGPU", "Chromium's WebGPU", "BW"),
+    "browser-webgl2": BackendNames("Chromium WebGL2 (ANGLE)", "Chromium WebGL2", "Chromium's WebGL2", "BG"),
+    "reference": BackendNames("float64", "float64", "float64", "ref"),
+}
+"""Every backend a gallery can draw (wgpu_lighting.backends.BACKENDS), and the reference."""
+
+
+def backend_names(name: str) -> BackendNames:
+    """The page's names for a backend; one it does not know goes by its own name."""
+    return BACKEND_NAMES.get(name, BackendNames(name, name, name, name))
+
+
+def comparison_label(key: str) -> str:
+    """A comparison of report.json (``"wgpu vs fixed-function"``) in words: WebGPU vs the fixed function."""
+    return " vs ".join(backend_names(name).noun for name in key.split(" vs "))
+
+
+def short_comparison_label(key: str) -> str:
+    """A comparison as a metrics table's head shows it: W–F."""
+    return "–".join(backend_names(name).letter for name in key.split(" vs "))
+
 
 PANEL_SIZE = 320
 """The panel images' default width in CSS pixels; the page's size control changes it."""
@@ -93,7 +120,7 @@ p.refused { grid-column: 1 / -1; margin: 0; color: var(--muted); font-size: 16px
 table.metrics { border-collapse: collapse; font-size: 16px; line-height: 1.35; margin: 8px 0 0; width: 100%; }
 table.metrics th, table.metrics td { padding: 0 3px; text-align: right; font-variant-numeric: tabular-nums;
                                      white-space: nowrap; }
-table.metrics.fixed-function { margin-top: 6px; }
+table.metrics + table.metrics { margin-top: 6px; }
 table.metrics th { color: var(--muted); font-weight: 500; }
 table.metrics tr:first-child th { font-weight: 600; }
 .result { font-weight: 700; font-size: 18px; margin-top: 6px; }
@@ -127,9 +154,9 @@ p.legend { font-size: 17px; max-width: 60em; }
 
 SCRIPT = """
 (function () {
-  var ORDER = ["wgpu", "moderngl", "diff", "fixed-function", "fixed-function-diff"];
   var zoom = document.getElementById("zoom"), big = document.getElementById("zoom-image");
   var title = document.getElementById("zoom-title"), buttons = zoom.querySelectorAll("button[data-view]");
+  var ORDER = Array.prototype.map.call(buttons, function (b) { return b.dataset.view; });
   var views = [], at = 0;
   function show(i) {
     at = (i + views.length) % views.length;
@@ -165,7 +192,7 @@ SCRIPT = """
     if (event.key === "Escape") zoom.hidden = true;
     else if (event.key === "ArrowRight" || event.key === " ") show(at + 1);
     else if (event.key === "ArrowLeft") show(at - 1);
-    else if ("12345".indexOf(event.key) >= 0 && event.key.length === 1) {
+    else if (/^[1-9]$/.test(event.key) && Number(event.key) <= ORDER.length) {
       var wanted = ORDER[Number(event.key) - 1];
       views.forEach(function (v, i) { if (v.dataset.view === wanted) show(i); });
     }
@@ -179,14 +206,39 @@ SCRIPT = """
 })();
 """
 
-ZOOM = (
-    '<div id="zoom" hidden role="dialog" aria-label="enlarged panel"><div class="bar"><b id="zoom-title"></b>'
-    '<button data-view="wgpu">1 WebGPU</button><button data-view="moderngl">2 OpenGL</button>'
-    '<button data-view="diff">3 difference</button><button data-view="fixed-function">4 glLight</button>'
-    '<button data-view="fixed-function-diff">5 its difference</button>'
-    '<button id="zoom-close">close (Esc)</button></div>'
-    '<img id="zoom-image" alt=""></div>'
-)
+MAIN_VIEWS = ("wgpu", "moderngl", "diff")
+"""The views every card has: WebGPU's image, OpenGL's and their difference."""
+KEYED_VIEWS = 9
+"""Keys 1 to 9 pick a view in the enlarged panel; any further view is a button and an arrow key away."""
+
+
+def views(rows: Sequence[str]) -> tuple[str, ...]:
+    """A card's views in order: the two APIs' and their difference, then each row's image and its difference."""
+    return (*MAIN_VIEWS, *(kind for row in rows for kind in (row, f"{row}-diff")))
+
+
+def view_label(kind: str) -> str:
+    """What a view is called under its image."""
+    if kind == "diff":
+        return "difference"
+    if kind.endswith("-diff"):
+        return "its difference to WebGPU"
+    return backend_names(kind).view
+
+
+def zoom(rows: Sequence[str]) -> str:
+    """The enlarged view: a button per view, numbered by its key (a view a panel lacks is disabled there)."""
+    buttons = []
+    for number, kind in enumerate(views(rows), 1):
+        label = "difference" if kind == "diff" else "its difference" if kind.endswith("-diff") else None
+        key = f"{number} " if number <= KEYED_VIEWS else ""
+        shown = escape(label or backend_names(kind).button)
+        buttons.append(f'<button data-view="{escape(kind, quote=True)}">{key}{shown}</button>')
+    return (
+        '<div id="zoom" hidden role="dialog" aria-label="enlarged panel"><div class="bar"><b id="zoom-title"></b>'
+        f'{"".join(buttons)}<button id="zoom-close">close (Esc)</button></div>'
+        '<img id="zoom-image" alt=""></div>'
+    )
 
 
 def highlighted(source: str, language: str) -> str:
@@ -201,18 +253,44 @@ def highlighted(source: str, language: str) -> str:
     return shown[:-1] if shown.endswith("\n") and not source.endswith("\n") else shown
 
 
-def legend(diff_levels: float) -> str:
-    """How to read a figure, with the difference images' colours in the heat map's own words."""
+ORDINALS = ("third", "fourth", "fifth", "sixth")
+
+
+def legend(diff_levels: float, rows: Sequence[str] = (FIXED_FUNCTION,)) -> str:
+    """How to read a figure, with the difference images' colours in the heat map's own words and
+    a sentence for each row below the two APIs (``rows``, the report's)."""
     colours = escape(metrics.HEATMAP_LEGEND.format(floor=1, levels=diff_levels))
-    return (
+    text = (
         "How to read a figure: each card is one panel of the series: the WebGPU image on top, the OpenGL image "
-        f"and their difference magnified ×{255 / diff_levels:.0f} below it ({colours}). A panel lit per vertex "
-        f"with Blinn-Phong or Lambert has a third row, {FIXED_FUNCTION_ROW}: the image OpenGL's own lighting "
-        "draws from glLight and glMaterial state, and its difference to WebGPU; any other panel says in one line "
-        "why the fixed function cannot draw it. Click an image to enlarge it; 1 to 5 or the arrow keys switch "
-        "views, Esc closes. Metrics: W–G compares WebGPU with OpenGL, W–ref and G–ref each API with the float64 "
-        "reference on its own pixels, W–F, G–F and F–ref the fixed function with each API and with the reference "
-        "(on WebGPU's G-buffer, as it has none); max = largest channel difference in "
+        f"and their difference magnified ×{255 / diff_levels:.0f} below it ({colours})."
+    )
+    compared = ""
+    for i, row in enumerate(rows):
+        which = f"a {ORDINALS[i]} row" if i < len(ORDINALS) else "a further row"
+        names = backend_names(row)
+        if row == FIXED_FUNCTION:
+            text += (
+                f" A panel lit per vertex with Blinn-Phong or Lambert has {which}, {FIXED_FUNCTION_ROW}: the image "
+                "OpenGL's own lighting draws from glLight and glMaterial state, and its difference to WebGPU; any "
+                "other panel says in one line why the fixed function cannot draw it."
+            )
+            compared += (
+                ", W–F, G–F and F–ref the fixed function with each API and with the reference "
+                "(on WebGPU's G-buffer, as it has none)"
+            )
+        else:
+            text += (
+                f" Every panel has {which}, {names.view}: the image {names.noun} draws, and its difference to WebGPU."
+            )
+            letter = names.letter
+            compared += f", W–{letter}, G–{letter} and {letter}–ref {names.noun} with each API and with the reference"
+    if len(rows) > 1:
+        compared += " (a row's table also compares it with the rows above it)"
+    keys = min(len(views(rows)), KEYED_VIEWS)
+    return (
+        f"{text} Click an image to enlarge it; 1 to {keys} or the arrow keys switch views, Esc closes. "
+        "Metrics: W–G compares WebGPU with OpenGL, W–ref and G–ref each API with the float64 reference on its own "
+        f"pixels{compared}; max = largest channel difference in "
         "1/255; &gt;1/255 = share of compared pixels differing by more than 1/255; edge px = pixels one image "
         "covers and the other does not; PSNR in dB (∞ = identical); FLIP = mean perceptual error. A panel passes "
         "when every comparison is within its tolerance."
@@ -249,20 +327,27 @@ def _badge(passed: bool) -> str:
     return f'<span class="badge {_status(passed).lower()}">{_status(passed)}</span>'
 
 
-def _metrics_table(panel: dict[str, Any], fixed_function: bool = False) -> str:
-    """Rows are metrics, columns the comparisons: narrow enough to sit under a panel's image. The
-    fixed function's comparisons get a table of their own below (``fixed_function``), so that
-    neither is wider than the card; none when the panel has none."""
-    comparisons = [k for k in panel["metrics"] if ("fixed-function" in k) == fixed_function]
+def table_of(comparison: str, rows: Sequence[str]) -> str | None:
+    """Which row's metrics table shows a comparison: the row of its later backend (one of two
+    rows sits with the lower), or None for the two APIs' own table."""
+    placed = [rows.index(name) for name in comparison.split(" vs ") if name in rows]
+    return rows[max(placed)] if placed else None
+
+
+def _metrics_table(panel: dict[str, Any], rows: Sequence[str], row: str | None = None) -> str:
+    """Rows are metrics, columns the comparisons: narrow enough to sit under a panel's image. Each
+    row below the two APIs gets a table of its own (``row``: its comparisons, :func:`table_of`),
+    so that none is wider than the card; none when the panel has none."""
+    comparisons = [k for k in panel["metrics"] if table_of(k, rows) == row]
     if not comparisons:
         return ""
     head = "".join(
-        f'<th title="{escape(COMPARISON_LABELS.get(k, k), quote=True)}" '
+        f'<th title="{escape(comparison_label(k), quote=True)}" '
         f'data-passed="{data_value(panel["metrics"][k].get("passed"))}">'
-        f"{escape(SHORT_COMPARISON_LABELS.get(k, k))}{'' if panel['metrics'][k].get('passed') else ' ✗'}</th>"
+        f"{escape(short_comparison_label(k))}{'' if panel['metrics'][k].get('passed') else ' ✗'}</th>"
         for k in comparisons
     )
-    css = "metrics fixed-function" if fixed_function else "metrics"
+    css = "metrics" if row is None else f"metrics {escape(row, quote=True)}"
     rows = [f'<table class="{css}"><tr><th></th>{head}</tr>']
     for m, (label, meaning) in METRIC_LABELS.items():
         cells = "".join(
@@ -276,50 +361,45 @@ def _metrics_table(panel: dict[str, Any], fixed_function: bool = False) -> str:
     return "".join(rows)
 
 
-VIEW_LABELS = {
-    "wgpu": "WebGPU",
-    "moderngl": "OpenGL",
-    "diff": "difference",
-    "fixed-function": FIXED_FUNCTION_ROW,
-    "fixed-function-diff": "its difference to WebGPU",
-}
-FIXED_FUNCTION_VIEWS = ("fixed-function", "fixed-function-diff")
-
-
 def _view(panel: dict[str, Any], kind: str, diff_levels: float) -> str:
     src = panel["images"].get(kind)
-    label = VIEW_LABELS[kind] + (f" ×{255 / diff_levels:.0f}" if kind.endswith("diff") else "")
+    label = view_label(kind) + (f" ×{255 / diff_levels:.0f}" if kind.endswith("diff") else "")
     if not src:
         return f'<span class="missing">{escape(label)}: no image</span>'
     main = " main" if kind == "wgpu" else ""
     css = ' class="diff"' if kind.endswith("diff") else ""
     alt = f"{panel['label']}: {label}"
     return (
-        f'<a class="view{main}" href="{escape(src, quote=True)}" data-view="{kind}">'
-        f'<img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" data-image="{kind}">'
+        f'<a class="view{main}" href="{escape(src, quote=True)}" data-view="{escape(kind, quote=True)}">'
+        f'<img{css} src="{escape(src, quote=True)}" alt="{escape(alt, quote=True)}" '
+        f'data-image="{escape(kind, quote=True)}">'
         f"{escape(label)}</a>"
     )
 
 
-def _panel_card(figure_id: str, panel: dict[str, Any], diff_levels: float, fixed_row: bool) -> str:
-    """One panel's card; ``fixed_row``: its figure has a fixed-function row, so a refused panel says why."""
+def _panel_card(figure_id: str, panel: dict[str, Any], diff_levels: float, fixed_row: bool, rows: Sequence[str]) -> str:
+    """One panel's card: the two APIs, then each row of ``rows``. The fixed function's row is there
+    only where it drew the panel; ``fixed_row``: its figure has one, so a refused panel says why.
+    Every other row is always there (a missing image says so)."""
     status = _status(panel["passed"])
     failures = "".join(f"<li>{escape(f)}</li>" for f in panel["failures"])
     failures = f'<ul class="failures">{failures}</ul>' if failures else ""
-    views = "".join(_view(panel, kind, diff_levels) for kind in VIEW_LABELS if kind not in FIXED_FUNCTION_VIEWS)
+    shown = "".join(_view(panel, kind, diff_levels) for kind in MAIN_VIEWS)
     fixed = panel.get("fixed_function") or {}
-    if fixed.get("drawn"):
-        views += "".join(_view(panel, kind, diff_levels) for kind in FIXED_FUNCTION_VIEWS)
-    elif fixed_row and fixed.get("refused"):
-        views += (
-            f'<p class="refused" data-fixed-function="refused" title="{escape(fixed["refused"], quote=True)}">'
-            f"No fixed-function image: {escape(fixed['refused'].split(': ', 1)[-1])}</p>"
-        )
+    for row in rows:
+        if row != FIXED_FUNCTION or fixed.get("drawn"):
+            shown += _view(panel, row, diff_levels) + _view(panel, f"{row}-diff", diff_levels)
+        elif fixed_row and fixed.get("refused"):
+            shown += (
+                f'<p class="refused" data-fixed-function="refused" title="{escape(fixed["refused"], quote=True)}">'
+                f"No fixed-function image: {escape(fixed['refused'].split(': ', 1)[-1])}</p>"
+            )
+    tables = _metrics_table(panel, rows) + "".join(_metrics_table(panel, rows, row) for row in rows)
     return (
         f'<article class="panel" id="{escape(figure_id + "-" + panel["id"], quote=True)}" '
         f'data-label="{escape(panel["label"], quote=True)}">'
-        f'<h3>{escape(panel["label"])}</h3><div class="views">{views}</div>'
-        f"{_metrics_table(panel)}{_metrics_table(panel, fixed_function=True)}"
+        f'<h3>{escape(panel["label"])}</h3><div class="views">{shown}</div>'
+        f"{tables}"
         f'<div class="result {status.lower()}" data-panel="{escape(panel["id"], quote=True)}" '
         f'data-status="{status}">{status}{failures}</div></article>'
     )
@@ -351,10 +431,10 @@ def _calls_block(fixed: dict[str, Any]) -> str:
     )
 
 
-def _figure_section(number: int, fig: dict[str, Any], diff_levels: float) -> str:
+def _figure_section(number: int, fig: dict[str, Any], diff_levels: float, rows: Sequence[str]) -> str:
     fixed = fig.get("fixed_function") or {}
     fixed_row = bool(fixed.get("drawn"))
-    cards = "".join(_panel_card(fig["id"], p, diff_levels, fixed_row) for p in fig["panels"])
+    cards = "".join(_panel_card(fig["id"], p, diff_levels, fixed_row, rows) for p in fig["panels"])
     code = "".join(
         f'<div class="code-pair">{_code_block(item, "wgsl")}{_code_block(item, "glsl")}'
         f"{_calls_block(fixed) if fixed_row and i == 0 else ''}</div>"
@@ -384,7 +464,8 @@ def render_html(report: dict[str, Any]) -> str:
         f'<li><a href="#{escape(f["id"], quote=True)}">{i}. {escape(f["title"])}</a> {_badge(f["passed"])}</li>'
         for i, f in enumerate(figures, 1)
     )
-    sections = "".join(_figure_section(i, f, report["diff_levels"]) for i, f in enumerate(figures, 1))
+    rows = report["rows"]
+    sections = "".join(_figure_section(i, f, report["diff_levels"], rows) for i, f in enumerate(figures, 1))
     size = report["size"]
     note = (report.get("fixed_function") or {}).get("note")
     fixed_note = f'<p class="note" data-fixed-function="unavailable">{escape(note)}</p>' if note else ""
@@ -395,21 +476,37 @@ def render_html(report: dict[str, Any]) -> str:
         f'<body data-status="{_status(report["passed"])}">'
         f"<header><h1>{escape(report['title'])} {_badge(report['passed'])}</h1>"
         "<p>PV112 lecture 5, <i>Lighting and materials</i>: each figure rendered by WebGPU (wgpu on Vulkan) and by "
-        "OpenGL (moderngl), the per-vertex ones also by OpenGL's fixed-function lighting (glLight), the images "
+        f"OpenGL (moderngl){_drawn_also(rows)}, the images "
         "compared pixel by pixel, and each compared with a float64 evaluation of the same equation on the same "
         "pixels. The magnified difference is black where the APIs agree exactly.</p>"
         f"<p>{len(figures)} figures, {report['panel_count']} panels at {size[0]}×{size[1]}, rendered in "
         f"{report['seconds']:.1f} s; {verdict}.</p>"
         f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
         'the same data is in <a href="report.json">report.json</a>.</p>'
-        f'<p class="legend">{legend(report["diff_levels"])}</p>{fixed_note}'
+        f'<p class="legend">{legend(report["diff_levels"], rows)}</p>{fixed_note}'
         f'<label class="size">panel size <input type="range" id="panel-size" min="160" max="1200" step="20" '
         f'value="{PANEL_SIZE}"></label></header>'
         f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav>\n'
-        f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR</code>; "
+        f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR{_backends_option(report)}</code>; "
         "docs/gallery.md says what each figure shows and how the panels are made.</p></footer>"
-        f"{ZOOM}<script>{SCRIPT}</script></body></html>\n"
+        f"{zoom(rows)}<script>{SCRIPT}</script></body></html>\n"
     )
+
+
+def _drawn_also(rows: Sequence[str]) -> str:
+    """The header's words for the rows below the two APIs."""
+    return "".join(
+        ", the per-vertex ones also by OpenGL's fixed-function lighting (glLight)"
+        if row == FIXED_FUNCTION
+        else f", also by {escape(backend_names(row).view)}"
+        for row in rows
+    )
+
+
+def _backends_option(report: dict[str, Any]) -> str:
+    """The --backends a gallery was asked for, to rebuild it; none for the default gallery."""
+    asked = report.get("backends_asked")
+    return escape(" --backends " + ",".join(asked)) if asked else ""
 
 
 def _json_ready(value: Any) -> Any:
