@@ -62,8 +62,10 @@ def test_the_two_apis_agree_exactly_on_one_rasterizer(webgpu, webgl2):
 @pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
 def test_bad_input_is_named(backend, request):
     browser = request.getfixturevalue(backend)
-    with pytest.raises(RenderError, match="msaa"):
-        browser.render(get_scene("default"), SIZE, msaa=4)
+    with pytest.raises(RenderError, match="msaa 8 is not supported; use 1 or 4"):
+        browser.render(get_scene("default"), SIZE, msaa=8)
+    with pytest.raises(RenderError, match="rgba32float cannot be multisampled"):
+        browser.render_float(get_scene("default"), SIZE, msaa=4)
     with pytest.raises(RenderError, match="not one of"):
         browser.render_float(get_scene("default"), SIZE, format="rgba16float")
     with pytest.raises(RenderError):
@@ -148,3 +150,20 @@ def test_the_g_buffer_names_the_triangle_each_pixel_shows(backend, request):
     assert (cos > np.cos(np.radians(1.0))).mean() > 0.995, np.degrees(np.arccos(np.clip(cos.min(), -1, 1)))
     mesa = get_renderer("moderngl").render_gbuffer(scene, (128, 96))
     assert (gbuffer.triangle == mesa.triangle)[covered & mesa.covered].mean() > 0.97
+
+
+def test_msaa_4_resolves_the_edges_only_and_compare_msaa_passes():
+    """4x MSAA in both browser APIs (WebGPU's resolveTarget, WebGL2's multisampled renderbuffer
+    and blitFramebuffer): the image changes on edge pixels only, and `compare --msaa 4` with the
+    browsers passes, each judged on its own G-buffer away from the edges."""
+    from wgpu_lighting.verify import crosscheck as cc
+
+    backends = ("wgpu", "moderngl", "browser-webgpu", "browser-webgl2")
+    scene = get_scene("multi_object")
+    report = cc.crosscheck(scene, backends=backends, size=(128, 128), msaa=4)
+    assert report.passed, report.table()
+    single = cc.crosscheck(scene, backends=backends[2:], size=(128, 128))
+    for name in backends[2:]:
+        differs = np.any(report.runs[name].image != single.runs[name].image, axis=-1)
+        assert differs.sum() > 500 and not (differs & ~report.edges).any(), name
+        assert report.runs[name].vs_reference is not None and report.edge_pairs[("wgpu", name)].compared > 0

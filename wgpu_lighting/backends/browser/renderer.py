@@ -47,6 +47,9 @@ from .session import BrowserSession, browser_session
 
 MESH_CACHE_SIZE = 64
 FLOAT_FORMATS = ("rgba32float",)
+SAMPLE_COUNTS = (1, 4)
+"""Samples per pixel of the colour image, as the wgpu renderer's: 4 is every WebGPU device's and
+every WebGL2 context's (MAX_SAMPLES >= 4), resolved by averaging; float targets draw one."""
 
 
 def js_sizes() -> dict[str, int]:
@@ -73,16 +76,17 @@ class Timing:
 @dataclass(frozen=True)
 class BrowserGBuffer:
     """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row
-    first), and ``triangle`` as :class:`wgpu_lighting.backends.gl.GLGBuffer`'s: the index of the
-    triangle each pixel shows in its object's mesh, -1 where nothing is, or where the triangle
-    pass showed another object than the G-buffer pass (a depth tie the two passes broke apart)."""
+    first), ``triangle`` included: the index of the triangle each pixel shows in its object's
+    mesh, -1 where nothing is, or where the triangle pass showed another object than the G-buffer
+    pass (a depth tie the two passes broke apart); None from a page that reads no triangles (the
+    live page's readGBuffer), whose per-vertex references then borrow another G-buffer's."""
 
     position: np.ndarray
     normal: np.ndarray
     facing: np.ndarray
     covered: np.ndarray
     object_index: np.ndarray
-    triangle: np.ndarray
+    triangle: np.ndarray | None = None
 
 
 def _b64(array: np.ndarray, dtype: Any) -> str:
@@ -155,7 +159,7 @@ class BrowserRenderer:
             named.append(entry)
         return named, upload, forget
 
-    def _frame(self, scene: Scene, size, key: ShaderKey, target: str, clear, base_dir) -> list[bytes]:
+    def _frame(self, scene: Scene, size, key: ShaderKey, target: str, clear, base_dir, samples: int = 1) -> list[bytes]:
         if self.closed:
             raise RenderError(f"this {self.name} renderer is closed")
         start = time.perf_counter()
@@ -178,7 +182,14 @@ class BrowserRenderer:
                 "toon": base64.b64encode(layout.pack_toon(scene.lighting)).decode(),
                 "objects": base64.b64encode(layout.pack_objects(scene)).decode(),
             },
-            "draw": {"width": width, "height": height, "target": target, "clear": list(clear), "objects": objects},
+            "draw": {
+                "width": width,
+                "height": height,
+                "target": target,
+                "clear": list(clear),
+                "objects": objects,
+                "samples": samples,
+            },
             "read": {"rgba8unorm": "pixels", "rgba32float": "float", "gbuffer": "gbuffer", "triangles": "triangles"}[
                 target
             ],
@@ -200,9 +211,11 @@ class BrowserRenderer:
     # --- drawing ------------------------------------------------------------------------------
 
     @staticmethod
-    def _check_options(msaa: int) -> None:
-        if msaa != 1:
-            raise RenderError(f"msaa {msaa!r} is not supported by the browser backends; use 1")
+    def _check_options(msaa: int, float_target: bool = False) -> None:
+        if msaa not in SAMPLE_COUNTS:
+            raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
+        if float_target and msaa != 1:
+            raise RenderError("rgba32float cannot be multisampled in WebGPU; the browser backends draw float at msaa=1")
 
     def render(
         self,
@@ -217,7 +230,7 @@ class BrowserRenderer:
         require_scene(scene)
         self._check_options(msaa)
         key = ShaderKey.for_scene(scene, all_features=all_features)
-        (data,) = self._frame(scene, size, key, "rgba8unorm", scene.background, base_dir)
+        (data,) = self._frame(scene, size, key, "rgba8unorm", scene.background, base_dir, msaa)
         width, height = (int(v) for v in size)
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4).copy()
 
@@ -233,7 +246,7 @@ class BrowserRenderer:
     ) -> np.ndarray:
         """The scene as (H, W, 4) float32 from an rgba32float target, unclamped like the wgpu one."""
         require_scene(scene)
-        self._check_options(msaa)
+        self._check_options(msaa, float_target=True)
         if format not in FLOAT_FORMATS:
             raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS} (the browser backends)")
         key = ShaderKey.for_scene(scene, all_features=all_features)

@@ -12,6 +12,7 @@
   // object, drawn unindexed (ES 3.00 has no gl_PrimitiveID)
   const TARGETS = ["rgba8unorm", "rgba32float", "gbuffer", "triangles"];
   const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
+  const SAMPLE_COUNTS = [1, 4]; // WebGL2 guarantees MAX_SAMPLES >= 4; 4x is rgba8unorm only, as in WebGPU
   const CULL_MODES = ["none", "front", "back"];
   const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
 
@@ -239,14 +240,17 @@
 
     // --- drawing ----------------------------------------------------------------------------
 
-    offscreenTargets(width, height, target) {
+    // framebuffer: what is read back (single-sampled textures); at 4 samples the draw goes into
+    // multisampled renderbuffers (drawFramebuffer) and is resolved into it with blitFramebuffer
+    offscreenTargets(width, height, target, samples) {
       const t = this.targets;
-      if (t && t.width === width && t.height === height && t.target === target) return t;
+      if (t && t.width === width && t.height === height && t.target === target && t.samples === samples) return t;
       const gl = this.gl;
       if (t) {
         for (const texture of t.colours) gl.deleteTexture(texture);
-        gl.deleteRenderbuffer(t.depth);
+        for (const buffer of [t.depth, ...t.multisampled]) gl.deleteRenderbuffer(buffer);
         gl.deleteFramebuffer(t.framebuffer);
+        if (t.drawFramebuffer !== t.framebuffer) gl.deleteFramebuffer(t.drawFramebuffer);
       }
       const framebuffer = gl.createFramebuffer();
       gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
@@ -260,20 +264,36 @@
         gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + i, gl.TEXTURE_2D, texture, 0);
         colours.push(texture);
       }
-      const depth = gl.createRenderbuffer();
-      gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
-      gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, width, height);
-      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+      const complete = (what) => {
+        const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
+        if (status !== gl.FRAMEBUFFER_COMPLETE) fail("draw", `the ${what} framebuffer is incomplete (0x${status.toString(16)})`);
+      };
+      const renderbuffer = (format, attachment) => {
+        const buffer = gl.createRenderbuffer();
+        gl.bindRenderbuffer(gl.RENDERBUFFER, buffer);
+        gl.renderbufferStorageMultisample(gl.RENDERBUFFER, samples === 1 ? 0 : samples, format, width, height);
+        gl.framebufferRenderbuffer(gl.FRAMEBUFFER, attachment, gl.RENDERBUFFER, buffer);
+        return buffer;
+      };
       gl.drawBuffers(colours.map((_, i) => gl.COLOR_ATTACHMENT0 + i));
-      const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
-      if (status !== gl.FRAMEBUFFER_COMPLETE) fail("draw", `the ${target} framebuffer is incomplete (0x${status.toString(16)})`);
-      this.targets = { width, height, target, framebuffer, colours, depth, count };
+      let drawFramebuffer = framebuffer;
+      const multisampled = [];
+      if (samples !== 1) {
+        complete(target);
+        drawFramebuffer = gl.createFramebuffer();
+        gl.bindFramebuffer(gl.FRAMEBUFFER, drawFramebuffer);
+        multisampled.push(renderbuffer(internal, gl.COLOR_ATTACHMENT0));
+        gl.drawBuffers([gl.COLOR_ATTACHMENT0]);
+      }
+      const depth = renderbuffer(gl.DEPTH_COMPONENT32F, gl.DEPTH_ATTACHMENT);
+      complete(samples === 1 ? target : `${target} x${samples}`);
+      this.targets = { width, height, target, samples, framebuffer, drawFramebuffer, colours, multisampled, depth, count };
       return this.targets;
     }
 
     checkDraw(options) {
       if (!options || typeof options !== "object") fail("draw", "give an options object");
-      const { width, height, target = "rgba8unorm", clear = [0, 0, 0, 0], objects, toCanvas = false } = options;
+      const { width, height, target = "rgba8unorm", clear = [0, 0, 0, 0], objects, toCanvas = false, samples = 1 } = options;
       for (const [name, value] of [["width", width], ["height", height]]) {
         if (!Number.isInteger(value) || value < 1 || value > this.maxTextureSize) {
           fail("draw", `${name} ${value} is not an integer in [1, ${this.maxTextureSize}]`);
@@ -290,13 +310,17 @@
         if (!CULL_MODES.includes(object.cull)) fail("draw", `objects[${i}].cull ${JSON.stringify(object.cull)} is not one of ${CULL_MODES.join(", ")}`);
       });
       if (toCanvas && target !== "rgba8unorm") fail("draw", "toCanvas draws rgba8unorm only");
+      if (!SAMPLE_COUNTS.includes(samples)) fail("draw", `samples ${samples} is not one of ${SAMPLE_COUNTS.join(", ")}`);
+      if (samples !== 1 && (target !== "rgba8unorm" || toCanvas)) {
+        fail("draw", `samples ${samples} is for offscreen rgba8unorm draws (rgba32float cannot be multisampled in WebGPU)`);
+      }
       if (!this.program) fail("draw", "setShader first");
-      return { width, height, target, clear, objects, toCanvas };
+      return { width, height, target, clear, objects, toCanvas, samples };
     }
 
     async draw(options) {
       this.live("draw");
-      const { width, height, target, clear, objects, toCanvas } = this.checkDraw(options);
+      const { width, height, target, clear, objects, toCanvas, samples } = this.checkDraw(options);
       const gl = this.gl;
       let count = 1;
       if (toCanvas) {
@@ -304,8 +328,8 @@
         this.canvas.height = height;
         gl.bindFramebuffer(gl.FRAMEBUFFER, null);
       } else {
-        count = this.offscreenTargets(width, height, target).count;
-        gl.bindFramebuffer(gl.FRAMEBUFFER, this.targets.framebuffer);
+        count = this.offscreenTargets(width, height, target, samples).count;
+        gl.bindFramebuffer(gl.FRAMEBUFFER, this.targets.drawFramebuffer);
       }
       gl.viewport(0, 0, width, height);
       gl.disable(gl.BLEND);
@@ -341,6 +365,12 @@
         }
       });
       gl.bindVertexArray(null);
+      if (!toCanvas && samples !== 1) {
+        // resolve: each pixel the average of its samples, as WebGPU's resolveTarget
+        gl.bindFramebuffer(gl.READ_FRAMEBUFFER, this.targets.drawFramebuffer);
+        gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, this.targets.framebuffer);
+        gl.blitFramebuffer(0, 0, width, height, 0, 0, width, height, gl.COLOR_BUFFER_BIT, gl.NEAREST);
+      }
       const error = gl.getError();
       this.drawn = toCanvas || error !== gl.NO_ERROR ? null : target;
       if (error !== gl.NO_ERROR) fail("draw", `WebGL reported error 0x${error.toString(16)}`);

@@ -16,6 +16,7 @@
   };
   const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
   const CULL_MODES = ["none", "front", "back"];
+  const SAMPLE_COUNTS = [1, 4]; // WebGPU guarantees 4; 4x is rgba8unorm only (rgba32float cannot be multisampled)
   const DEPTH_FORMAT = "depth32float";
   const BYTES_PER_ROW_ALIGNMENT = 256; // copyTextureToBuffer's rule
   const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
@@ -264,8 +265,8 @@
 
     // --- drawing ----------------------------------------------------------------------------
 
-    pipeline(formats, cull) {
-      const key = `${formats.join(",")}|${cull}`;
+    pipeline(formats, cull, samples) {
+      const key = `${formats.join(",")}|${cull}|${samples}`;
       let pipeline = this.pipelines.get(key);
       if (!pipeline) {
         const { module, vertexEntry, fragmentEntry, constants } = this.shader;
@@ -280,33 +281,42 @@
           fragment: { module, entryPoint: fragmentEntry, constants, targets: formats.map((format) => ({ format })) },
           primitive: { topology: "triangle-list", frontFace: "ccw", cullMode: cull },
           depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: true, depthCompare: "less" },
+          multisample: { count: samples },
         });
         this.pipelines.set(key, pipeline);
       }
       return pipeline;
     }
 
-    offscreenTargets(width, height, target) {
+    // colours: what is read back (single-sampled); at 4 samples the pass draws into
+    // multisampled textures and resolves into them
+    offscreenTargets(width, height, target, samples) {
       const t = this.targets;
-      if (t && t.width === width && t.height === height && t.target === target) return t;
-      if (t) for (const texture of [...t.colours, t.depth]) texture.destroy();
+      if (t && t.width === width && t.height === height && t.target === target && t.samples === samples) return t;
+      if (t) for (const texture of [...t.colours, ...t.multisampled, t.depth]) texture.destroy();
       const usage = GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC;
       const size = [width, height];
+      const formats = TARGET_FORMATS[target];
       this.targets = {
         width,
         height,
         target,
-        colours: TARGET_FORMATS[target].map((format, i) =>
-          this.device.createTexture({ label: `${target} ${i}`, size, format, usage }),
-        ),
-        depth: this.device.createTexture({ label: "depth", size, format: DEPTH_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT }),
+        samples,
+        colours: formats.map((format, i) => this.device.createTexture({ label: `${target} ${i}`, size, format, usage })),
+        multisampled:
+          samples === 1
+            ? []
+            : formats.map((format, i) =>
+                this.device.createTexture({ label: `${target} ${i} x${samples}`, size, format, sampleCount: samples, usage: GPUTextureUsage.RENDER_ATTACHMENT }),
+              ),
+        depth: this.device.createTexture({ label: "depth", size, format: DEPTH_FORMAT, sampleCount: samples, usage: GPUTextureUsage.RENDER_ATTACHMENT }),
       };
       return this.targets;
     }
 
     checkDraw(options) {
       if (!options || typeof options !== "object") fail("draw", "give an options object");
-      const { width, height, target = "rgba8unorm", clear = [0, 0, 0, 0], objects, toCanvas = false } = options;
+      const { width, height, target = "rgba8unorm", clear = [0, 0, 0, 0], objects, toCanvas = false, samples = 1 } = options;
       for (const [name, value] of [["width", width], ["height", height]]) {
         if (!Number.isInteger(value) || value < 1 || value > this.maxTextureSize) {
           fail("draw", `${name} ${value} is not an integer in [1, ${this.maxTextureSize}]`);
@@ -323,16 +333,21 @@
         if (!CULL_MODES.includes(object.cull)) fail("draw", `objects[${i}].cull ${JSON.stringify(object.cull)} is not one of ${CULL_MODES.join(", ")}`);
       });
       if (toCanvas && (target !== "rgba8unorm" || !this.canvas)) fail("draw", "toCanvas draws rgba8unorm into the canvas given to create");
+      if (!SAMPLE_COUNTS.includes(samples)) fail("draw", `samples ${samples} is not one of ${SAMPLE_COUNTS.join(", ")}`);
+      if (samples !== 1 && (target !== "rgba8unorm" || toCanvas)) {
+        fail("draw", `samples ${samples} is for offscreen rgba8unorm draws (rgba32float cannot be multisampled in WebGPU)`);
+      }
       if (!this.shader) fail("draw", "setShader first");
-      return { width, height, target, clear, objects, toCanvas };
+      return { width, height, target, clear, objects, toCanvas, samples };
     }
 
     async draw(options) {
       this.live("draw");
-      const { width, height, target, clear, objects, toCanvas } = this.checkDraw(options);
+      const { width, height, target, clear, objects, toCanvas, samples } = this.checkDraw(options);
       const device = this.device;
       device.pushErrorScope("validation");
       let views;
+      let resolveViews = [];
       let formats;
       let depth;
       if (toCanvas) {
@@ -347,21 +362,29 @@
         views = [this.context.getCurrentTexture().createView()];
         depth = device.createTexture({ size: [width, height], format: DEPTH_FORMAT, usage: GPUTextureUsage.RENDER_ATTACHMENT });
       } else {
-        const targets = this.offscreenTargets(width, height, target);
+        const targets = this.offscreenTargets(width, height, target, samples);
         formats = TARGET_FORMATS[target];
         views = targets.colours.map((texture) => texture.createView());
+        if (samples !== 1) {
+          resolveViews = views;
+          views = targets.multisampled.map((texture) => texture.createView());
+        }
         depth = targets.depth;
       }
       const clearValue = RECORD_TARGETS.includes(target) ? [0, 0, 0, 0] : clear;
       const encoder = device.createCommandEncoder({ label: "draw" });
       const pass = encoder.beginRenderPass({
-        colorAttachments: views.map((view) => ({ view, clearValue, loadOp: "clear", storeOp: "store" })),
+        colorAttachments: views.map((view, i) =>
+          samples === 1
+            ? { view, clearValue, loadOp: "clear", storeOp: "store" }
+            : { view, resolveTarget: resolveViews[i], clearValue, loadOp: "clear", storeOp: "discard" },
+        ),
         depthStencilAttachment: { view: depth.createView(), depthClearValue: 1.0, depthLoadOp: "clear", depthStoreOp: "store" },
       });
       pass.setBindGroup(0, this.frameGroup);
       objects.forEach((object, i) => {
         const mesh = this.meshes.get(object.mesh);
-        pass.setPipeline(this.pipeline(formats, object.cull));
+        pass.setPipeline(this.pipeline(formats, object.cull, samples));
         pass.setBindGroup(1, this.objectGroup, [i * this.sizes.objectStride]);
         if (target === "triangles") {
           const unindexed = this.unindexedBuffers(mesh);
