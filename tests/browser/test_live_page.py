@@ -21,7 +21,7 @@ from wgpu_lighting.apps.gallery.figures import figure
 from wgpu_lighting.apps.live import bundle
 from wgpu_lighting.apps.live.page import write_live_page
 from wgpu_lighting.backends.browser import session
-from wgpu_lighting.backends.browser.renderer import BrowserGBuffer
+from wgpu_lighting.backends.browser.renderer import gbuffer_from_bytes
 from wgpu_lighting.errors import BackendUnavailable
 from wgpu_lighting.scene.files import loads_scene
 from wgpu_lighting.scene.library import get_scene
@@ -118,7 +118,8 @@ def panel_scene(preset: str):
 class PageRenderer:
     """One of the page's canvases as a renderer the cross-check takes: the scene is handed to
     the page as its state (setState), the image is what the canvas shows (readPixels), and the
-    G-buffer is the page's own (readGBuffer), so the page is judged as every backend is."""
+    G-buffer and triangles are the page's own (readGBuffer, readTriangles), so the page is judged
+    as every backend is."""
 
     def __init__(self, live: LivePage, api: str):
         self.live, self.api = live, api
@@ -139,21 +140,14 @@ class PageRenderer:
         encoded = self.live.js(
             """async (api) => {
                 const g = await wgpuLighting.readGBuffer(api);
+                const t = await wgpuLighting.readTriangles(api);
                 const bytes = (floats) => window.base64Of(new Uint8Array(floats.buffer));
-                return [bytes(g.positionObject), bytes(g.normalFacing)];
+                return [bytes(g.positionObject), bytes(g.normalFacing), bytes(t)];
             }""",
             self.api,
         )
         width, height = size
-        position, normal = (np.frombuffer(base64.b64decode(e), np.float32).reshape(height, width, 4) for e in encoded)
-        covered = position[..., 3] > 0.0
-        return BrowserGBuffer(
-            position=position[..., :3].copy(),
-            normal=normal[..., :3].copy(),
-            facing=normal[..., 3] > 0.0,
-            covered=covered,
-            object_index=np.where(covered, position[..., 3].astype(np.int64) - 1, -1),
-        )
+        return gbuffer_from_bytes((width, height), *(base64.b64decode(e) for e in encoded))
 
 
 def crosscheck_page(live: LivePage, scene, size=SIZE):

@@ -252,6 +252,21 @@ def test_fill_rule_horizontal_edges_on_pixel_centres_go_to_opposite_sides(gl, wg
     assert np.array_equal(wgpu_renderer.render(off, (8, 8)), gl.render(off, (8, 8)))
 
 
+def test_fill_rule_in_the_browser_follows_the_api_not_the_rasterizer():
+    """One SwiftShader under both browser APIs, and still each API's own rule: Dawn's WebGPU keeps
+    the top edge's row as wgpu does, ANGLE's WebGL2 the bottom one as Mesa's OpenGL does (ANGLE
+    draws GL's y-up framebuffer on Vulkan and keeps GL's convention)."""
+    from wgpu_lighting.backends import get_renderer
+
+    on_centres = _square((-0.375, 0.375))
+    rows = {}
+    for name in ("browser-webgpu", "browser-webgl2"):
+        covered = get_renderer(name).render(on_centres, (8, 8))[..., 0] > 0
+        rows[name] = np.nonzero(covered.any(axis=1))[0].tolist()
+        assert np.nonzero(covered.any(axis=0))[0].tolist() == [2, 3, 4], name  # the left edge, in both
+    assert rows == {"browser-webgpu": [2, 3, 4], "browser-webgl2": [3, 4, 5]}
+
+
 _FLAT_VS = """#version 330 core
 layout(location = 0) in vec2 p;
 layout(location = 1) in vec3 c;

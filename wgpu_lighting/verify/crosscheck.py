@@ -9,17 +9,19 @@ Backends:
   OpenGL's own glLight/glMaterial lighting on llvmpipe, per vertex only, no G-buffer;
 - ``browser-webgpu``, ``browser-webgl2``: :mod:`wgpu_lighting.backends.browser`, the WGSL through
   Chromium's Dawn and Tint and the GLSL ES twin through ANGLE, both on SwiftShader, each with a
-  float G-buffer of its own (no triangle index).
+  float G-buffer of its own.
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
 Each backend's image is compared with the reference evaluated on that backend's own G-buffer
 pixels (position, normal, facing, object: :func:`wgpu_lighting.shading.reference.shade_gbuffer`),
 which takes rasterization out of the comparison. Per-vertex variants need the triangle under
 each pixel: the reference lights the triangle's three vertices (:func:`reference.shade_vertices`,
-or toon's intensity) and interpolates them with the pixel's barycentric coordinates, solved from
-its view-space position.
-The triangle index comes from the OpenGL G-buffer (gl_PrimitiveID; WGSL has none), so per-vertex
-references need the moderngl backend. A backend without a G-buffer of its own (wgpu-gl: its
+or toon's intensity) and interpolates them with the weights the rasterizer used, solved from the
+pixel's view-space position and normal (:func:`reference.interpolation_weights`).
+Every rgba32float G-buffer names its triangles: OpenGL's from gl_PrimitiveID, the others' from
+a pass that draws the mesh unindexed (``ShaderKey.triangles()``: WGSL has no primitive index,
+GLSL ES 3.00 none either); a G-buffer without them borrows another's. A backend without a
+G-buffer of its own (wgpu-gl: its
 OpenGL adapter cannot render to rgba32float; fixed-function: a renderer with no
 ``render_gbuffer``) is judged on another backend's G-buffer, and the report says which.
 
@@ -31,8 +33,8 @@ rgba16float one where it can, to say which surface each pixel shows.
 
 Two rasterizers (SwiftShader against Mesa's) put one surface point at a pixel a hair apart; where
 a pair's G-buffers show that, the pair is compared on the difference the reference on the two
-G-buffers does not explain (:func:`_moved_inputs`), and a per-vertex reference borrows another
-backend's triangle index only where it is sure to be the pixel's (:data:`BORROWED_MIN_WEIGHT`).
+G-buffers does not explain (:func:`_moved_inputs`), and a per-vertex reference that borrows another
+backend's triangle index does so only where it is sure to be the pixel's (:data:`BORROWED_MIN_WEIGHT`).
 Their vertices snap to different sub-pixel grids, so a pixel centre beside a projected edge may fall
 to either side: such pixels, where the pair shows different surfaces or one covers only, are left
 out of that pair (:func:`snap_distance`, :func:`_snapped_apart`).
@@ -560,8 +562,10 @@ are one surface point rasterized on two sub-pixel grids (measured, SwiftShader a
 MOVED_DEGREES = 8.0
 """...and their normals within this angle. SwiftShader's interpolated normals stray from
 llvmpipe's more than the positions explain: above 2 degrees on at most 1.2% of a scene's pixels,
-12 degrees at most (faceted_teapot, 128x96). A normal transformed by the model-view matrix is
-off by more than 10 degrees on 96% of nonuniform_scale's pixels (tests/browser/test_browser_mutations.py)."""
+12 degrees at most (faceted_teapot, 128x96); inside one triangle both G-buffers name, up to 33
+degrees on hard_nonuniform_scale's slivers, so triangle identity cannot tighten this. A normal
+transformed by the model-view matrix is off by more than 10 degrees on 96% of nonuniform_scale's
+pixels (tests/browser/test_browser_mutations.py)."""
 
 
 def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any]):

@@ -155,10 +155,10 @@ def variant_name(model: str, frequency: str, kinds: Iterable[str], two_sided: bo
     return f"{model}/{frequency}/{'+'.join(ordered) or 'none'}/{'two-sided' if two_sided else 'one-sided'}"
 
 
-def gbuffer_json(store: PieceStore) -> dict[str, Any]:
-    """The G-buffer pass: view-space position and normal per pixel, which the page's
-    readGBuffer(api) returns, so a test can judge the page against the float64 reference."""
-    key = ShaderKey.gbuffer()
+def record_pass_json(store: PieceStore, key: ShaderKey) -> dict[str, Any]:
+    """A pass that records what each pixel shows, for the float64 reference to judge the page
+    by: the G-buffer (view-space position and normal: the page's readGBuffer(api)) or the
+    triangles (each pixel's triangle, drawn unindexed: readTriangles(api))."""
     vertex_entry, fragment_entry = key.entry_points
     return {
         "label": key.label,
@@ -398,7 +398,8 @@ def page_data(scenes: Sequence[tuple[Scene, str | None]] = (), figures: bool = T
     meshes.add_builtin(BuiltinMesh("cube"), "given")
     store = PieceStore()
     variants = variants_json(store)
-    gbuffer = gbuffer_json(store)
+    gbuffer = record_pass_json(store, ShaderKey.gbuffer())
+    triangles = record_pass_json(store, ShaderKey.triangles())
     return {
         "generator": f"wgpu-lighting {__version__} live",
         "layout": layout_json(),
@@ -406,6 +407,7 @@ def page_data(scenes: Sequence[tuple[Scene, str | None]] = (), figures: bool = T
         "heat": {"levels": DIFF_LEVELS, "floor": 1.0, "below_floor": list(metrics.HEATMAP_BELOW_FLOOR)},
         "variants": variants,
         "gbuffer": gbuffer,
+        "triangles": triangles,
         "pieces": store.pieces,
         "meshes": meshes.meshes,
         "ladders": ladders_json(),

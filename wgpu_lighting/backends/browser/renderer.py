@@ -78,8 +78,8 @@ class BrowserGBuffer:
     """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row
     first), ``triangle`` included: the index of the triangle each pixel shows in its object's
     mesh, -1 where nothing is, or where the triangle pass showed another object than the G-buffer
-    pass (a depth tie the two passes broke apart); None from a page that reads no triangles (the
-    live page's readGBuffer), whose per-vertex references then borrow another G-buffer's."""
+    pass (a depth tie the two passes broke apart); None from a page that reads no triangles,
+    whose per-vertex references then borrow another G-buffer's."""
 
     position: np.ndarray
     normal: np.ndarray
@@ -87,6 +87,32 @@ class BrowserGBuffer:
     covered: np.ndarray
     object_index: np.ndarray
     triangle: np.ndarray | None = None
+
+
+def gbuffer_from_bytes(
+    size: tuple[int, int], position_object: bytes, normal_facing: bytes, triangle_object: bytes | None = None
+) -> BrowserGBuffer:
+    """A BrowserGBuffer from what the page reads back (js/README.md: readGBuffer's two targets
+    and readTriangles', each width x height x 4 float32, top row first)."""
+    width, height = size
+    position, normal = (
+        np.frombuffer(b, dtype=np.float32).reshape(height, width, 4) for b in (position_object, normal_facing)
+    )
+    covered = position[..., 3] > 0.0
+    object_index = np.where(covered, position[..., 3].astype(np.int64) - 1, -1)
+    triangle = None
+    if triangle_object is not None:
+        recorded = np.frombuffer(triangle_object, dtype=np.float32).reshape(height, width, 4)
+        same_object = recorded[..., 1].astype(np.int64) - 1 == object_index
+        triangle = np.where(covered & same_object, recorded[..., 0].astype(np.int64) - 1, -1)
+    return BrowserGBuffer(
+        position=position[..., :3].copy(),
+        normal=normal[..., :3].copy(),
+        facing=normal[..., 3] > 0.0,
+        covered=covered,
+        object_index=object_index,
+        triangle=triangle,
+    )
 
 
 def _b64(array: np.ndarray, dtype: Any) -> str:
@@ -263,20 +289,7 @@ class BrowserRenderer:
         position_bytes, normal_bytes = self._frame(scene, size, ShaderKey.gbuffer(), "gbuffer", (0, 0, 0, 0), base_dir)
         (triangle_bytes,) = self._frame(scene, size, ShaderKey.triangles(), "triangles", (0, 0, 0, 0), base_dir)
         width, height = (int(v) for v in size)
-        position_object = np.frombuffer(position_bytes, dtype=np.float32).reshape(height, width, 4)
-        normal_facing = np.frombuffer(normal_bytes, dtype=np.float32).reshape(height, width, 4)
-        triangle_object = np.frombuffer(triangle_bytes, dtype=np.float32).reshape(height, width, 4)
-        covered = position_object[..., 3] > 0.0
-        object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
-        same_object = triangle_object[..., 1].astype(np.int64) - 1 == object_index
-        return BrowserGBuffer(
-            position=position_object[..., :3].copy(),
-            normal=normal_facing[..., :3].copy(),
-            facing=normal_facing[..., 3] > 0.0,
-            covered=covered,
-            object_index=object_index,
-            triangle=np.where(covered & same_object, triangle_object[..., 0].astype(np.int64) - 1, -1),
-        )
+        return gbuffer_from_bytes((width, height), position_bytes, normal_bytes, triangle_bytes)
 
 
 class WebGPURenderer(BrowserRenderer):

@@ -354,6 +354,13 @@
     return views[api].readGBuffer(state, width, height);
   }
 
+  async function readTriangles(api) {
+    if (!views[api]) throw new Error(`readTriangles(${JSON.stringify(api)}): ${unavailable[api] || "not one of webgpu, webgl2"}`);
+    await idle();
+    const [width, height] = renderSize();
+    return views[api].readTriangles(state, width, height);
+  }
+
   // A whole state at once (a script's own scene; its meshes must be among the page's).
   function setState(next) {
     next.objects.forEach((object, i) => {
@@ -388,6 +395,7 @@
     setState,
     readPixels,
     readGBuffer,
+    readTriangles,
     idle,
     showPreset,
     next: () => step(1),

@@ -52,10 +52,11 @@ globalThis.WgpuLightingViews = (() => {
       this.frameMs = null;
     }
 
-    async prepare(state, width, height, gbuffer = false) {
+    // record: null to light the state, or "gbuffer" / "triangles" to record what each pixel shows
+    async prepare(state, width, height, record = null) {
       const data = this.data;
-      const variantName = gbuffer ? "gbuffer" : WgpuLightingState.variantName(state, data.layout);
-      const variant = gbuffer ? data.gbuffer : data.variants[variantName];
+      const variantName = record || WgpuLightingState.variantName(state, data.layout);
+      const variant = record ? data[record] : data.variants[variantName];
       if (!variant) throw new Error(`no shader variant ${variantName} on this page`);
       const shader = shaderFor(this.api, variant, data.pieces, state);
       const key = JSON.stringify([variantName, shader.constants || null]);
@@ -95,9 +96,17 @@ globalThis.WgpuLightingViews = (() => {
   // What the per-pixel pass shades: view-space position and object index + 1,
   // normal and facing, each width x height x 4 floats, top row first (gbuffer.wgsl).
   View.prototype.readGBuffer = async function (state, width, height) {
-    const objects = await this.prepare(state, width, height, true);
+    const objects = await this.prepare(state, width, height, "gbuffer");
     await this.renderer.draw({ width, height, target: "gbuffer", clear: [0, 0, 0, 0], objects, toCanvas: false });
     return this.renderer.readGBuffer();
+  };
+
+  // Each pixel's triangle index + 1 and object index + 1, width x height x 4 floats, top row
+  // first (triangle_index.wgsl: the mesh drawn unindexed), for the per-vertex reference.
+  View.prototype.readTriangles = async function (state, width, height) {
+    const objects = await this.prepare(state, width, height, "triangles");
+    await this.renderer.draw({ width, height, target: "triangles", clear: [0, 0, 0, 0], objects, toCanvas: false });
+    return this.renderer.readTriangles();
   };
 
   // Bytes into a visible 2D canvas.
