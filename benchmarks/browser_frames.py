@@ -65,9 +65,12 @@ def main() -> None:
         median = statistics.median(wall[name])
         inside = f"{statistics.median(page[name]):.1f} ms" if page[name] else "-"
         print(f"{name:<16} {median:>7.1f} ms {median / base:>7.2f}x {inside:>12}  {renderers[name].description}")
+    # raw images, silhouettes included (two sub-pixel grids move them): `compare` judges properly
     reference = images["wgpu"].astype(int)
     for name in BACKENDS[1:]:
-        print(f"{name} against wgpu: at most {np.abs(images[name].astype(int) - reference).max()}/255")
+        differs = np.abs(images[name].astype(int) - reference).max(axis=-1)
+        share = (differs > 1).mean() * 100
+        print(f"{name} against wgpu, raw: {share:.3f}% of pixels above 1/255 (at most {differs.max()}/255)")
 
 
 if __name__ == "__main__":
