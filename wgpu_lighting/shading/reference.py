@@ -480,7 +480,7 @@ def _screen_xy(p: np.ndarray, camera: Any, height: int) -> np.ndarray:
     if camera.projection == "orthographic":
         return p[..., :2] * (height / camera.ortho_height)
     focal = (height / 2.0) / np.tan(np.radians(camera.fov_y) / 2.0)
-    depth = np.where(p[..., 2] < 0.0, -p[..., 2], np.inf)  # behind the eye: no pixel, never accepted
+    depth = np.where(p[..., 2] < 0.0, -p[..., 2], np.nan)  # behind the eye: no pixel, so never within the slack
     return p[..., :2] * (focal / depth)[..., None]
 
 
