@@ -277,24 +277,9 @@ def test_the_metrics_are_numbers_json_can_hold(run):
                 assert 0.0 <= values["max_abs_255"] <= 255.0
 
 
-class _Brighter:
-    """A moderngl renderer whose images are 8/255 too bright: a cross-check must fail on it."""
-
-    def __init__(self, inner):
-        self.inner = inner
-        self.description = "brightened " + str(getattr(inner, "description", ""))
-
-    def render(self, scene, size, **kwargs):
-        image = self.inner.render(scene, size, **kwargs).astype(np.int16)
-        return np.clip(image + np.array([8, 8, 8, 0]), 0, 255).astype(np.uint8)
-
-    def render_gbuffer(self, scene, size, **kwargs):
-        return self.inner.render_gbuffer(scene, size, **kwargs)
-
-
-def test_a_failing_figure_fails_the_command(tmp_path, monkeypatch):
+def test_a_failing_figure_fails_the_command(tmp_path, monkeypatch, brightened):
     real = gallery._renderers()
-    brighter = {"wgpu": real["wgpu"], "moderngl": _Brighter(real["moderngl"])}
+    brighter = {"wgpu": real["wgpu"], "moderngl": brightened(real["moderngl"])}
     monkeypatch.setattr(gallery, "_renderers", lambda why_not=None: brighter)
     status = cli.main(["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided", "--no-progress"])
     report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))

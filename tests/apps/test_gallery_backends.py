@@ -164,27 +164,12 @@ def test_every_panel_has_a_browser_image_close_to_webgpus(browser_gallery):
     assert differing, "no panel where Chromium's image differs from wgpu's: the file check above proved nothing"
 
 
-class _Brighter:
-    """A moderngl renderer whose images are 8/255 too bright (its G-buffer as it is)."""
-
-    def __init__(self, inner):
-        self.inner = inner
-        self.description = "brightened " + str(getattr(inner, "description", ""))
-
-    def render(self, scene, size, **kwargs):
-        image = self.inner.render(scene, size, **kwargs).astype(np.int16)
-        return np.clip(image + np.array([8, 8, 8, 0]), 0, 255).astype(np.uint8)
-
-    def render_gbuffer(self, scene, size, **kwargs):
-        return self.inner.render_gbuffer(scene, size, **kwargs)
-
-
-def test_a_rows_difference_is_to_webgpus_image_not_to_opengls(tmp_path, monkeypatch):
+def test_a_rows_difference_is_to_webgpus_image_not_to_opengls(tmp_path, monkeypatch, brightened):
     """lavapipe and llvmpipe usually draw these panels bit for bit alike, so the check above cannot
     tell which API's image a row's difference was taken to; with OpenGL's 8/255 brighter it can."""
     real = gallery.get_renderer
     monkeypatch.setattr(
-        gallery, "get_renderer", lambda name: _Brighter(real(name)) if name == "moderngl" else real(name)
+        gallery, "get_renderer", lambda name: brightened(real(name)) if name == "moderngl" else real(name)
     )
     argv = ["gallery", "--out", str(tmp_path), "--size", "48", "--figure", "two_sided", "--no-progress"]
     assert cli.main(argv + ["--backends", "wgpu,moderngl,browser-webgpu"]) == 1  # WebGPU against OpenGL fails
