@@ -747,7 +747,7 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
         "--backends",
         default="wgpu,moderngl",
         metavar="B,B",
-        help="comma-separated, from wgpu, moderngl, wgpu-gl (default: wgpu,moderngl)",
+        help=f"comma-separated, from {', '.join(BACKENDS)} (default: wgpu,moderngl)",
     )
     parser.add_argument("--size", type=_size, default=None, metavar="WxH", help="image size (default 96x96)")
     parser.add_argument("--case", action="append", dest="cases", metavar="NAME", help="run only this case (repeatable)")

@@ -959,9 +959,18 @@ def run_all(
     unavailable: dict[str, str] = {}
     for name in backends:
         try:
-            live[name] = (renderers or {}).get(name) or get_renderer(name)
+            renderer = (renderers or {}).get(name) or get_renderer(name)
         except (BackendUnavailable, LightingError) as error:
             unavailable[name] = str(error)
+            continue
+        lacks = [m for m in ("render_float", "render_gbuffer") if not callable(getattr(renderer, m, None))]
+        if lacks:  # the fixed function: rgba8 colour alone
+            unavailable[name] = (
+                f"{name} has no {' and no '.join(lacks)}: the hard cases judge the float output on the backend's "
+                "own G-buffer (for the fixed function: compare --per-vertex --backends wgpu,moderngl,fixed-function)"
+            )
+            continue
+        live[name] = renderer
     results = {case.name: {name: run_case(case, name, r, size) for name, r in live.items()} for case in chosen}
     for case in chosen:
         for name, why in unavailable.items():
