@@ -51,6 +51,8 @@ from dataclasses import KW_ONLY, dataclass
 from functools import cache
 from itertools import combinations
 
+import numpy as np
+
 from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
 from ..shading.layout import LIGHT_KINDS
 from ..shading.transforms import effective_light_kinds
@@ -396,6 +398,15 @@ class ShaderKey:
 
     def source(self) -> str:
         return shader_source(self)
+
+
+def triangle_indices(recorded: np.ndarray, object_index: np.ndarray) -> np.ndarray:
+    """(H, W) each pixel's triangle index from the triangles pass's read-back target (H, W, 4):
+    x = triangle + 1, y = object + 1 (triangle_index.wgsl); -1 where nothing is, or where the
+    pass showed another object than the G-buffer's ``object_index`` (a depth tie the two passes
+    broke apart)."""
+    same_object = recorded[..., 1].astype(np.int64) - 1 == object_index
+    return np.where((object_index >= 0) & same_object, recorded[..., 0].astype(np.int64) - 1, -1)
 
 
 def all_keys() -> tuple[ShaderKey, ...]:

@@ -40,7 +40,7 @@ from ...scene.model import Scene, require_scene
 from ...shaders import shader_text, shown_path
 from ...shaders.glsl_es import glsl_es
 from ...shaders.glsl_stage import stage_source
-from ...shaders.variants import ShaderKey, dispatch_wgsl
+from ...shaders.variants import ShaderKey, dispatch_wgsl, triangle_indices
 from ...shading import layout
 from ...shading.transforms import DepthRange, object_matrices
 from .session import BrowserSession, browser_session
@@ -103,8 +103,7 @@ def gbuffer_from_bytes(
     triangle = None
     if triangle_object is not None:
         recorded = np.frombuffer(triangle_object, dtype=np.float32).reshape(height, width, 4)
-        same_object = recorded[..., 1].astype(np.int64) - 1 == object_index
-        triangle = np.where(covered & same_object, recorded[..., 0].astype(np.int64) - 1, -1)
+        triangle = triangle_indices(recorded, object_index)
     return BrowserGBuffer(
         position=position[..., :3].copy(),
         normal=normal[..., :3].copy(),

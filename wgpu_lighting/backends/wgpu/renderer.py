@@ -54,7 +54,7 @@ from ...geometry.mesh import Mesh
 from ...geometry.topology import window_cull
 from ...scene.meshes import mesh_key, resolve_mesh
 from ...scene.model import Scene, SceneObject
-from ...shaders.variants import ShaderKey, all_keys
+from ...shaders.variants import ShaderKey, all_keys, triangle_indices
 from ...shading import layout
 from ...shading.transforms import object_matrices
 from . import readback
@@ -820,9 +820,8 @@ class Renderer:
         object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
         triangle = None
         if format == "rgba32float":  # exact below 2^24; rgba16float's 11 bits would not hold them
-            (triangle_object,) = self.draw(scene, size, ShaderKey.triangles(), (format,), 1, [zero], base_dir)
-            same_object = triangle_object[..., 1].astype(np.int64) - 1 == object_index
-            triangle = np.where(covered & same_object, triangle_object[..., 0].astype(np.int64) - 1, -1)
+            (recorded,) = self.draw(scene, size, ShaderKey.triangles(), (format,), 1, [zero], base_dir)
+            triangle = triangle_indices(recorded, object_index)
         return GBuffer(
             position=position_object[..., :3],
             normal=normal_facing[..., :3],
