@@ -43,7 +43,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Union
+from typing import NamedTuple, Union
 
 import numpy as np
 
@@ -349,13 +349,30 @@ VERTEX_CHECK_WORKGROUP_SIZE = 64
 NORMALS_WORKGROUP_SIZE = 64
 """Invocations per workgroup of both passes of wgsl/normals.wgsl, one per triangle or vertex."""
 
-# (group, binding, struct, WGSL variable name)
+class Binding(NamedTuple):
+    """One uniform binding of every render variant: where it is bound, what struct it holds and
+    the name the WGSL gives it. Group 0 is written once a frame; group 1 holds one OBJECT_STRIDE
+    slot an object, chosen by a dynamic offset."""
+
+    group: int
+    binding: int
+    struct: Struct
+    name: str
+
+    @property
+    def dynamic_offset(self) -> bool:
+        return self.group == OBJECT_GROUP
+
+
+OBJECT_GROUP = 1
 BINDINGS = (
-    (0, 0, FRAME, "frame"),
-    (0, 1, LIGHTS, "lights"),
-    (0, 2, TOON, "toon"),
-    (1, 0, OBJECT, "object"),
+    Binding(0, 0, FRAME, "frame"),
+    Binding(0, 1, LIGHTS, "lights"),
+    Binding(0, 2, TOON, "toon"),
+    Binding(OBJECT_GROUP, 0, OBJECT, "object"),
 )
+"""The one declaration of the bindings: wgsl/bindings.wgsl, the GLSL blocks' binding points,
+the wgpu renderer's bind group layouts and the browser pages' are made from it."""
 
 OBJECT_STRIDE = _round_up(OBJECT.size, UNIFORM_OFFSET_ALIGNMENT)
 """Bytes between objects in the per-object uniform buffer (dynamic offsets)."""
