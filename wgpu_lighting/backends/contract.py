@@ -215,7 +215,9 @@ class PlanRenderer:
         ``all_features`` and ``approximation`` pick the benchmark's variants)."""
         if isinstance(what, FramePlan):
             return self.render_plan(what)
-        plan = self.plan(what, size, samples=msaa, base_dir=base_dir, all_features=all_features, approximation=approximation)
+        plan = self.plan(
+            what, size, samples=msaa, base_dir=base_dir, all_features=all_features, approximation=approximation
+        )
         image = self.render_plan(plan).image
         assert image is not None, "a colour plan's frame has its image"
         return image

@@ -60,7 +60,8 @@ class GBuffer:
         cls, position_object: np.ndarray, normal_facing: np.ndarray, triangle: np.ndarray | None = None
     ) -> GBuffer:
         """Decode the G-buffer pass's two (H, W, 4) float targets; ``triangle`` is already the
-        (H, W) index (``shaders.variants.triangle_indices`` of the triangles pass, or :func:`triangles_from_primitive_id`)."""
+        (H, W) index (``shaders.variants.triangle_indices`` of the triangles pass, or
+        :func:`triangles_from_primitive_id`)."""
         covered = position_object[..., 3] > 0.0
         object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
         return cls(

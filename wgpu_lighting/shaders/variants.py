@@ -46,7 +46,7 @@ always exact. The exact variant holds no approximation code.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import KW_ONLY, dataclass
 from functools import cache
 from itertools import combinations
@@ -589,12 +589,18 @@ def module_text(name: str) -> str:
 @cache
 def shader_source(key: ShaderKey) -> str:
     """The full WGSL of a variant: its modules in FILE_ORDER, each headed by its file name."""
+    return overridden_source(key, {})
+
+
+def overridden_source(key: ShaderKey, overrides: Mapping[str, str]) -> str:
+    """The WGSL of a variant with some modules (a file stem, or ``<dispatch>``) replaced by
+    ``overrides``' text: tests plant a known bug this way, in any backend that runs our WGSL."""
     parts = [F16_DIRECTIVE] if key.approximation == "f16" else []  # a directive precedes every declaration
     for name in key.modules:
         if name == "<dispatch>":
-            parts.append(dispatch_wgsl(key))
+            parts.append(overrides.get(name, dispatch_wgsl(key)))
         else:
-            parts.append(f"// ---- {shown_path('wgsl', name)}\n" + module_text(name))
+            parts.append(f"// ---- {shown_path('wgsl', name)}\n" + overrides.get(name, module_text(name)))
     return "\n".join(parts)
 
 

@@ -42,12 +42,14 @@ import numpy as np
 import wgpu
 
 from ...errors import RenderError
+from ...frame.plan import COLOUR_FORMAT
+from ...frame.result import Timing
 from ...scene.library import LightScene
 from ...scene.model import MAX_LIGHTS, Camera, Light, Scene
 from ...shaders.variants import ShaderKey, all_keys
 from ...shading import layout
 from ...shading.transforms import ViewLight, view_from_world, view_light
-from .renderer import COLOUR_FORMAT, GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, Timing, serialised
+from .renderer import GBUFFER_FORMAT, LIGHT_PATH_PASSES, Renderer, serialised
 
 PATHS = ("forward", "forward_list", "deferred", "tiled", "auto")
 TILE_SIZE = layout.TILE_SIZE
@@ -435,8 +437,9 @@ class LightPaths:
         def then(encoder, targets, end_timestamp):
             return self._encode(encoder, targets, end_timestamp, scene, key, fmt, prepared)
 
+        plan = self.renderer.plan(scene, size, base_dir=base_dir)  # the G-buffer pass draws the plan's objects
         (image,) = self.renderer.draw(
-            scene, size, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1, [zero, zero], base_dir, then=then
+            plan, ShaderKey.gbuffer(), (GBUFFER_FORMAT, GBUFFER_FORMAT), 1, [zero, zero], then=then
         )
         return image
 
@@ -459,9 +462,8 @@ class LightPaths:
         prepared = self._prepare(scene, lights, epsilon)
         groups = self.renderer.guarded(self._forward_groups, prepared)
         fmt = "rgba32float" if float_output else COLOUR_FORMAT
-        (image,) = self.renderer.draw(
-            scene, size, key, (fmt,), 1, [scene.background], base_dir, groups=[(2, groups[0]), (3, groups[1])]
-        )
+        plan = self.renderer.plan(scene, size, base_dir=base_dir)
+        (image,) = self.renderer.draw(plan, key, (fmt,), 1, [scene.background], groups=[(2, groups[0]), (3, groups[1])])
         return image
 
     def _forward_groups(self, prepared: _Prepared) -> tuple:

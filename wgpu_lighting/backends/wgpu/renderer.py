@@ -12,7 +12,7 @@ groups) and :meth:`Renderer.guarded` (wgpu failures as RenderError).
 
 A :class:`Renderer` lasts: it opens (or shares) one device and keeps everything it creates -
 shader modules (keyed by :class:`~wgpu_lighting.shaders.variants.ShaderKey`) and pipelines (keyed
-by the ShaderKey, target format, sample count, cull mode - see :meth:`Renderer._cull_modes` - and
+by the ShaderKey, target format, sample count, cull mode - the plan's per object - and
 the light layout, the per-kind light counts its light loops are compiled for: see
 :meth:`Renderer.pipeline`), the uniform buffers,
 the meshes' vertex and index buffers (keyed by the mesh source, so a scene rebuilt with the
@@ -20,12 +20,14 @@ same meshes re-uploads nothing), render targets and the readback buffer (keyed b
 formats and sample count). A steady frame creates only its command encoder; uniforms are
 re-written only when their bytes change.
 
-Images come back as numpy arrays, top row first (WebGPU's framebuffer origin, docs/spec.md
-section 6): :meth:`Renderer.render` gives HxWx4 uint8 (rgba8unorm, linear, no sRGB);
-:meth:`Renderer.render_float` gives unclamped HxWx4 float32 from an rgba16float or rgba32float
-target; :meth:`Renderer.render_gbuffer` gives the view-space position and normal of each pixel
-the per-pixel pass shades; :meth:`Renderer.vertex_values` runs the per-vertex lighting over a
-mesh's vertices in a compute pass and returns what the vertex stage interpolates.
+It meets the backend contract (backends/contract.py): ``render(plan)`` draws a
+:class:`~wgpu_lighting.frame.plan.FramePlan` (variants, uniform bytes, meshes and cull
+decisions, all from the plan) into a :class:`~wgpu_lighting.frame.result.Frame`; the
+convenience methods of :class:`~wgpu_lighting.backends.contract.PlanRenderer` (``render(scene,
+size)``, ``render_float``, ``render_gbuffer``) make the plan. Images come back as numpy arrays,
+top row first (WebGPU's framebuffer origin, docs/spec.md section 6). :meth:`Renderer.vertex_values`
+runs the per-vertex lighting over a mesh's vertices in a compute pass and returns what the
+vertex stage interpolates.
 
 Device loss: wgpu-py 0.32 does not implement ``device.lost`` (NotImplementedError) and only
 logs the loss from its callback, so a loss shows up as an exception from the next wgpu call
@@ -41,51 +43,36 @@ import functools
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Concatenate, ParamSpec, TypeVar
 
 import numpy as np
 import wgpu
 
-from ...errors import LightingError, RenderError, image_size
+from ...errors import LightingError, RenderError
+from ...frame.plan import COLOUR_FORMAT, FLOAT_FORMATS, SAMPLE_COUNTS, FramePlan, PlannedObject
+from ...frame.result import Frame, GBuffer, Timing
 from ...geometry.mesh import Mesh
-from ...geometry.topology import window_cull
-from ...scene.meshes import mesh_key, resolve_mesh
-from ...scene.model import Scene, SceneObject
-from ...shaders.variants import ShaderKey, all_keys, triangle_indices
+from ...scene.model import Scene
+from ...shaders.variants import ShaderKey, all_keys, overridden_source, triangle_indices
 from ...shading import layout
-from ...shading.transforms import object_matrices
+from ..contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 from . import readback
 from .device import Gpu, open_gpu
 from .gpu_normals import with_gpu_normals
 
-COLOUR_FORMAT = "rgba8unorm"
-FLOAT_FORMATS = ("rgba16float", "rgba32float")
 GBUFFER_FORMAT = "rgba32float"
-GBUFFER_FORMATS = (GBUFFER_FORMAT, "rgba16float")
-"""rgba16float: for adapters that cannot render rgba32float (wgpu's OpenGL one); exact for the
-object index and facing, about 1e-3 relative for position and normal."""
 DEPTH_FORMAT = "depth32float"
-SAMPLE_COUNTS = (1, 4)
+MULTISAMPLED_FORMATS = frozenset({COLOUR_FORMAT, "rgba16float"})
+"""rgba32float cannot be multisampled in WebGPU (it is not blendable without an extension)."""
 LIGHT_PATH_PASSES = ("deferred", "tiled")
 """The compute passes over the G-buffer: LightPaths' pipelines, not the Renderer's."""
 VERTEX_STRIDE = 24  # p_local (3 f32) + n_local (3 f32)
 MESH_CACHE_SIZE = 64
 TARGET_CACHE_SIZE = 8
 _SHADER_STAGES = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT | wgpu.ShaderStage.COMPUTE
-
-
-@dataclass
-class Timing:
-    """The last frame's times in milliseconds: ``wall_ms`` from the call to the returned array
-    (CPU work, GPU work and readback); ``gpu_ms`` from the render pass's begin timestamp to the
-    end of the frame's last pass (the render pass, or the deferred and tiled paths' last compute
-    pass; None when the adapter has no timestamp-query)."""
-
-    wall_ms: float
-    gpu_ms: float | None
 
 
 @dataclass
@@ -100,33 +87,13 @@ class CacheStats:
     frames: int = 0
 
 
-@dataclass(frozen=True)
-class GBuffer:
-    """Per pixel, what the per-pixel pass lit (top row first, (H, W) leading shape).
-
-    ``position`` and ``normal`` are view space; ``normal`` is the interpolated normal
-    re-normalised, before the two-sided flip (pass it with ``facing`` to reference.shade,
-    which flips it itself); ``facing`` is True on front faces (winding corrected for
-    mirroring); ``covered`` where an object was drawn; ``object_index`` its index in
-    scene.objects (-1 where not covered); ``triangle`` the index of the triangle each pixel shows
-    in its object's mesh (-1 where not covered, or where the triangle pass showed another object),
-    from a second pass drawn unindexed (``ShaderKey.triangles()``: WGSL has no primitive index
-    without an extension), None for an rgba16float G-buffer, which cannot hold the indices."""
-
-    position: np.ndarray
-    normal: np.ndarray
-    facing: np.ndarray
-    covered: np.ndarray
-    object_index: np.ndarray
-    triangle: np.ndarray | None = None
-
-
 @dataclass
 class _GpuMesh:
     mesh: Mesh
     vertices: Any
     indices: Any
     index_count: int
+    planned: PlannedObject  # the arrays it was made from (the unindexed copy is made from them)
     unindexed: Any = None  # the vertices three a triangle, in index order: the triangles pass's
 
 
@@ -169,25 +136,38 @@ def serialised(method: Callable[Concatenate[Any, _Args], _Result]) -> Callable[C
 _CLOSED_BY_CALLER = "close() was called"
 
 
-class Renderer:
-    """Draws scenes with the WGSL variants of wgpu_lighting.shaders.variants on one wgpu device.
+class Renderer(PlanRenderer):
+    """Draws frame plans with the WGSL variants of wgpu_lighting.shaders.variants on one wgpu device.
 
     ``adapter`` is a preference for :func:`~wgpu_lighting.backends.wgpu.device.open_gpu` (None:
     the WGPU_LIGHTING_ADAPTER variable, else lavapipe); ``gpu`` an already open Gpu to use
     instead (tests that break a device pass their own). ``gpu_normals`` computes averaged vertex
     normals in a compute shader (:mod:`~wgpu_lighting.backends.wgpu.gpu_normals`) instead of
     numpy, for meshes that come without normals and objects that ask for ``uniform``, ``area``
-    or ``angle`` normals.
+    or ``angle`` normals. ``name`` is its registry name (``wgpu``, or ``wgpu-gl`` on the OpenGL
+    adapter); ``overrides`` maps a WGSL module name (a file stem, or ``<dispatch>``) to
+    replacement text: tests plant a known bug with it, production code passes none.
 
     One Renderer may be shared by threads: its public drawing methods take :attr:`lock` (an
     RLock; hold it yourself around a sequence of calls that must not interleave), so they run
     one at a time. ``with Renderer() as r:`` closes it at the end (:meth:`close`)."""
 
-    def __init__(self, adapter: str | None = None, *, gpu: Gpu | None = None, gpu_normals: bool = False):
+    def __init__(
+        self,
+        adapter: str | None = None,
+        *,
+        gpu: Gpu | None = None,
+        gpu_normals: bool = False,
+        name: str = "wgpu",
+        overrides: Mapping[str, str] | None = None,
+    ):
+        self.name = name
+        self.overrides = dict(overrides or {})
         self.gpu = gpu if gpu is not None else open_gpu(adapter)
         self.gpu_normals = gpu_normals
-        # One callable for the renderer's life: resolve_mesh caches built-in meshes by it.
-        self.averaged_normals = functools.partial(with_gpu_normals, gpu=self.gpu)
+        # One callable for the renderer's life: resolve_mesh caches built-in meshes by it, and
+        # the plan cache keys on it.
+        self._gpu_averaged_normals = functools.partial(with_gpu_normals, gpu=self.gpu)
         self.device = self.gpu.device
         self.max_texture_dimension = int(self.device.limits["max-texture-dimension-2d"])
         self.stats = CacheStats()
@@ -198,42 +178,80 @@ class Renderer:
         self._meshes: OrderedDict[tuple, _GpuMesh] = OrderedDict()
         self._targets: OrderedDict[tuple, RenderTargets] = OrderedDict()
         self._uploaded: dict[str, bytes] = {}
-        self._last_scene: tuple | None = None
-        self._cull_cache: tuple | None = None
-        self._ends_cache: tuple[Scene, tuple[int, int, int]] | None = None
+        self._last_upload: FramePlan | None = None
         # Pipeline layouts of render passes that bind more groups than frame and object, by
         # ShaderKey.lights (set_render_pipeline_layout; LightPaths sets "list"'s).
         self._render_layouts: dict[str, Any] = {}
-        # cull = "auto" culls faces only where it cannot change the image (see _cull_modes);
-        # False makes "auto" draw every face, as OpenGL does by default (the benchmark's "before").
-        self.cull_hidden_faces = True
         self.lock = threading.RLock()
         self._renderable: dict[str, bool] = {}
         self.guarded(self._create_fixed_objects)
+        self.capabilities = self.guarded(self._capabilities)
+
+    def _capabilities(self) -> Capabilities:
+        floats = tuple(f for f in FLOAT_FORMATS if self.can_render(f))
+        return Capabilities(
+            outputs=frozenset({"colour", "float", *(("gbuffer",) if floats else ())}),
+            float_formats=floats,
+            gbuffer_formats=floats,
+            triangles="rgba32float" in floats,  # the triangles pass needs its 24 bits
+            sample_counts=SAMPLE_COUNTS,
+            multisampled_formats=MULTISAMPLED_FORMATS,
+            subpixel_bits=MESA_SUBPIXEL_BITS,  # lavapipe reports subPixelPrecisionBits 8; llvmpipe snaps alike
+            shader_language="wgsl",
+            max_size=self.max_texture_dimension,
+        )
+
+    @property
+    def averaged_normals(self):  # type: ignore[override]
+        """How plans of this renderer average vertex normals: in a compute shader with
+        ``gpu_normals``, else None (numpy, in resolve_mesh)."""
+        return self._gpu_averaged_normals if self.gpu_normals else None
+
+    @property
+    def cull_hidden_faces(self) -> bool:
+        """cull = "auto" culls faces only where it cannot change the image (the plan decides);
+        False makes "auto" draw every face, as OpenGL does by default (the benchmark's "before")."""
+        return self.auto_cull
+
+    @cull_hidden_faces.setter
+    def cull_hidden_faces(self, value: bool) -> None:
+        self.auto_cull = bool(value)
+
+    def info(self) -> BackendInfo:
+        """The adapter (device, type, API) and its driver as wgpu names them, and wgpu's versions."""
+        from wgpu.backends import wgpu_native
+
+        return BackendInfo(
+            self.name,
+            adapter=self.description,
+            driver=str(self.gpu.adapter.info.get("description", "")),
+            versions={"wgpu": wgpu.__version__, "wgpu-native": str(wgpu_native.__version__)},
+        )
 
     # --- set-up -------------------------------------------------------------------------------
 
     def _create_fixed_objects(self) -> None:
         d = self.device
-        uniform = {"type": wgpu.BufferBindingType.uniform}
-        self._frame_layout = d.create_bind_group_layout(
-            label="frame bindings",
-            entries=[{"binding": i, "visibility": _SHADER_STAGES, "buffer": uniform} for i in range(3)],
-        )
-        self._object_layout = d.create_bind_group_layout(
-            label="object bindings",
-            entries=[
+
+        # The bind group layouts, as layout.BINDINGS declares them (bindings.wgsl is generated
+        # from the same table): explicit, because "auto" would drop the bindings a variant does not read.
+        def entries(group: int) -> list[dict[str, Any]]:
+            return [
                 {
-                    "binding": 0,
+                    "binding": b.binding,
                     "visibility": _SHADER_STAGES,
                     "buffer": {
                         "type": wgpu.BufferBindingType.uniform,
-                        "has_dynamic_offset": True,
-                        "min_binding_size": layout.OBJECT.size,
+                        "has_dynamic_offset": b.dynamic_offset,
+                        "min_binding_size": b.struct.size,
                     },
                 }
-            ],
-        )
+                for b in layout.BINDINGS
+                if b.group == group
+            ]
+
+        self._frame_layout = d.create_bind_group_layout(label="frame bindings", entries=entries(0))
+        self._object_layout = d.create_bind_group_layout(label="object bindings", entries=entries(layout.OBJECT_GROUP))
         self._vertex_check_layout = d.create_bind_group_layout(
             label="vertex check bindings",
             entries=[
@@ -262,10 +280,11 @@ class Renderer:
             layout=self._frame_layout,
             entries=[
                 {
-                    "binding": i,
-                    "resource": {"buffer": self._uniforms[name], "offset": 0, "size": self._uniforms[name].size},
+                    "binding": b.binding,
+                    "resource": {"buffer": self._uniforms[b.name], "offset": 0, "size": self._uniforms[b.name].size},
                 }
-                for i, name in enumerate(("frame", "lights", "toon"))
+                for b in layout.BINDINGS
+                if b.group == 0
             ],
         )
         self._object_capacity = 0
@@ -385,7 +404,8 @@ class Renderer:
     def shader_module(self, key: ShaderKey):
         module = self._modules.get(key)
         if module is None:
-            module = self.device.create_shader_module(label=key.label, code=key.source())
+            code = overridden_source(key, self.overrides) if self.overrides else key.source()
+            module = self.device.create_shader_module(label=key.label, code=code)
             self._modules[key] = module
             self.stats.shader_modules += 1
         return module
@@ -458,26 +478,26 @@ class Renderer:
         self.stats.pipelines += 1
         return pipeline
 
-    def _gpu_mesh(self, obj: SceneObject, base_dir: str | None) -> _GpuMesh:
-        cache_key = mesh_key(obj, base_dir)
+    def _gpu_mesh(self, planned: PlannedObject) -> _GpuMesh:
+        """The vertex and index buffers of a planned object's mesh, uploaded once per mesh."""
+        cache_key = planned.mesh_key
         entry = self._meshes.get(cache_key)
-        if entry is not None:
+        if entry is not None and entry.mesh is planned.mesh:
             self._meshes.move_to_end(cache_key)
             return entry
-        mesh = resolve_mesh(obj, base_dir, averaged_normals=self.averaged_normals if self.gpu_normals else None)
         for other in self._meshes.values():  # the same resolved Mesh under another source
-            if other.mesh is mesh:
+            if other.mesh is planned.mesh:
                 self._meshes[cache_key] = other
                 return other
-        normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-        interleaved = np.ascontiguousarray(np.hstack([mesh.positions, normals]).astype(np.float32))
-        indices = np.ascontiguousarray(mesh.indices.astype(np.uint32))
+        mesh = planned.mesh
         usage = wgpu.BufferUsage.VERTEX | wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
-        vertices = self.device.create_buffer_with_data(label=f"{mesh.name} vertices", data=interleaved, usage=usage)
-        index_buffer = self.device.create_buffer_with_data(
-            label=f"{mesh.name} indices", data=indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST
+        vertices = self.device.create_buffer_with_data(
+            label=f"{mesh.name} vertices", data=planned.vertices, usage=usage
         )
-        entry = _GpuMesh(mesh, vertices, index_buffer, int(indices.size))
+        index_buffer = self.device.create_buffer_with_data(
+            label=f"{mesh.name} indices", data=planned.indices, usage=wgpu.BufferUsage.INDEX | wgpu.BufferUsage.COPY_DST
+        )
+        entry = _GpuMesh(mesh, vertices, index_buffer, planned.index_count, planned)
         self._meshes[cache_key] = entry
         self.stats.mesh_uploads += 1
         while len(self._meshes) > MESH_CACHE_SIZE:
@@ -487,12 +507,10 @@ class Renderer:
     def _unindexed(self, gpu_mesh: _GpuMesh) -> Any:
         """The mesh's vertex buffer expanded to three vertices a triangle (made on first use)."""
         if gpu_mesh.unindexed is None:
-            mesh = gpu_mesh.mesh
-            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-            corners = mesh.indices.reshape(-1).astype(np.int64)
-            expanded = np.ascontiguousarray(np.hstack([mesh.positions, normals])[corners].astype(np.float32))
             gpu_mesh.unindexed = self.device.create_buffer_with_data(
-                label=f"{mesh.name} vertices, unindexed", data=expanded, usage=wgpu.BufferUsage.VERTEX
+                label=f"{gpu_mesh.mesh.name} vertices, unindexed",
+                data=gpu_mesh.planned.unindexed_vertices,
+                usage=wgpu.BufferUsage.VERTEX,
             )
         return gpu_mesh.unindexed
 
@@ -570,63 +588,36 @@ class Renderer:
             self._uploaded[name] = data
             self.stats.uniform_writes += 1
 
-    def _cull_modes(self, scene: Scene, meshes: Sequence[_GpuMesh]) -> list[str]:
-        """Each object's pipeline cull mode: its ``cull`` as glCullFace
-        (:func:`~wgpu_lighting.geometry.topology.window_cull`: "auto" culls back faces only where
-        the depth test would hide them anyway; back and front follow a mirroring model-view).
-        Culling the sphere benchmark's hidden back faces halves its fragments (docs/renderer.md).
-        Decided once per scene object and mesh; a frame switches pipelines only between objects
-        of different modes."""
-        marker = (self.cull_hidden_faces, [id(m) for m in meshes])
-        cached = self._cull_cache
-        if cached is not None and cached[0] is scene and cached[1] == marker:
-            return cached[2]
-        modes = []
-        for obj, gpu_mesh in zip(scene.objects, meshes, strict=True):
-            cull = obj.cull if obj.cull != "auto" or self.cull_hidden_faces else "none"
-            view_from_local, _, mirrored = object_matrices(scene, obj)
-            modes.append(window_cull(cull, gpu_mesh.mesh, view_from_local, mirrored, scene.camera.near))
-        self._cull_cache = (scene, marker, modes)
-        return modes
-
-    def _light_ends(self, scene: Scene) -> tuple[int, int, int]:
-        """The scene's light layout (the specialised pipelines' loop bounds), once per Scene."""
-        cached = self._ends_cache
-        if cached is None or cached[0] is not scene:
-            cached = self._ends_cache = (scene, layout.light_ends(scene))
-        return cached[1]
-
-    def _upload_scene(self, scene: Scene, aspect: float) -> None:
-        # A frozen Scene passed again at the same aspect packs to the same bytes: skip packing.
-        marker = (id(scene), aspect)
-        if self._last_scene is not None and self._last_scene[0] == marker and self._last_scene[1] is scene:
+    def _upload(self, plan: FramePlan) -> None:
+        """The plan's uniform bytes into the uniform buffers; a plan drawn again writes nothing,
+        and a buffer whose bytes did not change is not written (a steady frame writes none)."""
+        if self._last_upload is plan:
             return
-        self._ensure_object_capacity(len(scene.objects))
-        self._write("frame", self._uniforms["frame"], layout.pack_frame(scene, aspect, "zero_to_one"))
-        self._write("lights", self._uniforms["lights"], layout.pack_lights(scene))
-        self._write("toon", self._uniforms["toon"], layout.pack_toon(scene.lighting))
-        self._write("objects", self._objects_buffer, layout.pack_objects(scene))
-        self._last_scene = (marker, scene)
+        self._ensure_object_capacity(len(plan.objects))
+        self._write("frame", self._uniforms["frame"], plan.frame_bytes("zero_to_one"))
+        self._write("lights", self._uniforms["lights"], plan.lights)
+        self._write("toon", self._uniforms["toon"], plan.toon)
+        self._write("objects", self._objects_buffer, plan.objects_bytes)
+        self._last_upload = plan
 
     # --- drawing ----------------------------------------------------------------------------
 
     @serialised
     def draw(
         self,
-        scene: Scene,
-        size,
+        plan: FramePlan,
         key: ShaderKey,
         formats: tuple[str, ...],
         msaa: int,
         clear: Sequence[tuple[float, float, float, float]],
-        base_dir,
         then=None,
         groups: Sequence[tuple[int, Any]] = (),
     ) -> list[np.ndarray]:
-        """One frame: the render pass of ``key`` into one target per format (cleared to
-        ``clear``, one colour each), read back as arrays, top row first; ``last_timing`` and
-        ``stats`` count it. :meth:`render`, :meth:`render_float` and :meth:`render_gbuffer` are
-        this with fixed arguments; the light paths (light_paths.py) pass the hooks.
+        """One render pass of a plan's frame: ``key``'s variant over the plan's objects (their
+        meshes, cull modes and uniforms) into one target per format (cleared to ``clear``, one
+        colour each), read back as arrays, top row first; ``last_timing`` and ``stats`` count it.
+        :meth:`draw_plan` is this once per pass the plan's outputs need; the light paths
+        (light_paths.py) pass their own variants and the hooks.
 
         ``groups`` are more ``(index, bind group)`` pairs for the render pass (the forward_list
         variant's count and light list), bound beside groups 0 and 1; the variant's pipeline
@@ -638,30 +629,30 @@ class Renderer:
         targets: ``[(texture, format, offset in targets.readback)]``; ``targets`` is the frame's
         :class:`RenderTargets`."""
         start = time.perf_counter()
-        if msaa not in SAMPLE_COUNTS:
-            raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
         if msaa > 1 and "rgba32float" in formats:
             raise RenderError("rgba32float cannot be multisampled in WebGPU; use rgba16float or msaa=1")
-        if not isinstance(scene, Scene):
-            raise RenderError(f"{type(scene).__name__} is not a Scene")
-        width, height = image_size(size, self.max_texture_dimension, "max-texture-dimension-2d")
+        width, height = plan.size
+        if max(width, height) > self.max_texture_dimension:
+            raise RenderError(
+                f"size {width}x{height} exceeds this adapter's max-texture-dimension-2d ({self.max_texture_dimension})"
+            )
         for fmt in formats:
             if not self.guarded(self.can_render, fmt):
                 hint = "; use rgba16float" if fmt == "rgba32float" else ""
                 raise RenderError(f"this adapter ({self.description}) cannot render into {fmt}{hint}")
-        base = str(base_dir) if base_dir is not None else None
-        images = self.guarded(self._draw_checked, scene, (width, height), key, formats, msaa, clear, base, then, groups)
+        images = self.guarded(self._draw_checked, plan, key, formats, msaa, clear, then, groups)
         self.stats.frames += 1
         self.last_timing = Timing((time.perf_counter() - start) * 1e3, self._gpu_ms)
         return images
 
-    def _draw_checked(self, scene, size, key, formats, msaa, clear, base_dir, then=None, groups=()) -> list[np.ndarray]:
-        meshes = [self._gpu_mesh(obj, base_dir) for obj in scene.objects]
-        modes = self._cull_modes(scene, meshes)
-        ends = self._light_ends(scene) if key.takes_light_layout else None
-        pipelines = {mode: self.pipeline(key, formats, msaa, mode, ends) for mode in modes}
+    def _draw_checked(self, plan: FramePlan, key, formats, msaa, clear, then=None, groups=()) -> list[np.ndarray]:
+        meshes = [self._gpu_mesh(planned) for planned in plan.objects]
+        modes = [planned.cull for planned in plan.objects]
+        ends = plan.light_ends if key.takes_light_layout else None
+        pipelines = {mode: self.pipeline(key, formats, msaa, mode, ends) for mode in set(modes)}
+        size = plan.size
         targets = self._targets_for(size, formats, msaa)
-        self._upload_scene(scene, size[0] / size[1])
+        self._upload(plan)
         encoder = self.device.create_command_encoder(label="frame")
         attachments = []
         for i, view in enumerate(targets.views):
@@ -696,7 +687,8 @@ class Renderer:
         for index, group in groups:
             render_pass.set_bind_group(index, group)
         bound = None
-        for i, (gpu_mesh, mode) in enumerate(zip(meshes, modes, strict=True)):
+        for i in plan.draw_order:
+            gpu_mesh, mode = meshes[i], modes[i]
             if mode != bound:
                 render_pass.set_pipeline(pipelines[mode])
                 bound = mode
@@ -744,92 +736,38 @@ class Renderer:
 
     # --- public API ---------------------------------------------------------------------------
 
-    def _colour_key(self, scene: Scene, all_features: bool, approximation: str) -> ShaderKey:
-        """The colour variant of a scene; approximations are checked here (benchmark only)."""
-        if not isinstance(scene, Scene):  # before the key reads scene.lighting
-            raise RenderError(f"{type(scene).__name__} is not a Scene")
-        if approximation == "exact":
-            return ShaderKey.for_scene(scene, all_features=all_features)
-        if all_features:
-            raise RenderError("approximations are for the specialised variants, not all_features")
-        try:
-            key = ShaderKey.for_scene(scene, approximation=approximation)
-        except ValueError as error:
-            raise RenderError(str(error)) from None
-        if key.approximation == "f16" and "shader-f16" not in self.device.features:
+    @serialised
+    def draw_plan(self, plan: FramePlan) -> Frame:
+        """Every output of a checked plan: one render pass each (colour, float), the G-buffer's
+        two (its two targets, then the triangles pass when it is rgba32float). The GPU time is
+        the passes' sum where the adapter has timestamps."""
+        key = plan.keys.get("colour")
+        if key is not None and key.approximation == "f16" and "shader-f16" not in self.device.features:
             raise RenderError("the f16 approximation needs the shader-f16 feature, which this device lacks")
-        return key
+        gpu_times: list[float | None] = []
+        outputs: dict[str, Any] = {}
 
-    @serialised
-    def render(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-        all_features: bool = False,
-        approximation: str = "exact",
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``.
-        ``all_features`` draws with the all-features variant (the benchmark's baseline);
-        ``approximation`` with one of variants.APPROXIMATIONS (the benchmark's)."""
-        key = self._colour_key(scene, all_features, approximation)
-        (image,) = self.draw(scene, size, key, (COLOUR_FORMAT,), msaa, [scene.background], base_dir)
-        return image
+        def one_pass(pass_key: ShaderKey, formats: tuple[str, ...], msaa: int, clear) -> list[np.ndarray]:
+            images = self.draw(plan, pass_key, formats, msaa, clear)
+            gpu_times.append(self._gpu_ms)
+            return images
 
-    @serialised
-    def render_float(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        format: str = "rgba32float",
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-        all_features: bool = False,
-        approximation: str = "exact",
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) float32, unclamped (per-pixel colours may exceed 1; per-vertex
-        colours are clamped at the vertex, as docs/spec.md section 3 says)."""
-        if format not in FLOAT_FORMATS:
-            raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
-        key = self._colour_key(scene, all_features, approximation)
-        (image,) = self.draw(scene, size, key, (format,), msaa, [scene.background], base_dir)
-        return image
-
-    @serialised
-    def render_gbuffer(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        base_dir: str | Path | None = None,
-        format: str = GBUFFER_FORMAT,
-    ) -> GBuffer:
-        """View-space position and normal of every pixel the per-pixel pass shades (the same
-        vertex stage and rasterization as :meth:`render` with per_pixel, msaa 1). ``format``
-        rgba16float (GBUFFER_FORMATS) serves where rgba32float cannot be rendered
-        (:meth:`can_render`): enough to tell which surface a pixel shows, not to judge lighting."""
-        if format not in GBUFFER_FORMATS:
-            raise RenderError(f"format {format!r} is not one of {GBUFFER_FORMATS}")
-        key = ShaderKey.gbuffer()
-        zero = (0.0, 0.0, 0.0, 0.0)
-        position_object, normal_facing = self.draw(scene, size, key, (format, format), 1, [zero, zero], base_dir)
-        covered = position_object[..., 3] > 0.0
-        object_index = np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1)
-        triangle = None
-        if format == "rgba32float":  # exact below 2^24; rgba16float's 11 bits would not hold them
-            (recorded,) = self.draw(scene, size, ShaderKey.triangles(), (format,), 1, [zero], base_dir)
-            triangle = triangle_indices(recorded, object_index)
-        return GBuffer(
-            position=position_object[..., :3],
-            normal=normal_facing[..., :3],
-            facing=normal_facing[..., 3] > 0.0,
-            covered=covered,
-            object_index=object_index,
-            triangle=triangle,
-        )
+        if plan.wants("colour"):
+            (outputs["image"],) = one_pass(plan.keys["colour"], (COLOUR_FORMAT,), plan.samples, [plan.clear["colour"]])
+        if plan.wants("float"):
+            (outputs["float_image"],) = one_pass(
+                plan.keys["colour"], (plan.float_format,), plan.samples, [plan.clear["float"]]
+            )
+        if plan.wants("gbuffer"):
+            fmt, zero = plan.gbuffer_format, plan.clear["gbuffer"]
+            position_object, normal_facing = one_pass(plan.keys["gbuffer"], (fmt, fmt), 1, [zero, zero])
+            gbuffer = GBuffer.from_targets(position_object, normal_facing)
+            if "triangles" in plan.keys:
+                (recorded,) = one_pass(plan.keys["triangles"], (fmt,), 1, [zero])
+                gbuffer = replace(gbuffer, triangle=triangle_indices(recorded, gbuffer.object_index))
+            outputs["gbuffer"] = gbuffer
+        gpu_ms = None if None in gpu_times else float(sum(t for t in gpu_times if t is not None))
+        return Frame(plan, Timing(0.0, gpu_ms), **outputs)
 
     @serialised
     def vertex_values(
@@ -841,13 +779,13 @@ class Renderer:
         Back = front for one-sided lighting. Runs cs_vertex_values, the vertex stage's lighting
         as a compute pass, with the scene's own uniforms."""
         key = ShaderKey.for_scene(scene, "vertices", all_features=all_features)
-        base = str(base_dir) if base_dir is not None else None
-        return self.guarded(self._vertex_values, scene, object_index, key, base)
+        plan = self.plan(scene, (1, 1), base_dir=base_dir)  # no projection is read: any aspect will do
+        return self.guarded(self._vertex_values, plan, object_index, key)
 
-    def _vertex_values(self, scene, object_index, key, base_dir):
-        gpu_mesh = self._gpu_mesh(scene.objects[object_index], base_dir)
-        pipeline = self.pipeline(key, light_ends=layout.light_ends(scene) if key.takes_light_layout else None)
-        self._upload_scene(scene, 1.0)
+    def _vertex_values(self, plan: FramePlan, object_index: int, key: ShaderKey):
+        gpu_mesh = self._gpu_mesh(plan.objects[object_index])
+        pipeline = self.pipeline(key, light_ends=plan.light_ends if key.takes_light_layout else None)
+        self._upload(plan)
         count = gpu_mesh.mesh.vertex_count
         size = count * 2 * 16
         d = self.device
