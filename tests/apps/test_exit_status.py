@@ -142,7 +142,7 @@ def test_hardcases(monkeypatch, capsys):
     # the fixed function draws rgba8 colour alone: no float output, no G-buffer to judge it on
     capsys.readouterr()
     assert cli.main(["hardcases", "--backends", "fixed-function", "--case", "shininess_0", "--size", "16x16"]) == 2
-    assert "fixed-function has no render_gbuffer" in capsys.readouterr().err
+    assert "fixed-function has no float output and no G-buffer" in capsys.readouterr().err
 
     def unavailable(name):
         raise BackendUnavailable(f"{name}: planted: no OpenGL context")

@@ -55,15 +55,21 @@ def test_every_built_in_scene_through_the_browser_at_the_default_size():
     assert not problems, "\n".join(problems)
 
 
-def test_without_the_sub_pixel_grids_the_faceted_teapot_fails_on_its_silhouette(monkeypatch):
+def test_without_the_sub_pixel_grids_the_faceted_teapot_fails_on_its_silhouette():
     """The snap rule is what makes faceted_teapot pass: its 7 one-sided pixels (0.44% > 0.2%) all
     lie within 0.0104 px of a projected edge (0.047 allowed: SwiftShader's 1/16 grid and Mesa's
     1/256), and without the rule they fail the coverage bound as before."""
     scene = form_of("faceted_teapot", "own")
     report = cc.crosscheck(scene, backends=("wgpu", "browser-webgpu"), size=(128, 96))
     assert report.passed and report.snapped[("wgpu", "browser-webgpu")] > 0, report.table()
-    monkeypatch.setattr(cc, "SUBPIXEL_BITS", {})
-    report = cc.crosscheck(scene, backends=("wgpu", "browser-webgpu"), size=(128, 96))
+    from doubles import WrappedBackend
+
+    from wgpu_lighting.backends import get_renderer
+
+    on_mesa_grid = WrappedBackend(get_renderer("browser-webgpu"), subpixel_bits=8)  # as if it snapped as Mesa does
+    report = cc.crosscheck(
+        scene, backends=("wgpu", "browser-webgpu"), size=(128, 96), renderers={"browser-webgpu": on_mesa_grid}
+    )
     assert any("covered by the first image only" in f for f in report.failures), report.table()
 
 

@@ -123,20 +123,12 @@ def test_an_unavailable_backend_is_reported_and_the_rest_still_compared(monkeypa
 
 
 def test_per_vertex_reference_needs_a_g_buffer_with_triangle_indices(monkeypatch):
+    from doubles import WithoutTriangles
+
     # wgpu alone is judged per vertex on its own triangles (the unindexed triangles pass)
     scene = get_scene("coarse_sphere_per_vertex")
     report = cc.crosscheck(scene, backends=("wgpu",), size=(48, 48))
     assert report.passed and report.runs["wgpu"].vs_reference is not None, report.table()
-
-    class WithoutTriangles:  # a G-buffer that cannot hold them (rgba16float's), as far as it goes
-        def __init__(self, renderer):
-            self.renderer = renderer
-
-        def render(self, *args, **kwargs):
-            return self.renderer.render(*args, **kwargs)
-
-        def render_gbuffer(self, *args, **kwargs):
-            return replace(self.renderer.render_gbuffer(*args, **kwargs), triangle=None)
 
     planted = {"wgpu": WithoutTriangles(backends.get_renderer("wgpu"))}
     report = cc.crosscheck(scene, backends=("wgpu",), size=(48, 48), renderers=planted)

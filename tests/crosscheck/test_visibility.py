@@ -173,10 +173,18 @@ def test_near_segments_finds_the_pixel_centres_a_brute_force_search_finds():
 
 
 def test_only_rasterizers_on_different_sub_pixel_grids_get_a_snap_distance():
-    mesa = ("wgpu", "moderngl", "wgpu-gl", "fixed-function")
-    assert all(cc.snap_distance(a, b) == 0.0 for a in mesa for b in mesa)
-    assert cc.snap_distance("browser-webgpu", "browser-webgl2") == 0.0
-    assert cc.snap_distance("wgpu", "browser-webgpu") == pytest.approx(np.sqrt(2) / 2 * (1 / 16 + 1 / 256))
+    assert cc.snap_distance(8, 8) == 0.0 and cc.snap_distance(4, 4) == 0.0
+    assert cc.snap_distance(8, 4) == pytest.approx(np.sqrt(2) / 2 * (1 / 16 + 1 / 256))
+
+
+def test_the_mesa_backends_declare_one_grid():
+    # The judge reads the grid from each backend's capabilities: Mesa's rasterizers share one.
+    from wgpu_lighting.backends import get_renderer
+
+    grids = {
+        get_renderer(name).capabilities.subpixel_bits for name in ("wgpu", "moderngl", "wgpu-gl", "fixed-function")
+    }
+    assert grids == {8}
 
 
 def _own_run(name: str) -> cc.BackendRun:
@@ -191,11 +199,10 @@ def test_a_one_sided_pixel_is_left_out_only_beside_an_edge_within_the_snap_dista
     edge = np.array([[[3.5 + offset, 0.0], [3.5 + offset, 8.0]]])  # vertical, beside the pixel's centre (3.5, 2.5)
     runs = [_own_run("wgpu"), _own_run("browser-webgpu")]
     scene = get_scene("default")
-    snapped = cc._snapped_apart("wgpu", "browser-webgpu", *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
+    snapped = cc._snapped_apart(cc.snap_distance(8, 4), *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
     assert snapped is not None and bool(snapped[2, 3]) is left_out and snapped.sum() == int(left_out)
     mesa = cc._snapped_apart(
-        "wgpu",
-        "moderngl",
+        cc.snap_distance(8, 8),
         runs[0],
         _own_run("moderngl"),
         {**gbuffers, "moderngl": gbuffers["browser-webgpu"]},
@@ -214,5 +221,5 @@ def test_a_wrong_normal_beside_an_edge_is_left_out_but_not_one_away_from_it():
     edge = np.array([[[3.52, 0.0], [3.52, 8.0]]])
     runs = [_own_run("wgpu"), _own_run("browser-webgpu")]
     scene = get_scene("default")
-    snapped = cc._snapped_apart("wgpu", "browser-webgpu", *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
+    snapped = cc._snapped_apart(cc.snap_distance(8, 4), *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
     assert snapped is not None and snapped[2, 3] and not snapped[6, 6]

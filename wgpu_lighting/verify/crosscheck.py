@@ -1,15 +1,11 @@
 """Render one scene with several backends, compare every pair, and judge each against float64.
 
-Backends:
-
-- ``wgpu``: :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` on lavapipe (Vulkan);
-- ``moderngl``: :class:`wgpu_lighting.backends.gl.GLRenderer`, the GLSL ports on llvmpipe (EGL);
-- ``wgpu-gl``: the same wgpu Renderer on wgpu's OpenGL adapter (``Renderer(adapter="gl")``);
-- ``fixed-function``: :class:`wgpu_lighting.backends.fixed_function.FixedFunctionRenderer`,
-  OpenGL's own glLight/glMaterial lighting on llvmpipe, per vertex only, no G-buffer;
-- ``browser-webgpu``, ``browser-webgl2``: :mod:`wgpu_lighting.backends.browser`, the WGSL through
-  Chromium's Dawn and Tint and the GLSL ES twin through ANGLE, both on SwiftShader, each with a
-  float G-buffer of its own.
+The backends are those of the registry (wgpu_lighting.backends), or any object that meets the
+contract (backends/contract.py: ``render(plan) -> Frame`` and its ``capabilities``). The judge
+knows none of them by name: it asks each one's Capabilities which outputs it has (a G-buffer
+that judges lighting, one that only tells surfaces apart, or none), on which sub-pixel grid its
+rasterizer snaps vertices, and hands every backend the same frame plans (one for the colour
+image at the sample count asked, one for the G-buffer).
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
 Each backend's image is compared with the reference evaluated on that backend's own G-buffer
@@ -21,9 +17,9 @@ pixel's view-space position and normal (:func:`reference.interpolation_weights`)
 Every rgba32float G-buffer names its triangles: OpenGL's from gl_PrimitiveID, the others' from
 a pass that draws the mesh unindexed (``ShaderKey.triangles()``: WGSL has no primitive index,
 GLSL ES 3.00 none either); a G-buffer without them borrows another's. A backend without a
-G-buffer of its own (wgpu-gl: its
-OpenGL adapter cannot render to rgba32float; fixed-function: a renderer with no
-``render_gbuffer``) is judged on another backend's G-buffer, and the report says which.
+G-buffer of its own (wgpu's OpenGL adapter cannot render to rgba32float; the fixed function
+writes colour only) is judged on another backend's G-buffer, one on the same sub-pixel grid
+where there is one, and the report says which.
 
 Visibility is told apart from lighting (:mod:`~wgpu_lighting.verify.visibility`): where two
 backends' G-buffers show different surfaces (a depth tie between coincident faces, an edge),
@@ -57,8 +53,10 @@ from typing import Any
 
 import numpy as np
 
-from ..backends import BACKENDS, forget_renderer, get_renderer
+from ..backends import DEFAULT_COMPARE, backend_names, forget_renderer, get_renderer
+from ..backends.contract import Capabilities
 from ..errors import LightingError
+from ..frame.plan import plan_frame
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene
 from ..shading import reference
@@ -75,13 +73,8 @@ from .visibility import (
     triangles_of,
 )
 
-DEFAULT_BACKENDS = ("wgpu", "moderngl", "wgpu-gl")
-"""What compare runs unless told: the backends that draw every scene (``fixed-function`` draws
-the per-vertex Blinn-Phong and Lambert ones only; ask for it by name)."""
-GBUFFER_FALLBACK = ("wgpu", "moderngl")
-"""Whose G-buffer judges a backend that has none of its own, in order of preference."""
-
-_NO_GBUFFER: dict[str, str] = {}  # backend -> why its render_gbuffer cannot work
+DEFAULT_BACKENDS = DEFAULT_COMPARE
+"""What compare runs unless told (backends.DEFAULT_COMPARE: the backends that draw every scene)."""
 
 
 # --- results ------------------------------------------------------------------------------------
@@ -107,6 +100,7 @@ class BackendRun:
     # Its rgba16float G-buffer where it has no full one: which surface each pixel shows, no more.
     surfaces: Any = None
     visibility: Visibility | None = None  # its surfaces against gbuffer_source's, when that is another's
+    capabilities: Capabilities | None = None  # what the judge asked of it (None: it did not start)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -138,6 +132,7 @@ class CrossCheckReport:
     splits: dict[tuple[str, str], int] = field(default_factory=dict)
     # pixels beside a projected edge that two sub-pixel grids gave to different surfaces (snap_distance)
     snapped: dict[tuple[str, str], int] = field(default_factory=dict)
+    snap_distances: dict[tuple[str, str], float] = field(default_factory=dict)
     tolerance: Tolerance = field(default_factory=Tolerance)
     reference_tolerance: Tolerance = field(default_factory=Tolerance.reference)
     # pixels some backend's reference could not judge (toon on a threshold; per vertex, no
@@ -262,8 +257,9 @@ class CrossCheckReport:
         for (a, b), count in self.snapped.items():
             if count:
                 lines.append(
-                    f"{a} vs {b}: {count} pixels within {snap_distance(a, b):.3f} px of a projected edge shown as "
-                    "different surfaces (or one only) by sub-pixel grids apart; left out of the pair comparison"
+                    f"{a} vs {b}: {count} pixels within {self.snap_distances[(a, b)]:.3f} px of a projected edge "
+                    "shown as different surfaces (or one only) by sub-pixel grids apart; left out of the pair "
+                    "comparison"
                 )
         for name, run in self.runs.items():
             if not run.available:
@@ -295,7 +291,7 @@ class CrossCheckReport:
             )
             if not self.triangle_edges:
                 lines.append(
-                    "no G-buffer here knows triangles (moderngl's does): edges between triangles of one surface "
+                    "no G-buffer here knows triangles: edges between triangles of one surface "
                     "were not left out, and MSAA blends them"
                 )
         lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
@@ -345,46 +341,57 @@ def judged_reference(
 def _render_run(
     name: str, scene: Scene, size: tuple[int, int], renderer: Any | None, base_dir, msaa: int = 1
 ) -> tuple[BackendRun, Any]:
+    """One backend's image (the colour plan at ``msaa``) and, as its capabilities allow, its own
+    G-buffer (the single-sampled G-buffer plan): rgba32float judges its lighting, rgba16float
+    only says which surface each pixel shows (``run.surfaces``)."""
     start = time.perf_counter()
+    shared = renderer is None
     try:
         renderer = renderer if renderer is not None else get_renderer(name)
+        capabilities = renderer.capabilities
     except LightingError as error:  # BackendUnavailable: what to install; or no wgpu adapter of that kind
         return BackendRun(name, available=False, error=str(error)), None
-    run = BackendRun(name, available=True, description=str(getattr(renderer, "description", "")))
+    run = BackendRun(
+        name, available=True, description=str(getattr(renderer, "description", "")), capabilities=capabilities
+    )
     gbuffer = None
     try:
-        sampled = {"msaa": msaa} if msaa != 1 else {}  # a planted test renderer may not take it
-        run.image = renderer.render(scene, size, base_dir=base_dir, **sampled)
+        run.image = renderer.render(plan_frame(scene, size, samples=msaa, base_dir=base_dir)).image
     except LightingError as error:
         run.error = f"render failed: {error}"
-        forget_renderer(name)
+        if shared:
+            forget_renderer(name)
         return run, None
-    can_render = getattr(renderer, "can_render", None)  # the wgpu Renderer's: which targets it renders
-    if not callable(getattr(renderer, "render_gbuffer", None)):  # the fixed function: colour only
-        run.gbuffer_note = f"no G-buffer of its own: {getattr(renderer, 'no_gbuffer', 'it renders colour only')}"
-        run.seconds = time.perf_counter() - start
-        return run, None
-    if name not in _NO_GBUFFER and callable(can_render) and not can_render("rgba32float"):
-        _NO_GBUFFER[name] = "no G-buffer of its own: its adapter cannot render into rgba32float"
-    if name in _NO_GBUFFER:
-        run.gbuffer_note = _NO_GBUFFER[name]
+    if "gbuffer" not in capabilities.outputs:
+        run.gbuffer_note = "no G-buffer of its own: it renders colour only"
+    elif not capabilities.judged_gbuffer:
+        run.gbuffer_note = "no G-buffer of its own: its adapter cannot render into rgba32float"
+        try:
+            plan = plan_frame(scene, size, outputs=("gbuffer",), gbuffer_format="rgba16float", base_dir=base_dir)
+            run.surfaces = renderer.render(plan).gbuffer
+        except LightingError:
+            pass  # judged as before, on another G-buffer, without telling surfaces apart
     else:
         try:
-            gbuffer = renderer.render_gbuffer(scene, size, base_dir=base_dir)
+            gbuffer = renderer.render(plan_frame(scene, size, outputs=("gbuffer",), base_dir=base_dir)).gbuffer
         except LightingError as error:
             lines = [line.strip() for line in str(error).splitlines() if line.strip()]
             reason = lines[-1].rstrip(")").split("); make a new one")[0] if lines else type(error).__name__
-            _NO_GBUFFER[name] = f"no G-buffer of its own: {reason}"
-            run.gbuffer_note = _NO_GBUFFER[name]
-            forget_renderer(name)  # a failed wgpu Renderer is closed; the next call makes a new one
-            can_render = None
-    if gbuffer is None and callable(can_render) and can_render("rgba16float"):
-        try:
-            run.surfaces = renderer.render_gbuffer(scene, size, base_dir=base_dir, format="rgba16float")
-        except LightingError:
-            pass  # judged as before, on another G-buffer, without telling surfaces apart
+            run.gbuffer_note = f"no G-buffer of its own: {reason}"
+            if shared:
+                forget_renderer(name)  # a failed wgpu Renderer is closed; the next call makes a new one
     run.seconds = time.perf_counter() - start
     return run, gbuffer
+
+
+def _gbuffer_source(run: BackendRun, gbuffers: Mapping[str, Any], runs: Mapping[str, BackendRun]) -> str | None:
+    """Whose G-buffer judges a backend without one of its own: one on the same sub-pixel grid
+    (the same pixel centres fall in the same triangles), else the first there is."""
+    bits = run.capabilities.subpixel_bits if run.capabilities is not None else None
+    same_grid = [
+        name for name in gbuffers if (caps := runs[name].capabilities) is not None and caps.subpixel_bits == bits
+    ]
+    return next(iter(same_grid or list(gbuffers)), None)
 
 
 def crosscheck(
@@ -412,8 +419,8 @@ def crosscheck(
     of the comparisons with the reference and of the pairs' lighting comparison, and each pair
     is compared on them apart, with ``edge_tolerance`` (report.edge_pairs)."""
     for name in backends:
-        if name not in BACKENDS and not (renderers and name in renderers):
-            raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
+        if not (renderers and name in renderers) and name not in backend_names():
+            raise ValueError(f"unknown backend {name!r}; choose from {', '.join(backend_names())}")
     width, height = (int(v) for v in size)
     size = (width, height)
     renderers = dict(renderers or {})
@@ -430,9 +437,7 @@ def crosscheck(
         if name in gbuffers:
             run.covered, run.gbuffer_source = gbuffers[name].covered, name
         else:
-            source = next((s for s in GBUFFER_FALLBACK if s in gbuffers), None)
-            if source is None:
-                source = next(iter(gbuffers), None)
+            source = _gbuffer_source(run, gbuffers, runs)
             if source is not None:
                 run.covered, run.gbuffer_source = gbuffers[source].covered, source
     report = CrossCheckReport(
@@ -460,9 +465,15 @@ def crosscheck(
     surfaces = {name: g for name, g in surfaces.items() if g is not None}
     coarse = {name for name, run, _ in images if name not in gbuffers and run.surfaces is not None}
 
+    def pair_snap(a: str, b: str) -> float:
+        caps_a, caps_b = runs[a].capabilities, runs[b].capabilities
+        if caps_a is None or caps_b is None:
+            return 0.0
+        return snap_distance(caps_a.subpixel_bits, caps_b.subpixel_bits)
+
     def surface_differences(a: str, b: str) -> Visibility:
         tie = TIE_RELATIVE_HALF if {a, b} & coarse else TIE_RELATIVE
-        apart = snap_distance(a, b) > 0.0  # triangles then say which side of an edge, not which surface
+        apart = pair_snap(a, b) > 0.0  # triangles then say which side of an edge, not which surface
         return compare_surfaces(surfaces[a], surfaces[b], tie_relative=tie, triangle_ties_only=apart)
 
     for name, run, _ in images:
@@ -483,7 +494,7 @@ def crosscheck(
                     run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
                     continue
                 else:
-                    # another rasterizer's triangle index (wgpu borrows moderngl's) is only this
+                    # another rasterizer's triangle index is only this
                     # pixel's where it shows the same object: elsewhere none is known
                     source = gbuffers[triangles_from]
                     triangles = np.where(source.object_index == gbuffer.object_index, source.triangle, -1)
@@ -521,8 +532,10 @@ def crosscheck(
             if a in surfaces and b in surfaces:
                 report.visibility[(a, b)] = surface_differences(a, b)
                 left_out = left_out | report.visibility[(a, b)].mask
-            snapped = _snapped_apart(a, b, run_a, run_b, gbuffers, scene, size, base_dir, edge_cache)
+            snap = pair_snap(a, b)
+            snapped = _snapped_apart(snap, run_a, run_b, gbuffers, scene, size, base_dir, edge_cache)
             if snapped is not None:
+                report.snap_distances[(a, b)] = snap
                 report.snapped[(a, b)] = int((snapped & ~left_out).sum())
                 left_out = left_out | snapped
             pair_images = (image_a, image_b)
@@ -594,21 +607,12 @@ def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, A
     return same_point, explained
 
 
-MESA_SUBPIXEL_BITS = 8
-"""lavapipe and llvmpipe snap vertices to 1/256 pixel (llvmpipe's FIXED_ORDER; lavapipe reports
-subPixelPrecisionBits 8)."""
-SUBPIXEL_BITS = {"browser-webgpu": 4, "browser-webgl2": 4}
-"""The backends whose rasterizer snaps vertices to another grid: SwiftShader, under both browser
-APIs, to 1/16 pixel (SUBPIXEL_PRECISION_BITS = 4 in its VkConfig.hpp). Every other backend here is
-Mesa's (MESA_SUBPIXEL_BITS)."""
-
-
-def snap_distance(a: str, b: str) -> float:
-    """How far apart, in pixels, backends ``a`` and ``b`` may put one projected triangle edge: each
-    snaps a vertex to its own sub-pixel grid, up to half a step on each axis (sqrt(2)/2 of a step)
-    away. 0 for two rasterizers on one grid: they snap to the same points, and no edge moves
-    (Mesa's pairs, and the two browser APIs on SwiftShader). SwiftShader against Mesa: 0.047."""
-    bits_a, bits_b = (SUBPIXEL_BITS.get(name, MESA_SUBPIXEL_BITS) for name in (a, b))
+def snap_distance(bits_a: int, bits_b: int) -> float:
+    """How far apart, in pixels, two rasterizers that snap vertices to ``bits_a`` and ``bits_b``
+    sub-pixel bits (Capabilities.subpixel_bits) may put one projected triangle edge: each snaps a
+    vertex to its own grid, up to half a step on each axis (sqrt(2)/2 of a step) away. 0 for two
+    rasterizers on one grid: they snap to the same points, and no edge moves (Mesa's pairs, and
+    the two browser APIs on SwiftShader). SwiftShader's 4 bits against Mesa's 8: 0.047."""
     if bits_a == bits_b:
         return 0.0
     return math.sqrt(2.0) / 2.0 * (2.0**-bits_a + 2.0**-bits_b)
@@ -645,8 +649,7 @@ def projected_edges(scene: Scene, size: tuple[int, int], base_dir: str | Path | 
 
 
 def _snapped_apart(
-    a: str,
-    b: str,
+    snap: float,
     run_a: BackendRun,
     run_b: BackendRun,
     gbuffers: Mapping[str, Any],
@@ -659,8 +662,8 @@ def _snapped_apart(
     either side of a triangle edge, and did: pixels within snap_distance of an edge of the scene
     (projected_edges) that one covers only, or where their own G-buffers show different surfaces
     (another object or facing, normals further apart than MOVED_DEGREES, or positions than
-    MOVED_RELATIVE allows for one point). None for a pair on one grid or without two G-buffers."""
-    snap = snap_distance(a, b)
+    MOVED_RELATIVE allows for one point). None for a pair on one grid (``snap`` 0) or without two
+    G-buffers."""
     name_a, name_b = run_a.gbuffer_source, run_b.gbuffer_source
     if snap == 0.0 or name_a is None or name_b is None or name_a == name_b:
         return None

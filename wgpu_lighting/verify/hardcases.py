@@ -38,6 +38,7 @@ import numpy as np
 from .. import geometry
 from ..backends import get_renderer
 from ..errors import BackendUnavailable, LightingError, SceneError
+from ..frame.plan import plan_frame
 from ..geometry.mesh import Mesh
 from ..scene.files import loads_scene
 from ..scene.library import BACKGROUND, GOLD, KEY_LIGHT, compose, get_scene, offset_camera, rotate
@@ -360,7 +361,7 @@ def expect_on_surface(ctx: Context):
     elif getattr(ctx.gbuffer, "triangle", None) is not None:
         per_vertex = reference.shade_gbuffer(scene, ctx.gbuffer, triangles=ctx.gbuffer.triangle)
         judged = ctx.gbuffer.covered & np.isfinite(per_vertex).all(axis=-1)  # NaN: no valid triangle
-        got = ctx.renderer.render_float(scene, ctx.size)
+        got = _float_image(ctx.renderer, scene, ctx.size)
         measured["vertex_err"] = float(np.abs(got - per_vertex)[judged].max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
     if measured.get("vertex_err", 0.0) > 1e-5 or measured.get("vertex_nonfinite", 0):
@@ -859,6 +860,13 @@ def _validation_result(validate: Callable[[], tuple[str, str]], backend: str) ->
     return BackendResult(backend, True, note=f"rejected: {message}")
 
 
+def _float_image(renderer: Any, scene: Scene, size: Sequence[int]) -> np.ndarray:
+    """The unclamped rgba32float image of one scene (a plan through the backend contract)."""
+    image = renderer.render(plan_frame(scene, size, outputs=("float",))).float_image
+    assert image is not None, "a float plan's frame has its float image"
+    return image
+
+
 def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = SIZE) -> BackendResult:
     """Render one case on one backend and judge it (see the module docstring)."""
     start = time.perf_counter()
@@ -871,10 +879,10 @@ def run_case(case: HardCase, backend: str, renderer: Any, size: Sequence[int] = 
     scene = case.make_scene()
     per_pixel = scene.with_lighting(frequency="per_pixel")
     try:
-        gbuffer = renderer.render_gbuffer(per_pixel, frame_size)
-        image = renderer.render_float(per_pixel, frame_size)
-        unorm = renderer.render(per_pixel, frame_size)
-        extra_float = [renderer.render_float(scene, frame_size)] if scene.lighting.frequency != "per_pixel" else []
+        gbuffer = renderer.render(plan_frame(per_pixel, frame_size, outputs=("gbuffer",))).gbuffer
+        both = renderer.render(plan_frame(per_pixel, frame_size, outputs=("float", "colour")))
+        image, unorm = both.float_image, both.image
+        extra_float = [_float_image(renderer, scene, frame_size)] if scene.lighting.frequency != "per_pixel" else []
     except LightingError as error:
         return BackendResult(backend, False, failures=[f"render failed: {error}"], seconds=time.perf_counter() - start)
     measured: dict[str, float] = {}
@@ -963,11 +971,19 @@ def run_all(
         except (BackendUnavailable, LightingError) as error:
             unavailable[name] = str(error)
             continue
-        lacks = [m for m in ("render_float", "render_gbuffer") if not callable(getattr(renderer, m, None))]
-        if lacks:  # the fixed function: rgba8 colour alone
+        capabilities = renderer.capabilities
+        lacks = [
+            what
+            for what, has in (
+                ("float output", "float" in capabilities.outputs),
+                ("G-buffer", capabilities.judged_gbuffer),
+            )
+            if not has
+        ]
+        if lacks:  # the fixed function: colour alone
             unavailable[name] = (
                 f"{name} has no {' and no '.join(lacks)}: the hard cases judge the float output on the backend's "
-                "own G-buffer (for the fixed function: compare --per-vertex --backends wgpu,moderngl,fixed-function)"
+                f"own G-buffer (for such a backend: compare --per-vertex --backends wgpu,moderngl,{name})"
             )
             continue
         live[name] = renderer
