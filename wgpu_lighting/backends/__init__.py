@@ -145,3 +145,18 @@ def availability(name: str) -> Availability:
     except LightingError as error:
         return Availability(name, False, why=str(error), install=INSTALL.get(name, ""))
     return Availability(name, True, adapter=info.adapter, capabilities=backend.capabilities, info=info)
+
+
+if TYPE_CHECKING:  # mypy checks that each of our backends meets the contract; nothing runs here
+    from .browser.renderer import WebGL2Renderer, WebGPURenderer
+    from .fixed_function import FixedFunctionRenderer
+    from .gl import GLRenderer
+    from .wgpu.renderer import Renderer
+
+    _MEET_THE_CONTRACT: tuple[type[Backend], ...] = (
+        Renderer,
+        GLRenderer,
+        FixedFunctionRenderer,
+        WebGPURenderer,
+        WebGL2Renderer,
+    )

@@ -171,7 +171,6 @@ class PlanRenderer:
 
     name: str = ""
     capabilities: Capabilities
-    description: str = ""
     last_timing: Any = None
     averaged_normals: Any = None  # a backend computing averaged normals its own way sets it
     auto_cull: bool = True
@@ -183,7 +182,7 @@ class PlanRenderer:
         return lighting_refusal(self.capabilities, scene)
 
     def info(self) -> Any:
-        return BackendInfo(self.name, self.description)
+        return BackendInfo(self.name, str(getattr(self, "description", "")))
 
     @overload
     def render(self, plan: FramePlan, /) -> Frame: ...
@@ -192,6 +191,7 @@ class PlanRenderer:
     def render(
         self,
         scene: Scene,
+        /,
         size: Sequence[int] = ...,
         *,
         msaa: int = ...,
@@ -203,6 +203,7 @@ class PlanRenderer:
     def render(
         self,
         what: FramePlan | Scene,
+        /,
         size: Sequence[int] = (256, 256),
         *,
         msaa: int = 1,

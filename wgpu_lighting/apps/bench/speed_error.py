@@ -49,6 +49,7 @@ import numpy as np
 
 from ... import __version__, atomic
 from ...errors import LightingError
+from ...frame.plan import SAMPLE_COUNTS as FRAME_SAMPLE_COUNTS
 from ...scene.library import GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, offset_camera, rotate
 from ...scene.meshes import resolve_mesh
 from ...scene.model import (
@@ -68,7 +69,7 @@ SCENES = ("sphere", "torus", "teapot")
 LIGHT_SETS = ("directional", "point", "spot", "all")
 MODELS = REFLECTION_MODELS  # the benchmark measures every reflection model at both FREQUENCIES
 RESOLUTIONS = (256, 512, 1024, 2048)
-SAMPLE_COUNTS = (1, 4)
+SAMPLE_COUNTS = FRAME_SAMPLE_COUNTS  # the one table of sample counts (frame/plan.py)
 VARIANTS = ("specialised", "all_features")
 TRIANGLE_TARGETS = (100, 300, 1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
 TEAPOT_TESSELLATIONS = (1, 2, 4, 8, 16, 32, 64)

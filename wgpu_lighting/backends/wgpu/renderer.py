@@ -202,7 +202,7 @@ class Renderer(PlanRenderer):
         )
 
     @property
-    def averaged_normals(self):  # type: ignore[override]
+    def averaged_normals(self):
         """How plans of this renderer average vertex normals: in a compute shader with
         ``gpu_normals``, else None (numpy, in resolve_mesh)."""
         return self._gpu_averaged_normals if self.gpu_normals else None
