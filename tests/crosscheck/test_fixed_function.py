@@ -12,7 +12,7 @@ import pytest
 
 from wgpu_lighting.apps import cli
 from wgpu_lighting.backends import fixed_function as ff
-from wgpu_lighting.errors import SceneError
+from wgpu_lighting.errors import RenderError, SceneError
 from wgpu_lighting.scene.library import get_scene, scene_names
 from wgpu_lighting.scene.model import DirectionalLight, Material, PointLight, SpotLight
 from wgpu_lighting.verify import crosscheck as cc
@@ -177,6 +177,41 @@ def test_more_lights_than_gl_max_lights_is_refused():
     scene = per_vertex("lights_all_kinds")
     refused = ff.refusal(scene, max_lights=2)
     assert refused is not None and refused.path == "lights" and "GL_MAX_LIGHTS is 2" in refused.rule
+
+
+def test_a_plan_drawn_frame_after_frame_is_checked_once(fixed, monkeypatch):
+    """The guard refusals look at every vertex: a plan drawn again is not checked again."""
+    checked = []
+    refusal = fixed.refusal
+
+    def counted(scene, base_dir=None):
+        checked.append(scene)
+        return refusal(scene, base_dir)
+
+    monkeypatch.setattr(fixed, "refusal", counted)
+    plan = fixed.plan(per_vertex("two_sided"), SIZE)
+    for _ in range(3):
+        fixed.render(plan)
+    assert checked == [plan.scene]
+
+
+def test_capabilities_leave_the_gbuffer_out_and_info_names_the_driver(fixed):
+    caps = fixed.capabilities
+    assert caps.outputs == {"colour", "float"} and caps.shader_language is None
+    assert caps.models == {"lambert", "blinn_phong"} and caps.frequencies == {"per_vertex"}
+    with pytest.raises(RenderError, match="cannot produce gbuffer"):
+        fixed.render_gbuffer(per_vertex("two_sided"), SIZE)
+    info = fixed.info()
+    assert info.name == "fixed-function" and fixed.description == f"fixed function on {info.adapter} ({info.driver})"
+    assert info.versions["PyOpenGL"]
+
+
+def test_one_plan_draws_colour_and_float_as_the_single_output_calls_do(fixed):
+    scene = per_vertex("two_sided")
+    frame = fixed.render(fixed.plan(scene, SIZE, outputs=("colour", "float"), samples=4))
+    assert fixed.last_timing is frame.timing and frame.gbuffer is None
+    assert np.array_equal(frame.image, fixed.render(scene, SIZE, msaa=4))
+    assert np.array_equal(frame.float_image, fixed.render_float(scene, SIZE, msaa=4))
 
 
 def test_lambert_ignores_shininess_beyond_the_range(fixed):

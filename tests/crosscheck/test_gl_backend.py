@@ -171,6 +171,29 @@ def test_bad_input_is_a_clear_error(gl):
         gl.render(get_scene("default"), (0, 10))
     with pytest.raises(RenderError, match="not a Scene"):
         gl.render("default", SIZE)
+    with pytest.raises(RenderError, match="exceeds"):
+        gl.render(get_scene("default"), (gl.capabilities.max_size + 1, 8))
+    with pytest.raises(RenderError, match="rgba16float"):
+        gl.render_gbuffer(get_scene("default"), SIZE, format="rgba16float")
+
+
+def test_capabilities_and_info_say_what_it_draws_and_where(gl):
+    caps, info = gl.capabilities, gl.info()
+    assert caps.outputs == {"colour", "float", "gbuffer"} and caps.judged_gbuffer and caps.triangles
+    assert caps.shader_language == "glsl" and caps.sample_counts == (1, 4)
+    assert info.name == "moderngl" and f"{info.adapter} ({info.driver})" == gl.description
+    assert info.versions["moderngl"]
+
+
+def test_one_plan_draws_every_output_as_the_single_output_calls_do(gl):
+    scene = get_scene("multi_object")
+    frame = gl.render(gl.plan(scene, SIZE, outputs=("colour", "float", "gbuffer"), samples=4))
+    assert gl.last_timing is frame.timing and frame.timing.wall_ms > 0
+    assert np.array_equal(frame.image, gl.render(scene, SIZE, msaa=4))
+    assert np.array_equal(frame.float_image, gl.render_float(scene, SIZE, msaa=4))
+    single = gl.render_gbuffer(scene, SIZE)  # the G-buffer is single-sampled whatever the plan's samples
+    for field in ("position", "normal", "facing", "covered", "object_index", "triangle"):
+        assert np.array_equal(getattr(frame.gbuffer, field), getattr(single, field)), field
 
 
 # --- the API differences, one test each (docs/api-differences.md) ---------------------------------

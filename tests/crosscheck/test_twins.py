@@ -49,7 +49,7 @@ STAGE_OUTPUTS = {
 
 GLSL_ONLY_STATEMENTS = {
     # gl_PrimitiveID: WGSL has no primitive index without an extension; the per-vertex
-    # reference needs the triangle (backends/gl.py, GLGBuffer.triangle).
+    # reference needs the triangle (backends/gl.py: GBuffer.triangle from triangles_from_primitive_id).
     ("gbuffer", "fs_gbuffer"): "triangle_index = vec4(float(gl_PrimitiveID + 1), 0.0, 0.0, 1.0);",
 }
 

@@ -11,15 +11,18 @@ scene only by setting that state, as an OpenGL program of the lecture's time did
   (the view times the model matrix, multiplied in float64: see :func:`object_calls`);
 - ``glMaterialfv`` front and back, ``GL_LIGHT_MODEL_AMBIENT``, ``GL_LIGHT_MODEL_LOCAL_VIEWER``,
   ``GL_LIGHT_MODEL_TWO_SIDE``, ``GL_NORMALIZE``, ``glShadeModel(GL_SMOOTH)``;
-- vertex arrays of local positions and normals (``glVertexPointer``, ``glNormalPointer``);
-- each object's ``cull`` as ``glCullFace``, with ``glFrontFace(GL_CW)`` under a mirroring
-  model-view (the faces the lighting calls front stay front, for culling and two-sided light);
+- vertex arrays of local positions and normals (``glVertexPointer``, ``glNormalPointer``) into
+  the plan's interleaved vertices (``PlannedObject.vertices``, 24 bytes a vertex);
+- each object's cull decision as ``glCullFace`` in the lighting's sense
+  (``PlannedObject.lighting_cull``), with ``glFrontFace(GL_CW)`` under a mirroring model-view
+  (the faces the lighting calls front stay front, for culling and two-sided light);
 - an offscreen framebuffer object, read back top row first (OpenGL reads the bottom row first).
 
 What the fixed function has is what it can draw: lighting per vertex, Blinn-Phong's half
 vector (Lambert: a black specular), shininess and spot exponent in [0, 128], GL_MAX_LIGHTS
 lights. :func:`refusal` names the field of any other scene and why. It has no G-buffer of its
-own: the cross-check judges it on another backend's (verify/crosscheck.py, GBUFFER_FALLBACK).
+own (its capabilities' outputs are colour and float): the cross-check judges it on another
+backend's (verify/crosscheck.py).
 
 Every state call comes from :func:`frame_calls` and :func:`object_calls`, lists of
 :class:`Call` that this renderer executes and :func:`c_text` prints as the C a lecturer writes,
@@ -37,7 +40,6 @@ from __future__ import annotations
 import ctypes
 import os
 import threading
-import time
 import weakref
 from collections.abc import Sequence
 from contextlib import contextmanager, nullcontext
@@ -47,13 +49,14 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import BackendUnavailable, RenderError, SceneError, image_size
-from ..geometry.mesh import Mesh
-from ..geometry.topology import window_cull
-from ..scene.meshes import mesh_key, resolve_mesh
-from ..scene.model import DirectionalLight, Material, PointLight, Scene, SceneObject, SpotLight
+from ..errors import BackendUnavailable, RenderError, SceneError
+from ..frame.plan import SAMPLE_COUNTS, FramePlan, PlannedObject, plan_frame
+from ..frame.result import Frame, Timing
+from ..scene.meshes import resolve_mesh
+from ..scene.model import DirectionalLight, Material, PointLight, Scene, SpotLight
 from ..shading.reference import ATTENUATION_MIN_DENOMINATOR
-from ..shading.transforms import clip_from_view, model_matrix, object_matrices, view_from_world
+from ..shading.transforms import clip_from_view, model_matrix, view_from_world
+from .contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 
 INSTALL = "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri"
 GL_RANGE_MAX = 128.0
@@ -62,10 +65,11 @@ SINGULAR = 1e-7
 """A model matrix whose smallest singular value is at most this times its largest has, in
 float32, no inverse transpose for the fixed function to move normals with."""
 EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
-SAMPLE_COUNTS = (1, 4)
-FLOAT_FORMATS = ("rgba32float", "rgba16float")
-NO_GBUFFER = "the fixed function writes colour only"
-MESH_CACHE_SIZE = 64
+FLOAT_INTERNAL_FORMATS = {"rgba32float": "GL_RGBA32F", "rgba16float": "GL_RGBA16F"}
+"""The float formats a plan may ask for and the renderbuffer formats that hold them."""
+VERTEX_STRIDE = 24
+NORMAL_OFFSET = 12
+"""PlannedObject.vertices' layout: float32 position then normal, 24 bytes a vertex."""
 CAMERA_RELATIVE_BEYOND = 2.0**12
 """World coordinates (of the eye or a light) beyond which lights are placed relative to the eye.
 Mesa moves GL_POSITION by the modelview in float32, whose spacing at 4096 is 2^-12: beyond it the
@@ -75,14 +79,6 @@ loaded, as fixed-function programs far from the origin placed their lights."""
 LIGHT_ON_VERTEX = 1e-9
 """A light this close to a vertex (relative to the light's distance from the origin, at least
 1) sits on it: d = 0, where the fixed function normalises a zero vector."""
-
-
-@dataclass
-class Timing:
-    """The last frame's wall time in milliseconds, as the other renderers' ``last_timing``."""
-
-    wall_ms: float
-    gpu_ms: float | None = None
 
 
 # --- what the fixed function can draw -------------------------------------------------------------
@@ -164,15 +160,6 @@ def _guard_refusal(scene: Scene, base_dir: str | Path | None) -> SceneError | No
                     f"{1 / ATTENUATION_MIN_DENOMINATOR:g}, the fixed function does not",
                 )
     return None
-
-
-def check_drawable(scene: Any, max_lights: int = 8, base_dir: str | Path | None = None) -> Scene:
-    if not isinstance(scene, Scene):
-        raise RenderError(f"{type(scene).__name__} is not a Scene")
-    error = refusal(scene, max_lights, base_dir)
-    if error is not None:
-        raise error
-    return scene
 
 
 # --- the state, as calls ------------------------------------------------------------------------
@@ -274,17 +261,16 @@ def _material_calls(face: str, material: Material, model: str) -> list[Call]:
     ]
 
 
-def object_calls(
-    scene: Scene, obj: SceneObject, cull: str, mirrored: bool, *, compose_on_gpu: bool = False
-) -> list[Call]:
-    """One object's state: materials, modelview, winding and culling.
+def object_calls(scene: Scene, planned: PlannedObject, *, compose_on_gpu: bool = False) -> list[Call]:
+    """One planned object's state: materials, modelview, winding and culling.
 
-    The modelview is view_from_local multiplied in float64 on the CPU and loaded whole
-    (``glLoadMatrixd``); ``compose_on_gpu`` gives the lecture's glLoadMatrixd(view) then
+    The modelview is the plan's view_from_local, multiplied in float64 on the CPU and loaded
+    whole (``glLoadMatrixd``); ``compose_on_gpu`` gives the lecture's glLoadMatrixd(view) then
     glMultMatrixd(model) instead, which Mesa multiplies in float32: far from the origin that
     loses the digits the float64 product keeps (hard_far_from_origin, docs/api-differences.md).
-    ``cull`` is in the lighting's sense (``back``: the faces lit as back faces); under a
-    mirroring model-view, glFrontFace(GL_CW) keeps those the faces OpenGL calls back."""
+    The cull is the plan's in the lighting's sense (``back``: the faces lit as back faces);
+    under a mirroring model-view, glFrontFace(GL_CW) keeps those the faces OpenGL calls back."""
+    obj, cull = planned.source, planned.lighting_cull
     two_sided = scene.lighting.two_sided
     back = obj.back if two_sided else obj.material  # GL_BACK is lit only with GL_LIGHT_MODEL_TWO_SIDE
     calls = _material_calls("GL_FRONT", obj.material, scene.lighting.model)
@@ -295,9 +281,8 @@ def object_calls(
             Call("glMultMatrixd", (Matrix("world_from_local", model_matrix(obj)),)),
         ]
     else:  # the product in float64 on the CPU, as the other renderers upload it
-        view_from_local, _, _ = object_matrices(scene, obj)
-        calls.append(Call("glLoadMatrixd", (Matrix("view_from_local", view_from_local),)))
-    calls.append(Call("glFrontFace", ("GL_CW" if mirrored else "GL_CCW",)))
+        calls.append(Call("glLoadMatrixd", (Matrix("view_from_local", planned.view_from_local),)))
+    calls.append(Call("glFrontFace", ("GL_CW" if planned.mirrored else "GL_CCW",)))
     if cull == "none":
         calls.append(Call("glDisable", ("GL_CULL_FACE",)))
     else:
@@ -322,19 +307,13 @@ def c_text(calls: Sequence[Call]) -> str:
     return "\n".join(f"{call.function}({', '.join(_c_arg(a) for a in call.args)});" for call in calls)
 
 
-def _lighting_cull(scene: Scene, obj: SceneObject, mesh: Mesh) -> tuple[str, bool]:
-    """(cull in the lighting's sense, mirrored): window_cull unswapped, since glFrontFace flips."""
-    view_from_local, _, mirrored = object_matrices(scene, obj)
-    return window_cull(obj.cull, mesh, view_from_local, False, scene.camera.near), mirrored
-
-
 def scene_calls(scene: Scene, aspect: float = 1.0, base_dir: str | Path | None = None) -> str:
-    """The C of every state call a scene's frame makes (frame_calls, then each object's), as
-    the renderer makes them."""
+    """The C of every state call a scene's frame makes (frame_calls, then each object's in draw
+    order), from the plan the renderer draws (the object calls do not depend on the size)."""
+    plan = plan_frame(scene, base_dir=base_dir)
     parts = [c_text(frame_calls(scene, aspect))]
-    for obj in scene.objects:
-        cull, mirrored = _lighting_cull(scene, obj, resolve_mesh(obj, base_dir))
-        parts.append(c_text(object_calls(scene, obj, cull, mirrored)))
+    for index in plan.draw_order:
+        parts.append(c_text(object_calls(scene, plan.objects[index])))
     return "\n".join(parts)
 
 
@@ -384,20 +363,21 @@ def _destroy_context(EGL: Any, display: Any, context: Any) -> None:
     EGL.eglDestroyContext(display, context)
 
 
-class FixedFunctionRenderer:
-    """Draws scenes with OpenGL's fixed-function lighting on a headless compatibility context.
+class FixedFunctionRenderer(PlanRenderer):
+    """Draws frame plans with OpenGL's fixed-function lighting on a headless compatibility context.
 
-    ``render`` and ``render_float`` as the other renderers; no ``render_gbuffer`` (see
-    :data:`NO_GBUFFER`). A scene the fixed function cannot draw raises the SceneError of
-    :func:`refusal`. It draws on the thread that made it, under :attr:`lock`."""
+    Its outputs are colour and float (no G-buffer: the fixed function writes colour only). A
+    scene the fixed function cannot draw is refused with the SceneError of :func:`refusal`. It
+    draws on the thread that made it, under :attr:`lock`."""
 
     name = "fixed-function"
-    no_gbuffer = NO_GBUFFER
     COMPOSE_ON_GPU = False  # True: glMultMatrixd(model) after the view (see object_calls); a test sets it
     CAMERA_RELATIVE: bool | None = None  # None: where needs_camera_relative_lights says (frame_calls); a test sets it
 
     def __init__(self) -> None:
         GL, EGL = _import_opengl()
+        import OpenGL
+
         self._gl, self._egl = GL, EGL
         try:
             self._display, self._context = _egl_context(EGL)
@@ -410,19 +390,32 @@ class FixedFunctionRenderer:
         self.lock = threading.RLock()
         self._thread = threading.get_ident()
         self._closed = False
-        self._meshes: dict[tuple, tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._targets: dict[tuple, tuple[int, int, list[int]]] = {}
         with self._current():
             version = GL.glGetString(GL.GL_VERSION).decode()
             renderer = GL.glGetString(GL.GL_RENDERER).decode()
             self.max_lights = int(GL.glGetIntegerv(GL.GL_MAX_LIGHTS))
-            self.max_size = int(GL.glGetIntegerv(GL.GL_MAX_RENDERBUFFER_SIZE))
-            self.max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
+            max_size = int(GL.glGetIntegerv(GL.GL_MAX_RENDERBUFFER_SIZE))
+            max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
         self.description = f"fixed function on {renderer} ({version})"
-        self.last_timing: Timing | None = None
-        # The last (scene, base_dir) found drawable: the guard refusals look at every vertex, so a
-        # scene drawn frame after frame is checked once (Scene is frozen; a Mesh compares by identity).
-        self._drawable: tuple[Scene, str | None] | None = None
+        self._info = BackendInfo(self.name, renderer, version, {"PyOpenGL": OpenGL.__version__})
+        self.capabilities = Capabilities(
+            outputs=frozenset({"colour", "float"}),
+            float_formats=tuple(FLOAT_INTERNAL_FORMATS),
+            sample_counts=tuple(n for n in SAMPLE_COUNTS if n <= max_samples),
+            multisampled_formats=frozenset({"rgba8unorm", *FLOAT_INTERNAL_FORMATS}),  # renderbuffers, any format
+            subpixel_bits=MESA_SUBPIXEL_BITS,  # llvmpipe
+            models=frozenset({"lambert", "blinn_phong"}),
+            frequencies=frozenset({"per_vertex"}),
+            shader_language=None,  # no shader of ours: the shader mutations do not apply
+            max_size=max_size,
+        )
+
+    def refusal(self, scene: Scene, base_dir: str | Path | None = None) -> SceneError | None:
+        return refusal(scene, self.max_lights, base_dir)
+
+    def info(self) -> BackendInfo:
+        return self._info
 
     # --- life cycle ---------------------------------------------------------------------------
 
@@ -432,12 +425,6 @@ class FixedFunctionRenderer:
             if not getattr(self, "_closed", True):
                 self._closed = True
                 self._release()
-
-    def __enter__(self) -> FixedFunctionRenderer:
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
 
     @contextmanager
     def _current(self):
@@ -452,24 +439,6 @@ class FixedFunctionRenderer:
         yield
 
     # --- resources ----------------------------------------------------------------------------
-
-    def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, np.ndarray, np.ndarray, np.ndarray]:
-        """The mesh and its client-side vertex arrays: float32 positions, normals, uint32 indices."""
-        key = mesh_key(obj, base_dir)
-        entry = self._meshes.get(key)
-        if entry is None:
-            mesh = resolve_mesh(obj, base_dir)
-            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-            entry = (
-                mesh,
-                np.ascontiguousarray(mesh.positions, dtype=np.float32),
-                np.ascontiguousarray(normals, dtype=np.float32),
-                np.ascontiguousarray(mesh.indices, dtype=np.uint32).ravel(),
-            )
-            if len(self._meshes) >= MESH_CACHE_SIZE:
-                self._meshes.pop(next(iter(self._meshes)))
-            self._meshes[key] = entry
-        return entry
 
     def _framebuffer(self, size: tuple[int, int], internal: int, msaa: int) -> tuple[int, int]:
         """(draw, read) framebuffer objects; a multisampled draw one resolves into the read one."""
@@ -517,51 +486,59 @@ class FixedFunctionRenderer:
                     args.append(arg)
             getattr(GL, call.function)(*args)
 
-    def _draw(self, scene: Scene, size, internal: int, pixel_type: int, msaa: int, base_dir) -> np.ndarray:
-        base = str(base_dir) if base_dir is not None else None
-        if self._drawable != (scene, base):
-            check_drawable(scene, self.max_lights, base)
-            self._drawable = (scene, base)
-        if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
-            raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
-        width, height = image_size(size, self.max_size, "GL_MAX_RENDERBUFFER_SIZE")
-        start = time.perf_counter()
+    def draw_plan(self, plan: FramePlan) -> Frame:
+        """The plan's colour and float outputs, one pass each at plan.samples. Per vertex the
+        fixed function clamps each vertex colour to [0, 1] (GL_CLAMP_VERTEX_COLOR), as the
+        shaders' per-vertex variants do, so the float image holds the interpolated clamped
+        colours, not unclamped sums."""
         GL = self._gl
+        targets = {
+            "colour": (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE),
+            "float": (getattr(GL, FLOAT_INTERNAL_FORMATS[plan.float_format]), GL.GL_FLOAT),
+        }
+        images: dict[str, np.ndarray] = {}
         with self.lock, self._current():
             try:
-                image = self._draw_current(scene, (width, height), internal, pixel_type, msaa, base)
+                for output in plan.outputs:
+                    internal, pixel_type = targets[output]
+                    images[output] = self._draw_pass(plan, internal, pixel_type, plan.clear[output])
             except GL.GLError as error:
                 raise RenderError(f"OpenGL reported {error.err:#x} in {error.baseOperation.__name__}") from None
-        self.last_timing = Timing((time.perf_counter() - start) * 1e3)
-        return image
+        # wall_ms is render_plan's: it times the whole call
+        return Frame(plan, Timing(wall_ms=0.0), image=images.get("colour"), float_image=images.get("float"))
 
-    def _draw_current(self, scene: Scene, size: tuple[int, int], internal: int, pixel_type: int, msaa: int, base):
+    def _draw_pass(
+        self, plan: FramePlan, internal: int, pixel_type: int, clear: tuple[float, float, float, float]
+    ) -> np.ndarray:
         GL = self._gl
-        width, height = size
-        meshes = [self._mesh(obj, base) for obj in scene.objects]  # mesh errors before any state
-        draw, read = self._framebuffer(size, internal, msaa)
+        scene = plan.scene
+        width, height = plan.size
+        draw, read = self._framebuffer(plan.size, internal, plan.samples)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, draw)
         GL.glViewport(0, 0, width, height)
         GL.glDisable(GL.GL_BLEND)
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glDepthFunc(GL.GL_LESS)
-        GL.glClearColor(*scene.background)
+        GL.glClearColor(*clear)
         GL.glClearDepth(1.0)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         for i in range(self.max_lights):
             GL.glDisable(GL.GL_LIGHT0 + i)  # a light of the previous scene stays off
-        self._execute(frame_calls(scene, width / height, camera_relative=self.CAMERA_RELATIVE))
+        self._execute(frame_calls(scene, plan.aspect, camera_relative=self.CAMERA_RELATIVE))
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
-        for obj, (mesh, positions, normals, indices) in zip(scene.objects, meshes, strict=True):
-            cull, mirrored = _lighting_cull(scene, obj, mesh)
-            self._execute(object_calls(scene, obj, cull, mirrored, compose_on_gpu=self.COMPOSE_ON_GPU))
-            GL.glVertexPointer(3, GL.GL_FLOAT, 0, positions)
-            GL.glNormalPointer(GL.GL_FLOAT, 0, normals)
-            GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+        for index in plan.draw_order:
+            planned = plan.objects[index]
+            self._execute(object_calls(scene, planned, compose_on_gpu=self.COMPOSE_ON_GPU))
+            # Client arrays straight into the plan's interleaved vertices, which outlive the draw
+            # (a strided numpy view would be copied by PyOpenGL, so the pointers are given as such).
+            address = planned.vertices.ctypes.data
+            GL.glVertexPointer(3, GL.GL_FLOAT, VERTEX_STRIDE, ctypes.c_void_p(address))
+            GL.glNormalPointer(GL.GL_FLOAT, VERTEX_STRIDE, ctypes.c_void_p(address + NORMAL_OFFSET))
+            GL.glDrawElements(GL.GL_TRIANGLES, planned.indices.size, GL.GL_UNSIGNED_INT, planned.indices)
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
         GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
-        if msaa > 1:  # resolve the samples, as WebGPU's resolve target does
+        if plan.samples > 1:  # resolve the samples, as WebGPU's resolve target does
             GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, draw)
             GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, read)
             GL.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
@@ -571,33 +548,3 @@ class FixedFunctionRenderer:
         data = GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, pixel_type)
         image = np.frombuffer(bytes(data) if not isinstance(data, np.ndarray) else data.tobytes(), dtype=dtype)
         return np.ascontiguousarray(image.reshape(height, width, 4)[::-1])  # OpenGL: bottom row first
-
-    def render(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
-        GL = self._gl
-        return self._draw(scene, size, GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE, msaa, base_dir)
-
-    def render_float(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        format: str = "rgba32float",
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) float32 from a float target. Per vertex the fixed function
-        clamps each vertex colour to [0, 1] (GL_CLAMP_VERTEX_COLOR), as the shaders' per-vertex
-        variants do, so the floats are the interpolated clamped colours, not unclamped sums."""
-        if format not in FLOAT_FORMATS:
-            raise RenderError(f"format {format!r} is not one of {FLOAT_FORMATS}")
-        GL = self._gl
-        internal = GL.GL_RGBA32F if format == "rgba32float" else GL.GL_RGBA16F
-        return self._draw(scene, size, internal, GL.GL_FLOAT, msaa, base_dir)

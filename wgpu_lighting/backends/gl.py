@@ -1,21 +1,22 @@
-"""The OpenGL cross-check renderer: the same scenes through moderngl on a headless EGL context.
+"""The OpenGL cross-check renderer: the same frame plan through moderngl on a headless EGL context.
 
-It draws what :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` draws, from the same inputs, so that a
-difference between the two images is a difference between the APIs (or a bug in one port):
+It draws what :class:`wgpu_lighting.backends.wgpu.renderer.Renderer` draws, from the same
+:class:`~wgpu_lighting.frame.plan.FramePlan`, so that a difference between the two images is a
+difference between the APIs (or a bug in one port):
 
-- the same meshes (:func:`wgpu_lighting.scene.meshes.resolve_mesh`) and the same interleaved
-  float32 vertex buffer (local position, local normal);
-- the same float64 matrices and lights (:mod:`wgpu_lighting.shading.transforms`), except the
-  projection, built for OpenGL's clip depth [-1, 1] (``depth="negative_one_to_one"``);
-- the same uniform bytes (:mod:`wgpu_lighting.shading.layout`): the std140 blocks in ``glsl/bindings.glsl``
-  are generated from the declaration that generates ``wgsl/types.wgsl``;
+- the same meshes and the same interleaved float32 vertex buffer (local position, local normal:
+  ``PlannedObject.vertices``);
+- the same uniform bytes (:mod:`wgpu_lighting.shading.layout`, packed by the plan): the std140
+  blocks in ``glsl/bindings.glsl`` are generated from the declaration that generates
+  ``wgsl/types.wgsl``; only the Frame's projection differs, built for OpenGL's clip depth
+  [-1, 1] (``plan.frame_bytes("negative_one_to_one")``);
 - the same shader structure: ``glsl/`` mirrors ``wgsl/`` file by file (same stems, same
   function names, the same bodies up to syntax: tests/crosscheck/test_twins.py), joined per
-  :class:`~wgpu_lighting.shaders.variants.ShaderKey` in ``variants.FILE_ORDER`` with the
-  dispatch that the WGSL's comes from (``variants.dispatch``);
-- the same pipeline state: depth test LESS, each object's ``cull`` (``geometry.topology.window_cull``),
-  counter-clockwise front faces, linear RGBA8 (no sRGB), the first vertex as the provoking
-  vertex (WebGPU's; OpenGL's default is the last).
+  :class:`~wgpu_lighting.shaders.variants.ShaderKey` (the plan's ``keys``) in
+  ``variants.FILE_ORDER`` with the dispatch that the WGSL's comes from (``variants.dispatch``);
+- the same pipeline state: depth test LESS, each object's cull decision (``PlannedObject.cull``,
+  window space), counter-clockwise front faces, linear RGBA8 (no sRGB), the first vertex as the
+  provoking vertex (WebGPU's; OpenGL's default is the last).
 
 Images come back top row first, like the wgpu renderer's: OpenGL reads the bottom row first,
 so rows are flipped after the read. See docs/api-differences.md for every difference found.
@@ -27,60 +28,33 @@ moderngl and EGL are loaded lazily; without them :class:`GLRenderer` raises
 from __future__ import annotations
 
 import threading
-import time
 import weakref
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from contextlib import contextmanager, nullcontext
-from dataclasses import dataclass
-from pathlib import Path
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from ..errors import BackendUnavailable, RenderError, image_size
-from ..geometry.mesh import Mesh
-from ..geometry.topology import window_cull
-from ..scene.meshes import mesh_key, resolve_mesh
-from ..scene.model import Scene, SceneObject, require_scene
+from ..errors import BackendUnavailable, RenderError
+from ..frame.plan import SAMPLE_COUNTS, FramePlan, PlannedObject
+from ..frame.result import Frame, GBuffer, Timing, triangles_from_primitive_id
 from ..shaders.glsl_stage import stage_source
 from ..shaders.variants import ShaderKey
 from ..shading import layout
-from ..shading.transforms import DepthRange, object_matrices
+from ..shading.transforms import DepthRange
+from .contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
 INSTALL_MODERNGL = "pip install moderngl"
 BLOCK_BINDINGS = {f"{struct.name}Block": point for point, (_, _, struct, _) in enumerate(layout.BINDINGS)}
 """Uniform block -> binding point, in layout.BINDINGS order (GLSL 330 cannot say it in the shader)."""
-SAMPLE_COUNTS = (1, 4)
 MESH_CACHE_SIZE = 64
-FLOAT_FORMATS = {"rgba32float": "f4", "rgba16float": "f2"}
-"""The wgpu renderer's float formats and the moderngl texture dtypes that match them."""
-
-
-@dataclass
-class Timing:
-    """The last frame's wall time in milliseconds (call to returned array), as the wgpu
-    renderer's ``last_timing``; OpenGL timer queries are not used, so ``gpu_ms`` is None."""
-
-    wall_ms: float
-    gpu_ms: float | None = None
-
-
-# --- the renderer -------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class GLGBuffer:
-    """The fields of :class:`wgpu_lighting.backends.wgpu.renderer.GBuffer` (same meaning, top row first), plus
-    ``triangle``: the triangle's index in its object's mesh (-1 where not covered), from
-    gl_PrimitiveID, which the per-vertex reference needs."""
-
-    position: np.ndarray
-    normal: np.ndarray
-    facing: np.ndarray
-    covered: np.ndarray
-    object_index: np.ndarray
-    triangle: np.ndarray
+FLOAT_DTYPES = {"rgba32float": "f4", "rgba16float": "f2"}
+"""The float formats a plan may ask for and the moderngl texture dtypes that match them."""
+GBUFFER_TARGETS = ("f4", "f4", "f4")
+"""The G-buffer pass's targets: position and object, normal and facing, gl_PrimitiveID + 1
+(rgba32float: exact below 2^24, as the triangle index needs)."""
 
 
 def _import_moderngl():
@@ -97,8 +71,8 @@ def _release_context(ctx) -> None:
     ctx.release()
 
 
-class GLRenderer:
-    """Draws scenes with the GLSL ports on one headless OpenGL context (EGL, core 3.3+).
+class GLRenderer(PlanRenderer):
+    """Draws frame plans with the GLSL ports on one headless OpenGL context (EGL, core 3.3+).
 
     ``overrides`` maps a GLSL module name (a file stem, or ``<dispatch>``) to replacement text:
     tests use it to plant a known bug and prove the cross-check catches it. Production code
@@ -128,13 +102,25 @@ class GLRenderer:
         self.lock = threading.RLock()
         self._thread = threading.get_ident()
         self.overrides = dict(overrides or {})
-        self.description = f"{self.ctx.info['GL_RENDERER']} ({self.ctx.info['GL_VERSION']})"
+        adapter, driver = self.ctx.info["GL_RENDERER"], self.ctx.info["GL_VERSION"]
+        self.description = f"{adapter} ({driver})"
+        self._info = BackendInfo(self.name, adapter, driver, {"moderngl": moderngl.__version__})
+        self.capabilities = Capabilities(
+            outputs=frozenset({"colour", "float", "gbuffer"}),
+            float_formats=tuple(FLOAT_DTYPES),
+            gbuffer_formats=("rgba32float",),
+            triangles=True,  # gl_PrimitiveID, from the G-buffer pass itself
+            sample_counts=tuple(n for n in SAMPLE_COUNTS if n <= int(self.ctx.max_samples)),
+            multisampled_formats=frozenset({"rgba8unorm", *FLOAT_DTYPES}),
+            subpixel_bits=MESA_SUBPIXEL_BITS,  # llvmpipe
+            shader_language="glsl",
+            max_size=int(self.ctx.info["GL_MAX_TEXTURE_SIZE"]),
+        )
         # WebGPU takes flat-interpolated values from a triangle's first vertex; OpenGL's default
         # is the last. No variant interpolates flat today; this keeps any future one identical.
         self.ctx.provoking_vertex = moderngl.FIRST_VERTEX_CONVENTION
-        self.max_samples = int(self.ctx.max_samples)
         self._programs: dict[ShaderKey, Any] = {}
-        self._meshes: dict[tuple, tuple[Mesh, Any, Any]] = {}
+        self._meshes: dict[tuple, tuple[Any, Any]] = {}
         self._vaos: dict[tuple, Any] = {}
         self._targets: dict[tuple, Any] = {}
         self._frame = self.ctx.buffer(reserve=layout.FRAME.size)
@@ -142,7 +128,9 @@ class GLRenderer:
         self._toon = self.ctx.buffer(reserve=layout.TOON.size)
         self._objects = self.ctx.buffer(reserve=layout.OBJECT_STRIDE * 4)
         self.programs_built = 0
-        self.last_timing: Timing | None = None
+
+    def info(self) -> BackendInfo:
+        return self._info
 
     # --- life cycle ---------------------------------------------------------------------------
 
@@ -152,12 +140,6 @@ class GLRenderer:
             if getattr(self, "ctx", None) is not None:
                 self.ctx = None
                 self._release()
-
-    def __enter__(self) -> GLRenderer:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
 
     def _live(self):
         if self.ctx is None:
@@ -201,32 +183,25 @@ class GLRenderer:
                 program[block].binding = point
         return program
 
-    def _mesh(self, obj: SceneObject, base_dir: str | None) -> tuple[Mesh, Any, Any]:
-        cache_key = mesh_key(obj, base_dir)
-        entry = self._meshes.get(cache_key)
+    def _mesh(self, planned: PlannedObject) -> tuple[Any, Any]:
+        """The vertex and index buffers of a planned mesh, uploaded once per mesh_key."""
+        entry = self._meshes.get(planned.mesh_key)
         if entry is None:
-            mesh = resolve_mesh(obj, base_dir)
-            normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-            interleaved = np.ascontiguousarray(np.hstack([mesh.positions, normals]).astype(np.float32))
             ctx = self._live()
-            entry = (
-                mesh,
-                ctx.buffer(interleaved.tobytes()),
-                ctx.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes()),
-            )
+            entry = (ctx.buffer(planned.vertices), ctx.buffer(planned.indices))
             if len(self._meshes) >= MESH_CACHE_SIZE:
                 old_key = next(iter(self._meshes))
-                _, vbo, ibo = self._meshes.pop(old_key)
+                vbo, ibo = self._meshes.pop(old_key)
                 for vao_key in [k for k in self._vaos if k[1] == old_key]:
                     self._vaos.pop(vao_key).release()
                 vbo.release()
                 ibo.release()
-            self._meshes[cache_key] = entry
+            self._meshes[planned.mesh_key] = entry
         return entry
 
-    def _vao(self, program, obj: SceneObject, base_dir: str | None):
-        _, vbo, ibo = self._mesh(obj, base_dir)
-        vao_key = (program.glo, mesh_key(obj, base_dir))
+    def _vao(self, program, planned: PlannedObject):
+        vbo, ibo = self._mesh(planned)
+        vao_key = (program.glo, planned.mesh_key)
         vao = self._vaos.get(vao_key)
         if vao is None:
             attributes = [a for a in ("p_local", "n_local") if a in program]
@@ -257,77 +232,74 @@ class GLRenderer:
             self._targets[cache_key] = fbos
         return fbos
 
-    def _upload(self, scene: Scene, aspect: float) -> None:
-        self._frame.write(layout.pack_frame(scene, aspect, self.DEPTH_RANGE))
-        self._lights.write(layout.pack_lights(scene))
-        self._toon.write(layout.pack_toon(scene.lighting))
-        objects = layout.pack_objects(scene)
-        if len(objects) > self._objects.size:
+    def _upload(self, plan: FramePlan) -> None:
+        """The plan's uniform bytes into the frame's blocks, bound to their points."""
+        self._frame.write(plan.frame_bytes(self.DEPTH_RANGE))
+        self._lights.write(plan.lights)
+        self._toon.write(plan.toon)
+        if len(plan.objects_bytes) > self._objects.size:
             self._objects.release()
-            self._objects = self._live().buffer(reserve=len(objects))
-        self._objects.write(objects)
+            self._objects = self._live().buffer(reserve=len(plan.objects_bytes))
+        self._objects.write(plan.objects_bytes)
+        self._frame.bind_to_uniform_block(BLOCK_BINDINGS["FrameBlock"])
+        self._lights.bind_to_uniform_block(BLOCK_BINDINGS["LightsBlock"])
+        self._toon.bind_to_uniform_block(BLOCK_BINDINGS["ToonBlock"])
 
     # --- drawing ------------------------------------------------------------------------------
 
-    def _draw(
-        self,
-        scene: Scene,
-        size,
-        key: ShaderKey,
-        dtypes: tuple[str, ...],
-        msaa: int,
-        clear: tuple[float, float, float, float],
-        base_dir,
-    ) -> list[np.ndarray]:
+    def draw_plan(self, plan: FramePlan) -> Frame:
+        """Every output of the plan, one pass each: colour into RGBA8, float into the plan's
+        float format (both at plan.samples), the G-buffer into GBUFFER_TARGETS at one sample."""
+        image = float_image = gbuffer = None
         # Make the context current first: anything else in the process that touches EGL (wgpu
         # enumerating its OpenGL adapter, for one) leaves its own context current on this thread.
-        start = time.perf_counter()
         with self.lock, self._current():
-            images = self._draw_current(scene, size, key, dtypes, msaa, clear, base_dir)
-        self.last_timing = Timing((time.perf_counter() - start) * 1e3)
-        return images
+            self._upload(plan)
+            if plan.wants("colour"):
+                (image,) = self._draw_pass(plan, plan.keys["colour"], ("f1",), plan.samples, plan.clear["colour"])
+            if plan.wants("float"):
+                dtypes = (FLOAT_DTYPES[plan.float_format],)
+                (float_image,) = self._draw_pass(plan, plan.keys["colour"], dtypes, plan.samples, plan.clear["float"])
+            if plan.wants("gbuffer"):
+                position_object, normal_facing, recorded = self._draw_pass(
+                    plan, plan.keys["gbuffer"], GBUFFER_TARGETS, 1, plan.clear["gbuffer"]
+                )
+                decoded = GBuffer.from_targets(position_object, normal_facing)
+                gbuffer = replace(decoded, triangle=triangles_from_primitive_id(recorded, decoded.covered))
+        # wall_ms is render_plan's: it times the whole call
+        return Frame(plan, Timing(wall_ms=0.0), image=image, float_image=float_image, gbuffer=gbuffer)
 
-    def _draw_current(
+    def _draw_pass(
         self,
-        scene: Scene,
-        size,
+        plan: FramePlan,
         key: ShaderKey,
         dtypes: tuple[str, ...],
         msaa: int,
         clear: tuple[float, float, float, float],
-        base_dir,
     ) -> list[np.ndarray]:
-        if msaa not in SAMPLE_COUNTS or msaa > self.max_samples:
-            raise RenderError(f"msaa {msaa!r} is not supported; use 1 or 4")
-        width, height = image_size(size, int(self._live().info["GL_MAX_TEXTURE_SIZE"]), "GL_MAX_TEXTURE_SIZE")
         ctx = self._live()
-        base = str(base_dir) if base_dir is not None else None
+        width, height = plan.size
         program = self.program(key)
-        vaos = [self._vao(program, obj, base) for obj in scene.objects]
-        self._upload(scene, width / height)
-        draw, read = self._framebuffer((width, height), dtypes, msaa)
+        vaos = [self._vao(program, planned) for planned in plan.objects]
+        draw, read = self._framebuffer(plan.size, dtypes, msaa)
         draw.use()
         ctx.viewport = (0, 0, width, height)
         ctx.enable_only(self._mgl.DEPTH_TEST)  # no blending; culling per object below, as the wgpu pipelines
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         draw.clear(*clear, depth=1.0)
-        self._frame.bind_to_uniform_block(BLOCK_BINDINGS["FrameBlock"])
-        self._lights.bind_to_uniform_block(BLOCK_BINDINGS["LightsBlock"])
-        self._toon.bind_to_uniform_block(BLOCK_BINDINGS["ToonBlock"])
-        for i, (obj, vao) in enumerate(zip(scene.objects, vaos, strict=True)):
-            # SceneObject.cull as glEnable(GL_CULL_FACE) + glCullFace (the wgpu renderer's rule)
-            view_from_local, _, mirrored = object_matrices(scene, obj)
-            cull = window_cull(obj.cull, self._mesh(obj, base)[0], view_from_local, mirrored, scene.camera.near)
-            if cull == "none":
+        for index in plan.draw_order:
+            planned = plan.objects[index]
+            # the plan's window-space cull as glEnable(GL_CULL_FACE) + glCullFace (the wgpu pipelines' cull mode)
+            if planned.cull == "none":
                 ctx.disable(self._mgl.CULL_FACE)
             else:
                 ctx.enable(self._mgl.CULL_FACE)
-                ctx.cull_face = cull
+                ctx.cull_face = planned.cull
             self._objects.bind_to_uniform_block(
-                BLOCK_BINDINGS["ObjectBlock"], offset=i * layout.OBJECT_STRIDE, size=layout.OBJECT.size
+                BLOCK_BINDINGS["ObjectBlock"], offset=planned.index * layout.OBJECT_STRIDE, size=layout.OBJECT.size
             )
-            vao.render(self._mgl.TRIANGLES)
+            vaos[index].render(self._mgl.TRIANGLES)
         if msaa > 1:
             ctx.copy_framebuffer(read, draw)  # resolves the samples, as WebGPU's resolve target
         images = []
@@ -340,57 +312,3 @@ class GLRenderer:
         if err != "GL_NO_ERROR":
             raise RenderError(f"OpenGL reported {err} while drawing {key.label}")
         return images
-
-    def render(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-        all_features: bool = False,
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) uint8 RGBA, top row first, on ``scene.background``."""
-        require_scene(scene)
-        key = ShaderKey.for_scene(scene, all_features=all_features)
-        (image,) = self._draw(scene, size, key, ("f1",), msaa, scene.background, base_dir)
-        return image
-
-    def render_float(
-        self,
-        scene: Scene,
-        size: Sequence[int] = (256, 256),
-        *,
-        format: str = "rgba32float",
-        msaa: int = 1,
-        base_dir: str | Path | None = None,
-        all_features: bool = False,
-    ) -> np.ndarray:
-        """The scene as (H, W, 4) float32 from an RGBA32F (or RGBA16F) target, unclamped like the
-        wgpu one."""
-        require_scene(scene)
-        if format not in FLOAT_FORMATS:
-            raise RenderError(f"format {format!r} is not one of {tuple(FLOAT_FORMATS)}")
-        key = ShaderKey.for_scene(scene, all_features=all_features)
-        (image,) = self._draw(scene, size, key, (FLOAT_FORMATS[format],), msaa, scene.background, base_dir)
-        return image
-
-    def render_gbuffer(
-        self, scene: Scene, size: Sequence[int] = (256, 256), *, base_dir: str | Path | None = None
-    ) -> GLGBuffer:
-        """View-space position and normal of every pixel the per-pixel pass shades, plus the
-        triangle index (see :class:`GLGBuffer`)."""
-        require_scene(scene)
-        key = ShaderKey.gbuffer()
-        position_object, normal_facing, triangle = self._draw(
-            scene, size, key, ("f4", "f4", "f4"), 1, (0.0, 0.0, 0.0, 0.0), base_dir
-        )
-        covered = position_object[..., 3] > 0.0
-        return GLGBuffer(
-            position=position_object[..., :3],
-            normal=normal_facing[..., :3],
-            facing=normal_facing[..., 3] > 0.0,
-            covered=covered,
-            object_index=np.where(covered, position_object[..., 3].astype(np.int64) - 1, -1),
-            triangle=np.where(covered, triangle[..., 0].astype(np.int64) - 1, -1),
-        )
