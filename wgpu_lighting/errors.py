@@ -52,9 +52,10 @@ class InvertedWindingWarning(UserWarning):
     :func:`wgpu_lighting.scene.meshes.resolve_mesh`; the CLI prints it as one line."""
 
 
-def image_size(size, limit: int, limit_name: str) -> tuple[int, int]:
+def image_size(size, limit: int | None = None, limit_name: str = "") -> tuple[int, int]:
     """(width, height) from ``size``, or a RenderError before anything is allocated: sizes must
-    be whole numbers from 1 to the backend's ``limit`` (named ``limit_name`` in the message)."""
+    be whole numbers from 1 to the backend's ``limit`` (named ``limit_name`` in the message;
+    None: no limit, as the frame plan checks them before any backend is asked)."""
     try:
         width, height = (int(v) for v in size)
         if (width, height) != tuple(size):
@@ -63,6 +64,6 @@ def image_size(size, limit: int, limit_name: str) -> tuple[int, int]:
         raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
     if width < 1 or height < 1:
         raise RenderError(f"size {width}x{height}: width and height must be at least 1")
-    if width > limit or height > limit:
+    if limit is not None and (width > limit or height > limit):
         raise RenderError(f"size {width}x{height} exceeds this adapter's {limit_name} ({limit})")
     return width, height

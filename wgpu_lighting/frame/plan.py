@@ -28,13 +28,12 @@ import weakref
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import RenderError
+from ..errors import RenderError, image_size
 from ..geometry.mesh import Mesh
 from ..geometry.topology import window_cull
 from ..scene.meshes import AveragedNormals, mesh_key, resolve_mesh
@@ -150,10 +149,6 @@ class FramePlan:
         key = self.keys[pass_name]
         return key.pipeline_constants(self.light_ends if key.takes_light_layout else None)
 
-    @cached_property
-    def colour_key(self) -> ShaderKey:
-        return self.keys["colour"]
-
     def wants(self, output: str) -> bool:
         return output in self.outputs
 
@@ -185,7 +180,7 @@ def plan_frame(
     does by default (the benchmark's "before"); ``averaged_normals`` computes averaged vertex
     normals another way (the wgpu backend's compute shader)."""
     require_scene(scene)
-    width, height = _size(size)
+    width, height = image_size(size)
     if samples not in SAMPLE_COUNTS:
         raise RenderError(f"msaa {samples!r} is not supported; use {' or '.join(map(str, SAMPLE_COUNTS))}")
     outputs = tuple(dict.fromkeys(outputs))
@@ -199,54 +194,19 @@ def plan_frame(
     if approximation not in APPROXIMATIONS:
         raise RenderError(f"approximation {approximation!r} is not one of {APPROXIMATIONS}")
     base = str(base_dir) if base_dir is not None else None
-    cache_key = (
-        id(scene),
-        (width, height),
-        samples,
-        outputs,
-        float_format,
-        gbuffer_format,
-        base,
-        all_features,
-        approximation,
-        auto_cull,
-        id(averaged_normals) if averaged_normals is not None else None,
-    )
+    options = (samples, outputs, float_format, gbuffer_format, base, all_features, approximation, auto_cull)
+    cache_key = (id(scene), (width, height), options, id(averaged_normals) if averaged_normals is not None else None)
     with _plans_lock:
         cached = _plans.get(cache_key)
         if cached is not None and cached[0] is scene:
             _plans.move_to_end(cache_key)
             return cached[1]
-    plan = _make_plan(
-        scene,
-        (width, height),
-        samples,
-        outputs,
-        float_format,
-        gbuffer_format,
-        base,
-        all_features,
-        approximation,
-        auto_cull,
-        averaged_normals,
-    )
+    plan = _make_plan(scene, (width, height), *options, averaged_normals)
     with _plans_lock:
         _plans[cache_key] = (scene, plan)
         while len(_plans) > PLAN_CACHE_SIZE:
             _plans.popitem(last=False)
     return plan
-
-
-def _size(size: Sequence[int]) -> tuple[int, int]:
-    try:
-        width, height = (int(v) for v in size)
-        if (width, height) != tuple(size):
-            raise ValueError
-    except (TypeError, ValueError):
-        raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
-    if width < 1 or height < 1:
-        raise RenderError(f"size {width}x{height}: width and height must be at least 1")
-    return width, height
 
 
 def colour_key(scene: Scene, all_features: bool = False, approximation: str = "exact") -> ShaderKey:
@@ -284,9 +244,7 @@ def _make_plan(
     objects = tuple(
         _plan_object(scene, i, obj, base_dir, auto_cull, averaged_normals) for i, obj in enumerate(scene.objects)
     )
-    clear: dict[str, tuple[float, float, float, float]] = {}
-    for output in outputs:
-        clear[output] = GBUFFER_CLEAR if output == "gbuffer" else tuple(float(c) for c in scene.background)  # type: ignore[assignment]
+    clear = {output: GBUFFER_CLEAR if output == "gbuffer" else scene.background for output in outputs}
     return FramePlan(
         scene=scene,
         size=size,
