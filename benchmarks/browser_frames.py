@@ -3,7 +3,7 @@
 One scene, one size, every backend drawing the same frames in alternating rounds (so machine
 load falls on all of them alike): wall time from the Python call to the returned RGBA8 array,
 readback included. For the browser backends also the part spent inside the page (draw and
-readback on SwiftShader, ``Timing.page_ms``); the rest is Playwright's transfer of the pixels
+readback on SwiftShader, the ``page`` span of its ``Timing``); the rest is Playwright's transfer of the pixels
 as base64. Medians over every frame after the warm-up ones; the adapters, versions and load
 are printed with the figures.
 
@@ -50,9 +50,9 @@ def main() -> None:
                 start = time.perf_counter()
                 images[name] = renderer.render(scene, (width, height))
                 wall[name].append((time.perf_counter() - start) * 1e3)
-                timing = getattr(renderer, "last_timing", None)
-                if hasattr(timing, "page_ms"):
-                    page[name].append(timing.page_ms)
+                spans = renderer.last_timing.spans  # the browsers' "page": the draw and readback inside it
+                if "page" in spans:
+                    page[name].append(spans["page"])
         loads.append(os.getloadavg()[0])
     print(f"scene {args.scene} (per pixel, {len(scene.lights)} lights), {width}x{height}, readback every frame")
     load = f"1-minute load {min(loads):.1f}-{max(loads):.1f}"

@@ -1,5 +1,6 @@
-"""The browser backends draw what the others draw: images top row first, the G-buffer, the float
-output, every bad input named, and a missing Chromium or Playwright reported with what to install."""
+"""The browser backends draw what the others draw: a frame plan with every output, images top row
+first, the G-buffer, the float output, every bad input named, the capabilities and versions the
+judge asks for, and a missing Chromium or Playwright reported with what to install."""
 
 from __future__ import annotations
 
@@ -8,8 +9,10 @@ import pytest
 
 from wgpu_lighting.apps import cli
 from wgpu_lighting.backends.browser import session as browser_session
-from wgpu_lighting.backends.browser.renderer import WebGPURenderer, js_sizes
+from wgpu_lighting.backends.browser.renderer import SWIFTSHADER_SUBPIXEL_BITS, WebGPURenderer, page_layout
+from wgpu_lighting.backends.contract import Backend
 from wgpu_lighting.errors import BackendUnavailable, RenderError
+from wgpu_lighting.frame import SAMPLE_COUNTS, Frame, plan_frame
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.shading import layout
 from wgpu_lighting.verify import metrics
@@ -23,14 +26,52 @@ def test_both_apis_run_on_swiftshader(webgpu, webgl2):
     assert (webgpu.depth_range, webgl2.depth_range) == ("zero_to_one", "negative_one_to_one")
 
 
-def test_the_js_sizes_are_the_layout():
-    assert js_sizes() == {
-        "frame": layout.FRAME.size,
-        "lights": layout.LIGHTS.size,
-        "toon": layout.TOON.size,
-        "object": layout.OBJECT.size,
-        "objectStride": layout.OBJECT_STRIDE,
-    }
+def test_the_page_is_given_the_layout_as_data():
+    given = page_layout()
+    assert [
+        (b["group"], b["binding"], b["struct"], b["name"], b["dynamicOffset"], b["size"]) for b in given["bindings"]
+    ] == [(b.group, b.binding, b.struct.name, b.name, b.dynamic_offset, b.struct.size) for b in layout.BINDINGS]
+    assert [b["stride"] for b in given["bindings"] if b["dynamicOffset"]] == [layout.OBJECT_STRIDE]
+    assert [b["block"] for b in given["bindings"]] == [f"{b.struct.name}Block" for b in layout.BINDINGS]
+    assert given["sampleCounts"] == list(SAMPLE_COUNTS)
+
+
+@pytest.mark.parametrize("api", ["webgpu", "webgl2"])
+def test_a_layout_the_page_cannot_read_is_named(api):
+    broken = page_layout()
+    broken["bindings"][1]["size"] = 100
+    with pytest.raises(RenderError, match=r"layout.bindings\[1\].size 100 is not a positive multiple of 16"):
+        browser_session.browser_session().call("create", api, broken)
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_one_plan_gives_every_output_and_the_page_time(backend, request):
+    browser = request.getfixturevalue(backend)
+    scene = get_scene("multi_object")
+    plan = plan_frame(scene, SIZE, outputs=("colour", "float", "gbuffer"))
+    frame = browser.render(plan)
+    assert isinstance(frame, Frame) and frame.plan is plan and browser.last_timing is frame.timing
+    assert np.array_equal(frame.image, browser.render(scene, SIZE))
+    assert np.abs(np.clip(frame.float_image, 0, 1) * 255 - frame.image).max() <= 0.51
+    covered = metrics.coverage_from_background(frame.image, scene.background)
+    assert (frame.gbuffer.covered != covered).mean() < 0.005
+    assert set(range(len(scene.objects))) <= set(np.unique(frame.gbuffer.object_index))
+    assert (frame.gbuffer.triangle[frame.gbuffer.covered] >= 0).all()
+    assert 0 < frame.timing.page_ms <= frame.timing.wall_ms and frame.timing.gpu_ms is None
+
+
+def test_the_capabilities_and_the_versions(webgpu, webgl2):
+    for browser, language in ((webgpu, "wgsl"), (webgl2, "glsl")):
+        assert isinstance(browser, Backend)
+        capabilities = browser.capabilities
+        assert capabilities.outputs == {"colour", "float", "gbuffer"} and capabilities.judged_gbuffer
+        assert capabilities.triangles and capabilities.sample_counts == (1, 4)
+        assert capabilities.multisampled_formats == {"rgba8unorm"} and capabilities.float_formats == ("rgba32float",)
+        assert capabilities.subpixel_bits == SWIFTSHADER_SUBPIXEL_BITS == 4
+        assert capabilities.shader_language == language and capabilities.max_size >= 2048
+        info = browser.info()
+        assert info.name == browser.name and info.adapter in browser.description
+        assert info.driver == f"Chromium {info.versions['chromium']}" and info.versions["playwright"][0].isdigit()
 
 
 @pytest.mark.parametrize("backend", ["webgpu", "webgl2"])

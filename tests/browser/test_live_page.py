@@ -21,8 +21,10 @@ from wgpu_lighting.apps.gallery.figures import figure
 from wgpu_lighting.apps.live import bundle
 from wgpu_lighting.apps.live.page import write_live_page
 from wgpu_lighting.backends.browser import session
-from wgpu_lighting.backends.browser.renderer import gbuffer_from_bytes
+from wgpu_lighting.backends.browser.renderer import SWIFTSHADER_SUBPIXEL_BITS, gbuffer_from_bytes
+from wgpu_lighting.backends.contract import Capabilities, PlanRenderer
 from wgpu_lighting.errors import BackendUnavailable
+from wgpu_lighting.frame import Frame, Timing
 from wgpu_lighting.scene.files import loads_scene
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.shading import layout
@@ -115,15 +117,22 @@ def panel_scene(preset: str):
 # --- the page against the Python Renderer -----------------------------------------------------
 
 
-class PageRenderer:
-    """One of the page's canvases as a renderer the cross-check takes: the scene is handed to
-    the page as its state (setState), the image is what the canvas shows (readPixels), and the
-    G-buffer and triangles are the page's own (readGBuffer, readTriangles), so the page is judged
-    as every backend is."""
+class PageRenderer(PlanRenderer):
+    """One of the page's canvases as a backend the cross-check takes: the plan's scene is handed
+    to the page as its state (setState), so the page packs its own bytes; the image is what the
+    canvas shows (readPixels), and the G-buffer and triangles are the page's own (readGBuffer,
+    readTriangles), so the page is judged as every backend is, on SwiftShader's grid."""
 
     def __init__(self, live: LivePage, api: str):
         self.live, self.api = live, api
+        self.name = f"page-{api}"
         self.description = f"the live page's {api} canvas"
+        self.capabilities = Capabilities(
+            outputs=frozenset({"colour", "gbuffer"}),
+            gbuffer_formats=("rgba32float",),
+            triangles=True,
+            subpixel_bits=SWIFTSHADER_SUBPIXEL_BITS,
+        )
 
     def _show(self, scene, size) -> None:
         state = bundle.scene_state(scene, bundle.MeshStore())
@@ -131,23 +140,22 @@ class PageRenderer:
             "async ([s, w, h]) => { await wgpuLighting.setSize(w, h); await wgpuLighting.setState(s); }", [state, *size]
         )
 
-    def render(self, scene, size, base_dir=None):
-        self._show(scene, size)
-        return self.live.pixels(self.api)
-
-    def render_gbuffer(self, scene, size, base_dir=None, **_):
-        self._show(scene, size)
-        encoded = self.live.js(
-            """async (api) => {
-                const g = await wgpuLighting.readGBuffer(api);
-                const t = await wgpuLighting.readTriangles(api);
-                const bytes = (floats) => window.base64Of(new Uint8Array(floats.buffer));
-                return [bytes(g.positionObject), bytes(g.normalFacing), bytes(t)];
-            }""",
-            self.api,
-        )
-        width, height = size
-        return gbuffer_from_bytes((width, height), *(base64.b64decode(e) for e in encoded))
+    def draw_plan(self, plan) -> Frame:
+        self._show(plan.scene, plan.size)
+        image = self.live.pixels(self.api) if plan.wants("colour") else None
+        gbuffer = None
+        if plan.wants("gbuffer"):
+            encoded = self.live.js(
+                """async (api) => {
+                    const g = await wgpuLighting.readGBuffer(api);
+                    const t = await wgpuLighting.readTriangles(api);
+                    const bytes = (floats) => window.base64Of(new Uint8Array(floats.buffer));
+                    return [bytes(g.positionObject), bytes(g.normalFacing), bytes(t)];
+                }""",
+                self.api,
+            )
+            gbuffer = gbuffer_from_bytes(plan.size, *(base64.b64decode(e) for e in encoded))
+        return Frame(plan, Timing(0.0), image=image, gbuffer=gbuffer)
 
 
 def crosscheck_page(live: LivePage, scene, size=SIZE):
@@ -340,16 +348,29 @@ def test_at_1024x768_nothing_scrolls_sideways_and_type_is_18px(live):
     assert canvas["width"] >= 280  # the canvases take what the window gives them
 
 
-class RenderCommand:
-    """``wgpu-lighting render`` of a TOML file as a renderer the cross-check takes: the image is
-    the PNG the command writes; the G-buffer is the Python Renderer's (the one the command runs)."""
+class RenderCommand(PlanRenderer):
+    """``wgpu-lighting render`` of a TOML file as a backend the cross-check takes: the image is
+    the PNG the command writes; the G-buffer is the Python Renderer's (the one the command runs,
+    on Mesa's grid)."""
 
+    name = "render"
     description = "wgpu-lighting render (wgpu on lavapipe)"
 
     def __init__(self, scene_file: Path, renderer):
         self.scene_file, self.renderer = scene_file, renderer
+        self.capabilities = Capabilities(
+            outputs=frozenset({"colour", "gbuffer"}),
+            gbuffer_formats=("rgba32float",),
+            triangles=renderer.capabilities.triangles,
+            subpixel_bits=renderer.capabilities.subpixel_bits,
+        )
 
-    def render(self, scene, size, base_dir=None):
+    def draw_plan(self, plan) -> Frame:
+        image = self._png(plan.size) if plan.wants("colour") else None
+        gbuffer = self.renderer.render(plan).gbuffer if plan.wants("gbuffer") else None
+        return Frame(plan, Timing(0.0), image=image, gbuffer=gbuffer)
+
+    def _png(self, size) -> np.ndarray:
         from PIL import Image
 
         out = self.scene_file.with_suffix(".png")
@@ -368,9 +389,6 @@ class RenderCommand:
         done = subprocess.run(command, capture_output=True, text=True, check=False)
         assert done.returncode == 0, done.stderr
         return np.asarray(Image.open(out).convert("RGBA"))
-
-    def render_gbuffer(self, scene, size, base_dir=None, **options):
-        return self.renderer.render_gbuffer(scene, size, base_dir=base_dir, **options)
 
 
 def test_the_exported_toml_renders_through_render_to_the_same_image(live, renderer, tmp_path):
@@ -411,7 +429,64 @@ def test_the_embedded_mesh_cannot_be_exported_and_says_so(live):
 
 # --- the JavaScript packer against layout.pack_* ---------------------------------------------
 
-PACKED_SCENES = ("default", "light_spot", "lights_all_kinds", "two_sided", "teapot_toon", "flattened_sphere")
+PACKED_SCENES = (
+    "default",
+    "light_spot",
+    "lights_all_kinds",
+    "two_sided",
+    "teapot_toon",
+    "flattened_sphere",
+    "components",  # lights with an ambient colour
+    "hard_mirror",  # a mirroring model-view
+    "hard_attenuation_huge",  # emission
+    "hard_scale_tiny",  # the toon light not first once sorted
+)
+"""Between them every field of every struct is packed non-zero somewhere (padding aside), so a
+field the page's packer leaves out or misplaces shows: test_the_packed_scenes_set_every_field."""
+
+
+def _leaf_fields(record: np.ndarray, where: str, out: dict[str, bool]) -> None:
+    """Every scalar, vector or matrix field under ``record`` (arrays of structs merged by field),
+    True where one of its values is non-zero."""
+    for name in record.dtype.names:
+        value = record[name]
+        if value.dtype.names:
+            for index in np.ndindex(value.shape):
+                _leaf_fields(value[index], f"{where}.{name}", out)
+        else:
+            out[f"{where}.{name}"] = out.get(f"{where}.{name}", False) or bool(np.any(value != 0))
+
+
+def _structs_under(struct: layout.Struct):
+    yield struct
+    for f in struct.fields:
+        element = f.type.element if isinstance(f.type, layout.Array) else f.type
+        if isinstance(element, layout.Struct):
+            yield from _structs_under(element)
+
+
+def _packed_records(scene, aspect: float, depth: str):
+    """(struct, record) of every record layout.pack_* gives for the scene: the Objects one an object."""
+    yield layout.FRAME, layout.read_record(layout.FRAME, layout.pack_frame(scene, aspect, depth))
+    yield layout.LIGHTS, layout.read_record(layout.LIGHTS, layout.pack_lights(scene))
+    yield layout.TOON, layout.read_record(layout.TOON, layout.pack_toon(scene.lighting))
+    objects = layout.pack_objects(scene)
+    for i in range(len(scene.objects)):
+        yield layout.OBJECT, layout.read_record(layout.OBJECT, objects[i * layout.OBJECT_STRIDE :])
+
+
+def test_the_packed_scenes_set_every_field():
+    """The parity test below compares whole records, padding too; this makes sure its scenes leave
+    no field at zero throughout, where a packer that forgot it would still agree, and that the
+    records reach every struct layout.py declares (the bindings' and those nested in them)."""
+    seen: dict[str, bool] = {}
+    reached: set[str] = set()
+    for name in PACKED_SCENES:
+        for struct, record in _packed_records(get_scene(name), 4 / 3, "zero_to_one"):
+            reached |= {s.name for s in _structs_under(struct)}
+            _leaf_fields(record, struct.name, seen)
+    assert reached == {s.name for s in layout.STRUCTS}
+    assert [field for field, set_somewhere in seen.items() if not set_somewhere and "._pad" not in field] == []
 
 
 def _assert_records_equal(expected: np.ndarray, got: np.ndarray, where: str) -> None:

@@ -16,10 +16,9 @@ def test_every_generated_shader_file_is_up_to_date():
 @pytest.mark.parametrize(("language", "stem"), list(generated.generated_files()), ids="/".join)
 def test_the_generator_keeps_the_hand_written_text(language, stem):
     text = shader_text(language, stem)
-    planted = text.replace("\n", "\n// a stale line\n", 3) if stem == "types" and language == "wgsl" else None
     make = generated.generated_files()[(language, stem)]
-    if planted is not None:  # the whole file is generated: a planted line is removed
-        assert make(planted) == text
+    if (language, stem) in generated.WHOLE_FILES:  # the whole file is generated: a planted line is removed
+        assert make(text.replace("\n", "\n// a stale line\n", 3)) == text
         return
     marker = generated.BLOCK_BEGIN if stem == "normals" else generated.TAIL_MARK
     head, _, _ = text.partition(marker)
@@ -32,6 +31,9 @@ def test_the_generated_text_follows_the_declaration():
     assert layout.wgsl_types() in shader_text("wgsl", "types")
     assert layout.glsl_types() in shader_text("glsl", "types")
     assert layout.glsl_bindings() in shader_text("glsl", "bindings")
+    for b in layout.BINDINGS:
+        line = f"@group({b.group}) @binding({b.binding}) var<uniform> {b.name}: {b.struct.name};"
+        assert line in shader_text("wgsl", "bindings")
     for name, code in layout.SHADER_CODES.items():
         assert f"const {name}: u32 = {code}u;" in shader_text("wgsl", "types")
         assert f"#define {name} {code}u" in shader_text("glsl", "types")

@@ -28,6 +28,7 @@ from pygments.formatters import HtmlFormatter
 from pygments.lexers import get_lexer_by_name
 
 from ... import __version__
+from ...backends.browser.renderer import page_layout
 from ...geometry.builtin import BUILTIN_MESHES
 from ...geometry.mesh import Mesh
 from ...geometry.topology import FLATTENED, solidity
@@ -81,10 +82,12 @@ def struct_json(struct: layout.Struct) -> dict[str, Any]:
 
 
 def layout_json() -> dict[str, Any]:
-    """layout.py's structs, bindings and codes, for JavaScript that packs the same bytes."""
+    """layout.py's structs and codes, for JavaScript that packs the same bytes, and ``renderer``:
+    the bindings and sample counts the renderers' ``create`` takes, as the browser backends
+    give them (page_layout)."""
     return {
         "structs": {s.name: struct_json(s) for s in layout.STRUCTS},
-        "bindings": {name: struct.name for _, _, struct, name in layout.BINDINGS},
+        "renderer": page_layout(),
         "object_stride": layout.OBJECT_STRIDE,
         "light_kinds": list(layout.LIGHT_KINDS),
         "model_codes": dict(layout.MODEL_CODES),

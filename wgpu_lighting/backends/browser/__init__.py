@@ -8,6 +8,6 @@ the live page reuses). Everything is imported lazily by :func:`wgpu_lighting.bac
 
 from __future__ import annotations
 
-from .renderer import BrowserGBuffer, BrowserRenderer, WebGL2Renderer, WebGPURenderer, js_sizes
+from .renderer import BrowserRenderer, WebGL2Renderer, WebGPURenderer, page_layout
 
-__all__ = ["BrowserGBuffer", "BrowserRenderer", "WebGL2Renderer", "WebGPURenderer", "js_sizes"]
+__all__ = ["BrowserRenderer", "WebGL2Renderer", "WebGPURenderer", "page_layout"]

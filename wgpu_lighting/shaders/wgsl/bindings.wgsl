@@ -1,5 +1,7 @@
 // bindings.wgsl: every @group/@binding and the vertex input, grouped by update rate.
-// The structs are in types.wgsl (generated from wgpu_lighting/shading/layout.py).
+// GENERATED from wgpu_lighting/shading/layout.py (BINDINGS) - do not edit; regenerate with
+//     python -m wgpu_lighting.shaders.generated
+// The structs are in types.wgsl (generated from the same file).
 
 // group 0: per frame (written when the camera, the lights or the lighting options change)
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -72,12 +72,14 @@ globalThis.WgpuLightingViews = (() => {
         return { mesh: name, cull: WgpuLightingState.windowCull(state, object, mesh, data) };
       });
       const layout = data.layout;
-      this.renderer.setUniforms({
-        frame: packFrame(layout, state, width / height, this.renderer.depthRange),
-        lights: packLights(layout, state),
-        toon: packToon(layout, state.lighting),
-        objects: packObjects(layout, state),
-      });
+      const packed = {
+        Frame: packFrame(layout, state, width / height, this.renderer.depthRange),
+        Lights: packLights(layout, state),
+        Toon: packToon(layout, state.lighting),
+        Object: packObjects(layout, state),
+      };
+      // by binding name, as the renderer's layout declares them (the browser backends' page_layout)
+      this.renderer.setUniforms(Object.fromEntries(layout.renderer.bindings.map((b) => [b.name, packed[b.struct]])));
       return objects;
     }
 
@@ -120,17 +122,9 @@ globalThis.WgpuLightingViews = (() => {
   // Chromium on SwiftShader (docs/live-page.md); WebGL2 needs a canvas of its own for its context.
   async function createView(api, data) {
     const canvas = api === "webgpu" ? null : document.createElement("canvas");
-    const structs = data.layout.structs;
-    const sizes = {
-      frame: structs.Frame.size,
-      lights: structs.Lights.size,
-      toon: structs.Toon.size,
-      object: structs.Object.size,
-      objectStride: data.layout.object_stride,
-    };
     const factory = api === "webgpu" ? globalThis.WgpuLightingWebGPU : globalThis.WgpuLightingWebGL2;
     if (!factory) throw new Error(`the ${api} renderer script is not on this page`);
-    return new View(api, await factory.create(canvas, sizes), data);
+    return new View(api, await factory.create(canvas, data.layout.renderer), data);
   }
 
   // metrics.diff_heatmap (and its _ramp): black where equal, dim blue up to ``floor``/255 (rounding),

@@ -29,17 +29,17 @@
     return found;
   }
 
-  async function create(api, sizes) {
+  async function create(api, layout) {
     const canvas = document.createElement("canvas");
-    const made = api === "webgpu" ? await WgpuLightingWebGPU.create(canvas, sizes) : await WgpuLightingWebGL2.create(canvas, sizes);
+    const made = api === "webgpu" ? await WgpuLightingWebGPU.create(canvas, layout) : await WgpuLightingWebGL2.create(canvas, layout);
     const id = nextId;
     nextId += 1;
     renderers.set(id, made);
     return { id, description: made.description, depthRange: made.depthRange, maxTextureSize: made.maxTextureSize };
   }
 
-  // request: { shader?, meshes?: {name: {positions, normals, indices} as base64}, uniforms?: {name: base64},
-  //            draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
+  // request: { shader?, meshes?: {name: {positions, normals, indices} as base64}, forget?: [name],
+  //            uniforms?: {binding name: base64}, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
   async function frame(id, request) {
     const made = renderer(id);
     if (request.shader) await made.setShader(request.shader);
@@ -51,9 +51,11 @@
       });
     }
     for (const name of request.forget || []) made.deleteMesh(name);
-    const uniforms = {};
-    for (const [name, base64] of Object.entries(request.uniforms || {})) uniforms[name] = await decode(base64, Uint8Array);
-    made.setUniforms(uniforms);
+    if (request.uniforms) {
+      const uniforms = {};
+      for (const [name, base64] of Object.entries(request.uniforms)) uniforms[name] = await decode(base64, Uint8Array);
+      made.setUniforms(uniforms);
+    }
     const start = performance.now();
     await made.draw(request.draw);
     let images;

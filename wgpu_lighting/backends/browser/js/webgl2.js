@@ -1,20 +1,18 @@
 // webgl2.js: the GLSL twin through the browser's WebGL2 (in Chromium: ANGLE, GLSL ES 3.00), the
 // twin of backends/gl.py. A classic script defining one global, WgpuLightingWebGL2 (README.md
 // beside this file is the API). It runs the GLSL ES that shaders/glsl_es.py generates from the
-// GLSL 330 files and the uniform bytes shading/layout.py packs: this file copies bytes, draws and
-// reads back; it never lights.
+// GLSL 330 files and the uniform bytes shading/layout.py packs, bound as the layout given to create
+// says (layout.BINDINGS): this file copies bytes, draws and reads back; it never lights, and
+// restates no layout.
 "use strict";
 
 (function () {
-  // uniform block -> binding point, in layout.BINDINGS order (ES 3.00 has no layout(binding=))
-  const BLOCK_BINDINGS = { FrameBlock: 0, LightsBlock: 1, ToonBlock: 2, ObjectBlock: 3 };
   // gbuffer: position_object, normal_facing; triangles: triangle_index.glsl's triangle and
   // object, drawn unindexed (ES 3.00 has no gl_PrimitiveID)
   const TARGETS = ["rgba8unorm", "rgba32float", "gbuffer", "triangles"];
   const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
-  const SAMPLE_COUNTS = [1, 4]; // WebGL2 guarantees MAX_SAMPLES >= 4; 4x is rgba8unorm only, as in WebGPU
+  const MULTISAMPLED_TARGET = "rgba8unorm"; // as in WebGPU, where rgba32float cannot be multisampled
   const CULL_MODES = ["none", "front", "back"];
-  const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
 
   function fail(where, message) {
     throw new Error(`WgpuLightingWebGL2.${where}: ${message}`);
@@ -26,15 +24,26 @@
     fail(where, `${name} is ${typeof value}, not an ArrayBuffer or typed array`);
   }
 
-  function checkSizes(sizes) {
-    if (sizes === null || typeof sizes !== "object") fail("create", "sizes must be an object of struct byte sizes");
-    for (const name of SIZE_NAMES) {
-      const value = sizes[name];
-      if (!Number.isInteger(value) || value <= 0 || value % 16 !== 0) {
-        fail("create", `sizes.${name} is ${value}, not a positive multiple of 16 bytes`);
-      }
+  // The layout (Python: wgpu_lighting.backends.browser.page_layout()): the uniform bindings, each
+  // a std140 block whose binding point is its place in the list (ES 3.00 has no
+  // layout(binding=)), and the sample counts a draw may ask for.
+  function checkLayout(layout) {
+    if (layout === null || typeof layout !== "object" || !Array.isArray(layout.bindings) || layout.bindings.length === 0) {
+      fail("create", "layout.bindings must be a non-empty array of bindings");
     }
-    if (sizes.objectStride < sizes.object) fail("create", `sizes.objectStride ${sizes.objectStride} is below sizes.object`);
+    const seen = new Set();
+    layout.bindings.forEach((b, i) => {
+      const where = `layout.bindings[${i}]`;
+      if (!b || typeof b.name !== "string" || !b.name || seen.has(b.name)) fail("create", `${where}.name must be a new non-empty string`);
+      seen.add(b.name);
+      if (typeof b.block !== "string" || !b.block) fail("create", `${where}.block must be the GLSL uniform block's name`);
+      if (!Number.isInteger(b.size) || b.size <= 0 || b.size % 16 !== 0) fail("create", `${where}.size ${b.size} is not a positive multiple of 16 bytes`);
+      if (b.dynamicOffset && (!Number.isInteger(b.stride) || b.stride < b.size)) fail("create", `${where}.stride ${b.stride} does not hold its ${b.size} bytes`);
+    });
+    const counts = layout.sampleCounts;
+    if (!Array.isArray(counts) || !counts.includes(1) || !counts.every((n) => Number.isInteger(n) && n >= 1)) {
+      fail("create", "layout.sampleCounts must be whole numbers, 1 among them");
+    }
   }
 
   function checkTypedArray(where, name, value, type, per) {
@@ -52,21 +61,21 @@
     return out;
   }
 
-  async function create(canvas, sizes) {
-    checkSizes(sizes);
+  async function create(canvas, layout) {
+    checkLayout(layout);
     if (!canvas || typeof canvas.getContext !== "function") fail("create", "give a canvas (HTMLCanvasElement or OffscreenCanvas)");
     const gl = canvas.getContext("webgl2", { antialias: false, depth: true, alpha: true, premultipliedAlpha: false, preserveDrawingBuffer: true });
     if (!gl) fail("create", "canvas.getContext('webgl2') gave no context");
     if (!gl.getExtension("EXT_color_buffer_float")) fail("create", "EXT_color_buffer_float is missing: no float targets");
     const alignment = gl.getParameter(gl.UNIFORM_BUFFER_OFFSET_ALIGNMENT);
-    if (sizes.objectStride % alignment !== 0) {
-      fail("create", `sizes.objectStride ${sizes.objectStride} is not a multiple of UNIFORM_BUFFER_OFFSET_ALIGNMENT ${alignment}`);
+    for (const b of layout.bindings.filter((binding) => binding.dynamicOffset)) {
+      if (b.stride % alignment !== 0) fail("create", `binding ${b.name}: stride ${b.stride} is not a multiple of UNIFORM_BUFFER_OFFSET_ALIGNMENT ${alignment}`);
     }
-    return new Renderer(canvas, sizes, gl);
+    return new Renderer(canvas, layout, gl);
   }
 
   class Renderer {
-    constructor(canvas, sizes, gl) {
+    constructor(canvas, layout, gl) {
       this.api = "webgl2";
       this.depthRange = "negative_one_to_one"; // OpenGL's clip depth, as backends/gl.py
       const debug = gl.getExtension("WEBGL_debug_renderer_info");
@@ -75,19 +84,26 @@
       this.maxTextureSize = Math.min(gl.getParameter(gl.MAX_TEXTURE_SIZE), gl.getParameter(gl.MAX_RENDERBUFFER_SIZE));
       this.canvas = canvas;
       this.gl = gl;
-      this.sizes = { ...sizes };
-      this.uniformBuffers = {};
-      for (const name of ["frame", "lights", "toon", "objects"]) {
+      this.sampleCounts = [...layout.sampleCounts];
+      // binding name -> its declaration, binding point, buffer and, for one chosen by a dynamic
+      // offset (WebGL2: a bindBufferRange an object), the slots setUniforms gave
+      this.uniforms = new Map();
+      layout.bindings.forEach((spec, point) => {
         const buffer = gl.createBuffer();
         gl.bindBuffer(gl.UNIFORM_BUFFER, buffer);
-        gl.bufferData(gl.UNIFORM_BUFFER, name === "objects" ? sizes.objectStride : sizes[name], gl.DYNAMIC_DRAW);
-        this.uniformBuffers[name] = buffer;
-      }
-      this.objectCount = 0;
+        gl.bufferData(gl.UNIFORM_BUFFER, spec.dynamicOffset ? spec.stride : spec.size, gl.DYNAMIC_DRAW);
+        this.uniforms.set(spec.name, { spec: { ...spec }, point, buffer, slots: 0 });
+      });
       this.program = null;
       this.meshes = new Map();
       this.targets = null;
       this.drawn = null; // the target of the last offscreen draw, for read*
+    }
+
+    // Objects a draw may hold: one slot of every dynamic-offset binding each.
+    slotCount() {
+      const dynamic = [...this.uniforms.values()].filter((u) => u.spec.dynamicOffset);
+      return dynamic.length ? Math.min(...dynamic.map((u) => u.slots)) : Infinity;
     }
 
     live(where) {
@@ -129,8 +145,8 @@
         gl.deleteProgram(program);
         fail("setShader", `the stages do not link:\n${log}`);
       }
-      for (const [block, point] of Object.entries(BLOCK_BINDINGS)) {
-        const index = gl.getUniformBlockIndex(program, block);
+      for (const { spec, point } of this.uniforms.values()) {
+        const index = gl.getUniformBlockIndex(program, spec.block);
         if (index !== gl.INVALID_INDEX) gl.uniformBlockBinding(program, index, point);
       }
       if (this.program) gl.deleteProgram(this.program);
@@ -212,30 +228,27 @@
     setUniforms(bytes) {
       this.live("setUniforms");
       if (!bytes || typeof bytes !== "object") fail("setUniforms", "give an object of ArrayBuffers");
-      const unknown = Object.keys(bytes).filter((name) => !(name in this.uniformBuffers));
-      if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")}`);
-      const checked = {};
-      for (const name of ["frame", "lights", "toon"]) {
-        if (bytes[name] === undefined) continue;
-        checked[name] = bytesOf("setUniforms", name, bytes[name]);
-        if (checked[name].byteLength !== this.sizes[name]) {
-          fail("setUniforms", `${name} is ${checked[name].byteLength} bytes, not ${this.sizes[name]}`);
+      const unknown = Object.keys(bytes).filter((name) => !this.uniforms.has(name));
+      if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")} (the layout's: ${[...this.uniforms.keys()].join(", ")})`);
+      const checked = [];
+      for (const [name, value] of Object.entries(bytes)) {
+        if (value === undefined) continue;
+        const { spec } = this.uniforms.get(name);
+        const data = bytesOf("setUniforms", name, value);
+        if (spec.dynamicOffset && (data.byteLength === 0 || data.byteLength % spec.stride !== 0)) {
+          fail("setUniforms", `${name} is ${data.byteLength} bytes, not a positive multiple of ${spec.stride} (a slot an object)`);
         }
-      }
-      if (bytes.objects !== undefined) {
-        const objects = bytesOf("setUniforms", "objects", bytes.objects);
-        if (objects.byteLength === 0 || objects.byteLength % this.sizes.objectStride !== 0) {
-          fail("setUniforms", `objects is ${objects.byteLength} bytes, not a positive multiple of ${this.sizes.objectStride}`);
-        }
-        checked.objects = objects;
+        if (!spec.dynamicOffset && data.byteLength !== spec.size) fail("setUniforms", `${name} is ${data.byteLength} bytes, not ${spec.size}`);
+        checked.push([name, data]);
       }
       // checked first, written after: a bad argument leaves every buffer as it was
       const gl = this.gl;
-      for (const [name, data] of Object.entries(checked)) {
-        gl.bindBuffer(gl.UNIFORM_BUFFER, this.uniformBuffers[name]);
+      for (const [name, data] of checked) {
+        const uniform = this.uniforms.get(name);
+        gl.bindBuffer(gl.UNIFORM_BUFFER, uniform.buffer);
         gl.bufferData(gl.UNIFORM_BUFFER, data, gl.DYNAMIC_DRAW);
+        if (uniform.spec.dynamicOffset) uniform.slots = data.byteLength / uniform.spec.stride;
       }
-      if (checked.objects) this.objectCount = checked.objects.byteLength / this.sizes.objectStride;
     }
 
     // --- drawing ----------------------------------------------------------------------------
@@ -302,20 +315,21 @@
       if (!TARGETS.includes(target)) fail("draw", `target ${JSON.stringify(target)} is not one of ${TARGETS.join(", ")}`);
       if (!Array.isArray(clear) || clear.length !== 4 || !clear.every(Number.isFinite)) fail("draw", "clear must be 4 finite numbers");
       if (!Array.isArray(objects) || objects.length === 0) fail("draw", "objects must be a non-empty array");
-      if (objects.length > this.objectCount) {
-        fail("draw", `${objects.length} objects but setUniforms gave ${this.objectCount} object slots`);
-      }
-      objects.forEach((object, i) => {
-        if (!this.meshes.has(object.mesh)) fail("draw", `objects[${i}].mesh ${JSON.stringify(object.mesh)} was never set`);
+      const slots = this.slotCount();
+      const drawn = objects.map((object, i) => {
+        if (!object || !this.meshes.has(object.mesh)) fail("draw", `objects[${i}].mesh ${JSON.stringify(object && object.mesh)} was never set`);
         if (!CULL_MODES.includes(object.cull)) fail("draw", `objects[${i}].cull ${JSON.stringify(object.cull)} is not one of ${CULL_MODES.join(", ")}`);
+        const slot = object.slot === undefined ? i : object.slot;
+        if (!Number.isInteger(slot) || slot < 0 || slot >= slots) fail("draw", `objects[${i}].slot ${slot}: setUniforms gave ${slots} object slots`);
+        return { mesh: object.mesh, cull: object.cull, slot };
       });
       if (toCanvas && target !== "rgba8unorm") fail("draw", "toCanvas draws rgba8unorm only");
-      if (!SAMPLE_COUNTS.includes(samples)) fail("draw", `samples ${samples} is not one of ${SAMPLE_COUNTS.join(", ")}`);
-      if (samples !== 1 && (target !== "rgba8unorm" || toCanvas)) {
-        fail("draw", `samples ${samples} is for offscreen rgba8unorm draws (rgba32float cannot be multisampled in WebGPU)`);
+      if (!this.sampleCounts.includes(samples)) fail("draw", `samples ${samples} is not one of ${this.sampleCounts.join(", ")}`);
+      if (samples !== 1 && (target !== MULTISAMPLED_TARGET || toCanvas)) {
+        fail("draw", `samples ${samples} is for offscreen ${MULTISAMPLED_TARGET} draws (rgba32float cannot be multisampled in WebGPU)`);
       }
       if (!this.program) fail("draw", "setShader first");
-      return { width, height, target, clear, objects, toCanvas, samples };
+      return { width, height, target, clear, objects: drawn, toCanvas, samples };
     }
 
     async draw(options) {
@@ -343,18 +357,21 @@
       for (let i = 0; i < count; i += 1) gl.clearBufferfv(gl.COLOR, i, clearValue);
       gl.clearBufferfv(gl.DEPTH, 0, [1.0]);
       gl.useProgram(this.program);
-      for (const name of ["frame", "lights", "toon"]) {
-        gl.bindBufferBase(gl.UNIFORM_BUFFER, BLOCK_BINDINGS[`${name[0].toUpperCase()}${name.slice(1)}Block`], this.uniformBuffers[name]);
+      const uniforms = [...this.uniforms.values()];
+      for (const { spec, point, buffer } of uniforms) {
+        if (!spec.dynamicOffset) gl.bindBufferBase(gl.UNIFORM_BUFFER, point, buffer);
       }
-      objects.forEach((object, i) => {
+      for (const object of objects) {
         if (object.cull === "none") {
           gl.disable(gl.CULL_FACE);
         } else {
           gl.enable(gl.CULL_FACE);
           gl.cullFace(object.cull === "front" ? gl.FRONT : gl.BACK);
         }
-        // WGSL's dynamic offset: one ObjectBlock range per object
-        gl.bindBufferRange(gl.UNIFORM_BUFFER, BLOCK_BINDINGS.ObjectBlock, this.uniformBuffers.objects, i * this.sizes.objectStride, this.sizes.object);
+        // WGSL's dynamic offset: one range of the block's buffer per object
+        for (const { spec, point, buffer } of uniforms) {
+          if (spec.dynamicOffset) gl.bindBufferRange(gl.UNIFORM_BUFFER, point, buffer, object.slot * spec.stride, spec.size);
+        }
         const mesh = this.meshes.get(object.mesh);
         if (target === "triangles") {
           gl.bindVertexArray(this.unindexedArray(mesh).vao);
@@ -363,7 +380,7 @@
           gl.bindVertexArray(mesh.vao);
           gl.drawElements(gl.TRIANGLES, mesh.indexCount, gl.UNSIGNED_INT, 0);
         }
-      });
+      }
       gl.bindVertexArray(null);
       if (!toCanvas && samples !== 1) {
         // resolve: each pixel the average of its samples, as WebGPU's resolveTarget

@@ -2,7 +2,8 @@
 // WGSL), the twin of backends/wgpu/renderer.py. A classic script defining one global,
 // WgpuLightingWebGPU (README.md beside this file is the API). It runs the WGSL text Python
 // joins (ShaderKey.source) with the override constants the wgpu renderer sets, and the uniform
-// bytes shading/layout.py packs: this file copies bytes, draws and reads back; it never lights.
+// bytes shading/layout.py packs, bound as the layout given to create says (layout.BINDINGS):
+// this file copies bytes, draws and reads back; it never lights, and restates no layout.
 "use strict";
 
 (function () {
@@ -16,10 +17,9 @@
   };
   const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
   const CULL_MODES = ["none", "front", "back"];
-  const SAMPLE_COUNTS = [1, 4]; // WebGPU guarantees 4; 4x is rgba8unorm only (rgba32float cannot be multisampled)
+  const MULTISAMPLED_TARGET = "rgba8unorm"; // rgba32float cannot be multisampled in WebGPU
   const DEPTH_FORMAT = "depth32float";
   const BYTES_PER_ROW_ALIGNMENT = 256; // copyTextureToBuffer's rule
-  const SIZE_NAMES = ["frame", "lights", "toon", "object", "objectStride"];
 
   // --- checking input: every bad argument gets an Error naming it -----------------------------
 
@@ -33,16 +33,30 @@
     fail(where, `${name} is ${typeof value}, not an ArrayBuffer or typed array`);
   }
 
-  function checkSizes(sizes) {
-    if (sizes === null || typeof sizes !== "object") fail("create", "sizes must be an object of struct byte sizes");
-    for (const name of SIZE_NAMES) {
-      const value = sizes[name];
-      if (!Number.isInteger(value) || value <= 0 || value % 16 !== 0) {
-        fail("create", `sizes.${name} is ${value}, not a positive multiple of 16 bytes`);
-      }
+  // The layout (Python: wgpu_lighting.backends.browser.page_layout()): the uniform bindings, in
+  // groups numbered from 0, and the sample counts a draw may ask for.
+  function checkLayout(layout) {
+    if (layout === null || typeof layout !== "object" || !Array.isArray(layout.bindings) || layout.bindings.length === 0) {
+      fail("create", "layout.bindings must be a non-empty array of bindings");
     }
-    if (sizes.objectStride < sizes.object || sizes.objectStride % 256 !== 0) {
-      fail("create", `sizes.objectStride ${sizes.objectStride} must be a multiple of 256 holding an object`);
+    const seen = new Set();
+    layout.bindings.forEach((b, i) => {
+      const where = `layout.bindings[${i}]`;
+      if (!b || typeof b.name !== "string" || !b.name || seen.has(b.name)) fail("create", `${where}.name must be a new non-empty string`);
+      seen.add(b.name);
+      if (!Number.isInteger(b.group) || b.group < 0 || !Number.isInteger(b.binding) || b.binding < 0) {
+        fail("create", `${where}: group ${b.group} and binding ${b.binding} must be integers >= 0`);
+      }
+      if (!Number.isInteger(b.size) || b.size <= 0 || b.size % 16 !== 0) fail("create", `${where}.size ${b.size} is not a positive multiple of 16 bytes`);
+      if (b.dynamicOffset && (!Number.isInteger(b.stride) || b.stride < b.size)) fail("create", `${where}.stride ${b.stride} does not hold its ${b.size} bytes`);
+    });
+    const groups = new Set(layout.bindings.map((b) => b.group));
+    for (let group = 0; group < groups.size; group += 1) {
+      if (!groups.has(group)) fail("create", `layout.bindings: the groups must be numbered 0 to ${groups.size - 1}, without a gap`);
+    }
+    const counts = layout.sampleCounts;
+    if (!Array.isArray(counts) || !counts.includes(1) || !counts.every((n) => Number.isInteger(n) && n >= 1)) {
+      fail("create", "layout.sampleCounts must be whole numbers, 1 among them");
     }
   }
 
@@ -62,61 +76,60 @@
     return `WebGPU: ${parts.join(" ") || "unknown adapter"} (${navigator.userAgent.match(/Chrom\w+\/[\d.]+/) || "browser"})`;
   }
 
-  async function create(canvas, sizes) {
-    checkSizes(sizes);
+  async function create(canvas, layout) {
+    checkLayout(layout);
     if (!globalThis.navigator || !navigator.gpu) {
       fail("create", "navigator.gpu is missing: WebGPU needs a secure context and, in Chromium on Linux, --enable-unsafe-webgpu");
     }
     const adapter = await navigator.gpu.requestAdapter();
     if (!adapter) fail("create", "navigator.gpu.requestAdapter() gave no adapter");
     const device = await adapter.requestDevice({ label: "wgpu-lighting" });
-    return new Renderer(canvas || null, sizes, adapter, device);
+    const alignment = device.limits.minUniformBufferOffsetAlignment;
+    for (const b of layout.bindings.filter((binding) => binding.dynamicOffset)) {
+      if (b.stride % alignment !== 0) fail("create", `binding ${b.name}: stride ${b.stride} is not a multiple of minUniformBufferOffsetAlignment ${alignment}`);
+    }
+    return new Renderer(canvas || null, layout, adapter, device);
   }
 
   class Renderer {
-    constructor(canvas, sizes, adapter, device) {
+    constructor(canvas, layout, adapter, device) {
       this.api = "webgpu";
       this.depthRange = "zero_to_one";
       this.description = adapterDescription(adapter);
       this.maxTextureSize = device.limits.maxTextureDimension2D;
       this.canvas = canvas;
-      this.sizes = { ...sizes };
       this.device = device;
       this.lost = null;
       device.lost.then((info) => {
         this.lost = `the WebGPU device was lost: ${info.message}`;
       });
-      const uniform = (label, size) =>
-        device.createBuffer({ label, size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-      this.frameBuffer = uniform("Frame", sizes.frame);
-      this.lightsBuffer = uniform("Lights", sizes.lights);
-      this.toonBuffer = uniform("Toon", sizes.toon);
-      this.objectsBuffer = uniform("Objects", sizes.objectStride);
-      this.objectCount = 0;
-      // group 0 per frame, group 1 per object with a dynamic offset (bindings.wgsl); explicit,
-      // because "auto" would drop the bindings a variant does not read
+      this.sampleCounts = [...layout.sampleCounts];
+      // binding name -> its declaration, its buffer and, for one chosen by a dynamic offset,
+      // the slots setUniforms gave (one an object); by binding number within each group
+      this.uniforms = new Map();
+      for (const spec of [...layout.bindings].sort((a, b) => a.group - b.group || a.binding - b.binding)) {
+        const buffer = this.uniformBuffer(spec.struct, spec.dynamicOffset ? spec.stride : spec.size);
+        this.uniforms.set(spec.name, { spec: { ...spec }, buffer, slots: 0 });
+      }
+      // one bind group layout a group, as the layout declares it (bindings.wgsl is generated from
+      // the same table); explicit, because "auto" would drop the bindings a variant does not read
       const visibility = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
-      this.frameLayout = device.createBindGroupLayout({
-        label: "group 0: frame",
-        entries: [0, 1, 2].map((binding) => ({ binding, visibility, buffer: { type: "uniform" } })),
-      });
-      this.objectLayout = device.createBindGroupLayout({
-        label: "group 1: object",
-        entries: [{ binding: 0, visibility, buffer: { type: "uniform", hasDynamicOffset: true } }],
-      });
-      this.pipelineLayout = device.createPipelineLayout({
-        label: "frame + object",
-        bindGroupLayouts: [this.frameLayout, this.objectLayout],
-      });
-      this.frameGroup = device.createBindGroup({
-        label: "group 0: frame",
-        layout: this.frameLayout,
-        entries: [this.frameBuffer, this.lightsBuffer, this.toonBuffer].map((buffer, binding) => ({
-          binding,
-          resource: { buffer },
-        })),
-      });
-      this.objectGroup = this.makeObjectGroup();
+      const specs = [...this.uniforms.values()].map((u) => u.spec);
+      const groupCount = Math.max(...specs.map((spec) => spec.group)) + 1;
+      this.groupLayouts = Array.from({ length: groupCount }, (_, group) =>
+        device.createBindGroupLayout({
+          label: `group ${group}`,
+          entries: specs
+            .filter((spec) => spec.group === group)
+            .map((spec) => ({
+              binding: spec.binding,
+              visibility,
+              buffer: { type: "uniform", hasDynamicOffset: spec.dynamicOffset, minBindingSize: spec.size },
+            })),
+        }),
+      );
+      this.pipelineLayout = device.createPipelineLayout({ label: "bindings", bindGroupLayouts: this.groupLayouts });
+      this.makeGroups();
       this.shader = null;
       this.pipelines = new Map(); // "formats|cull" -> GPURenderPipeline of this.shader
       this.meshes = new Map();
@@ -125,12 +138,31 @@
       this.context = null;
     }
 
-    makeObjectGroup() {
-      return this.device.createBindGroup({
-        label: "group 1: object",
-        layout: this.objectLayout,
-        entries: [{ binding: 0, resource: { buffer: this.objectsBuffer, size: this.sizes.object } }],
+    uniformBuffer(label, size) {
+      return this.device.createBuffer({ label, size, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    }
+
+    // Every bind group over today's buffers (made again when setUniforms grows one), each with
+    // the bindings its dynamic offsets are for, in binding order (setBindGroup's order)
+    makeGroups() {
+      const uniforms = [...this.uniforms.values()];
+      this.groups = this.groupLayouts.map((layout, group) => {
+        const members = uniforms.filter((u) => u.spec.group === group);
+        return {
+          bindGroup: this.device.createBindGroup({
+            label: `group ${group}`,
+            layout,
+            entries: members.map((u) => ({ binding: u.spec.binding, resource: { buffer: u.buffer, size: u.spec.size } })),
+          }),
+          dynamic: members.map((u) => u.spec).filter((spec) => spec.dynamicOffset),
+        };
       });
+    }
+
+    // Objects a draw may hold: one slot of every dynamic-offset binding each.
+    slotCount() {
+      const dynamic = [...this.uniforms.values()].filter((u) => u.spec.dynamicOffset);
+      return dynamic.length ? Math.min(...dynamic.map((u) => u.slots)) : Infinity;
     }
 
     live(where) {
@@ -228,39 +260,32 @@
     setUniforms(bytes) {
       this.live("setUniforms");
       if (!bytes || typeof bytes !== "object") fail("setUniforms", "give an object of ArrayBuffers");
-      const fixed = { frame: this.frameBuffer, lights: this.lightsBuffer, toon: this.toonBuffer };
-      const unknown = Object.keys(bytes).filter((name) => !(name in fixed) && name !== "objects");
-      if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")}`);
-      const checked = {};
-      for (const name of Object.keys(fixed)) {
-        if (bytes[name] === undefined) continue;
-        checked[name] = bytesOf("setUniforms", name, bytes[name]);
-        if (checked[name].byteLength !== this.sizes[name]) {
-          fail("setUniforms", `${name} is ${checked[name].byteLength} bytes, not ${this.sizes[name]}`);
+      const unknown = Object.keys(bytes).filter((name) => !this.uniforms.has(name));
+      if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")} (the layout's: ${[...this.uniforms.keys()].join(", ")})`);
+      const checked = [];
+      for (const [name, value] of Object.entries(bytes)) {
+        if (value === undefined) continue;
+        const { spec } = this.uniforms.get(name);
+        const data = bytesOf("setUniforms", name, value);
+        if (spec.dynamicOffset && (data.byteLength === 0 || data.byteLength % spec.stride !== 0)) {
+          fail("setUniforms", `${name} is ${data.byteLength} bytes, not a positive multiple of ${spec.stride} (a slot an object)`);
         }
-      }
-      let objects = null;
-      if (bytes.objects !== undefined) {
-        objects = bytesOf("setUniforms", "objects", bytes.objects);
-        if (objects.byteLength === 0 || objects.byteLength % this.sizes.objectStride !== 0) {
-          fail("setUniforms", `objects is ${objects.byteLength} bytes, not a positive multiple of ${this.sizes.objectStride}`);
-        }
+        if (!spec.dynamicOffset && data.byteLength !== spec.size) fail("setUniforms", `${name} is ${data.byteLength} bytes, not ${spec.size}`);
+        checked.push([name, data]);
       }
       // checked first, written after: a bad argument leaves every buffer as it was
-      for (const [name, data] of Object.entries(checked)) this.device.queue.writeBuffer(fixed[name], 0, data);
-      if (objects) {
-        if (objects.byteLength > this.objectsBuffer.size) {
-          this.objectsBuffer.destroy();
-          this.objectsBuffer = this.device.createBuffer({
-            label: "Objects",
-            size: objects.byteLength,
-            usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
-          });
-          this.objectGroup = this.makeObjectGroup();
+      let grown = false;
+      for (const [name, data] of checked) {
+        const uniform = this.uniforms.get(name);
+        if (data.byteLength > uniform.buffer.size) {
+          uniform.buffer.destroy();
+          uniform.buffer = this.uniformBuffer(uniform.spec.struct, data.byteLength);
+          grown = true;
         }
-        this.device.queue.writeBuffer(this.objectsBuffer, 0, objects);
-        this.objectCount = objects.byteLength / this.sizes.objectStride;
+        this.device.queue.writeBuffer(uniform.buffer, 0, data);
+        if (uniform.spec.dynamicOffset) uniform.slots = data.byteLength / uniform.spec.stride;
       }
+      if (grown) this.makeGroups();
     }
 
     // --- drawing ----------------------------------------------------------------------------
@@ -325,20 +350,21 @@
       if (!(target in TARGET_FORMATS)) fail("draw", `target ${JSON.stringify(target)} is not one of ${Object.keys(TARGET_FORMATS).join(", ")}`);
       if (!Array.isArray(clear) || clear.length !== 4 || !clear.every(Number.isFinite)) fail("draw", "clear must be 4 finite numbers");
       if (!Array.isArray(objects) || objects.length === 0) fail("draw", "objects must be a non-empty array");
-      if (objects.length > this.objectCount) {
-        fail("draw", `${objects.length} objects but setUniforms gave ${this.objectCount} object slots`);
-      }
-      objects.forEach((object, i) => {
-        if (!this.meshes.has(object.mesh)) fail("draw", `objects[${i}].mesh ${JSON.stringify(object.mesh)} was never set`);
+      const slots = this.slotCount();
+      const drawn = objects.map((object, i) => {
+        if (!object || !this.meshes.has(object.mesh)) fail("draw", `objects[${i}].mesh ${JSON.stringify(object && object.mesh)} was never set`);
         if (!CULL_MODES.includes(object.cull)) fail("draw", `objects[${i}].cull ${JSON.stringify(object.cull)} is not one of ${CULL_MODES.join(", ")}`);
+        const slot = object.slot === undefined ? i : object.slot;
+        if (!Number.isInteger(slot) || slot < 0 || slot >= slots) fail("draw", `objects[${i}].slot ${slot}: setUniforms gave ${slots} object slots`);
+        return { mesh: object.mesh, cull: object.cull, slot };
       });
       if (toCanvas && (target !== "rgba8unorm" || !this.canvas)) fail("draw", "toCanvas draws rgba8unorm into the canvas given to create");
-      if (!SAMPLE_COUNTS.includes(samples)) fail("draw", `samples ${samples} is not one of ${SAMPLE_COUNTS.join(", ")}`);
-      if (samples !== 1 && (target !== "rgba8unorm" || toCanvas)) {
-        fail("draw", `samples ${samples} is for offscreen rgba8unorm draws (rgba32float cannot be multisampled in WebGPU)`);
+      if (!this.sampleCounts.includes(samples)) fail("draw", `samples ${samples} is not one of ${this.sampleCounts.join(", ")}`);
+      if (samples !== 1 && (target !== MULTISAMPLED_TARGET || toCanvas)) {
+        fail("draw", `samples ${samples} is for offscreen ${MULTISAMPLED_TARGET} draws (rgba32float cannot be multisampled in WebGPU)`);
       }
       if (!this.shader) fail("draw", "setShader first");
-      return { width, height, target, clear, objects, toCanvas, samples };
+      return { width, height, target, clear, objects: drawn, toCanvas, samples };
     }
 
     async draw(options) {
@@ -381,11 +407,15 @@
         ),
         depthStencilAttachment: { view: depth.createView(), depthClearValue: 1.0, depthLoadOp: "clear", depthStoreOp: "store" },
       });
-      pass.setBindGroup(0, this.frameGroup);
-      objects.forEach((object, i) => {
+      this.groups.forEach(({ bindGroup, dynamic }, group) => {
+        if (dynamic.length === 0) pass.setBindGroup(group, bindGroup);
+      });
+      for (const object of objects) {
         const mesh = this.meshes.get(object.mesh);
         pass.setPipeline(this.pipeline(formats, object.cull, samples));
-        pass.setBindGroup(1, this.objectGroup, [i * this.sizes.objectStride]);
+        this.groups.forEach(({ bindGroup, dynamic }, group) => {
+          if (dynamic.length) pass.setBindGroup(group, bindGroup, dynamic.map((spec) => object.slot * spec.stride));
+        });
         if (target === "triangles") {
           const unindexed = this.unindexedBuffers(mesh);
           pass.setVertexBuffer(0, unindexed.positions);
@@ -397,7 +427,7 @@
           pass.setIndexBuffer(mesh.indices, "uint32");
           pass.drawIndexed(mesh.indexCount);
         }
-      });
+      }
       pass.end();
       if (this.readback) for (const buffer of this.readback.buffers) buffer.destroy();
       this.readback = toCanvas ? null : this.copyOut(encoder, width, height, target);
