@@ -39,9 +39,7 @@ def collect(backends: list[str], size: tuple[int, int], samples: list[int]) -> d
                     chosen.append("fixed-function")
                 report = cc.crosscheck(scene, backends=chosen, size=size, msaa=msaa)
                 data = report.to_dict()
-                figures = {
-                    label: round(c["max_abs_255"], 3) for label, c in data["pairs"].items() if c is not None
-                }
+                figures = {label: round(c["max_abs_255"], 3) for label, c in data["pairs"].items() if c is not None}
                 figures.update(
                     {
                         f"{b} vs reference": round(run["vs_reference"]["max_abs_255"], 3)
@@ -67,7 +65,9 @@ def diff(before: dict, after: dict) -> int:
             changed += 1
             continue
         if a["passed"] != b["passed"] or a["gbuffer_source"] != b["gbuffer_source"]:
-            print(f"{key}: verdict {a['passed']} -> {b['passed']}, sources {a['gbuffer_source']} -> {b['gbuffer_source']}")
+            print(
+                f"{key}: verdict {a['passed']} -> {b['passed']}, sources {a['gbuffer_source']} -> {b['gbuffer_source']}"
+            )
             changed += 1
         moved = {k: (a["max_255"].get(k), v) for k, v in b["max_255"].items() if a["max_255"].get(k) != v}
         if moved:

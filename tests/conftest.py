@@ -16,6 +16,24 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """The conformance suite's options (tests/backends/conftest.py says what they do)."""
+    group = parser.getgroup("wgpu-lighting conformance")
+    group.addoption(
+        "--backend",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="run the conformance suite on this registered backend (repeatable; default: every registered one)",
+    )
+    group.addoption(
+        "--full-sweep",
+        action="store_true",
+        default=False,
+        help="sweep every built-in scene on every backend, also those whose frames are too slow for it",
+    )
+
+
 @pytest.fixture(scope="session")
 def renderer():
     from wgpu_lighting.backends.wgpu.renderer import Renderer

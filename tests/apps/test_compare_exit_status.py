@@ -4,8 +4,8 @@ tell "the shaders disagree" from "the test is broken"."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+from doubles import Brightened, WrappedBackend
 
 from wgpu_lighting.apps import cli
 from wgpu_lighting.errors import BackendUnavailable, RenderError
@@ -14,25 +14,10 @@ from wgpu_lighting.verify import crosscheck
 SMALL = ["--size", "24x24"]
 
 
-class Brightened:
-    """A real renderer whose colour image is ten levels too bright: a planted disagreement."""
+class Failing(WrappedBackend):
+    """A real backend (its capabilities, its refusals) whose every render fails."""
 
-    def __init__(self, inner):
-        self.inner = inner
-        self.description = "brightened " + str(getattr(inner, "description", ""))
-
-    def render(self, *args, **kwargs):
-        image = self.inner.render(*args, **kwargs)
-        return np.minimum(image.astype(np.int16) + 10, 255).astype(np.uint8)
-
-    def render_gbuffer(self, *args, **kwargs):
-        return self.inner.render_gbuffer(*args, **kwargs)
-
-
-class Failing:
-    description = "a renderer whose every render fails"
-
-    def render(self, *args, **kwargs):
+    def render(self, plan):
         raise RenderError("planted failure")
 
 
@@ -91,7 +76,7 @@ def test_without_backends_an_unavailable_one_is_left_out(monkeypatch, capsys):
 
 
 def test_a_render_that_fails_exits_2(monkeypatch, capsys):
-    patch_renderers(monkeypatch, lambda name, real: Failing() if name == "moderngl" else real(name))
+    patch_renderers(monkeypatch, lambda name, real: Failing(real(name)) if name == "moderngl" else real(name))
     assert cli.main(["compare", "default", "--backends", "moderngl", *SMALL]) == 2
     assert "planted failure" in capsys.readouterr().err
 

@@ -139,10 +139,10 @@ def test_hardcases(monkeypatch, capsys):
     monkeypatch.setattr(hardcases, "run_case", real)
     assert cli.main(["hardcases", "--case", "no_such_case"]) == 2
     assert cli.main(["hardcases", "--backends", "vulkan9"]) == 2
-    # the fixed function draws rgba8 colour alone: no float output, no G-buffer to judge it on
+    # the fixed function has no G-buffer to judge its float output on (its Capabilities say so)
     capsys.readouterr()
     assert cli.main(["hardcases", "--backends", "fixed-function", "--case", "shininess_0", "--size", "16x16"]) == 2
-    assert "fixed-function has no float output and no G-buffer" in capsys.readouterr().err
+    assert "fixed-function has no G-buffer: " in capsys.readouterr().err
 
     def unavailable(name):
         raise BackendUnavailable(f"{name}: planted: no OpenGL context")

@@ -81,4 +81,4 @@ def test_the_top_level_holds_only_subpackages_and_three_small_modules():
     modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
     assert modules == ["atomic", "checks", "errors"], modules
     packages = sorted(p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file())
-    assert packages == ["apps", "backends", "geometry", "scene", "shaders", "shading", "verify"], packages
+    assert packages == ["apps", "backends", "frame", "geometry", "scene", "shaders", "shading", "verify"], packages

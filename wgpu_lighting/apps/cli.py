@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__, atomic
-from ..backends import BACKENDS, WGPU_BACKENDS, make_renderer
+from ..backends import BUILTIN, backend_names, make_renderer
 from ..checks import format_number
 from ..errors import InvertedWindingWarning, LightingError, RenderError, SceneError
 from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
@@ -200,12 +200,19 @@ def _scene_dir(text: str) -> str | None:
     return os.path.dirname(os.path.abspath(text)) if os.path.exists(text) else None
 
 
+BACKEND_CHOICES = ", ".join(BUILTIN) + " or another backend `wgpu-lighting backends` lists"
+"""The backend names in --help: ours, and a pointer to the registry, where a third party's join."""
+
+
 def _backends(text: str) -> tuple[str, ...]:
-    """``--backends``: comma-separated names from crosscheck.BACKENDS, at least one."""
+    """``--backends``: comma-separated registered backend names (ours and any third party's), at
+    least one. Checked when the command runs, not when the parser is built: reading the
+    registry is the command's work, and ``wgpu-lighting scenes`` needs none of it."""
     backends = tuple(b.strip() for b in text.split(",") if b.strip())
-    unknown = [b for b in backends if b not in BACKENDS]
+    known = backend_names()
+    unknown = [b for b in backends if b not in known]
     if unknown or not backends:
-        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(BACKENDS)}")
+        raise SceneError("--backends", f"{', '.join(unknown) or 'nothing'} is not one of {', '.join(known)}")
     return backends
 
 
@@ -233,6 +240,120 @@ def run_info(args: argparse.Namespace) -> int:
     else:
         print(info.format_report(report))
     return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# backends
+
+
+def add_backends(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "backends",
+        help="list the registered backends: which start here, on what, and what each draws",
+        description="List every backend registered under the wgpu_lighting.backends entry points (ours, then "
+        "any other package's, by name): start each and print its adapter and driver and what it can draw, or "
+        "why it cannot start here and what to install. A backend that cannot start is listed, not an error.",
+        epilog=exit_status_epilog(
+            broken="bad input (an unknown option) or a registry that cannot be read (wgpu-lighting's metadata "
+            "is not installed: pip install -e .); a backend that cannot start is listed, with status 0"
+        ),
+        formatter_class=HelpFormatter,
+    )
+    parser.add_argument("--json", action="store_true", help="print the list as JSON, one object a backend")
+    parser.set_defaults(run=run_backends)
+
+
+def run_backends(args: argparse.Namespace) -> int:
+    from .. import backends
+
+    listed = [_backend_entry(name, entry) for name, entry in backends.registry().items()]
+    if args.json:
+        print_json(listed)
+    else:
+        print(format_backends(listed))
+    return 0
+
+
+def _backend_entry(name: str, entry: Any) -> dict[str, Any]:
+    """One backend as ``backends`` lists it: whether it starts here (its shared instance, as
+    compare would use it), its info and capabilities, or why not and the install command."""
+    from .. import backends
+    from ..backends.contract import BackendInfo, Capabilities
+
+    try:
+        found = backends.availability(name)
+        problem = None
+        if found.available and not isinstance(found.capabilities, Capabilities):
+            problem = f"its capabilities are a {type(found.capabilities).__name__}, not a Capabilities"
+        elif found.available and not isinstance(found.info, BackendInfo):
+            problem = f"its info() is a {type(found.info).__name__}, not a BackendInfo"
+    except Exception as error:  # a third party's factory may fail any way: list it as unavailable, go on
+        found, problem = backends.Availability(name, False), f"{type(error).__name__}: {error}"
+    available = found.available and problem is None
+    install = found.install or backends.INSTALL.get(name) or _third_party_install(entry)
+    return {
+        "name": name,
+        "builtin": name in backends.BUILTIN,
+        "entry_point": entry.value,
+        "available": available,
+        "info": found.info.to_dict() if available else None,
+        "capabilities": found.capabilities.to_dict() if available else None,
+        "why": None if available else (problem or found.why or "it did not say why"),
+        "install": None if available else install,
+    }
+
+
+def _third_party_install(entry: Any) -> str:
+    """What to install for a backend another package registers: that package, by its
+    distribution's name where the metadata says, and the module the entry point loads."""
+    dist = getattr(entry, "dist", None)
+    package = f"{dist.name} {dist.version}, " if dist is not None else ""
+    return f"install the package that provides it ({package}module {entry.module})"
+
+
+def capability_lines(capabilities: dict[str, Any]) -> tuple[str, str]:
+    """A backend's capabilities (Capabilities.to_dict()) in two short lines: what it produces
+    (outputs, sample counts, its rasterizer's sub-pixel grid, the language ``overrides`` takes),
+    and the lighting it draws."""
+    outputs = []
+    for output in capabilities["outputs"]:
+        if output == "gbuffer" and "rgba32float" not in capabilities["gbuffer_formats"]:
+            output = "gbuffer (surfaces only)"  # rgba16float: which surface, not enough to judge lighting
+        elif output == "gbuffer" and capabilities["triangles"]:
+            output = "gbuffer (with triangles)"
+        outputs.append(output)
+    shaders = capabilities["shader_language"]
+    produces = "; ".join(
+        (
+            "outputs " + ", ".join(outputs),
+            "msaa " + ", ".join(map(str, capabilities["sample_counts"])),
+            f"{capabilities['subpixel_bits']} sub-pixel bits",
+            f"{shaders} shaders" if shaders else "no shaders of ours",
+        )
+    )
+    models = [m for m in REFLECTION_MODELS if m in capabilities["models"]]
+    frequencies = [f for f in FREQUENCIES if f in capabilities["frequencies"]]
+    return produces, f"draws {', '.join(models)}; {', '.join(frequencies)}"
+
+
+def format_backends(listed: list[dict[str, Any]]) -> str:
+    """The text form of ``backends``: per backend its name and whether it starts, then indented
+    its adapter and driver and capabilities, or why not and what to install; a count last."""
+    width = max((len(b["name"]) for b in listed), default=0)
+    indent = " " * (width + 2)
+    lines = []
+    for backend in listed:
+        if backend["available"]:
+            info = backend["info"]
+            driver = f" (driver: {info['driver']})" if info["driver"] and info["driver"] not in info["adapter"] else ""
+            lines.append(f"{backend['name']:<{width}}  starts: {info['adapter']}{driver}")
+            lines += [indent + line for line in capability_lines(backend["capabilities"])]
+        else:
+            lines.append(f"{backend['name']:<{width}}  cannot start: {backend['why']}")
+            lines.append(f"{indent}install: {backend['install']}")
+    starting = sum(b["available"] for b in listed)
+    lines.append(f"{len(listed)} backends registered, {starting} start here")
+    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -331,11 +452,12 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--adapter", metavar="A", help="vulkan, gl, or part of an adapter's description")
     parser.add_argument(
         "--backend",
-        choices=BACKENDS,
         default="wgpu",
+        metavar="B",
         help="wgpu (default), moderngl (the OpenGL cross-check renderer), wgpu-gl (wgpu on its "
-        "OpenGL adapter) or fixed-function (OpenGL's glLight/glMaterial lighting; per-vertex Blinn-Phong or "
-        "Lambert: add --frequency per_vertex to a per-pixel scene); --adapter is for wgpu only",
+        "OpenGL adapter), fixed-function (OpenGL's glLight/glMaterial lighting; per-vertex Blinn-Phong or "
+        "Lambert: add --frequency per_vertex to a per-pixel scene), browser-webgpu, browser-webgl2, or another "
+        "backend `wgpu-lighting backends` lists; --adapter and --gpu-normals are for wgpu only",
     )
     parser.add_argument(
         "--gpu-normals",
@@ -369,8 +491,9 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_render(args: argparse.Namespace) -> int:
-    from ..backends.wgpu.light_paths import LightPaths, epsilon_for_budget
-
+    backend = args.backend.strip()
+    if backend not in backend_names():
+        raise SceneError("--backend", f"{backend or 'nothing'} is not one of {', '.join(backend_names())}")
     atomic.image_format(args.output)
     for output in (args.output, args.float_output):
         if output is not None:
@@ -384,11 +507,16 @@ def run_render(args: argparse.Namespace) -> int:
     if args.fit or scene.camera.fit:  # a file's fit was for a square frame; this one is --size
         scene = fit_camera(scene, aspect=args.size[0] / args.size[1], base_dir=base_dir)
     lights = lit.lights if lit else scene.lights
-    epsilon = args.epsilon if args.error_budget is None else epsilon_for_budget(args.error_budget, len(lights))
-    renderer = make_renderer(args.backend, adapter=args.adapter, gpu_normals=args.gpu_normals)
-    if args.backend in WGPU_BACKENDS and args.msaa == 1:
+    epsilon = args.epsilon
+    if args.error_budget is not None:
+        from ..backends.wgpu.light_paths import epsilon_for_budget
+
+        epsilon = epsilon_for_budget(args.error_budget, len(lights))
+    # A backend that takes neither option says so (make_renderer: ValueError, exit 2).
+    renderer = make_renderer(backend, adapter=args.adapter, gpu_normals=args.gpu_normals)
+    paths = _light_paths(renderer) if args.msaa == 1 else None
+    if paths is not None:
         # LightPaths chooses the path (auto) and draws the forward one with the renderer itself.
-        paths = LightPaths(renderer)
 
         def draw(float_output: bool = False) -> Any:
             return paths.render(
@@ -402,31 +530,78 @@ def run_render(args: argparse.Namespace) -> int:
             )
 
         timing = lambda: paths.last_timing  # noqa: E731
-        how = ""  # set after the draw: the path LightPaths chose
     else:
         if args.path not in ("auto", "forward"):
             raise RenderError(f"the {args.path} path is wgpu only and draws msaa 1 (its G-buffer is single-sampled)")
         forward = LightScene(scene, tuple(lights)).forward_scene()
+        # the float image's format, asked of the backend before anything is drawn or written
+        float_format = _float_format(renderer, args.msaa) if args.float_output else "rgba32float"
+        frames: list[Any] = []
 
         def draw(float_output: bool = False) -> Any:
-            if not float_output:
-                return renderer.render(forward, args.size, msaa=args.msaa, base_dir=base_dir)
-            multisampled = {"format": "rgba16float", "msaa": 4} if args.msaa == 4 else {}
-            return renderer.render_float(forward, args.size, base_dir=base_dir, **multisampled)
+            # Through the contract (a plan in, a Frame out), so that any registered backend renders.
+            outputs = {"outputs": ("float",), "float_format": float_format} if float_output else {}
+            plan = _plan(renderer, forward, args.size, samples=args.msaa, base_dir=base_dir, **outputs)
+            frame = renderer.render(plan)
+            frames.append(frame)
+            return frame.float_image if float_output else frame.image
 
-        timing = lambda: renderer.last_timing  # noqa: E731
-        how = ""
+        timing = lambda: frames[0].timing  # noqa: E731
     image = draw()
-    if args.backend in WGPU_BACKENDS and args.msaa == 1:
+    how = ""
+    if paths is not None:
         how = f"{paths.last_path} path, {len(lights)} light{'' if len(lights) == 1 else 's'}, "
     atomic.write_image(args.output, image)
     last = timing()
-    assert last is not None, "render() sets last_timing"
-    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{renderer.description}, {last.wall_ms:.1f} ms)")
+    assert last is not None, "a frame has its timing"
+    adapter = renderer.info().adapter
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{adapter}, {last.wall_ms:.1f} ms)")
     if args.float_output:
         atomic.write_npy(args.float_output, draw(float_output=True))
         print(f"wrote {args.float_output}")
     return 0
+
+
+def _light_paths(renderer: Any) -> Any:
+    """:class:`~wgpu_lighting.backends.wgpu.light_paths.LightPaths` on ``renderer`` if it is a
+    wgpu Renderer (ours or a subclass: the deferred and tiled paths are compute passes on its
+    device), else None: every other backend draws the forward path through the contract."""
+    try:
+        from ..backends.wgpu.light_paths import LightPaths
+        from ..backends.wgpu.renderer import Renderer
+    except ImportError:  # no wgpu here, so the backend is none of its
+        return None
+    return LightPaths(renderer) if isinstance(renderer, Renderer) else None
+
+
+def _float_format(renderer: Any, samples: int) -> str:
+    """The format of ``--float``'s image: rgba32float where the backend draws it at ``samples``
+    per pixel, else rgba16float (wgpu multisamples no rgba32float); a RenderError naming what it
+    lacks where it draws neither (a browser's float image is single-sampled)."""
+    capabilities = renderer.capabilities
+    usable = [
+        fmt
+        for fmt in capabilities.float_formats
+        if "float" in capabilities.outputs and (samples == 1 or fmt in capabilities.multisampled_formats)
+    ]
+    for fmt in ("rgba32float", "rgba16float"):
+        if fmt in usable:
+            return fmt
+    if "float" not in capabilities.outputs:
+        raise RenderError(f"--float: {renderer.name} draws no float image")
+    formats = " or ".join(capabilities.float_formats)
+    raise RenderError(f"--float: {renderer.name} multisamples no float image ({formats}); use --msaa 1")
+
+
+def _plan(renderer: Any, scene: Scene, size: tuple[int, int], **options: Any) -> Any:
+    """The frame plan of ``scene`` for ``renderer``: its own :meth:`plan` where it has one (our
+    PlanRenderers, which plan with their averaged normals and culling), else plan_frame's."""
+    plan = getattr(renderer, "plan", None)
+    if callable(plan):
+        return plan(scene, size, **options)
+    from ..frame.plan import plan_frame
+
+    return plan_frame(scene, size, **options)
 
 
 def _many_lights_argument(text: str) -> Any:
@@ -518,7 +693,7 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
         "--backends",
         default=None,
         metavar="B,B",
-        help=f"comma-separated, from {', '.join(BACKENDS)} (default: {DEFAULT_COMPARE_BACKENDS}; "
+        help=f"comma-separated, from {BACKEND_CHOICES} (default: {DEFAULT_COMPARE_BACKENDS}; "
         "fixed-function draws per-vertex Blinn-Phong and Lambert only: name it, with --per-vertex for a "
         "per-pixel scene)",
     )
@@ -682,7 +857,7 @@ def add_gallery(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--backends",
         metavar="B,B",
-        help=f"comma-separated, from {', '.join(BACKENDS)}; must include {' and '.join(GALLERY_BACKENDS)}, and "
+        help=f"comma-separated, from {BACKEND_CHOICES}; must include {' and '.join(GALLERY_BACKENDS)}, and "
         "each further one is a row of every card: its image and its difference to WebGPU (e.g. "
         "wgpu,moderngl,browser-webgpu,fixed-function; without fixed-function there is no glLight row). Each "
         "must start (exit 2 otherwise, saying what to install). Default: wgpu, moderngl and the fixed function "
@@ -747,7 +922,7 @@ def add_hardcases(subparsers: argparse._SubParsersAction) -> None:
         "--backends",
         default="wgpu,moderngl",
         metavar="B,B",
-        help=f"comma-separated, from {', '.join(BACKENDS)} (default: wgpu,moderngl)",
+        help=f"comma-separated, from {BACKEND_CHOICES} (default: wgpu,moderngl)",
     )
     parser.add_argument("--size", type=_size, default=None, metavar="WxH", help="image size (default 96x96)")
     parser.add_argument("--case", action="append", dest="cases", metavar="NAME", help="run only this case (repeatable)")
@@ -900,6 +1075,7 @@ def add_live(subparsers: argparse._SubParsersAction) -> None:
 
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_info,
+    add_backends,
     add_scenes,
     add_scene,
     add_render,

@@ -349,6 +349,7 @@ VERTEX_CHECK_WORKGROUP_SIZE = 64
 NORMALS_WORKGROUP_SIZE = 64
 """Invocations per workgroup of both passes of wgsl/normals.wgsl, one per triangle or vertex."""
 
+
 class Binding(NamedTuple):
     """One uniform binding of every render variant: where it is bound, what struct it holds and
     the name the WGSL gives it. Group 0 is written once a frame; group 1 holds one OBJECT_STRIDE

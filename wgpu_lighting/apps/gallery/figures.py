@@ -44,8 +44,7 @@ from typing import Any
 import numpy as np
 
 from ... import __version__, atomic
-from ...backends import BACKENDS as ALL_BACKENDS
-from ...backends import get_renderer
+from ...backends import backend_names, get_renderer
 from ...backends.fixed_function import refusal, scene_calls
 from ...errors import BackendUnavailable, LightingError, SceneError
 from ...geometry.mesh import Mesh
@@ -594,9 +593,10 @@ def gallery_backends(names: Sequence[str]) -> tuple[str, ...]:
     panel may lack, so the rows every panel has stay in one place on every card. A SceneError
     (worded for ``--backends``) names a name that is no backend, or the API that is missing:
     every card is WebGPU's image against OpenGL's, and every further row is compared with both."""
-    unknown = [name for name in names if name not in ALL_BACKENDS]
+    known = backend_names()  # the registry's: a third party's backend is a row like ours
+    unknown = [name for name in names if name not in known]
     if unknown:
-        raise SceneError("--backends", f"{', '.join(unknown)} is not one of {', '.join(ALL_BACKENDS)}")
+        raise SceneError("--backends", f"{', '.join(unknown)} is not one of {', '.join(known)}")
     missing = [name for name in BACKENDS if name not in names]
     if missing:
         raise SceneError(
