@@ -554,8 +554,9 @@ def run_render(args: argparse.Namespace) -> int:
     atomic.write_image(args.output, image)
     last = timing()
     assert last is not None, "a frame has its timing"
-    adapter = renderer.info().adapter
-    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{adapter}, {last.wall_ms:.1f} ms)")
+    # our backends describe themselves in a line ("fixed function on llvmpipe ..."); any other by its adapter
+    drawn_by = getattr(renderer, "description", "") or f"{renderer.name} on {renderer.info().adapter}"
+    print(f"wrote {args.output} ({args.size[0]}x{args.size[1]}, {how}{drawn_by}, {last.wall_ms:.1f} ms)")
     if args.float_output:
         atomic.write_npy(args.float_output, draw(float_output=True))
         print(f"wrote {args.float_output}")
