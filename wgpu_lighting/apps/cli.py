@@ -40,6 +40,7 @@ from .. import __version__, atomic
 from ..backends import BUILTIN, backend_names, make_renderer
 from ..checks import format_number
 from ..errors import InvertedWindingWarning, LightingError, RenderError, SceneError
+from ..frame.plan import SAMPLE_COUNTS
 from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
 from ..scene.framing import fit_camera
 from ..scene.library import MAX_MANY_LIGHTS, SCENES, LightScene, get_scene, many_lights
@@ -442,7 +443,13 @@ def add_render(subparsers: argparse._SubParsersAction) -> None:
         help="place the camera so the meshes fill the image, looking along the scene camera's direction (as "
         "camera.fit = true in the scene file; a scene that asks is fitted to --size either way)",
     )
-    parser.add_argument("--msaa", type=int, choices=(1, 4), default=1, help="samples per pixel (1 or 4)")
+    parser.add_argument(
+        "--msaa",
+        type=int,
+        choices=SAMPLE_COUNTS,
+        default=1,
+        help=f"samples per pixel ({' or '.join(map(str, SAMPLE_COUNTS))})",
+    )
     parser.add_argument(
         "--float",
         metavar="OUT.npy",
@@ -708,7 +715,7 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--msaa",
         type=int,
-        choices=(1, 4),
+        choices=SAMPLE_COUNTS,
         default=1,
         help="samples per pixel every backend renders with (default 1). At 4 the pixels within 1 pixel of an "
         "edge (coverage, object, triangle, facet) are compared between backends apart, within their own "
