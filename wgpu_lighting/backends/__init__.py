@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
-from importlib.metadata import EntryPoint, entry_points
 from typing import TYPE_CHECKING, Any
 
 from ..errors import BackendUnavailable, LightingError
 
 if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
+
     from .contract import Backend
 
 ENTRY_POINT_GROUP = "wgpu_lighting.backends"
@@ -62,6 +63,10 @@ def registry() -> dict[str, EntryPoint]:
     global _registry
     with _registry_lock:
         if _registry is None:
+            # importlib.metadata costs ~15 ms to import: paid by the first lookup by name, not by
+            # every program that imports a backend module (a Renderer made directly needs none)
+            from importlib.metadata import entry_points
+
             found = {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
             missing = [name for name in BUILTIN if name not in found]
             if missing:

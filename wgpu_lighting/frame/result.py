@@ -36,7 +36,7 @@ class Timing:
         return self.spans.get("page")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare them field by field, not the records
 class GBuffer:
     """Per pixel, what the per-pixel pass lit.
 
@@ -80,7 +80,7 @@ def triangles_from_primitive_id(recorded: np.ndarray, covered: np.ndarray) -> np
     return np.where(covered, recorded[..., 0].astype(np.int64) - 1, -1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Frame:
     """A backend's answer to a :class:`~wgpu_lighting.frame.plan.FramePlan`: each output the
     plan asked for (None for the others) and the frame's timing."""
