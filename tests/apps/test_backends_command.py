@@ -3,7 +3,7 @@ not and what to install; and the commands that take backend names take the regis
 
 The listing must work exactly where something is missing (that is what it is for), so the
 missing parts are made missing: Chromium by a WGPU_LIGHTING_CHROMIUM that is no executable,
-moderngl by a poisoned import, in a subprocess of its own, and in this process a browser session
+moderngl and Playwright by a poisoned import, each in a subprocess of its own, and in this process a browser session
 that cannot start, a module that is not installed and a factory that fails its own way."""
 
 from __future__ import annotations
@@ -68,6 +68,27 @@ def test_it_lists_every_backend_where_chromium_and_moderngl_are_missing(tmp_path
     assert lines[at + 2].strip().startswith("draws lambert, phong, blinn_phong, toon; per_vertex, per_pixel")
     starting = sum(entry["available"] for entry in listed.values())
     assert lines[-1] == f"{len(listed)} backends registered, {starting} start here"
+
+
+WITHOUT_PLAYWRIGHT = """
+import sys
+sys.modules["playwright"] = None  # `import playwright.sync_api` now raises ImportError
+from wgpu_lighting.apps.cli import main
+sys.exit(main(["backends", "--json"]))
+"""
+
+
+def test_it_lists_the_browsers_as_needing_playwright_where_it_is_missing():
+    done = subprocess.run(
+        [sys.executable, "-c", WITHOUT_PLAYWRIGHT], cwd=REPO, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    listed = {entry["name"]: entry for entry in json.loads(done.stdout)}
+    for browser in ("browser-webgpu", "browser-webgl2"):
+        assert not listed[browser]["available"]
+        assert "playwright is not installed" in listed[browser]["why"], listed[browser]["why"]
+        assert "pip install 'wgpu-lighting[browser]'" in listed[browser]["install"]
+    assert all(listed[name]["available"] for name in ("wgpu", "moderngl", "fixed-function"))
 
 
 def exploding(**options):
