@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__, atomic
-from ..backends import BUILTIN, backend_names, make_renderer
+from ..backends import BUILTIN, DEFAULT_COMPARE, backend_names, make_renderer
 from ..checks import format_number
 from ..errors import InvertedWindingWarning, LightingError, RenderError, SceneError
 from ..frame.plan import SAMPLE_COUNTS
@@ -677,7 +677,7 @@ def run_shader(args: argparse.Namespace) -> int:
 # compare
 
 
-DEFAULT_COMPARE_BACKENDS = "wgpu,moderngl,wgpu-gl"
+DEFAULT_COMPARE_BACKENDS = ",".join(DEFAULT_COMPARE)
 COMPARE_EXIT_STATUS = exit_status_epilog(
     "the APIs disagree: a comparison failed its tolerance",
     f"the test is broken: {BROKEN_MEANS}, a backend named in --backends that cannot start, a render that "

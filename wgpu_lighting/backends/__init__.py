@@ -42,6 +42,9 @@ BACKENDS = BUILTIN  # the name the command line and the gallery have always used
 DEFAULT_COMPARE = ("wgpu", "moderngl", "wgpu-gl")
 """What ``compare`` runs unless told: the backends that draw every scene (``fixed-function``
 draws the per-vertex Blinn-Phong and Lambert ones only; ask for it by name)."""
+DEFAULT_HARD_CASES = ("wgpu", "moderngl")
+"""What ``hardcases`` runs unless told: WebGPU and OpenGL, each with a float output and a
+G-buffer of its own to judge the cases on."""
 INSTALL = {
     "moderngl": "pip install moderngl; apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri",
     "fixed-function": "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri",

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .. import geometry
-from ..backends import get_renderer
+from ..backends import DEFAULT_HARD_CASES, get_renderer
 from ..errors import BackendUnavailable, LightingError, SceneError
 from ..frame.plan import plan_frame
 from ..geometry.mesh import Mesh
@@ -50,7 +50,7 @@ from . import metrics
 
 SIZE = (96, 96)
 """Image size of every case: small, as the suite runs in the tests."""
-BACKENDS = ("wgpu", "moderngl")
+BACKENDS = DEFAULT_HARD_CASES
 FLOAT_BOUND = 1e-5
 """The default float relative bound: float32 rounding through the whole equation (tests/gpu/test_accuracy.py)."""
 UNORM_BOUND = 2.0
@@ -983,7 +983,7 @@ def run_all(
         if lacks:  # the fixed function: colour alone
             unavailable[name] = (
                 f"{name} has no {' and no '.join(lacks)}: the hard cases judge the float output on the backend's "
-                f"own G-buffer (for such a backend: compare --per-vertex --backends wgpu,moderngl,{name})"
+                f"own G-buffer (for such a backend: compare --per-vertex --backends {','.join((*BACKENDS, name))})"
             )
             continue
         live[name] = renderer
