@@ -52,10 +52,10 @@ class InvertedWindingWarning(UserWarning):
     :func:`wgpu_lighting.scene.meshes.resolve_mesh`; the CLI prints it as one line."""
 
 
-def image_size(size, limit: int | None = None, limit_name: str = "") -> tuple[int, int]:
+def image_size(size) -> tuple[int, int]:
     """(width, height) from ``size``, or a RenderError before anything is allocated: sizes must
-    be whole numbers from 1 to the backend's ``limit`` (named ``limit_name`` in the message;
-    None: no limit, as the frame plan checks them before any backend is asked)."""
+    be whole numbers of at least 1 (each backend's largest side is its Capabilities.max_size,
+    checked against the plan before it draws)."""
     try:
         width, height = (int(v) for v in size)
         if (width, height) != tuple(size):
@@ -64,6 +64,4 @@ def image_size(size, limit: int | None = None, limit_name: str = "") -> tuple[in
         raise RenderError(f"size {size!r} is not two whole numbers (width, height)") from None
     if width < 1 or height < 1:
         raise RenderError(f"size {width}x{height}: width and height must be at least 1")
-    if limit is not None and (width > limit or height > limit):
-        raise RenderError(f"size {width}x{height} exceeds this adapter's {limit_name} ({limit})")
     return width, height

@@ -455,7 +455,7 @@ class Renderer(PlanRenderer):
                         }
                     ],
                 },
-                # cull "none" is OpenGL's default; _cull_modes gives each object its SceneObject.cull
+                # cull "none" is OpenGL's default; the plan gives each object its SceneObject.cull
                 primitive={
                     "topology": wgpu.PrimitiveTopology.triangle_list,
                     "front_face": wgpu.FrontFace.ccw,
