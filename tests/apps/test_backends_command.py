@@ -20,7 +20,7 @@ from doubles import WrappedBackend
 
 from wgpu_lighting import backends
 from wgpu_lighting.apps import cli
-from wgpu_lighting.errors import BackendUnavailable
+from wgpu_lighting.errors import BackendUnavailable, SceneError
 
 REPO = Path(__file__).resolve().parents[2]
 WITHOUT_MODERNGL = """
@@ -205,3 +205,22 @@ def test_render_draws_with_a_third_partys_backend_through_the_contract(registere
     # an option only the wgpu backends take: the backend says so (make_renderer), status 2
     assert cli.main(["render", "default", "-o", str(out), "--backend", "delegating", "--adapter", "gl"]) == 2
     assert "backend 'delegating' takes none of adapter" in capsys.readouterr().err
+
+
+class PerVertexOnly(Delegating):
+    """A third party's backend that lights per vertex only, and says so by its refusal."""
+
+    def refusal(self, scene, base_dir=None):
+        if scene.lighting.frequency != "per_vertex":
+            return SceneError("lighting.frequency", f"{scene.lighting.frequency}: this backend lights per vertex only")
+        return None
+
+
+def test_compare_refuses_a_scene_a_named_backend_refuses_before_drawing(registered, monkeypatch, capsys):
+    registered(wgpu=backends.registry()["wgpu"], delegating=entry("delegating", load=PerVertexOnly, value="d:P"))
+    monkeypatch.setattr(backends, "_RENDERERS", {})
+    assert cli.main(["compare", "default", "--size", "24x16", "--backends", "wgpu,delegating"]) == 2
+    captured = capsys.readouterr()
+    assert "delegating: lighting.frequency: per_pixel: this backend lights per vertex only" in captured.err
+    assert "overall" not in captured.out  # refused before anything was drawn or compared
+    assert cli.main(["compare", "default", "--size", "24x16", "--backends", "wgpu,delegating", "--per-vertex"]) == 0

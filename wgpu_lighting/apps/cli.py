@@ -743,12 +743,7 @@ def run_compare(args: argparse.Namespace) -> int:
     if scene.camera.fit:  # the file's fit was for a square frame; this one is --size
         scene = fit_camera(scene, aspect=args.size[0] / args.size[1], base_dir=_scene_dir(args.scene))
     base_dir = _scene_dir(args.scene)
-    if "fixed-function" in backends:
-        from ..backends.fixed_function import refusal
-
-        refused = refusal(scene, base_dir=base_dir)
-        if refused is not None:  # before any backend starts: say what to change
-            raise SceneError(f"fixed-function: {refused.path}", refused.rule)
+    _refuse_undrawable(scene, backends, base_dir)
     report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir, msaa=args.msaa)
     print(report.table())
     if args.out:
@@ -766,6 +761,22 @@ def run_compare(args: argparse.Namespace) -> int:
         print(f"{PROG}: error: the comparison could not be made: {broken}", file=sys.stderr)
         return BROKEN
     return exit_status(report.passed)
+
+
+def _refuse_undrawable(scene: Scene, names: tuple[str, ...], base_dir: str | None) -> None:
+    """Before anything is drawn: a named backend that refuses the scene (its Backend.refusal, the
+    fixed function's per-pixel or Phong, say) is bad input naming the backend and the field to
+    change. A backend that cannot start is left to the cross-check, which reports it."""
+    from ..backends import get_renderer
+
+    for name in names:
+        try:
+            backend = get_renderer(name)
+        except LightingError:
+            continue
+        refused = backend.refusal(scene, base_dir)
+        if refused is not None:
+            raise SceneError(f"{name}: {refused.path}", refused.rule)
 
 
 def compare_broken(report: Any, required: tuple[str, ...] = ()) -> str:
