@@ -95,7 +95,7 @@ def test_formats_and_multisampling_follow_the_capabilities():
     assert plan_problem(floats, plan_frame(scene, (8, 8), outputs=("gbuffer",))) == (
         "it cannot render a G-buffer into rgba32float; use rgba16float"
     )
-    assert floats.surfaces_only and not floats.judged_gbuffer
+    assert not floats.judged_gbuffer  # an rgba16float G-buffer tells surfaces apart, no more
 
 
 def test_a_refusal_names_the_field_and_nothing_is_drawn():

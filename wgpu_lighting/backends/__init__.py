@@ -82,13 +82,6 @@ def registry() -> dict[str, EntryPoint]:
         return dict(_registry)
 
 
-def refresh_registry() -> None:
-    """Read the entry points again on next use (after installing a backend in this process)."""
-    global _registry
-    with _registry_lock:
-        _registry = None
-
-
 def backend_names() -> tuple[str, ...]:
     """Every registered backend's name, ours first."""
     return tuple(registry())

@@ -68,11 +68,6 @@ class Capabilities:
         which surface a pixel shows)."""
         return "gbuffer" in self.outputs and "rgba32float" in self.gbuffer_formats
 
-    @property
-    def surfaces_only(self) -> bool:
-        """Whether it has a G-buffer only good enough to tell surfaces apart (rgba16float)."""
-        return "gbuffer" in self.outputs and not self.judged_gbuffer and bool(self.gbuffer_formats)
-
     def to_dict(self) -> dict[str, Any]:
         return {
             "outputs": sorted(self.outputs),
