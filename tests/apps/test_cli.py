@@ -147,9 +147,9 @@ def test_shader_prints_the_variant_the_renderer_compiles(capsys, renderer):
     header, _, body = printed.partition("\n\n")
     assert header.startswith(f"// {key.label}: ") and body == key.source()
     shown = [line.removeprefix("// ---- ") for line in body.splitlines() if line.startswith("// ---- ")]
-    assert shown[0] == "wgpu_lighting/shaders/wgsl/types.wgsl"
-    assert "wgpu_lighting/shaders/wgsl/light_spot.wgsl" in shown
-    assert "wgpu_lighting/shaders/wgsl/light_point.wgsl" not in shown  # only what the scene needs
+    assert shown[0] == "wgsl/types.wgsl"
+    assert "wgsl/light_spot.wgsl" in shown
+    assert "wgsl/light_point.wgsl" not in shown  # only what the scene needs
     renderer.device.create_shader_module(code=body)  # what was printed compiles as it is
 
 
@@ -163,7 +163,7 @@ def test_shader_glsl_prints_both_stages_with_the_options_applied(capsys):
     assert key.frequency == "per_vertex" and key.model == "phong"
     for stage in ("vertex", "fragment"):
         assert f"// ==== {stage} stage of {key.label}\n" + stage_source(key, stage) in printed
-    assert "// ---- wgpu_lighting/shaders/glsl/phong.glsl" in printed
+    assert "// ---- glsl/phong.glsl" in printed
 
 
 def test_render_with_the_wgpu_gl_backend(tmp_path, capsys):

@@ -179,7 +179,7 @@ def test_wrong_normals_make_the_pipeline_apply_the_model_view_matrix():
 
 def test_function_source_is_the_whole_function_with_its_comment():
     path, wgsl = gallery.function_source("attenuation", "wgsl")
-    assert path == "wgpu_lighting/shaders/wgsl/attenuation.wgsl"
+    assert path == "wgsl/attenuation.wgsl"
     lines = wgsl.splitlines()
     assert lines[0].startswith("//") and any(line.startswith("fn attenuation(") for line in lines) and lines[-1] == "}"
     path, glsl = gallery.function_source("attenuation", "glsl")

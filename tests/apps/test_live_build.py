@@ -45,7 +45,7 @@ def test_the_highlighted_code_reads_as_the_code(data):
     html = _joined(data, variant["wgsl"], "html")
     assert "<span" in html
     assert unescape(re.sub(r"<[^>]+>", "", html)) == _joined(data, variant["wgsl"])
-    assert "// ---- wgpu_lighting/shaders/wgsl/per_vertex_two_sided.wgsl" in _joined(data, variant["wgsl"])
+    assert "// ---- wgsl/per_vertex_two_sided.wgsl" in _joined(data, variant["wgsl"])
 
 
 def test_the_layout_json_holds_every_offset_layout_py_declares(data):

@@ -273,8 +273,8 @@ def test_a_light_kind_added_changes_the_variant_and_its_code(live):
     assert "light_spot.wgsl" not in live.code("wgsl")
     live.js("wgpuLighting.addLight('spot')")
     assert live.js("wgpuLighting.variant") == "colour:blinn_phong/per_pixel/directional+spot/one-sided"
-    assert "// ---- wgpu_lighting/shaders/wgsl/light_spot.wgsl" in live.code("wgsl")
-    assert "// ---- wgpu_lighting/shaders/glsl/light_spot.glsl" in live.code("glsl-fragment")
+    assert "// ---- wgsl/light_spot.wgsl" in live.code("wgsl")
+    assert "// ---- glsl/light_spot.glsl" in live.code("glsl-fragment")
     assert live.js("document.querySelectorAll('[data-param=\"lights[1].spot_cutoff\"]').length") == 1
     live.set("lights[1].kind", "directional")
     assert "light_spot.wgsl" not in live.code("wgsl")

@@ -1,6 +1,6 @@
 """The GLSL port says what the WGSL says, function by function, token by token.
 
-For every WGSL file with a GLSL twin (the same stem in shaders/glsl/), every function's signature
+For every WGSL file with a GLSL twin (the same stem in glsl/), every function's signature
 and body are brought to one common form and compared token for token. The normalisation removes
 only syntax: comments, declarations (``let x =`` / ``var x =`` / ``float x =`` all become
 ``decl x =``), the type spellings (``vec3<f32>`` is ``vec3``), WGSL's ``select(f, t, c)`` (GLSL's

@@ -2,8 +2,8 @@
 
 Each struct is declared once, below, as a list of typed fields. From that declaration come:
 
-- :meth:`Struct.wgsl` - the WGSL struct text: ``shaders/wgsl/types.wgsl`` holds every struct
-  the variants share, and ``shaders/wgsl/normals.wgsl`` (a standalone compute shader) holds
+- :meth:`Struct.wgsl` - the WGSL struct text: ``wgsl/types.wgsl`` holds every struct
+  the variants share, and ``wgsl/normals.wgsl`` (a standalone compute shader) holds
   NormalsParams in a generated block (:func:`normals_wgsl`);
 - :meth:`Struct.glsl` - the GLSL std140 struct / uniform block text for the OpenGL port
   (:func:`glsl_types`, :func:`glsl_bindings`);
