@@ -1,6 +1,7 @@
 """The peers benchmark's moderngl worker: a plain GLSL 330 Blinn-Phong shader (the same lights as
-raw_wgpu_peer.py), OpenGL's default state (no culling: glDisable(GL_CULL_FACE)), a headless EGL
-context on llvmpipe, each frame read back into numpy (bottom row first, as OpenGL reads).
+raw_wgpu_peer.py), set up as a moderngl user sets it up for a closed mesh: depth test and back faces
+culled (counter-clockwise front faces, as the Renderer's cull = "auto" decides for this sphere), a
+headless EGL context on llvmpipe, each frame read back into numpy (bottom row first, as OpenGL reads).
 
 Run by wgpu_lighting/apps/bench/peers.py: ``python benchmarks/moderngl_peer.py '<job json>'``.
 """
@@ -70,6 +71,7 @@ def main() -> None:
     import moderngl
 
     ctx = moderngl.create_standalone_context(backend="egl")
+    ctx.front_face, ctx.cull_face = "ccw", "back"
     width = height = spec["size"]
     program = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT)
     uniforms = ctx.buffer(uniform_bytes(spec["scene"], False))
@@ -83,7 +85,7 @@ def main() -> None:
 
     def frame() -> np.ndarray:
         fbo.use()
-        ctx.enable_only(moderngl.DEPTH_TEST)
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
         uniforms.bind_to_uniform_block(0)
         vao.render(moderngl.TRIANGLES)

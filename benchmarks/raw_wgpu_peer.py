@@ -1,6 +1,11 @@
 """The peers benchmark's raw wgpu-py worker: a plain hand-written WGSL Blinn-Phong shader (one
-directional, one point, one spot light, per pixel, no guards), every face drawn (OpenGL's
-default state, as the moderngl worker), each frame read back into numpy.
+directional, one point, one spot light, per pixel, no guards), back faces culled as a user culls
+a closed mesh (and as the moderngl worker and the Renderer do), each frame read back into numpy.
+
+With ``"fragment": "normal"`` in the job it is the *floor*: the same vertex stage, culling, depth
+and readback, and a fragment stage that only writes the normal. That is what rasterizing and
+reading back cost on this adapter without any lighting, so every run shows how far the lit
+peers are from the rasterizer's own cost.
 
 Run by wgpu_lighting/apps/bench/peers.py: ``python benchmarks/raw_wgpu_peer.py '<job json>'``.
 """
@@ -57,7 +62,14 @@ fn fs(in: Varying) -> @location(0) vec4<f32> {
         / (ks.x + ks.y * ds + ks.z * ds * ds);
     return vec4<f32>(colour, u.diffuse.a);
 }
+
+@fragment
+fn fs_floor(in: Varying) -> @location(0) vec4<f32> {
+    return vec4<f32>(normalize(in.n) * 0.5 + 0.5, 1.0);
+}
 """
+FRAGMENT_ENTRY_POINTS = {"lit": "fs", "normal": "fs_floor"}
+"""The job's ``fragment``: the lit peer, or the floor that writes only the normal."""
 
 
 def main() -> None:
@@ -94,9 +106,13 @@ def main() -> None:
                 }
             ],
         },
-        primitive={"topology": "triangle-list", "front_face": "ccw", "cull_mode": "none"},
+        primitive={"topology": "triangle-list", "front_face": "ccw", "cull_mode": "back"},
         depth_stencil={"format": "depth32float", "depth_write_enabled": True, "depth_compare": "less"},
-        fragment={"module": module, "entry_point": "fs", "targets": [{"format": "rgba8unorm"}]},
+        fragment={
+            "module": module,
+            "entry_point": FRAGMENT_ENTRY_POINTS[spec.get("fragment", "lit")],
+            "targets": [{"format": "rgba8unorm"}],
+        },
     )
     colour = device.create_texture(
         size=(width, height, 1),

@@ -73,11 +73,20 @@ def peers_scene(mesh: Mesh) -> Scene:
 
 # --- the workers: one fresh process per run ---------------------------------------------------
 
-PEERS = ("moderngl", "raw_wgpu", "renderer", "renderer_cull_none")
-"""moderngl first: the ratios are against it. ``renderer_cull_none`` is the Renderer with
-``cull = "none"`` (every face shaded, as before cull = "auto"): the before of the same run."""
+PEERS = ("moderngl", "raw_wgpu", "floor", "renderer", "renderer_cull_none")
+"""moderngl first: the ratios are against it. Both hand-written peers cull back faces, as their
+users would for this closed sphere and as the Renderer's ``cull = "auto"`` does, so the ratios
+compare like with like. ``floor`` is raw wgpu with the same vertex stage, culling, depth and
+readback and a fragment stage that writes only the normal: the rasterizer's own cost, below which
+no lighting can go. ``renderer_cull_none`` is the Renderer with ``cull = "none"`` (every face
+shaded, as before cull = "auto"): the before of the same run."""
 SIZES = {"16k": (64, 128), "250k": (250, 500)}
-WORKER_FILES = {"moderngl": "moderngl_peer.py", "raw_wgpu": "raw_wgpu_peer.py"}
+WORKER_FILES = {"moderngl": "moderngl_peer.py", "raw_wgpu": "raw_wgpu_peer.py", "floor": "raw_wgpu_peer.py"}
+WORKER_JOBS = {"floor": {"fragment": "normal"}}
+"""What a hand-written worker is told beside the common job: the floor is the raw wgpu worker with
+its normal-only fragment stage."""
+UNLIT_PEERS = frozenset({"floor"})
+"""Peers whose image is not the lit scene: their image is not compared with moderngl's."""
 BENCHMARKS = Path(__file__).resolve().parents[3] / "benchmarks"
 """The hand-written peers live beside the package in the source tree, not in it."""
 
@@ -157,7 +166,7 @@ def _run_once(
         cull = {"renderer_cull_none": "none"}.get(peer, "")
         command = [python, "-c", _RENDERER_WORKER, json.dumps({**spec, "cull": cull})]
     else:
-        command = [python, str(BENCHMARKS / WORKER_FILES[peer]), json.dumps(spec)]
+        command = [python, str(BENCHMARKS / WORKER_FILES[peer]), json.dumps({**spec, **WORKER_JOBS.get(peer, {})})]
     env = worker_environment(bytecode_folder or tempfile.gettempdir(), before if peer == BEFORE else None)
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=str(BENCHMARKS), env=env)
     if done.returncode != 0:
@@ -226,6 +235,8 @@ def run(
                 entry = table[peer]
                 entry["frame_ratio"] = entry["frame_ms"] / table["moderngl"]["frame_ms"]
                 entry["startup_ratio"] = entry["startup_ms"] / table["moderngl"]["startup_ms"]
+                if peer in UNLIT_PEERS:
+                    continue
                 diff = np.abs(np.load(os.path.join(folder, f"{mesh_name}-{peer}.npy")).astype(int) - base).max(axis=-1)
                 entry["image_max_diff"] = int(diff.max())
                 entry["image_share_diff"] = float((diff > 0).mean())
@@ -250,10 +261,14 @@ def report_lines(results: dict[str, Any]) -> list[str]:
     for mesh_name, mesh in results["meshes"].items():
         for peer, e in mesh["peers"].items():
             adapters[peer] = f"{e['adapter']}; " + ", ".join(f"{k} {v}" for k, v in e["versions"].items())
+            image = (
+                "(writes the normal)"
+                if "image_max_diff" not in e
+                else f"max {e['image_max_diff']}/255 on {100 * e['image_share_diff']:.3f}%"
+            )
             lines.append(
                 f"| {mesh_name} ({mesh['triangles']:,} triangles) | {peer} | {e['frame_ms']:.1f} ms | "
-                f"{e['frame_ratio']:.2f}x | {e['startup_ms']:.0f} ms | {e['startup_ratio']:.2f}x | "
-                f"max {e['image_max_diff']}/255 on {100 * e['image_share_diff']:.3f}% |"
+                f"{e['frame_ratio']:.2f}x | {e['startup_ms']:.0f} ms | {e['startup_ratio']:.2f}x | {image} |"
             )
     lines.append("")
     lines.extend(f"- {peer}: {text}" for peer, text in adapters.items())
@@ -266,11 +281,12 @@ def report_lines(results: dict[str, Any]) -> list[str]:
 def add_command(subparsers) -> None:
     parser = subparsers.add_parser(
         "bench-peers",
-        help="time the Renderer against raw wgpu-py and moderngl on a user's seamed mesh",
+        help="time the Renderer against raw wgpu-py and moderngl (both culling back faces) and the floor",
         description="The issue-13 scene (a seamed UV sphere given as a Mesh, one directional + one point + one "
         "spot light, per-pixel Blinn-Phong, read back every frame) through moderngl with a plain GLSL 330 shader, "
-        "raw wgpu-py with a plain WGSL shader (benchmarks/) and the Renderer: a fresh process per run, alternating "
-        "rounds, medians; prints frame and start-up ratios against moderngl.",
+        "raw wgpu-py with a plain WGSL shader (benchmarks/; both cull back faces, as the Renderer does), the floor "
+        "(raw wgpu writing only the normal: the rasterizer's own cost) and the Renderer: a fresh process per run, "
+        "alternating rounds, medians; prints frame and start-up ratios against moderngl.",
     )
     parser.add_argument("--rounds", type=int, default=5, help="alternating rounds of fresh processes (default 5)")
     parser.add_argument("--frames", type=int, default=30, help="timed frames per run (default 30)")
