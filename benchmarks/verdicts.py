@@ -52,8 +52,30 @@ def collect(backends: list[str], size: tuple[int, int], samples: list[int]) -> d
                     "failures": len(report.failures),
                     "max_255": figures,
                     "gbuffer_source": {b: run["gbuffer_source"] for b, run in data["backends"].items()},
+                    # pixels each rule of the judge excused, summed over the form's comparisons
+                    # (a tree from before the rules has none)
+                    "excused": _excused(data.get("accounts", {})),
+                    "stale": data.get("stale_bounds", []),
+                    "needed": data.get("needed", {}),
                 }
     return out
+
+
+def _excused(accounts: dict) -> dict[str, int]:
+    total: dict[str, int] = {}
+    for account in accounts.values():
+        for rule, count in account["excused"].items():
+            total[rule] = total.get(rule, 0) + count
+    return total
+
+
+def rule_totals(after: dict) -> dict[str, int]:
+    """Each rule's excused pixels summed over every form of a run."""
+    total: dict[str, int] = {}
+    for form in after.values():
+        for rule, count in form.get("excused", {}).items():
+            total[rule] = total.get(rule, 0) + count
+    return total
 
 
 def diff(before: dict, after: dict) -> int:
@@ -74,6 +96,9 @@ def diff(before: dict, after: dict) -> int:
             print(f"{key}: figures moved {moved}")
             changed += 1
     print(f"{len(after)} forms, {changed} changed")
+    totals = rule_totals(after)
+    if totals:
+        print("pixels excused by each rule, over every form: " + ", ".join(f"{r} {n}" for r, n in totals.items()))
     return 1 if changed else 0
 
 

@@ -72,6 +72,13 @@ def gate_scene(model: str, frequency: str):
     return scene.with_lighting(model=model, frequency=frequency)
 
 
+def assert_named(report, backend: str, term: str, how: str):
+    """The attribution (verify/attribution.py) names the planted bug's term, for the mutant only."""
+    assert set(report.attributions) == {backend}, report.rules_text()
+    change = report.attributions[backend].change
+    assert change is not None and (change.term, change.how) == (term, how), report.attributions[backend].summary()
+
+
 def check(scene, backend, renderer):
     backends = ("wgpu", "moderngl", backend) if scene.lighting.frequency == "per_vertex" else ("wgpu", backend)
     return cc.crosscheck(scene, backends=backends, size=SIZE, renderers={backend: renderer})
@@ -85,6 +92,7 @@ def test_a_browser_twin_without_the_specular_gate_fails(mutant, backend, frequen
     assert not report.pairs[("wgpu", backend)].passed, report.table()
     assert report.runs["wgpu"].vs_reference.passed, report.table()
     assert not report.runs[backend].vs_reference.passed, "the reference blames the browser\n" + report.table()
+    assert_named(report, backend, "specular", "without its gate")
 
 
 @pytest.mark.parametrize("backend", ["browser-webgpu", "browser-webgl2"])
@@ -93,8 +101,10 @@ def test_a_browser_twin_with_model_view_normals_fails(mutant, backend):
     report = check(scene, backend, mutant(backend, "model-view normals"))
     pair = report.pairs[("wgpu", backend)]
     assert not report.passed and not pair.passed and pair.share_above_small > 0.05, report.table()
+    assert_named(report, backend, "normal", "in the wrong space")  # from its G-buffer's normals
     per_vertex = check(scene.with_lighting(frequency="per_vertex"), backend, mutant(backend, "model-view normals"))
     assert not per_vertex.passed and not per_vertex.runs[backend].vs_reference.passed, per_vertex.table()
+    assert_named(per_vertex, backend, "normal", "in the wrong space")
 
 
 @pytest.mark.parametrize("backend", ["browser-webgpu", "browser-webgl2"])

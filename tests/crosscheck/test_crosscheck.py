@@ -97,6 +97,7 @@ def test_report_to_dict_and_files(tmp_path):
             "two_sided-diff-wgpu-vs-reference-ramp1to8.png",
             "two_sided-diff-moderngl-vs-reference-ramp1to8.png",
             "two_sided-diff-wgpu-vs-moderngl-ramp1to8.png",
+            "two_sided-report.html",
             "r.json",
         ]
     )

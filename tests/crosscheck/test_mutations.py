@@ -46,11 +46,19 @@ def check(scene, renderer):
     return cc.crosscheck(scene, backends=("wgpu", "moderngl"), size=SIZE, renderers={"moderngl": renderer})
 
 
-def assert_caught_and_attributed(report):
+def assert_caught_and_attributed(report, term: str):
     assert not report.passed, report.table()
     assert not report.pairs[("wgpu", "moderngl")].passed, report.table()
     assert report.runs["wgpu"].vs_reference.passed, report.table()
     assert not report.runs["moderngl"].vs_reference.passed, "the reference blames the OpenGL port\n" + report.table()
+    assert_named(report, term)
+
+
+def assert_named(report, term: str):
+    """The attribution names the planted bug's term, for the mutant only (verify/attribution.py)."""
+    assert set(report.attributions) == {"moderngl"}, report.rules_text()
+    assert report.attributions["moderngl"].term == term, report.attributions["moderngl"].summary()
+    assert report.to_dict()["attributions"]["moderngl"]["term"] == term
 
 
 def test_the_unmutated_port_passes(mutant):
@@ -73,7 +81,8 @@ def test_a_port_without_the_specular_gate_fails(mutant, model, frequency):
     scene = scene.with_lighting(model=model, frequency=frequency)
     renderer = mutant(specular=replace_function("specular", "specular_gate", NO_GATE))
     report = check(scene, renderer)
-    assert_caught_and_attributed(report)
+    assert_caught_and_attributed(report, "specular")
+    assert report.attributions["moderngl"].change.how == "without its gate"
     assert report.pairs[("wgpu", "moderngl")].max_abs_255 >= 7  # measured: 7-8/255 Phong, more for Blinn-Phong
 
 
@@ -90,13 +99,18 @@ def test_normals_moved_by_the_model_view_matrix_fail_on_a_non_uniform_scale(muta
     # Per pixel the G-buffer comes from the same (mutated) vertex stage, so the reference on it
     # agrees with the wrong image: only the backend-against-backend comparison sees this bug.
     assert report.runs["moderngl"].vs_reference.passed
+    # ...and the pair's failing pixels are named from that G-buffer: its normals are the model-view's
+    assert_named(report, "normal")
+    assert report.attributions["moderngl"].change.how == "in the wrong space"
 
 
 def test_normals_moved_by_the_model_view_matrix_are_blamed_per_vertex(mutant):
     # Per vertex the reference lights the mesh's own vertices with the CPU's normal matrix.
     scene = get_scene("nonuniform_scale").with_lighting(frequency="per_vertex")
     renderer = mutant(spaces=replace_function("spaces", "view_normal", MODEL_VIEW_NORMALS))
-    assert_caught_and_attributed(check(scene, renderer))
+    report = check(scene, renderer)
+    assert_caught_and_attributed(report, "normal")
+    assert report.attributions["moderngl"].change.how == "in the wrong space"
 
 
 def test_the_same_mutation_is_harmless_on_a_uniform_scale(mutant):
@@ -114,7 +128,7 @@ def test_plain_pow_fails_where_shininess_is_zero(mutant):
     matte = replace(scene.objects[0].material, shininess=0.0, specular=(0.3, 0.3, 0.3))
     scene = replace(scene, objects=(replace(scene.objects[0], material=matte),)).with_lighting(model="phong")
     renderer = mutant(math=replace_function("math", "safe_pow", PLAIN_POW))
-    assert_caught_and_attributed(check(scene, renderer))
+    assert_caught_and_attributed(check(scene, renderer), "specular")
 
 
 def test_a_swapped_spot_condition_fails(mutant):
@@ -125,4 +139,6 @@ def test_a_swapped_spot_condition_fails(mutant):
         "    return cos_angle >= light.cos_cutoff ? 0.0 : safe_pow(cos_angle, light.spot_exponent);\n}"
     )
     renderer = mutant(light_spot=replace_function("light_spot", "spot_effect", swapped))
-    assert_caught_and_attributed(check(get_scene("light_spot"), renderer))
+    report = check(get_scene("light_spot"), renderer)
+    assert_caught_and_attributed(report, "spot")
+    assert report.attributions["moderngl"].change.how == "cone inside out"

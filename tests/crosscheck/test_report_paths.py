@@ -33,7 +33,7 @@ def test_every_file_of_a_report_stays_inside_the_folder(tmp_path, index):
     out = tmp_path / "deep" / "out"
     written = cc.write_report(report, out)
     inside = out.resolve()
-    assert len(written) == 8
+    assert len(written) == 9 and written["html"].name.endswith("-report.html")  # 7 PNGs, the page, the JSON
     for path in written.values():
         assert path.resolve().parent == inside, path
         assert not path.name.startswith((".", "-")) and "\0" not in path.name

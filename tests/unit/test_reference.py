@@ -29,6 +29,7 @@ from wgpu_lighting.scene.model import (
 )
 from wgpu_lighting.shading import reference as ref
 from wgpu_lighting.shading.transforms import ViewLight, view_light, view_lights
+from wgpu_lighting.verify import gbuffer_reference
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
@@ -632,22 +633,22 @@ def test_shade_gbuffer_moves_lights_into_view_space():
         camera=camera,
         lighting=Lighting(global_ambient=BLACK, two_sided=True),
     )
-    out = ref.shade_gbuffer(scene, _GBuffer(), clamp=False)[0]
+    out = gbuffer_reference.shade_gbuffer(scene, _GBuffer(), clamp=False)[0]
     np.testing.assert_allclose(out[0], [0.8 * 1.0 / (1.0 * 1.0)] * 3 + [1.0])  # d = 1, L = n
     np.testing.assert_allclose(out[1], [0.0, 0.0, 0.0, 1.0])  # back side: flipped normal faces away
     parts = ref.scene_parts(scene, 0)
     assert parts["back_material"] is back and len(parts["lights"]) == len(view_lights(scene))
     # other lights, in any number: two of the scene's light at once is twice the light
-    twice = ref.shade_gbuffer(scene, _GBuffer(), lights=scene.lights * 2, clamp=False)[0]
+    twice = gbuffer_reference.shade_gbuffer(scene, _GBuffer(), lights=scene.lights * 2, clamp=False)[0]
     np.testing.assert_allclose(twice[0, :3], 2 * out[0, :3])
     toon = scene.with_lighting(model="toon")
-    np.testing.assert_allclose(ref.toon_intensity_gbuffer(toon, _GBuffer())[0], [1.0, -1.0])
+    np.testing.assert_allclose(gbuffer_reference.toon_intensity_gbuffer(toon, _GBuffer())[0], [1.0, -1.0])
 
 
 def test_barycentric_weights():
     a, b, c = np.array([0.0, 0, 0]), np.array([1.0, 0, 0]), np.array([0.0, 2, 0])
     p = np.array([[0.25, 0.5, 0.0], [0.0, 0.0, 0.0]])
-    w = ref.barycentric(p, a, b, c)
+    w = gbuffer_reference.barycentric(p, a, b, c)
     assert np.allclose(w, [[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]])
 
 
@@ -678,9 +679,11 @@ def test_interpolation_weights_are_the_barycentric_ones_on_a_triangle_facing_the
     true = np.array([0.2, 0.5, 0.3])
     p, n = _interpolated(true, corners, normals)
     k = lambda v: np.asarray(v)[None]  # noqa: E731
-    w = ref.interpolation_weights(k(p), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    w = gbuffer_reference.interpolation_weights(
+        k(p), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96
+    )
     np.testing.assert_allclose(w[0], true, atol=1e-12)
-    np.testing.assert_allclose(w, ref.barycentric(k(p), *[k(c) for c in corners]), atol=1e-12)
+    np.testing.assert_allclose(w, gbuffer_reference.barycentric(k(p), *[k(c) for c in corners]), atol=1e-12)
 
 
 def test_on_a_sliver_the_normal_recovers_the_weights_a_position_off_along_the_ray_loses():
@@ -692,9 +695,11 @@ def test_on_a_sliver_the_normal_recovers_the_weights_a_position_off_along_the_ra
     # hard_nonuniform_scale (its positions up to 1.5e-4 of the distance off their triangle's plane)
     off = p * (1.0 + 1e-4)
     k = lambda v: np.asarray(v)[None]  # noqa: E731
-    from_position = ref.barycentric(k(off), *[k(c) for c in corners])[0]
+    from_position = gbuffer_reference.barycentric(k(off), *[k(c) for c in corners])[0]
     assert np.abs(from_position - true).max() > 0.02, "the position alone is ill-conditioned here"
-    w = ref.interpolation_weights(k(off), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    w = gbuffer_reference.interpolation_weights(
+        k(off), k(n), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96
+    )
     np.testing.assert_allclose(w[0], true, atol=2e-3)
 
 
@@ -709,7 +714,9 @@ def test_a_normal_the_vertices_cannot_give_leaves_the_position_weights():
         [n[0] * math.cos(turn) - n[2] * math.sin(turn), n[1], n[0] * math.sin(turn) + n[2] * math.cos(turn)]
     )
     k = lambda v: np.asarray(v)[None]  # noqa: E731
-    w = ref.interpolation_weights(k(p), k(wrong), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96)
+    w = gbuffer_reference.interpolation_weights(
+        k(p), k(wrong), [k(c) for c in corners], [k(c) for c in normals], Camera(), 96
+    )
     np.testing.assert_allclose(w[0], true, atol=1e-12)
 
 

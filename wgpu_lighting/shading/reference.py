@@ -51,22 +51,20 @@ Evaluation frequency (docs/spec.md section 3): :func:`shade` is the per-pixel ev
 value at any single point); :func:`shade_vertices` evaluates at vertices and clamps as OpenGL did
 before interpolation; the caller interpolates. Toon per vertex interpolates
 :func:`toon_intensity` and picks bands per fragment with :func:`toon_colour`.
-:func:`shade_gbuffer` is either one on the pixels a backend shaded (its G-buffer), which takes
-rasterization out of every comparison with a backend.
+Either one on the pixels a backend shaded (its G-buffer) is the judge's:
+:func:`wgpu_lighting.verify.gbuffer_reference.shade_gbuffer`.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from ..errors import SceneError
-from ..scene.meshes import resolve_mesh
-from ..scene.model import Light, Lighting, Material, Scene, SceneObject
-from .transforms import ViewLight, object_matrices, view_from_world, view_light, view_lights
+from ..scene.model import COLOR_MATERIAL_TERMS, Lighting, Material, Scene
+from .transforms import ViewLight, view_lights
 
 ATTENUATION_MIN_DENOMINATOR = 1e-6
 """Floor of k0 + k1 d + k2 d^2: attenuation never exceeds 1e6, so d = 0 with k0 = 0 is finite."""
@@ -265,6 +263,18 @@ class SurfaceMaterial(NamedTuple):
         return cls(*(np.where(colour_mask if np.ndim(x) else scalar_mask, x, y) for x, y in zip(f, b, strict=True)))
 
 
+def coloured(m: SurfaceMaterial, mode: str, colours: np.ndarray | None) -> SurfaceMaterial:
+    """glColorMaterial: ``m`` with the terms ``mode`` names (Lighting.color_material) replaced
+    by the per-point ``colours`` (..., 3); ``m`` itself when the mode is ``off``. Applied to
+    whichever side's material a point is lit with (GL_FRONT_AND_BACK)."""
+    terms = COLOR_MATERIAL_TERMS[mode]
+    if not terms:
+        return m
+    if colours is None:
+        raise ValueError(f"color_material {mode!r} needs the vertex colours")
+    return m._replace(**{term: colours for term in terms})
+
+
 def _surface(material: Material | SurfaceMaterial) -> SurfaceMaterial:
     return material if isinstance(material, SurfaceMaterial) else SurfaceMaterial.of(material)
 
@@ -372,6 +382,7 @@ def shade(
     *,
     facing: Any = None,
     clamp: bool = True,
+    colours: Any = None,
 ) -> np.ndarray:
     """The colour at eye-space points, shape (..., 4) RGBA float64: docs/spec.md section 2 with the
     normal re-normalised first (per-pixel shading; also the value at any single point).
@@ -381,25 +392,36 @@ def shade(
     ``back_material`` (or ``material`` when None) and the negated normal; ``facing=None``
     means every point faces the viewer. One-sided lighting ignores ``facing``. ``clamp``
     clamps RGB to [0, 1] as an rgba8 target stores it; ``clamp=False`` returns the raw sum.
+    ``colours`` (..., 3): each point's colour, which replaces the material terms
+    ``lighting.color_material`` names (:func:`coloured`); needed unless it is ``off``.
     ``lighting.frequency`` is not consulted: see :func:`shade_vertices` for per-vertex."""
     p_view = _points("p_view", p_view)
     n_view = _points("n_view", n_view)
     shape = np.broadcast_shapes(p_view.shape, n_view.shape)
+    mode = lighting.color_material
+    if mode != "off" and colours is None:
+        raise ValueError(f"color_material {mode!r} needs the colours of the points")
+    flat_colours = (
+        np.broadcast_to(_points("colours", colours), shape).reshape(-1, 3) if mode != "off" else np.zeros((1, 3))
+    )
     two_sided = lighting.two_sided and facing is not None
     back = material if back_material is None else back_material
     flat_facing = np.broadcast_to(np.asarray(facing if two_sided else True, dtype=bool), shape[:-1]).reshape(-1)
 
-    def evaluate(p: np.ndarray, n: np.ndarray, front_facing: np.ndarray) -> np.ndarray:
+    def evaluate(p: np.ndarray, n: np.ndarray, front_facing: np.ndarray, rgb: np.ndarray) -> np.ndarray:
         n = normalize_or_zero(n)
         if two_sided:
             n = np.where(front_facing[:, None], n, -n)
             m = SurfaceMaterial.two_sided(material, back, front_facing)
         else:
             m = SurfaceMaterial.of(material)
+        m = coloured(m, mode, rgb)
         return _rgba(_lit_colour(p, n, lights, m, lighting), m.alpha, clamp)
 
     flat = (np.broadcast_to(p_view, shape).reshape(-1, 3), np.broadcast_to(n_view, shape).reshape(-1, 3), flat_facing)
-    return _in_chunks(evaluate, *flat).reshape(shape[:-1] + (4,))
+    if mode == "off":
+        return _in_chunks(lambda p, n, f: evaluate(p, n, f, flat_colours), *flat).reshape(shape[:-1] + (4,))
+    return _in_chunks(evaluate, *flat, flat_colours).reshape(shape[:-1] + (4,))
 
 
 CHUNK_POINTS = 32768
@@ -423,22 +445,24 @@ def shade_vertices(
     back_material: Material | None = None,
     *,
     clamp: bool = True,
+    colours: Any = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per-vertex (Gouraud) colours, (front_rgba, back_rgba), each (..., 4), clamped to [0, 1]
     (unless ``clamp=False``) before the caller interpolates them, as fixed-function OpenGL did.
 
     The back colour uses the back material and the negated normal when ``lighting.two_sided``;
     one-sided lighting returns the front array twice, so a caller can always pick per fragment
-    by facing. Toon per vertex interpolates :func:`toon_intensity` instead, so it is refused."""
+    by facing. Toon per vertex interpolates :func:`toon_intensity` instead, so it is refused.
+    ``colours`` (..., 3): the vertex colours, for ``lighting.color_material`` (both sides)."""
     if lighting.model == "toon":
         raise ValueError(
             "per-vertex toon interpolates the intensity: use toon_intensity() per vertex and toon_colour() per fragment"
         )
-    front = shade(p_view, n_view, lights, material, lighting, clamp=clamp)
+    front = shade(p_view, n_view, lights, material, lighting, clamp=clamp, colours=colours)
     if not lighting.two_sided:
         return front, front
     back = material if back_material is None else back_material
-    return front, shade(p_view, -_points("n_view", n_view), lights, back, lighting, clamp=clamp)
+    return front, shade(p_view, -_points("n_view", n_view), lights, back, lighting, clamp=clamp, colours=colours)
 
 
 def scene_parts(scene: Scene, obj_index: int) -> dict[str, Any]:
@@ -451,252 +475,3 @@ def scene_parts(scene: Scene, obj_index: int) -> dict[str, Any]:
         "back_material": obj.back_material,
         "lighting": scene.lighting,
     }
-
-
-# --- on a backend's G-buffer: the pixels it shaded ------------------------------------------------
-
-
-def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """(..., 3) weights of a, b, c for points p in their triangles' planes (least squares);
-    1/3 each for a degenerate triangle."""
-    e1, e2, d = b - a, c - a, p - a
-    d00, d01, d11 = dot(e1, e1), dot(e1, e2), dot(e2, e2)
-    d20, d21 = dot(d, e1), dot(d, e2)
-    denominator = d00 * d11 - d01 * d01
-    safe = np.where(denominator != 0.0, denominator, 1.0)
-    s = np.where(denominator != 0.0, (d11 * d20 - d01 * d21) / safe, 1.0 / 3.0)
-    t = np.where(denominator != 0.0, (d00 * d21 - d01 * d20) / safe, 1.0 / 3.0)
-    return np.stack([1.0 - s - t, s, t], axis=-1)
-
-
-SCREEN_SLACK_PX = 0.05
-"""How far on screen the point a rasterizer interpolated at a pixel may lie from the G-buffer's
-position of it: every rasterizer snaps vertices to a sub-pixel grid before it interpolates
-(SwiftShader's 1/16 pixel moves a vertex by up to 0.044 px; Mesa's 1/256 by 0.003)."""
-
-
-def _screen_xy(p: np.ndarray, camera: Any, height: int) -> np.ndarray:
-    """(..., 2) view-space points in pixels on screen (up to an offset), for distances only."""
-    if camera.projection == "orthographic":
-        return p[..., :2] * (height / camera.ortho_height)
-    focal = (height / 2.0) / np.tan(np.radians(camera.fov_y) / 2.0)
-    depth = np.where(p[..., 2] < 0.0, -p[..., 2], np.nan)  # behind the eye: no pixel, so never within the slack
-    return p[..., :2] * (focal / depth)[..., None]
-
-
-def interpolation_weights(
-    p: np.ndarray,
-    n: np.ndarray,
-    corner_p: Sequence[np.ndarray],
-    corner_n: Sequence[np.ndarray],
-    camera: Any,
-    height: int,
-) -> np.ndarray:
-    """(K, 3): the weights a rasterizer interpolated a pixel's vertex values with, recovered
-    from what its G-buffer holds there: the position ``p`` (K, 3) and the unit normal ``n``
-    (K, 3), both interpolated with those weights from the triangle's ``corner_p`` and
-    ``corner_n`` (three (K, 3) arrays each; normals as the vertex stage outputs them).
-
-    The position alone (:func:`barycentric`) fixes them on a triangle of some size. On a thin
-    one (the rim of a sphere scaled to a blade: 0.01 units across, a sliver on screen) a float32
-    position a little off moves them by per cents: SwiftShader's G-buffer positions lie up to
-    1.5e-4 of the distance off their own triangle's plane there (Mesa's 2.5e-5), and their
-    position-only weights were up to 0.29 from the ones below. The interpolated normal still
-    tells the weights apart there (it turns across the rim). So the weights are also solved from
-    position and normal together (least squares, each relative to its size, the normal's length
-    free), and those are taken wherever they put the point within :data:`SCREEN_SLACK_PX` on
-    screen of the G-buffer's position: the rasterizer's grid allows that much, no more. A normal
-    that does not follow from the vertices' (a wrong normal transform) moves the point across the
-    screen and is judged on the position's weights, as before."""
-    from_position = barycentric(p, *corner_p)
-    a, b, c = corner_p
-    na, nb, nc = corner_n
-    distance = np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-30)
-    normal_size = np.maximum(
-        (np.linalg.norm(na, axis=-1) + np.linalg.norm(nb, axis=-1) + np.linalg.norm(nc, axis=-1)) / 3.0, 1e-30
-    )[:, None]
-    zeros = np.zeros_like(p)
-    # unknowns (w_b, w_c, s), w_a = 1 - w_b - w_c: w_b (b - a) + w_c (c - a) = p - a, and
-    # na + w_b (nb - na) + w_c (nc - na) = s n (the G-buffer's normal is unit, the sum is not)
-    position_rows = np.stack([(b - a) / distance, (c - a) / distance, zeros], axis=-1)
-    normal_rows = np.stack([(nb - na) / normal_size, (nc - na) / normal_size, -n / normal_size], axis=-1)
-    matrix = np.concatenate([position_rows, normal_rows], axis=1)  # (K, 6, 3)
-    target = np.concatenate([(p - a) / distance, -na / normal_size], axis=1)  # (K, 6)
-    solution = np.einsum("kij,kj->ki", np.linalg.pinv(matrix), target)
-    both = np.stack([1.0 - solution[:, 0] - solution[:, 1], solution[:, 0], solution[:, 1]], axis=-1)
-    point = both[:, :1] * a + both[:, 1:2] * b + both[:, 2:] * c
-    moved = np.linalg.norm(_screen_xy(point, camera, height) - _screen_xy(p, camera, height), axis=-1)
-    usable = (np.linalg.norm(n, axis=-1) > 0.5) & np.isfinite(both).all(axis=-1) & (moved <= SCREEN_SLACK_PX)
-    return np.where(usable[:, None], both, from_position)
-
-
-class _PixelTriangles(NamedTuple):
-    """One object's vertices in view space and, for each of its pixels, the triangle under it."""
-
-    p_view: np.ndarray  # (V, 3) vertex positions
-    n_view: np.ndarray  # (V, 3) vertex normals, as the vertex stage computes them
-    corners: np.ndarray  # (K, 3) vertex indices of each pixel's triangle
-    weights: np.ndarray  # (K, 3) the pixel's barycentric weights in it
-    valid: np.ndarray  # (K,) False where the triangle index is not one of the mesh's
-
-    def interpolate(self, values: np.ndarray) -> np.ndarray:
-        """Per-vertex ``values`` (V, ...) at each pixel, as the rasterizer interpolates them."""
-        return np.einsum("kc,kc...->k...", self.weights, values[self.corners])
-
-
-def _pixel_triangles(
-    scene: Scene,
-    obj: SceneObject,
-    p_pixels: np.ndarray,
-    n_pixels: np.ndarray,
-    triangles: np.ndarray,
-    base_dir: str | os.PathLike | None,
-    height: int,
-    min_weight: float | None = None,
-) -> _PixelTriangles:
-    mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
-    view_from_local, normal_matrix, _ = object_matrices(scene, obj)
-    p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
-    normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-    n_view = normals @ normal_matrix.T
-    valid = (triangles >= 0) & (triangles < mesh.triangle_count)
-    corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
-    weights = interpolation_weights(
-        p_pixels,
-        n_pixels,
-        [p_view[corners[:, k]] for k in range(3)],
-        [n_view[corners[:, k]] for k in range(3)],
-        scene.camera,
-        height,
-    )
-    if min_weight is not None:  # a triangle index from another rasterizer: only well inside it
-        valid &= weights.min(axis=-1) >= min_weight
-    return _PixelTriangles(p_view, n_view, corners, weights, valid)
-
-
-def _interpolated_toon_intensity(
-    vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray, two_sided: bool
-) -> np.ndarray:
-    """Per-vertex toon: the intensity at the vertices (of -N for the back side), interpolated."""
-    front = vertices.interpolate(toon_intensity(vertices.p_view, vertices.n_view, light))
-    if not two_sided:
-        return front
-    back = vertices.interpolate(toon_intensity(vertices.p_view, -vertices.n_view, light))
-    return np.where(lit_side, front, back)
-
-
-def _gbuffer_objects(scene: Scene, gbuffer: Any, lights: Sequence[Light] | None):
-    """(view-space lights, and per object with pixels: its index, pixel mask, P, N and facing)."""
-    if lights is None:
-        eye = view_lights(scene)
-    else:
-        view = view_from_world(scene.camera)
-        eye = tuple(view_light(light, view) for light in lights)
-    covered = np.asarray(gbuffer.covered, dtype=bool)
-    object_index = np.asarray(gbuffer.object_index)
-    parts = []
-    for index in range(len(scene.objects)):
-        pixels = covered & (object_index == index)
-        if pixels.any():
-            parts.append(
-                (
-                    index,
-                    pixels,
-                    np.asarray(gbuffer.position, dtype=np.float64)[pixels],
-                    np.asarray(gbuffer.normal, dtype=np.float64)[pixels],
-                    np.asarray(gbuffer.facing)[pixels],
-                )
-            )
-    return eye, parts
-
-
-def shade_gbuffer(
-    scene: Scene,
-    gbuffer: Any,
-    *,
-    lights: Sequence[Light] | None = None,
-    clamp: bool = True,
-    triangles: np.ndarray | None = None,
-    base_dir: str | os.PathLike | None = None,
-    min_weight: float | None = None,
-) -> np.ndarray:
-    """The reference on exactly the pixels a backend shaded, (H, W, 4) float64: its G-buffer's
-    view-space positions, normals, facing and object index (any object with those fields and
-    ``covered``: wgpu's and moderngl's G-buffers both serve); background where nothing is covered.
-
-    Per pixel (:func:`shade` at each pixel's P and N) unless ``triangles`` is given: (H, W), the
-    index of the triangle under each pixel in its object's mesh (the OpenGL G-buffer's
-    ``triangle``). Then per vertex, as the per-vertex variants light: the triangle's vertices
-    (:func:`shade_vertices`, or toon's :func:`toon_intensity`), interpolated with the pixel's
-    barycentric weights solved from its view-space position; a pixel whose triangle index is
-    not one of its mesh's has no reference and is NaN. ``lights`` (world space) replace the
-    scene's, in any number (the light lists of the many-light paths); ``clamp`` as in
-    :func:`shade`; ``base_dir`` is where the scene's mesh files are (per vertex only).
-    ``min_weight``: ``triangles`` come from another backend's rasterization, so a pixel with a
-    barycentric weight in its triangle below ``min_weight`` may be in a neighbour and is NaN too."""
-    lighting = scene.lighting
-    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
-    out = np.empty(np.shape(gbuffer.covered) + (4,))
-    out[...] = scene.background
-    for index, pixels, p_view, n_view, facing in parts:
-        obj = scene.objects[index]
-        if triangles is None:
-            out[pixels] = shade(
-                p_view, n_view, eye, obj.material, lighting, obj.back_material, facing=facing, clamp=clamp
-            )
-            continue
-        vertices = _pixel_triangles(
-            scene, obj, p_view, n_view, np.asarray(triangles)[pixels], base_dir, pixels.shape[0], min_weight
-        )
-        lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
-        if lighting.model == "toon":
-            intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
-            colour = toon_colour(
-                intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp
-            )
-        else:
-            front, back = shade_vertices(
-                vertices.p_view, vertices.n_view, eye, obj.material, lighting, obj.back_material, clamp=clamp
-            )
-            colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
-        colour[~vertices.valid] = np.nan
-        out[pixels] = colour
-    return out
-
-
-def toon_intensity_gbuffer(
-    scene: Scene,
-    gbuffer: Any,
-    *,
-    lights: Sequence[Light] | None = None,
-    triangles: np.ndarray | None = None,
-    base_dir: str | os.PathLike | None = None,
-    min_weight: float | None = None,
-) -> np.ndarray:
-    """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
-    (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
-    at P and the lit side's N, or per vertex (``triangles``) interpolated from the vertices'.
-    The same arguments as :func:`shade_gbuffer`."""
-    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
-    if not eye:
-        raise ValueError("toon shading needs at least one light for its intensity")
-    two_sided = scene.lighting.two_sided
-    out = np.full(np.shape(gbuffer.covered), np.nan)
-    for index, pixels, p_view, n_view, facing in parts:
-        lit_side = facing | (not two_sided)
-        if triangles is None:
-            out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
-            continue
-        vertices = _pixel_triangles(
-            scene,
-            scene.objects[index],
-            p_view,
-            n_view,
-            np.asarray(triangles)[pixels],
-            base_dir,
-            pixels.shape[0],
-            min_weight,
-        )
-        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
-        out[pixels] = np.where(vertices.valid, intensity, np.nan)
-    return out

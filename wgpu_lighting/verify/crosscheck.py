@@ -9,31 +9,33 @@ image at the sample count asked, one for the G-buffer).
 
 A disagreement between two backends says *that* something differs; the reference says *who*.
 Each backend's image is compared with the reference evaluated on that backend's own G-buffer
-pixels (position, normal, facing, object: :func:`wgpu_lighting.shading.reference.shade_gbuffer`),
+pixels (position, normal, facing, object: :func:`wgpu_lighting.verify.gbuffer_reference.shade_gbuffer`),
 which takes rasterization out of the comparison. Per-vertex variants need the triangle under
 each pixel: the reference lights the triangle's three vertices (:func:`reference.shade_vertices`,
 or toon's intensity) and interpolates them with the weights the rasterizer used, solved from the
-pixel's view-space position and normal (:func:`reference.interpolation_weights`).
+pixel's view-space position and normal (:func:`gbuffer_reference.interpolation_weights`).
 Every rgba32float G-buffer names its triangles: OpenGL's from gl_PrimitiveID, the others' from
 a pass that draws the mesh unindexed (``ShaderKey.triangles()``: WGSL has no primitive index,
 GLSL ES 3.00 none either); a G-buffer without them borrows another's. A backend without a
-G-buffer of its own (wgpu's OpenGL adapter cannot render to rgba32float; the fixed function
+G-buffer of its own (an OpenGL adapter of wgpu-py cannot render to rgba32float; the fixed function
 writes colour only) is judged on another backend's G-buffer, one on the same sub-pixel grid
 where there is one, and the report says which.
 
-Visibility is told apart from lighting (:mod:`~wgpu_lighting.verify.visibility`): where two
-backends' G-buffers show different surfaces (a depth tie between coincident faces, an edge),
-the pixels are counted as a visibility difference of their own and left out of the lighting
-comparison of that pair. A backend without a full G-buffer of its own still renders an
-rgba16float one where it can, to say which surface each pixel shows.
+What the judge forgives is one ordered table of named rules (:mod:`~wgpu_lighting.verify.rules`):
+after rendering, every comparison (each backend against the reference, each pair) runs the table,
+each rule returning the mask of pixels it excuses, and what remains is measured on the images as
+rendered; no rule changes an image. The report's accounts say per comparison how many pixels were
+judged, how many each rule excused and where the worst ones left are; ``crosscheck(rules=...)``
+(``compare --without RULE``, ``--strict``) switches rules off. Visibility is told apart from
+lighting (:mod:`~wgpu_lighting.verify.visibility`, the different-surfaces rule); two rasterizers on
+different sub-pixel grids (SwiftShader against Mesa's) put one point a hair apart (moved-inputs:
+the pair may differ by what the reference itself moved there) and a pixel centre beside a projected
+edge on either side (snapped-edges: :func:`snap_distance`, :func:`_snapped_apart`).
 
-Two rasterizers (SwiftShader against Mesa's) put one surface point at a pixel a hair apart; where
-a pair's G-buffers show that, the pair is compared on the difference the reference on the two
-G-buffers does not explain (:func:`_moved_inputs`), and a per-vertex reference that borrows another
-backend's triangle index does so only where it is sure to be the pixel's (:data:`BORROWED_MIN_WEIGHT`).
-Their vertices snap to different sub-pixel grids, so a pixel centre beside a projected edge may fall
-to either side: such pixels, where the pair shows different surfaces or one covers only, are left
-out of that pair (:func:`snap_distance`, :func:`_snapped_apart`).
+A backend that fails against the reference gets the lighting term that explains its failing pixels
+named (:mod:`~wgpu_lighting.verify.attribution`: each term dropped, doubled, the other model's, in
+the wrong space); a failing pair whose sides pass against their references is checked for a
+G-buffer whose normals are not the mesh's.
 
 A backend that cannot start is reported as unavailable with the reason (what to install) and
 the remaining ones are still compared; ``passed`` needs at least one comparison.
@@ -41,6 +43,8 @@ the remaining ones are still compared; ``passed`` needs at least one comparison.
 
 from __future__ import annotations
 
+import functools
+import html
 import json
 import math
 import re
@@ -59,10 +63,11 @@ from ..errors import LightingError
 from ..frame.plan import plan_frame
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene
-from ..shading import reference
 from ..shading.transforms import clip_from_view, object_matrices
-from . import metrics
+from . import attribution, gbuffer_reference, metrics
+from . import rules as judge_rules
 from .metrics import Comparison, Tolerance
+from .rules import RULES, Rule
 from .visibility import (
     TIE_RELATIVE,
     TIE_RELATIVE_HALF,
@@ -101,6 +106,7 @@ class BackendRun:
     surfaces: Any = None
     visibility: Visibility | None = None  # its surfaces against gbuffer_source's, when that is another's
     capabilities: Capabilities | None = None  # what the judge asked of it (None: it did not start)
+    account: Any = None  # Account of its comparison with the reference: what each rule excused
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -113,6 +119,7 @@ class BackendRun:
             "seconds": round(self.seconds, 4),
             "vs_reference": None if self.vs_reference is None else self.vs_reference.to_dict(),
             "visibility_vs_gbuffer_source": None if self.visibility is None else self.visibility.to_dict(),
+            "vs_reference_account": None if self.account is None else self.account.to_dict(),
         }
 
 
@@ -145,6 +152,11 @@ class CrossCheckReport:
     edge_pairs: dict[tuple[str, str], Comparison] = field(default_factory=dict)
     edge_tolerance: Tolerance = field(default_factory=Tolerance.msaa_edges)
     triangle_edges: bool = True  # whether a G-buffer gave triangle indices for ``edges``
+    rules: tuple[str, ...] = tuple(judge_rules.RULE_NAMES)  # the rules that judged (verify/rules.py)
+    # per pair: pixels judged, excused by each rule, the worst left (each run's own: run.account)
+    accounts: dict[tuple[str, str], Any] = field(default_factory=dict)
+    # per backend failing against the reference: the lighting term that explains it best
+    attributions: dict[str, Any] = field(default_factory=dict)
 
     @property
     def available(self) -> list[str]:
@@ -208,7 +220,47 @@ class CrossCheckReport:
             "msaa_edge_tolerance": self.edge_tolerance.to_dict(),
             "tolerance": self.tolerance.to_dict(),
             "reference_tolerance": self.reference_tolerance.to_dict(),
+            "rules": list(self.rules),
+            "accounts": {label: account.to_dict() for label, account in self.all_accounts().items()},
+            "attributions": {name: found.to_dict() for name, found in self.attributions.items()},
+            "stale_bounds": self.stale_bounds(),
+            "needed": self.needed(),
         }
+
+    def all_accounts(self) -> dict[str, Any]:
+        """Every comparison's account by label: each pair, and each backend against the reference."""
+        out: dict[str, Any] = {f"{a} vs {b}": account for (a, b), account in self.accounts.items()}
+        out.update({f"{n} vs reference": r.account for n, r in self.runs.items() if r.account is not None})
+        return out
+
+    def needed(self) -> dict[str, dict[str, float]]:
+        """Per rule and measured quantity: the most any pixel it excused needed, over every comparison."""
+        out: dict[str, dict[str, float]] = {}
+        for account in self.all_accounts().values():
+            for rule, values in account.needed.items():
+                for key, value in values.items():
+                    out.setdefault(rule, {})[key] = max(value, out.get(rule, {}).get(key, value))
+        return out
+
+    def stale_bounds(self) -> list[str]:
+        """The bounds far looser than the most any pixel their rule excused needed in this run
+        (over every comparison: a pair that agrees exactly needs nothing of a rule)."""
+        needed = self.needed()
+        return [line for rule in judge_rules.RULES if rule.name in needed for line in rule.stale(needed[rule.name])]
+
+    def rules_text(self) -> str:
+        """Per comparison: the pixels judged, those each rule excused, and the worst ones left."""
+        lines = [f"rules: {', '.join(self.rules) or 'none (strict)'}"]
+        for label, account in self.all_accounts().items():
+            excused = ", ".join(f"{name} {count}" for name, count in account.excused.items() if count)
+            worst = ", ".join(f"({w['x']}, {w['y']}) {w['difference_255']:g}/255" for w in account.worst[:3])
+            extra = f"; {account.no_reference} without a reference" if account.no_reference else ""
+            lines.append(
+                f"{label}: {account.judged} judged; excused: {excused or 'none'}{extra}; worst left: {worst or 'none'}"
+            )
+        lines += [f"{name}: {found.summary()}" for name, found in self.attributions.items()]
+        lines += [f"stale bound: {line}" for line in self.stale_bounds()]
+        return "\n".join(lines)
 
     def table(self) -> str:
         """A plain-text table: one row per pair and per backend against the reference; the
@@ -243,6 +295,14 @@ class CrossCheckReport:
             if run.vs_reference is not None:
                 via = "" if run.gbuffer_source == name else f" (on {run.gbuffer_source} G-buffer)"
                 lines.append(row(f"{name} vs reference{via}", run.vs_reference, run.visibility))
+        lines += self._notes()
+        lines.append(self.rules_text())
+        lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
+        return "\n".join(lines)
+
+    def _notes(self) -> list[str]:
+        """The table's lines below the rows: what was left out, and why."""
+        lines: list[str] = []
         shown = [(f"{a} vs {b}", v) for (a, b), v in self.visibility.items()]
         shown += [(f"{n} vs {r.gbuffer_source}'s G-buffer", r.visibility) for n, r in self.runs.items() if r.visibility]
         for label, visibility in shown:
@@ -294,17 +354,15 @@ class CrossCheckReport:
                     "no G-buffer here knows triangles: edges between triangles of one surface "
                     "were not left out, and MSAA blends them"
                 )
-        lines.append(f"overall: {'PASS' if self.passed else 'FAIL'}")
-        return "\n".join(lines)
+        return lines
 
 
 # --- the reference on a G-buffer ----------------------------------------------------------------
 
 
-BORROWED_MIN_WEIGHT = 2e-3
-"""A triangle index from another backend's G-buffer judges a pixel only where the pixel's
-barycentric weights in that triangle are all above this: near an edge its own rasterizer may have
-put the pixel centre in the neighbouring triangle, and per vertex the colour jumps there."""
+BORROWED_MIN_WEIGHT = judge_rules.BORROWED_MIN_WEIGHT
+MOVED_RELATIVE = judge_rules.MOVED_RELATIVE
+MOVED_DEGREES = judge_rules.MOVED_DEGREES
 
 
 def judged_reference(
@@ -314,25 +372,188 @@ def judged_reference(
     base_dir: str | Path | None = None,
     min_weight: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """The float64 reference on a G-buffer's pixels (reference.shade_gbuffer: (H, W, 4),
+    """The float64 reference on a G-buffer's pixels (gbuffer_reference.shade_gbuffer: (H, W, 4),
     background elsewhere), the mask of pixels it judges, and how many covered pixels it leaves
     out: toon pixels near a band threshold (metrics.near_toon_threshold) and, per vertex, pixels
     without a valid triangle.
 
     ``triangles`` (H, W) is each pixel's triangle index (needed per vertex; GLGBuffer.triangle)."""
+    image, distance = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, min_weight)
+    covered = np.asarray(gbuffer.covered, dtype=bool)
+    left_out = covered & ~np.isfinite(image).all(axis=-1)
+    if distance is not None:
+        left_out |= covered & (distance < metrics.TOON_THRESHOLD_TOLERANCE)
+    return image, covered & ~left_out, int(left_out.sum())
+
+
+def _reference_and_toon_distance(
+    scene: Scene, gbuffer: Any, triangles: np.ndarray | None, base_dir, min_weight: float | None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The reference on a G-buffer and, for toon, each pixel's distance of the intensity from the
+    nearest band threshold (inf where there is no reference)."""
     per_vertex = scene.lighting.frequency == "per_vertex"
     if per_vertex and triangles is None:
         raise ValueError("a per-vertex reference needs each pixel's triangle (the OpenGL G-buffer's)")
+    # a per-pixel colour material interpolates the vertex colours: the triangles give the weights
+    colour_triangles = triangles if not per_vertex and scene.lighting.color_material != "off" else None
     triangles = triangles if per_vertex else None
-    image = reference.shade_gbuffer(scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight)
+    image = gbuffer_reference.shade_gbuffer(
+        scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight, colour_triangles=colour_triangles
+    )
+    if scene.lighting.model != "toon":
+        return image, None
+    intensity = gbuffer_reference.toon_intensity_gbuffer(
+        scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight
+    )
+    thresholds = np.asarray(scene.lighting.toon_thresholds, dtype=np.float64)
+    distance = np.full(intensity.shape, np.inf)
+    for threshold in thresholds:
+        distance = np.fmin(distance, np.abs(intensity - threshold))
+    return image, np.where(np.isfinite(intensity), distance, np.inf)
+
+
+@dataclass(frozen=True)
+class RunFacts:
+    """What the judge found about one run before any rule: its coverage, the covered pixels the
+    reference has no value for, each toon pixel's distance from a band threshold, and, per
+    vertex, the pixels whose triangle is unknown or unsure (BORROWED_MIN_WEIGHT)."""
+
+    covered: np.ndarray
+    no_reference: np.ndarray
+    toon_distance: np.ndarray | None
+    borrowed_unsure: np.ndarray | None
+
+
+def _triangles_for(run: BackendRun, gbuffer: Any, gbuffers: Mapping[str, Any], scene: Scene):
+    """(triangles, the G-buffer they were borrowed from or None), or None when a per-vertex
+    reference has no triangle index to use."""
+    # per pixel, a colour material's interpolated vertex colours need the triangles too
+    if scene.lighting.frequency != "per_vertex" and scene.lighting.color_material == "off":
+        return None, None
+    if triangles_of(gbuffer) is not None:  # its own rasterizer's
+        return gbuffer.triangle, None
+    triangles_from = next((n for n, g in gbuffers.items() if triangles_of(g) is not None), None)
+    if triangles_from is None:
+        return None
+    # another rasterizer's triangle index is only this pixel's where it shows the same object
+    source = gbuffers[triangles_from]
+    return np.where(source.object_index == gbuffer.object_index, source.triangle, -1), source
+
+
+def _run_reference(scene: Scene, run: BackendRun, gbuffers: Mapping[str, Any], base_dir) -> RunFacts | None:
+    """Light the run's G-buffer with the reference (run.reference) and gather its facts; None
+    (with a note) when a per-vertex reference has no triangles to light."""
+    assert run.gbuffer_source is not None, "only runs with a G-buffer to judge them on"
+    gbuffer = gbuffers[run.gbuffer_source]
+    chosen = _triangles_for(run, gbuffer, gbuffers, scene)
+    if chosen is None:
+        run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
+        return None
+    triangles, source = chosen
+    ref, distance = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, None)
     covered = np.asarray(gbuffer.covered, dtype=bool)
-    left_out = covered & ~np.isfinite(image).all(axis=-1)
-    if scene.lighting.model == "toon":
-        intensity = reference.toon_intensity_gbuffer(
-            scene, gbuffer, triangles=triangles, base_dir=base_dir, min_weight=min_weight
-        )
-        left_out |= covered & metrics.near_toon_threshold(intensity, scene.lighting.toon_thresholds)
-    return image, covered & ~left_out, int(left_out.sum())
+    no_reference = covered & ~np.isfinite(ref).all(axis=-1)
+    unsure = None
+    if scene.lighting.frequency == "per_vertex":
+        unsure = no_reference.copy()
+        if source is not None:
+            # where the two G-buffers put another point, the borrowed triangle is trusted only
+            # well inside it: near an edge this rasterizer may have picked the neighbour
+            p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(source.position, np.float64)
+            agree = np.linalg.norm(p_run - p_source, axis=-1) <= MOVED_RELATIVE[0] * np.linalg.norm(p_run, axis=-1)
+            strict, _ = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, BORROWED_MIN_WEIGHT)
+            unsure |= covered & ~agree & ~np.isfinite(strict).all(axis=-1)
+    run.reference = ref
+    return RunFacts(covered, no_reference, distance, unsure)
+
+
+# --- running the rules --------------------------------------------------------------------------
+
+
+WORST_PIXELS = 5
+"""How many of the largest differences left after the rules each account lists."""
+
+
+@dataclass
+class Comparand:
+    """One comparison as the rules see it (rules.py): a backend against the reference on its
+    G-buffer (``kind`` "reference") or two backends (``kind`` "pair"), the two images as rendered,
+    and what the judge gathered. ``snapped`` and ``moved`` compare the pair's two G-buffers."""
+
+    kind: str
+    runs: tuple[BackendRun, ...]
+    all_runs: tuple[BackendRun, ...]
+    images: tuple[np.ndarray, np.ndarray]
+    facts: Mapping[str, RunFacts]
+    edges: np.ndarray | None
+    visibility: Visibility | None
+    tolerance: Tolerance
+    snapped: Any = field(default=lambda: None)
+    moved: Any = field(default=lambda: None)
+    _difference: np.ndarray | None = None
+    # the pixels no earlier rule of the table excused: a rule measures what it needed on these only
+    left: np.ndarray | None = None
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.images[0].shape[:2]
+
+    def difference(self) -> np.ndarray:
+        """(H, W): the largest per-channel difference of the two images as rendered."""
+        if self._difference is None:
+            self._difference = np.nan_to_num(np.abs(self.images[0] - self.images[1])[..., :3].max(axis=-1))
+        return self._difference
+
+
+@dataclass
+class Account:
+    """How one comparison was judged: the pixels measured, the pixels each rule excused (a pixel
+    by the first rule that excuses it), the covered pixels without a reference, the largest
+    differences left (x right, y down from the top left) and, per rule, the most its excused pixels
+    needed of each checked bound (the report's stale_bounds weigh them over every comparison)."""
+
+    judged: int
+    excused: dict[str, int]
+    no_reference: int = 0
+    worst: list[dict[str, Any]] = field(default_factory=list)
+    needed: dict[str, dict[str, float]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "judged": self.judged,
+            "excused": dict(self.excused),
+            "no_reference": self.no_reference,
+            "worst": list(self.worst),
+            "needed": {k: dict(v) for k, v in self.needed.items()},
+        }
+
+
+def apply_rules(
+    comparand: Comparand, table: Sequence[Rule], candidates: np.ndarray
+) -> tuple[np.ndarray, Account, dict[str, np.ndarray]]:
+    """Run the table over one comparison's ``candidates`` (the pixels it could judge): the pixels
+    left to measure, the account of who excused what, and each rule's own mask."""
+    left = candidates.copy()
+    excused: dict[str, int] = {}
+    masks: dict[str, np.ndarray] = {}
+    needed: dict[str, dict[str, float]] = {}
+    for rule in table:
+        comparand.left = left
+        found = rule.excuse(comparand)
+        masks[rule.name] = found.mask
+        claimed = found.mask & left
+        excused[rule.name] = int(claimed.sum())
+        left &= ~found.mask
+        if found.needed:
+            needed[rule.name] = dict(found.needed)
+    difference = comparand.difference()
+    order = np.argsort(np.where(left, difference, -1.0), axis=None)[::-1][:WORST_PIXELS]
+    worst = []
+    for flat in order:
+        y, x = np.unravel_index(flat, left.shape)
+        if left[y, x] and difference[y, x] > 0.0:
+            worst.append({"x": int(x), "y": int(y), "difference_255": round(float(difference[y, x]) * 255, 3)})
+    return left, Account(int(left.sum()), excused, 0, worst, needed), masks
 
 
 # --- the cross-check ----------------------------------------------------------------------------
@@ -349,7 +570,7 @@ def _render_run(
     try:
         renderer = renderer if renderer is not None else get_renderer(name)
         capabilities = renderer.capabilities
-    except LightingError as error:  # BackendUnavailable: what to install; or no wgpu adapter of that kind
+    except LightingError as error:  # BackendUnavailable: what to install; or no adapter of that kind
         return BackendRun(name, available=False, error=str(error)), None
     run = BackendRun(
         name, available=True, description=str(getattr(renderer, "description", "")), capabilities=capabilities
@@ -379,7 +600,10 @@ def _render_run(
             reason = lines[-1].rstrip(")").split("); make a new one")[0] if lines else type(error).__name__
             run.gbuffer_note = f"no G-buffer of its own: {reason}"
             if shared:
-                forget_renderer(name)  # a failed wgpu Renderer is closed; the next call makes a new one
+                forget_renderer(name)  # a failed renderer may be closed; the next call makes a new one
+    release = getattr(renderer, "release_targets", None)
+    if callable(release):  # compare holds every backend's frame at once; not their render targets too
+        release()
     run.seconds = time.perf_counter() - start
     return run, gbuffer
 
@@ -394,6 +618,187 @@ def _gbuffer_source(run: BackendRun, gbuffers: Mapping[str, Any], runs: Mapping[
     return next(iter(same_grid or list(gbuffers)), None)
 
 
+def _without_reference(claimed: Mapping[str, np.ndarray], shape: tuple[int, ...]) -> np.ndarray:
+    """The pixels the rules about the reference itself excused: the ones it cannot judge for sure."""
+    out = np.zeros(shape, dtype=bool)
+    for name in ("toon-band-threshold", "unsure-triangle"):
+        if name in claimed:
+            out |= claimed[name]
+    return out
+
+
+def _render_all(scene: Scene, backends: Sequence[str], size, renderers: Mapping[str, Any], base_dir, msaa: int):
+    """Every backend's run and the judged G-buffers by name; each run's coverage and whose
+    G-buffer judges it set."""
+    runs: dict[str, BackendRun] = {}
+    gbuffers: dict[str, Any] = {}
+    for name in backends:
+        run, gbuffer = _render_run(name, scene, size, renderers.get(name), base_dir, msaa)
+        runs[name] = run
+        if gbuffer is not None:
+            gbuffers[name] = gbuffer
+    for name, run in runs.items():
+        if run.image is None:
+            continue
+        source = name if name in gbuffers else _gbuffer_source(run, gbuffers, runs)
+        if source is not None:
+            run.covered, run.gbuffer_source = gbuffers[source].covered, source
+    return runs, gbuffers
+
+
+@dataclass
+class _Judging:
+    """One cross-check's rendered evidence while the rules judge it (lives for one call)."""
+
+    scene: Scene
+    size: tuple[int, int]
+    base_dir: Any
+    runs: dict[str, BackendRun]
+    gbuffers: dict[str, Any]
+    table: tuple[Rule, ...]
+    report: CrossCheckReport
+    edges: np.ndarray | None = None  # the MSAA edge pixels, where that rule applies
+    facts: dict[str, RunFacts] = field(default_factory=dict)
+    surfaces: dict[str, Any] = field(default_factory=dict)
+    coarse: set[str] = field(default_factory=set)
+    edge_cache: dict[str, np.ndarray] = field(default_factory=dict)
+    failing_pairs: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)  # pixels each failing pair failed
+
+    @property
+    def drawn(self) -> list[BackendRun]:
+        return [run for run in self.runs.values() if run.image is not None]
+
+    def pair_snap(self, a: str, b: str) -> float:
+        caps_a, caps_b = self.runs[a].capabilities, self.runs[b].capabilities
+        if caps_a is None or caps_b is None:
+            return 0.0
+        return snap_distance(caps_a.subpixel_bits, caps_b.subpixel_bits)
+
+    def surface_differences(self, a: str, b: str) -> Visibility:
+        tie = TIE_RELATIVE_HALF if {a, b} & self.coarse else TIE_RELATIVE
+        apart = self.pair_snap(a, b) > 0.0  # triangles then say which side of an edge, not which surface
+        return compare_surfaces(self.surfaces[a], self.surfaces[b], tie_relative=tie, triangle_ties_only=apart)
+
+    def find_edges(self, msaa: int) -> None:
+        """At msaa above 1: one mask for every backend, each G-buffer's edges (or the background's
+        without one); the msaa-edges rule excuses them when it is in the table."""
+        if msaa == 1:
+            return
+        edges = np.zeros(self.size[::-1], dtype=bool)
+        for run in self.drawn:
+            found = self.gbuffers.get(run.name, run.surfaces)
+            assert run.image is not None, "drawn"
+            edges |= msaa_edges(found) if found is not None else _background_edges(run.image, self.scene.background)
+        if any(rule.name == "msaa-edges" for rule in self.table):
+            self.edges = edges
+            self.report.edges = edges
+            self.report.triangle_edges = any(triangles_of(g) is not None for g in self.gbuffers.values())
+
+    def find_surfaces(self) -> None:
+        """Which surface each pixel shows: a full G-buffer, else a backend's rgba16float one; and
+        each run judged on another's G-buffer against that one."""
+        for run in self.drawn:
+            found = self.gbuffers.get(run.name, run.surfaces)
+            if found is not None:
+                self.surfaces[run.name] = found
+                if run.name not in self.gbuffers:
+                    self.coarse.add(run.name)
+        for run in self.drawn:
+            if run.gbuffer_source is not None and run.gbuffer_source != run.name and run.name in self.surfaces:
+                run.visibility = self.surface_differences(run.name, run.gbuffer_source)
+
+    def judge_references(self, reference_tolerance: Tolerance) -> None:
+        """Each run against the reference on its G-buffer, on the pixels no rule excuses."""
+        for run in self.drawn:
+            if run.gbuffer_source is None or run.covered is None:
+                continue
+            facts = _run_reference(self.scene, run, self.gbuffers, self.base_dir)
+            if facts is None:
+                continue
+            self.facts[run.name] = facts
+            assert run.reference is not None and run.image is not None, "set by _run_reference"
+            comparand = Comparand(
+                "reference",
+                (run,),
+                tuple(self.drawn),
+                (run.reference, metrics.as_float(run.image)),
+                self.facts,
+                self.edges,
+                run.visibility,
+                reference_tolerance,
+            )
+            judged, account, claimed = apply_rules(comparand, self.table, facts.covered & ~facts.no_reference)
+            account.no_reference = int(facts.no_reference.sum())
+            unsure = _without_reference(claimed, facts.covered.shape)
+            run.reference_mask = facts.covered & ~facts.no_reference & ~unsure
+            run.ambiguous = int((facts.covered & ~run.reference_mask).sum())
+            run.account = account
+            run.vs_reference = metrics.compare(
+                run.reference, run.image, mask_a=judged, mask_b=judged & run.covered, tolerance=reference_tolerance
+            )
+        ambiguous = np.zeros(self.size[::-1], dtype=bool)
+        for run in self.drawn:
+            if run.covered is not None and run.reference_mask is not None:
+                ambiguous |= run.covered & ~run.reference_mask
+        self.report.excluded = int(ambiguous.sum())
+
+    def judge_pair(self, run_a: BackendRun, run_b: BackendRun) -> None:
+        """Two backends against each other, on the pixels no rule excuses."""
+        a, b = run_a.name, run_b.name
+        report = self.report
+        assert run_a.image is not None and run_b.image is not None, "only drawn runs are paired"
+        if a in self.surfaces and b in self.surfaces:
+            report.visibility[(a, b)] = self.surface_differences(a, b)
+        if run_a.covered is None or run_b.covered is None:
+            report.pairs[(a, b)] = metrics.compare(
+                run_a.image, run_b.image, background=self.scene.background, tolerance=report.tolerance
+            )
+            report.accounts[(a, b)] = Account(report.pairs[(a, b)].compared, {})
+            return
+        snap = self.pair_snap(a, b)
+        comparand = Comparand(
+            "pair",
+            (run_a, run_b),
+            tuple(self.drawn),
+            (metrics.as_float(run_a.image), metrics.as_float(run_b.image)),
+            self.facts,
+            self.edges,
+            report.visibility.get((a, b)),
+            report.tolerance,
+            snapped=functools.cache(
+                lambda: _snapped_apart(
+                    snap, run_a, run_b, self.gbuffers, self.scene, self.size, self.base_dir, self.edge_cache
+                )
+            ),
+            moved=functools.cache(lambda: _moved_inputs(run_a, run_b, self.gbuffers, self.facts)),
+        )
+        kept, account, claimed = apply_rules(comparand, self.table, run_a.covered | run_b.covered)
+        report.accounts[(a, b)] = account
+        if snap > 0.0 and "snapped-edges" in claimed:
+            report.snap_distances[(a, b)] = snap
+            report.snapped[(a, b)] = account.excused["snapped-edges"]
+        if "moved-inputs" in claimed and comparand.moved() is not None:
+            report.splits[(a, b)] = account.excused["moved-inputs"]
+        # the rules are done with what these measured (some 60 bytes a pixel): gone before compare's own
+        comparand.moved.cache_clear()
+        comparand.snapped.cache_clear()
+        report.pairs[(a, b)] = metrics.compare(
+            *comparand.images,  # the images as floats already: converting again would hold them twice
+            mask_a=run_a.covered & kept,
+            mask_b=run_b.covered & kept,
+            tolerance=report.tolerance,
+        )
+        if not report.pairs[(a, b)].passed:
+            both = run_a.covered & run_b.covered & kept
+            self.failing_pairs[(a, b)] = both & (comparand.difference() > report.tolerance.small)
+        if self.edges is not None:  # the edge pixels as they are, covered or not: a blend in both
+            unsure = _without_reference(claimed, self.edges.shape)
+            on_edges = self.edges & ~unsure
+            report.edge_pairs[(a, b)] = metrics.compare(
+                *comparand.images, mask_a=on_edges, mask_b=on_edges, tolerance=report.edge_tolerance
+            )
+
+
 def crosscheck(
     scene: Scene,
     backends: Sequence[str] = DEFAULT_BACKENDS,
@@ -406,43 +811,29 @@ def crosscheck(
     with_reference: bool = True,
     msaa: int = 1,
     edge_tolerance: Tolerance = Tolerance.msaa_edges(),
+    rules: Sequence[Rule] = RULES,
+    attribute: bool = True,
 ) -> CrossCheckReport:
-    """Render ``scene`` with each backend, compare every pair on the pixels both cover (masks
-    from their G-buffers where they have them, else from the background colour) and each
-    backend with the reference on its G-buffer pixels. ``renderers`` maps backend names to
-    renderers to use instead of the shared ones (tests plant a broken one this way).
+    """Render ``scene`` with each backend, then judge each backend against the reference on its
+    G-buffer pixels and every pair against each other, each on the pixels that no rule of
+    ``rules`` (verify/rules.py, in table order) excuses; the report's ``accounts`` say which rule
+    excused how many pixels of each comparison. ``renderers`` maps backend names to renderers to
+    use instead of the shared ones (tests plant a broken one this way).
 
     ``msaa`` is the sample count every backend renders its image at. G-buffers are always
-    single-sampled (the reference lights one surface per pixel centre), so at ``msaa`` above 1
-    the pixels within one pixel of an edge of a G-buffer (visibility.msaa_edges: coverage,
-    object, facing or a facet's normal changes) resolve a blend of surfaces: they are left out
-    of the comparisons with the reference and of the pairs' lighting comparison, and each pair
-    is compared on them apart, with ``edge_tolerance`` (report.edge_pairs)."""
+    single-sampled (the reference lights one surface per pixel centre); at ``msaa`` above 1 the
+    msaa-edges rule leaves the pixels next to an edge of a G-buffer out of those comparisons,
+    and each pair is compared on them apart, with ``edge_tolerance`` (report.edge_pairs).
+    ``attribute``: for a backend that fails against the reference, name the lighting term whose
+    change explains its failing pixels best (report.attributions)."""
     for name in backends:
         if not (renderers and name in renderers) and name not in backend_names():
             raise ValueError(f"unknown backend {name!r}; choose from {', '.join(backend_names())}")
     width, height = (int(v) for v in size)
-    size = (width, height)
-    renderers = dict(renderers or {})
-    runs: dict[str, BackendRun] = {}
-    gbuffers: dict[str, Any] = {}
-    for name in backends:
-        run, gbuffer = _render_run(name, scene, size, renderers.get(name), base_dir, msaa)
-        runs[name] = run
-        if gbuffer is not None:
-            gbuffers[name] = gbuffer
-    for name, run in runs.items():
-        if run.image is None:
-            continue
-        if name in gbuffers:
-            run.covered, run.gbuffer_source = gbuffers[name].covered, name
-        else:
-            source = _gbuffer_source(run, gbuffers, runs)
-            if source is not None:
-                run.covered, run.gbuffer_source = gbuffers[source].covered, source
+    runs, gbuffers = _render_all(scene, backends, (width, height), dict(renderers or {}), base_dir, msaa)
     report = CrossCheckReport(
         scene.name or "scene",
-        size,
+        (width, height),
         scene.lighting.frequency,
         scene.lighting.model,
         runs,
@@ -450,161 +841,95 @@ def crosscheck(
         reference_tolerance=reference_tolerance,
         msaa=msaa,
         edge_tolerance=edge_tolerance,
+        rules=tuple(rule.name for rule in rules),
     )
-    images = [(name, run, run.image) for name, run in runs.items() if run.image is not None]
-    edges = np.zeros((height, width), dtype=bool)
-    if msaa != 1:
-        # one mask for every backend: each G-buffer's edges, or the background's without one
-        for name, run, image in images:
-            found = gbuffers.get(name, run.surfaces)
-            edges |= msaa_edges(found) if found is not None else _background_edges(image, scene.background)
-        report.edges = edges
-        report.triangle_edges = any(triangles_of(g) is not None for g in gbuffers.values())
-    # Which surface each pixel shows: a full G-buffer, else a backend's rgba16float one.
-    surfaces = {name: gbuffers.get(name, run.surfaces) for name, run, _ in images}
-    surfaces = {name: g for name, g in surfaces.items() if g is not None}
-    coarse = {name for name, run, _ in images if name not in gbuffers and run.surfaces is not None}
-
-    def pair_snap(a: str, b: str) -> float:
-        caps_a, caps_b = runs[a].capabilities, runs[b].capabilities
-        if caps_a is None or caps_b is None:
-            return 0.0
-        return snap_distance(caps_a.subpixel_bits, caps_b.subpixel_bits)
-
-    def surface_differences(a: str, b: str) -> Visibility:
-        tie = TIE_RELATIVE_HALF if {a, b} & coarse else TIE_RELATIVE
-        apart = pair_snap(a, b) > 0.0  # triangles then say which side of an edge, not which surface
-        return compare_surfaces(surfaces[a], surfaces[b], tie_relative=tie, triangle_ties_only=apart)
-
-    for name, run, _ in images:
-        if run.gbuffer_source is not None and run.gbuffer_source != name and name in surfaces:
-            run.visibility = surface_differences(name, run.gbuffer_source)
+    judging = _Judging(scene, (width, height), base_dir, runs, gbuffers, tuple(rules), report)
+    judging.find_edges(msaa)
+    judging.find_surfaces()
     if with_reference:
-        triangles_from = next((n for n, g in gbuffers.items() if triangles_of(g) is not None), None)
-        for _, run, image in images:
-            covered = run.covered  # set with gbuffer_source, from that G-buffer
-            if run.gbuffer_source is None or covered is None:
-                continue
-            gbuffer = gbuffers[run.gbuffer_source]
-            triangles, borrowed = None, False
-            if scene.lighting.frequency == "per_vertex":
-                if triangles_of(gbuffer) is not None:  # its own rasterizer's
-                    triangles = gbuffer.triangle
-                elif triangles_from is None:
-                    run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
-                    continue
-                else:
-                    # another rasterizer's triangle index is only this
-                    # pixel's where it shows the same object: elsewhere none is known
-                    source = gbuffers[triangles_from]
-                    triangles = np.where(source.object_index == gbuffer.object_index, source.triangle, -1)
-                    borrowed = True
-            ref, judged, run.ambiguous = judged_reference(scene, gbuffer, triangles, base_dir)
-            if triangles is not None and borrowed and triangles_from is not None:
-                # where the two G-buffers put another point, the borrowed triangle is trusted
-                # only well inside it: near an edge this rasterizer may have picked the neighbour
-                source = gbuffers[triangles_from]
-                p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(source.position, np.float64)
-                distance = np.linalg.norm(p_run, axis=-1)
-                agree = np.linalg.norm(p_run - p_source, axis=-1) <= MOVED_RELATIVE[0] * distance
-                strict, judged_strict, _ = judged_reference(scene, gbuffer, triangles, base_dir, BORROWED_MIN_WEIGHT)
-                ref = np.where(agree[..., None], ref, strict)
-                judged = np.where(agree, judged, judged_strict)
-                run.ambiguous = int((np.asarray(gbuffer.covered, dtype=bool) & ~judged).sum())
-            run.reference, run.reference_mask = ref, judged
-            if run.visibility is not None:  # judged on another's G-buffer: not where it showed another surface
-                judged = judged & ~run.visibility.mask
-            judged = judged & ~edges  # MSAA blends surfaces there; the reference lights one
-            run.vs_reference = metrics.compare(
-                ref, image, mask_a=judged, mask_b=judged & covered, tolerance=reference_tolerance
-            )
-    # Toon pixels on a band threshold may fall either way in float32 in either backend: leave
-    # the ones the reference flagged out of the pair comparisons too (report.excluded counts them).
-    ambiguous = np.zeros((height, width), dtype=bool)
-    for _, run, _ in images:
-        if run.covered is not None and run.reference_mask is not None:
-            ambiguous |= run.covered & ~run.reference_mask
-    report.excluded = int(ambiguous.sum())
-    edge_cache: dict[str, np.ndarray] = {}  # the scene's projected edges, made once, for the pairs that need them
-    for i, (a, run_a, image_a) in enumerate(images):
-        for b, run_b, image_b in images[i + 1 :]:
-            left_out = ambiguous | edges
-            if a in surfaces and b in surfaces:
-                report.visibility[(a, b)] = surface_differences(a, b)
-                left_out = left_out | report.visibility[(a, b)].mask
-            snap = pair_snap(a, b)
-            snapped = _snapped_apart(snap, run_a, run_b, gbuffers, scene, size, base_dir, edge_cache)
-            if snapped is not None:
-                report.snap_distances[(a, b)] = snap
-                report.snapped[(a, b)] = int((snapped & ~left_out).sum())
-                left_out = left_out | snapped
-            pair_images = (image_a, image_b)
-            moved = _moved_inputs(run_a, run_b, gbuffers)
-            if moved is not None:
-                # the part of the difference the moved inputs explain is not the APIs' (image_b
-                # is brought toward image_a by at most what the reference itself moved there)
-                same_point, explained = moved
-                colour_a = np.asarray(image_a, np.float64) / 255.0
-                colour_b = np.asarray(image_b, np.float64) / 255.0
-                pair_images = (colour_a, colour_b + np.clip(colour_a - colour_b, -explained, explained))
-                report.splits[(a, b)] = int((same_point & ~left_out & (explained.max(-1) > 0.5 / 255)).sum())
-            if run_a.covered is not None and run_b.covered is not None:
-                report.pairs[(a, b)] = metrics.compare(
-                    *pair_images,
-                    mask_a=run_a.covered & ~left_out,
-                    mask_b=run_b.covered & ~left_out,
-                    tolerance=tolerance,
-                )
-            else:
-                report.pairs[(a, b)] = metrics.compare(
-                    image_a, image_b, background=scene.background, tolerance=tolerance
-                )
-            if msaa != 1:  # the edge pixels as they are, covered or not: a blend in both
-                on_edges = edges & ~ambiguous
-                report.edge_pairs[(a, b)] = metrics.compare(
-                    image_a, image_b, mask_a=on_edges, mask_b=on_edges, tolerance=edge_tolerance
-                )
+        judging.judge_references(reference_tolerance)
+    drawn = judging.drawn
+    for i, run_a in enumerate(drawn):
+        for run_b in drawn[i + 1 :]:
+            judging.judge_pair(run_a, run_b)
+    if attribute:
+        _attribute_failures(report, scene, gbuffers, judging.facts, base_dir)
+        _attribute_pair_failures(report, scene, gbuffers, judging.failing_pairs, base_dir)
     return report
 
 
-MOVED_RELATIVE = (1e-6, 1e-2)
-"""At one pixel, two G-buffers' positions this far apart, as a share of the distance to the eye,
-are one surface point rasterized on two sub-pixel grids (measured, SwiftShader against llvmpipe:
-1e-4 typical, 6e-3 at a silhouette). Below the first bound the rasterizers agree (Mesa's two:
-1e-7), and nothing is explained away."""
-MOVED_DEGREES = 8.0
-"""...and their normals within this angle. SwiftShader's interpolated normals stray from
-llvmpipe's more than the positions explain: above 2 degrees on at most 1.2% of a scene's pixels,
-12 degrees at most (faceted_teapot, 128x96); inside one triangle both G-buffers name, up to 33
-degrees on hard_nonuniform_scale's slivers, so triangle identity cannot tighten this. A normal
-transformed by the model-view matrix is off by more than 10 degrees on 96% of nonuniform_scale's
-pixels (tests/browser/test_browser_mutations.py)."""
+def _attribute_pair_failures(report: CrossCheckReport, scene: Scene, gbuffers, failing_pairs, base_dir) -> None:
+    """A failing pair whose side passes against the reference on its own G-buffer: per pixel that
+    G-buffer's normals may be wrong with the image (verify/attribution.attribute_normals)."""
+    for (a, b), failing in failing_pairs.items():
+        for name in (a, b):
+            run = report.runs[name]
+            if name in report.attributions or run.gbuffer_source != name or triangles_of(gbuffers[name]) is None:
+                continue
+            if run.vs_reference is not None and not run.vs_reference.passed:
+                continue  # named from its own failing pixels
+            found = attribution.attribute_normals(
+                scene, gbuffers[name], failing, gbuffers[name].triangle, base_dir=base_dir
+            )
+            if found is not None:
+                report.attributions[name] = found
 
 
-def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any]):
+def _attribute_failures(report: CrossCheckReport, scene: Scene, gbuffers, facts, base_dir) -> None:
+    """Name the lighting term behind each failure against the reference (verify/attribution.py)."""
+    for name, run in report.runs.items():
+        if run.vs_reference is None or run.vs_reference.passed or run.image is None or name not in facts:
+            continue
+        gbuffer = gbuffers[run.gbuffer_source]
+        chosen = _triangles_for(run, gbuffer, gbuffers, scene)
+        triangles = None if chosen is None else chosen[0]
+        failing = run.reference_mask & (
+            np.abs(run.reference - metrics.as_float(run.image))[..., :3].max(axis=-1) > report.reference_tolerance.small
+        )
+        report.attributions[name] = attribution.attribute(
+            scene, gbuffer, run.image, failing, triangles=triangles, base_dir=base_dir
+        )
+
+
+MOVED_BAND_ROWS = 128
+"""Rows :func:`_moved_inputs` works on at once."""
+
+
+def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any], facts: Mapping[str, RunFacts]):
     """Where two backends, each judged on its own G-buffer, rasterized one surface point on two
-    sub-pixel grids (MOVED_RELATIVE, MOVED_DEGREES), and how far the reference on their two
-    G-buffers moved there, per channel (0 elsewhere): that much of the pair's difference is the
-    rasterizers', not the lighting's (a spot cone's edge, a toon band, a steep highlight). Each
-    backend's lighting is judged against the reference on its own pixels all the same. None when
-    the pair has no two references."""
+    sub-pixel grids (MOVED_RELATIVE, MOVED_DEGREES), how far the reference on their two
+    G-buffers moved there, per channel (0 elsewhere), and the angle (degrees) and relative
+    distance between the two G-buffers' normals and positions. None when the pair has no two
+    references."""
     name_a, name_b = run_a.gbuffer_source, run_b.gbuffer_source
     if name_a is None or name_b is None or name_a == name_b or run_a.reference is None or run_b.reference is None:
         return None
-    if run_a.reference_mask is None or run_b.reference_mask is None:
+    if run_a.name not in facts or run_b.name not in facts:
         return None
     g_a, g_b = gbuffers[name_a], gbuffers[name_b]
-    p_a, p_b = np.asarray(g_a.position, np.float64), np.asarray(g_b.position, np.float64)
-    n_a, n_b = np.asarray(g_a.normal, np.float64), np.asarray(g_b.normal, np.float64)
-    moved = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = (n_a * n_b).sum(-1) / (np.linalg.norm(n_a, axis=-1) * np.linalg.norm(n_b, axis=-1))
-    along = np.nan_to_num(cos) >= np.cos(np.radians(MOVED_DEGREES))
-    near = (moved > MOVED_RELATIVE[0]) & (moved <= MOVED_RELATIVE[1])
-    same_point = run_a.reference_mask & run_b.reference_mask & near & along
-    clamped = [np.clip(np.nan_to_num(reference), 0.0, 1.0) for reference in (run_a.reference, run_b.reference)]
-    explained = np.where(same_point[..., None], np.abs(clamped[0] - clamped[1]), 0.0)
-    return same_point, explained
+    judged_a, judged_b = (facts[r.name].covered & ~facts[r.name].no_reference for r in (run_a, run_b))
+    shape = judged_a.shape
+    references = (np.asarray(run_a.reference), np.asarray(run_b.reference))  # checked above: both there
+    same_point = np.empty(shape, dtype=bool)
+    explained = np.empty(references[0].shape)
+    angle, relative = np.empty(shape), np.empty(shape)
+    # In bands of rows: every step is per pixel, so the bands give the whole image's values, and
+    # the float64 copies of two G-buffers and references (some 300 bytes a pixel) stay a band's size
+    for top in range(0, shape[0], MOVED_BAND_ROWS):
+        rows = slice(top, top + MOVED_BAND_ROWS)
+        p_a, p_b = np.asarray(g_a.position[rows], np.float64), np.asarray(g_b.position[rows], np.float64)
+        n_a, n_b = np.asarray(g_a.normal[rows], np.float64), np.asarray(g_b.normal[rows], np.float64)
+        relative[rows] = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = (n_a * n_b).sum(-1) / (np.linalg.norm(n_a, axis=-1) * np.linalg.norm(n_b, axis=-1))
+        cos = np.clip(np.nan_to_num(cos), -1.0, 1.0)
+        along = cos >= np.cos(np.radians(MOVED_DEGREES))
+        near = (relative[rows] > MOVED_RELATIVE[0]) & (relative[rows] <= MOVED_RELATIVE[1])
+        same_point[rows] = judged_a[rows] & judged_b[rows] & near & along
+        clamped = [np.clip(np.nan_to_num(reference[rows]), 0.0, 1.0) for reference in references]
+        explained[rows] = np.where(same_point[rows][..., None], np.abs(clamped[0] - clamped[1]), 0.0)
+        angle[rows] = np.degrees(np.arccos(cos))
+    return same_point, explained, angle, relative
 
 
 def snap_distance(bits_a: int, bits_b: int) -> float:
@@ -749,6 +1074,61 @@ def write_report(
         assert run_a.image is not None and run_b.image is not None, "only runs with images are paired"
         heat = metrics.diff_heatmap(run_a.image, run_b.image, mask_a=run_a.covered, mask_b=run_b.covered)
         written[f"{a}-vs-{b}"] = metrics.write_png(path(f"diff-{a}-vs-{b}-{metrics.heatmap_scale()}.png"), heat)
+    written["html"] = metrics.write_text(path("report.html"), report_html(report, written))
     text = json.dumps(report.to_dict(), indent=2) + "\n"
     written["json"] = metrics.write_text(json_path if json_path is not None else path("report.json"), text)
     return written
+
+
+def _html_account(label: str, passed: bool, account: Any, rule_names: Sequence[str]) -> str:
+    cells = "".join(f"<td>{account.excused.get(name, 0)}</td>" for name in rule_names)
+    worst = "<br>".join(f"({w['x']}, {w['y']}): {w['difference_255']:g}/255" for w in account.worst) or "none"
+    verdict = "PASS" if passed else "FAIL"
+    return (
+        f"<tr class='{verdict.lower()}'><td>{html.escape(label)}</td><td>{verdict}</td><td>{account.judged}</td>"
+        f"<td>{account.no_reference}</td>{cells}<td>{worst}</td></tr>"
+    )
+
+
+def report_html(report: CrossCheckReport, images: Mapping[str, Path]) -> str:
+    """The report as one HTML page beside its PNGs (relative links): per comparison the pixels
+    judged, the pixels each rule excused, the worst left; attributions; stale bounds; the rules."""
+    names = list(judge_rules.RULE_NAMES)
+    head = "".join(f"<th>{html.escape(name)}</th>" for name in names)
+    rows = []
+    for (a, b), account in report.accounts.items():
+        rows.append(_html_account(f"{a} vs {b}", report.pairs[(a, b)].passed, account, names))
+    for name, run in report.runs.items():
+        if run.account is not None and run.vs_reference is not None:
+            rows.append(_html_account(f"{name} vs reference", run.vs_reference.passed, run.account, names))
+    found = "".join(f"<li>{html.escape(n)}: {html.escape(a.summary())}</li>" for n, a in report.attributions.items())
+    stale = "".join(f"<li>{html.escape(line)}</li>" for line in report.stale_bounds())
+    failures = "".join(f"<li>{html.escape(line)}</li>" for line in report.failures)
+    pictures = "".join(
+        f"<figure><img src='{html.escape(p.name)}' alt='{html.escape(k)}'><figcaption>{html.escape(k)}</figcaption>"
+        "</figure>"
+        for k, p in images.items()
+        if p.suffix == ".png"
+    )
+    rules_rows = "".join(
+        f"<tr><td>{html.escape(r.name)}</td><td>{'on' if r.name in report.rules else 'off'}</td>"
+        f"<td>{html.escape(r.excuses)}</td><td>{html.escape(r.applies_when)}</td></tr>"
+        for r in judge_rules.RULES
+    )
+    title = html.escape(f"{report.scene}: {'PASS' if report.passed else 'FAIL'}")
+    return (
+        f"<!doctype html><html><head><meta charset='utf-8'><title>{title}</title><style>"
+        "body{font-family:sans-serif}td,th{border:1px solid #999;padding:2px 6px}table{border-collapse:collapse}"
+        "tr.fail td{background:#fdd}figure{display:inline-block;margin:4px}img{image-rendering:pixelated}"
+        f"</style></head><body><h1>{title}</h1>"
+        f"<p>{html.escape(report.model)}, {html.escape(report.frequency)}, {report.size[0]}x{report.size[1]}, "
+        f"{report.msaa} sample(s)</p><ul>{failures}</ul>"
+        "<h2>What was judged, and what each rule excused</h2>"
+        f"<table><tr><th>comparison</th><th>result</th><th>judged</th><th>no reference</th>{head}"
+        f"<th>worst pixels left (x, y)</th></tr>{''.join(rows)}</table>"
+        f"<h2>Attribution</h2><ul>{found or '<li>nothing failed against the reference</li>'}</ul>"
+        f"<h2>Stale bounds</h2><ul>{stale or '<li>none</li>'}</ul>"
+        f"<h2>Images</h2>{pictures}"
+        f"<h2>The rules</h2><table><tr><th>rule</th><th>here</th><th>excuses</th><th>applies with</th></tr>"
+        f"{rules_rows}</table></body></html>\n"
+    )

@@ -46,7 +46,7 @@ from ..scene.meshes import resolve_mesh
 from ..scene.model import Lighting, NormalSource, PointLight, Scene, SceneObject, SpotLight
 from ..shading import reference
 from ..shading.transforms import object_matrices, view_from_world, view_lights
-from . import metrics
+from . import gbuffer_reference, metrics
 
 SIZE = (96, 96)
 """Image size of every case: small, as the suite runs in the tests."""
@@ -157,7 +157,7 @@ def _fmt(value: float) -> str:
 
 def reference_on(scene: Scene, gbuffer: Any) -> np.ndarray:
     """Unclamped float64 reference (per pixel) on a G-buffer; background where nothing is drawn."""
-    return reference.shade_gbuffer(scene, gbuffer, clamp=False)
+    return gbuffer_reference.shade_gbuffer(scene, gbuffer, clamp=False)
 
 
 def lit_normals(scene: Scene, gbuffer: Any) -> np.ndarray:
@@ -182,7 +182,7 @@ def spot_edge_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
 
 def toon_threshold_pixels(scene: Scene, gbuffer: Any) -> np.ndarray:
     """Toon pixels near a band threshold (metrics.near_toon_threshold), but for those exactly on one."""
-    intensity = reference.toon_intensity_gbuffer(scene, gbuffer)
+    intensity = gbuffer_reference.toon_intensity_gbuffer(scene, gbuffer)
     near = metrics.near_toon_threshold(intensity, scene.lighting.toon_thresholds)
     # the case's own pixels sit exactly on a threshold on purpose: judge those, not drop them
     exact = np.isin(intensity, np.asarray(scene.lighting.toon_thresholds, dtype=np.float32).astype(np.float64))
@@ -359,7 +359,7 @@ def expect_on_surface(ctx: Context):
         measured["vertex_err"] = float(np.abs(got - want).max())
         measured["vertex_nonfinite"] = int((~np.isfinite(got)).sum())
     elif getattr(ctx.gbuffer, "triangle", None) is not None:
-        per_vertex = reference.shade_gbuffer(scene, ctx.gbuffer, triangles=ctx.gbuffer.triangle)
+        per_vertex = gbuffer_reference.shade_gbuffer(scene, ctx.gbuffer, triangles=ctx.gbuffer.triangle)
         judged = ctx.gbuffer.covered & np.isfinite(per_vertex).all(axis=-1)  # NaN: no valid triangle
         got = _float_image(ctx.renderer, scene, ctx.size)
         measured["vertex_err"] = float(np.abs(got - per_vertex)[judged].max())

@@ -39,7 +39,7 @@ count them (:func:`near_toon_threshold`)."""
 
 
 def near_toon_threshold(intensity: np.ndarray, thresholds: Sequence[float]) -> np.ndarray:
-    """Where ``intensity`` (reference.toon_intensity_gbuffer's) is within TOON_THRESHOLD_TOLERANCE
+    """Where ``intensity`` (gbuffer_reference.toon_intensity_gbuffer's) is within TOON_THRESHOLD_TOLERANCE
     of one of ``thresholds`` (Lighting.toon_thresholds): the pixels float32 may put in either
     band. NaN (no reference) is near nothing."""
     intensity = np.asarray(intensity, dtype=np.float64)
@@ -54,7 +54,7 @@ MSAA_EDGE_MAX_255 = 128
 levels: two of the four samples on different surfaces (half the contrast, at most 127.5). One
 straight edge moves at most one sample between the 4x pattern and its y-flip (64/255 at full
 contrast); corners and thin features move more. Measured (docs/api-differences.md): 102/255 at
-most over every built-in scene, per pixel and per vertex, wgpu, moderngl and wgpu-gl at
+most over every built-in scene, per pixel and per vertex, on lavapipe and llvmpipe (three backends) at
 256x256 (toon_bands_teapot per vertex: toon bands are high contrast), 67/255 without toon."""
 
 
@@ -208,15 +208,19 @@ class Comparison:
 
 
 def as_float(image: np.ndarray) -> np.ndarray:
-    """An image as float64 in [0, 1]: uint8 is divided by 255, floats are taken as they are."""
+    """An image as float64 in [0, 1]: uint8 is divided by 255, floats are taken as they are (a
+    float64 one is returned itself, not copied: callers only read it). One image-sized array is
+    made at most, which at 2048x2048 is 128 MB saved for each image compare judges."""
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] not in (3, 4):
         raise ValueError(f"expected an H x W x 3 or 4 image, got shape {image.shape}")
     if image.dtype == np.uint8:
-        return image.astype(np.float64) / 255.0
+        widened = image.astype(np.float64)
+        widened /= 255.0  # in place: the same values as image / 255.0, without a second array
+        return widened
     if not np.issubdtype(image.dtype, np.floating):
         raise ValueError(f"expected uint8 or float pixels, got {image.dtype}")
-    return image.astype(np.float64)
+    return np.asarray(image, dtype=np.float64)
 
 
 def as_uint8(image: np.ndarray) -> np.ndarray:
@@ -236,6 +240,14 @@ def coverage_from_background(image: np.ndarray, background: Sequence[float] | np
     return np.any(np.abs(pixels - bg) > 0.5 / 255.0, axis=2)
 
 
+FLIP_HALO_PX = 32
+"""Pixels around each band FLIP sees besides the band: more than its filters reach (at its
+default 67 pixels a degree they reach under 10; a band's error map with 8 equals the whole
+image's)."""
+FLIP_BAND_ROWS = 256
+"""Rows of the image FLIP evaluates at once."""
+
+
 def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
     if not mask.any():
         return None
@@ -244,10 +256,64 @@ def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
     except ImportError:
         return None
     # FLIP reads LDR pixels as display (sRGB-encoded) values, which is what our unorm8 targets hold.
-    ref = np.ascontiguousarray(np.clip(a[..., :3], 0.0, 1.0), dtype=np.float32)
-    test = np.ascontiguousarray(np.clip(b[..., :3], 0.0, 1.0), dtype=np.float32)
-    error_map, _, _ = flip_evaluator.evaluate(ref, test, "LDR", applyMagma=False, computeMeanError=False)
-    return float(np.asarray(error_map).reshape(mask.shape)[mask].mean())
+    # It is evaluated in bands of rows over the mask's bounding box, each with FLIP_HALO_PX more
+    # on every side: its filters reach fewer pixels than that, so each band's error map is the
+    # whole image's there, and FLIP's own buffers (about 140 bytes a pixel) stay a band's size.
+    rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    left, right = max(int(columns[0]) - FLIP_HALO_PX, 0), min(int(columns[-1]) + 1 + FLIP_HALO_PX, mask.shape[1])
+    total = 0.0
+    for top in range(int(rows[0]), int(rows[-1]) + 1, FLIP_BAND_ROWS):
+        bottom = min(top + FLIP_BAND_ROWS, int(rows[-1]) + 1)
+        above, below = max(top - FLIP_HALO_PX, 0), min(bottom + FLIP_HALO_PX, mask.shape[0])
+        ref = np.ascontiguousarray(np.clip(a[above:below, left:right, :3], 0.0, 1.0), dtype=np.float32)
+        test = np.ascontiguousarray(np.clip(b[above:below, left:right, :3], 0.0, 1.0), dtype=np.float32)
+        error_map, _, _ = flip_evaluator.evaluate(ref, test, "LDR", applyMagma=False, computeMeanError=False)
+        errors = np.asarray(error_map).reshape(below - above, right - left)[top - above : bottom - above]
+        total += float(errors[mask[top:bottom, left:right]].sum(dtype=np.float64))
+    return total / int(mask.sum())
+
+
+def _coverage(mask_a, a, mask_b, b, shape, background) -> tuple[np.ndarray, np.ndarray]:
+    """compare's two coverage masks: as given, else from the background colour, else everything;
+    a mask given for one image only serves both."""
+
+    def resolve(mask, image):
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != shape:
+                raise ValueError(f"mask shape {mask.shape} does not match image {shape}")
+            return mask
+        if background is not None:
+            return coverage_from_background(image, background)
+        return None
+
+    ma, mb = resolve(mask_a, a), resolve(mask_b, b)
+    if ma is None and mb is None:
+        ma = mb = np.ones(shape, dtype=bool)
+    elif ma is None:
+        ma = mb
+    elif mb is None:
+        mb = ma
+    return ma, mb
+
+
+def _statistics(diff: np.ndarray, both: np.ndarray, tolerance: Tolerance):
+    """compare's figures over the pixels ``both`` cover: max, mean and RMS difference, the worst
+    pixel (row, column) and the pixels above ``small`` and ``max_abs``."""
+    if not both.any():
+        return 0.0, 0.0, 0.0, None, 0, 0
+    pixel_diff = diff.max(axis=2)
+    d = diff[both]
+    worst = np.where(both, pixel_diff, -1.0)
+    row, column = np.unravel_index(int(np.argmax(worst)), both.shape)
+    return (
+        float(d.max()),
+        float(d.mean()),
+        float(math.sqrt(float(np.mean(d * d)))),
+        (int(row), int(column)),
+        int((pixel_diff[both] > tolerance.small + _EPS).sum()),
+        int((pixel_diff[both] > tolerance.max_abs + _EPS).sum()),
+    )
 
 
 def compare(
@@ -272,43 +338,15 @@ def compare(
     fa, fb = fa[..., :channels], fb[..., :channels]
     shape = fa.shape[:2]
 
-    def resolve(mask, image):
-        if mask is not None:
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != shape:
-                raise ValueError(f"mask shape {mask.shape} does not match image {shape}")
-            return mask
-        if background is not None:
-            return coverage_from_background(image, background)
-        return None
-
-    ma, mb = resolve(mask_a, a), resolve(mask_b, b)
-    if ma is None and mb is None:
-        ma = mb = np.ones(shape, dtype=bool)
-    elif ma is None:
-        ma = mb
-    elif mb is None:
-        mb = ma
+    ma, mb = _coverage(mask_a, a, mask_b, b, shape, background)
     both = ma & mb
 
     diff = np.abs(fa - fb)  # NaN in a float image is a difference, not a pass
-    diff = np.where(np.isnan(diff), 1.0, diff)
-    pixel_diff = diff.max(axis=2)
+    diff[np.isnan(diff)] = 1.0  # in place: one image-sized float64 array fewer
     compared = int(both.sum())
-    worst_pixel: tuple[int, int] | None = None
-    if compared:
-        d = diff[both]
-        max_abs = float(d.max())
-        mean_abs = float(d.mean())
-        rmse = float(math.sqrt(float(np.mean(d * d))))
-        worst = np.where(both, pixel_diff, -1.0)
-        row, column = np.unravel_index(int(np.argmax(worst)), shape)
-        worst_pixel = (int(row), int(column))
-        above_small = int((pixel_diff[both] > tolerance.small + _EPS).sum())
-        above_max = int((pixel_diff[both] > tolerance.max_abs + _EPS).sum())
-    else:
-        max_abs = mean_abs = rmse = 0.0
-        above_small = above_max = 0
+    max_abs, mean_abs, rmse, worst_pixel, above_small, above_max = _statistics(diff, both, tolerance)
+    del diff  # gone before FLIP allocates its own (compare's peak at large sizes)
+    flip_mean = _flip_mean(fa, fb, both) if flip else None
     psnr = math.inf if rmse == 0.0 else 20.0 * math.log10(1.0 / rmse)
     return Comparison(
         shape=(int(shape[0]), int(shape[1])),
@@ -321,7 +359,7 @@ def compare(
         psnr=psnr,
         above_small=above_small,
         above_max=above_max,
-        flip_mean=_flip_mean(fa, fb, both) if flip else None,
+        flip_mean=flip_mean,
         worst_pixel=worst_pixel,
         tolerance=tolerance,
     )

@@ -50,8 +50,9 @@ from ..scene.meshes import resolve_mesh
 from ..scene.model import BuiltinMesh, Scene, SceneObject
 from ..shading import reference
 from ..shading.transforms import clip_from_view, model_matrix, view_from_world, view_lights
+from . import gbuffer_reference
 
-__all__ = [
+__all__ = (
     "ANALYTIC_MESHES",
     "CENTRE_SAMPLE",
     "MSAA4_SAMPLES",
@@ -68,7 +69,7 @@ __all__ = [
     "torus_hits",
     "torus_implicit",
     "torus_quartic",
-]
+)
 
 CENTRE_SAMPLE: tuple[tuple[float, float], ...] = ((0.5, 0.5),)
 """One ray through the pixel centre: what a single-sampled rasterizer tests and shades."""
@@ -441,7 +442,7 @@ def fine_mesh_truth(scene: Scene, size: Sequence[int], renderer, fine_object: Sc
     if fine_object is not None:
         scene = replace(scene, objects=(fine_object,) + tuple(scene.objects[1:]))
     gbuffer = renderer.render_gbuffer(scene, tuple(size))
-    colour = reference.shade_gbuffer(scene, gbuffer)
+    colour = gbuffer_reference.shade_gbuffer(scene, gbuffer)
     triangles = sum(resolve_mesh(obj).triangle_count for obj in scene.objects)
     return Truth(colour, gbuffer.covered, gbuffer.covered, f"per-pixel reference on a {triangles}-triangle mesh", 1)
 

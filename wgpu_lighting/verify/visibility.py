@@ -52,7 +52,7 @@ TIE_RELATIVE_HALF = 4e-3
 MAX_SHARE_OCCLUSION = 0.002
 """Occlusion differences allowed, as a share of the pixels both cover (the coverage tolerance)."""
 
-_NEIGHBOURS = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if (dy, dx) != (0, 0)]
+_NEIGHBOURS = tuple((dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if (dy, dx) != (0, 0))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,345 @@
+"""The reference on a backend's G-buffer: the pixels it shaded, which takes rasterization out of
+every comparison with a backend (moved here from wgpu_lighting.shading.reference, which keeps the
+equations; lighting the pixels a backend rasterized is the judge's business).
+
+Per pixel, :func:`shade_gbuffer` evaluates :func:`~wgpu_lighting.shading.reference.shade` at each
+pixel's view-space position and normal. Per vertex it needs the triangle under each pixel: it
+lights the triangle's three vertices (:func:`~wgpu_lighting.shading.reference.shade_vertices`, or
+toon's intensity) and interpolates them with the weights the rasterizer used, solved from the
+pixel's position and normal (:func:`interpolation_weights`).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..scene.meshes import resolve_mesh
+from ..scene.model import Light, Scene, SceneObject
+from ..shading.reference import dot, shade, shade_vertices, toon_colour, toon_intensity
+from ..shading.transforms import ViewLight, object_matrices, view_from_world, view_light, view_lights
+
+
+def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(..., 3) weights of a, b, c for points p in their triangles' planes (least squares);
+    1/3 each for a degenerate triangle."""
+    e1, e2, d = b - a, c - a, p - a
+    d00, d01, d11 = dot(e1, e1), dot(e1, e2), dot(e2, e2)
+    d20, d21 = dot(d, e1), dot(d, e2)
+    denominator = d00 * d11 - d01 * d01
+    safe = np.where(denominator != 0.0, denominator, 1.0)
+    s = np.where(denominator != 0.0, (d11 * d20 - d01 * d21) / safe, 1.0 / 3.0)
+    t = np.where(denominator != 0.0, (d00 * d21 - d01 * d20) / safe, 1.0 / 3.0)
+    return np.stack([1.0 - s - t, s, t], axis=-1)
+
+
+SCREEN_SLACK_PX = 0.05
+"""How far on screen the point a rasterizer interpolated at a pixel may lie from the G-buffer's
+position of it: every rasterizer snaps vertices to a sub-pixel grid before it interpolates
+(SwiftShader's 1/16 pixel moves a vertex by up to 0.044 px; Mesa's 1/256 by 0.003)."""
+
+
+def _screen_xy(p: np.ndarray, camera: Any, height: int) -> np.ndarray:
+    """(..., 2) view-space points in pixels on screen (up to an offset), for distances only."""
+    if camera.projection == "orthographic":
+        return p[..., :2] * (height / camera.ortho_height)
+    focal = (height / 2.0) / np.tan(np.radians(camera.fov_y) / 2.0)
+    depth = np.where(p[..., 2] < 0.0, -p[..., 2], np.nan)  # behind the eye: no pixel, so never within the slack
+    return p[..., :2] * (focal / depth)[..., None]
+
+
+def interpolation_weights(
+    p: np.ndarray,
+    n: np.ndarray,
+    corner_p: Sequence[np.ndarray],
+    corner_n: Sequence[np.ndarray],
+    camera: Any,
+    height: int,
+) -> np.ndarray:
+    """(K, 3): the weights a rasterizer interpolated a pixel's vertex values with, recovered
+    from what its G-buffer holds there: the position ``p`` (K, 3) and the unit normal ``n``
+    (K, 3), both interpolated with those weights from the triangle's ``corner_p`` and
+    ``corner_n`` (three (K, 3) arrays each; normals as the vertex stage outputs them).
+
+    The position alone (:func:`barycentric`) fixes them on a triangle of some size. On a thin
+    one (the rim of a sphere scaled to a blade: 0.01 units across, a sliver on screen) a float32
+    position a little off moves them by per cents: SwiftShader's G-buffer positions lie up to
+    1.5e-4 of the distance off their own triangle's plane there (Mesa's 2.5e-5), and their
+    position-only weights were up to 0.29 from the ones below. The interpolated normal still
+    tells the weights apart there (it turns across the rim). So the weights are also solved from
+    position and normal together (least squares, each relative to its size, the normal's length
+    free), and those are taken wherever they put the point within :data:`SCREEN_SLACK_PX` on
+    screen of the G-buffer's position: the rasterizer's grid allows that much, no more. A normal
+    that does not follow from the vertices' (a wrong normal transform) moves the point across the
+    screen and is judged on the position's weights, as before."""
+    from_position = barycentric(p, *corner_p)
+    a, b, c = corner_p
+    na, nb, nc = corner_n
+    distance = np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-30)
+    normal_size = np.maximum(
+        (np.linalg.norm(na, axis=-1) + np.linalg.norm(nb, axis=-1) + np.linalg.norm(nc, axis=-1)) / 3.0, 1e-30
+    )[:, None]
+    zeros = np.zeros_like(p)
+    # unknowns (w_b, w_c, s), w_a = 1 - w_b - w_c: w_b (b - a) + w_c (c - a) = p - a, and
+    # na + w_b (nb - na) + w_c (nc - na) = s n (the G-buffer's normal is unit, the sum is not)
+    position_rows = np.stack([(b - a) / distance, (c - a) / distance, zeros], axis=-1)
+    normal_rows = np.stack([(nb - na) / normal_size, (nc - na) / normal_size, -n / normal_size], axis=-1)
+    matrix = np.concatenate([position_rows, normal_rows], axis=1)  # (K, 6, 3)
+    target = np.concatenate([(p - a) / distance, -na / normal_size], axis=1)  # (K, 6)
+    solution = np.einsum("kij,kj->ki", np.linalg.pinv(matrix), target)
+    both = np.stack([1.0 - solution[:, 0] - solution[:, 1], solution[:, 0], solution[:, 1]], axis=-1)
+    point = both[:, :1] * a + both[:, 1:2] * b + both[:, 2:] * c
+    moved = np.linalg.norm(_screen_xy(point, camera, height) - _screen_xy(p, camera, height), axis=-1)
+    usable = (np.linalg.norm(n, axis=-1) > 0.5) & np.isfinite(both).all(axis=-1) & (moved <= SCREEN_SLACK_PX)
+    return np.where(usable[:, None], both, from_position)
+
+
+class _PixelTriangles(NamedTuple):
+    """One object's vertices in view space and, for each of its pixels, the triangle under it."""
+
+    p_view: np.ndarray  # (V, 3) vertex positions
+    n_view: np.ndarray  # (V, 3) vertex normals, as the vertex stage computes them
+    corners: np.ndarray  # (K, 3) vertex indices of each pixel's triangle
+    weights: np.ndarray  # (K, 3) the pixel's barycentric weights in it
+    valid: np.ndarray  # (K,) False where the triangle index is not one of the mesh's
+    colours: np.ndarray  # (V, 3) vertex colours (white where the mesh has none: GL's current colour)
+
+    def interpolate(self, values: np.ndarray) -> np.ndarray:
+        """Per-vertex ``values`` (V, ...) at each pixel, as the rasterizer interpolates them."""
+        return np.einsum("kc,kc...->k...", self.weights, values[self.corners])
+
+
+def _pixel_triangles(
+    scene: Scene,
+    obj: SceneObject,
+    p_pixels: np.ndarray,
+    n_pixels: np.ndarray,
+    triangles: np.ndarray,
+    base_dir: str | os.PathLike | None,
+    height: int,
+    min_weight: float | None = None,
+) -> _PixelTriangles:
+    mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
+    view_from_local, normal_matrix, _ = object_matrices(scene, obj)
+    p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
+    normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+    n_view = normals @ normal_matrix.T
+    valid = (triangles >= 0) & (triangles < mesh.triangle_count)
+    corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
+    weights = interpolation_weights(
+        p_pixels,
+        n_pixels,
+        [p_view[corners[:, k]] for k in range(3)],
+        [n_view[corners[:, k]] for k in range(3)],
+        scene.camera,
+        height,
+    )
+    if min_weight is not None:  # a triangle index from another rasterizer: only well inside it
+        valid &= weights.min(axis=-1) >= min_weight
+    colours = mesh.colours if mesh.colours is not None else np.ones_like(mesh.positions)
+    return _PixelTriangles(p_view, n_view, corners, weights, valid, colours)
+
+
+def _interpolated_toon_intensity(
+    vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray, two_sided: bool
+) -> np.ndarray:
+    """Per-vertex toon: the intensity at the vertices (of -N for the back side), interpolated."""
+    front = vertices.interpolate(toon_intensity(vertices.p_view, vertices.n_view, light))
+    if not two_sided:
+        return front
+    back = vertices.interpolate(toon_intensity(vertices.p_view, -vertices.n_view, light))
+    return np.where(lit_side, front, back)
+
+
+def _gbuffer_objects(scene: Scene, gbuffer: Any, lights: Sequence[Light] | None):
+    """(view-space lights, and per object with pixels: its index, pixel mask, P, N and facing)."""
+    if lights is None:
+        eye = view_lights(scene)
+    else:
+        view = view_from_world(scene.camera)
+        eye = tuple(view_light(light, view) for light in lights)
+    covered = np.asarray(gbuffer.covered, dtype=bool)
+    object_index = np.asarray(gbuffer.object_index)
+    parts = []
+    for index in range(len(scene.objects)):
+        pixels = covered & (object_index == index)
+        if pixels.any():
+            parts.append(
+                (
+                    index,
+                    pixels,
+                    # picked, then widened: widening the whole image first would hold (H, W, 3) float64 twice
+                    np.asarray(gbuffer.position)[pixels].astype(np.float64),
+                    np.asarray(gbuffer.normal)[pixels].astype(np.float64),
+                    np.asarray(gbuffer.facing)[pixels],
+                )
+            )
+    return eye, parts
+
+
+REFERENCE_CHUNK_PIXELS = 1 << 16
+"""Pixels the per-pixel reference lights at once: shade's float64 temporaries (dozens of (K, 3)
+arrays, several per light) then take a few MB, instead of hundreds of bytes for every pixel of a
+large image (compare at 2048x2048 must fit in 2 GB)."""
+
+
+def _chunks(count: int) -> list[slice]:
+    return [
+        slice(start, min(start + REFERENCE_CHUNK_PIXELS, count)) for start in range(0, count, REFERENCE_CHUNK_PIXELS)
+    ]
+
+
+def shade_gbuffer(
+    scene: Scene,
+    gbuffer: Any,
+    *,
+    lights: Sequence[Light] | None = None,
+    clamp: bool = True,
+    triangles: np.ndarray | None = None,
+    base_dir: str | os.PathLike | None = None,
+    min_weight: float | None = None,
+    colour_triangles: np.ndarray | None = None,
+) -> np.ndarray:
+    """The reference on exactly the pixels a backend shaded, (H, W, 4) float64: its G-buffer's
+    view-space positions, normals, facing and object index (any object with those fields and
+    ``covered``: every backend's G-buffer serves); background where nothing is covered.
+
+    Per pixel (:func:`shade` at each pixel's P and N) unless ``triangles`` is given: (H, W), the
+    index of the triangle under each pixel in its object's mesh (the OpenGL G-buffer's
+    ``triangle``). Then per vertex, as the per-vertex variants light: the triangle's vertices
+    (:func:`shade_vertices`, or toon's :func:`toon_intensity`), interpolated with the pixel's
+    barycentric weights solved from its view-space position; a pixel whose triangle index is
+    not one of its mesh's has no reference and is NaN. ``lights`` (world space) replace the
+    scene's, in any number (the light lists of the many-light paths); ``clamp`` as in
+    :func:`shade`; ``base_dir`` is where the scene's mesh files are (per vertex only).
+    ``min_weight``: ``triangles`` come from another backend's rasterization, so a pixel with a
+    barycentric weight in its triangle below ``min_weight`` may be in a neighbour and is NaN too.
+
+    A colour material (``lighting.color_material``) per pixel lights each pixel with the vertex
+    colours interpolated as the rasterizer did: ``colour_triangles`` (H, W) are the triangles
+    under the pixels, for their weights, as ``triangles`` per vertex (and a pixel without a valid
+    one is NaN); per vertex each vertex is lit with its own colour."""
+    lighting = scene.lighting
+    if lighting.color_material != "off" and triangles is None and colour_triangles is None:
+        colour_triangles = getattr(gbuffer, "triangle", None)  # the G-buffer's own, when it has them
+        if colour_triangles is None:
+            raise ValueError("a per-pixel colour material's reference needs each pixel's triangle (colour_triangles)")
+    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    out = np.empty(np.shape(gbuffer.covered) + (4,))
+    out[...] = scene.background
+    for index, pixels, p_view, n_view, facing in parts:
+        obj = scene.objects[index]
+        if triangles is None and lighting.color_material != "off":
+            assert colour_triangles is not None, "checked above"
+            under = _pixel_triangles(
+                scene, obj, p_view, n_view, np.asarray(colour_triangles)[pixels], base_dir, pixels.shape[0], min_weight
+            )
+            colour = shade(
+                p_view,
+                n_view,
+                eye,
+                obj.material,
+                lighting,
+                obj.back_material,
+                facing=facing,
+                clamp=clamp,
+                colours=under.interpolate(under.colours),
+            )
+            colour[~under.valid] = np.nan
+            out[pixels] = colour
+            continue
+        if triangles is None:
+            colour = np.empty((len(p_view), 4))
+            for part in _chunks(len(p_view)):
+                colour[part] = shade(
+                    p_view[part],
+                    n_view[part],
+                    eye,
+                    obj.material,
+                    lighting,
+                    obj.back_material,
+                    facing=facing[part],
+                    clamp=clamp,
+                )
+            out[pixels] = colour
+            continue
+        vertices = _pixel_triangles(
+            scene, obj, p_view, n_view, np.asarray(triangles)[pixels], base_dir, pixels.shape[0], min_weight
+        )
+        lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
+        if lighting.model == "toon":
+            intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
+            colour = toon_colour(
+                intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp
+            )
+        else:
+            front, back = shade_vertices(
+                vertices.p_view,
+                vertices.n_view,
+                eye,
+                obj.material,
+                lighting,
+                obj.back_material,
+                clamp=clamp,
+                colours=vertices.colours if lighting.color_material != "off" else None,
+            )
+            colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
+        colour[~vertices.valid] = np.nan
+        out[pixels] = colour
+    return out
+
+
+def toon_intensity_gbuffer(
+    scene: Scene,
+    gbuffer: Any,
+    *,
+    lights: Sequence[Light] | None = None,
+    triangles: np.ndarray | None = None,
+    base_dir: str | os.PathLike | None = None,
+    min_weight: float | None = None,
+) -> np.ndarray:
+    """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
+    (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
+    at P and the lit side's N, or per vertex (``triangles``) interpolated from the vertices'.
+    The same arguments as :func:`shade_gbuffer`."""
+    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    if not eye:
+        raise ValueError("toon shading needs at least one light for its intensity")
+    two_sided = scene.lighting.two_sided
+    out = np.full(np.shape(gbuffer.covered), np.nan)
+    for index, pixels, p_view, n_view, facing in parts:
+        lit_side = facing | (not two_sided)
+        if triangles is None:
+            out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
+            continue
+        vertices = _pixel_triangles(
+            scene,
+            scene.objects[index],
+            p_view,
+            n_view,
+            np.asarray(triangles)[pixels],
+            base_dir,
+            pixels.shape[0],
+            min_weight,
+        )
+        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
+        out[pixels] = np.where(vertices.valid, intensity, np.nan)
+    return out
+
+
+def pixel_triangles(
+    scene: Scene,
+    obj: SceneObject,
+    p_pixels: np.ndarray,
+    n_pixels: np.ndarray,
+    triangles: np.ndarray,
+    base_dir: str | os.PathLike | None,
+    height: int,
+) -> _PixelTriangles:
+    """One object's vertices in view space and, for each pixel (its G-buffer's P and N and the
+    triangle index under it), the triangle's corners and the rasterizer's weights in it: what the
+    per-vertex reference interpolates with (verify/attribution.py changes a term and does the same)."""
+    return _pixel_triangles(scene, obj, p_pixels, n_pixels, triangles, base_dir, height)
