@@ -76,12 +76,59 @@ def check_target(path: str | os.PathLike) -> Path:
         mode = os.stat(text).st_mode
     except FileNotFoundError:
         return Path(text)  # new, or a dangling link, which is replaced like a file
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            raise OSError(errno.ELOOP, "is a symbolic link loop", text) from None
+        raise
     if stat.S_ISREG(mode):
         return Path(text)
     if stat.S_ISDIR(mode):
         raise IsADirectoryError(errno.EISDIR, "is a folder; give a file name", text)
     kind = next((name for is_kind, name in _SPECIAL_KINDS if is_kind(mode)), "special file")
     raise FileExistsError(errno.EEXIST, f"is a {kind}, not a regular file; refusing to replace it", text)
+
+
+def check_output_file(path: str | os.PathLike) -> Path:
+    """:func:`check_target` for a file the user names (``-o``, ``--json``): also its folder must
+    exist and be a folder. The commands create the output folders they are given (``--out DIR``)
+    but never a file's folder: a mistyped folder is reported, naming it, not made."""
+    target = check_target(path)
+    folder = os.path.dirname(os.path.abspath(target))
+    try:
+        mode = os.stat(folder).st_mode
+    except OSError as error:
+        why = "is a symbolic link loop" if error.errno == errno.ELOOP else "does not exist"
+        raise FileNotFoundError(
+            errno.ENOENT, f"its folder {folder!r} {why}; create the folder first", os.fspath(path)
+        ) from None
+    if not stat.S_ISDIR(mode):
+        raise NotADirectoryError(errno.ENOTDIR, f"{folder!r} is not a folder", os.fspath(path))
+    return target
+
+
+def check_output_folder(folder: str | os.PathLike, option: str = "--out") -> Path:
+    """An output folder the command creates or replaces: a non-empty name, not a file, not a
+    symbolic link loop; an OSError naming it otherwise."""
+    text = os.fsdecode(os.fspath(folder))
+    if not text:
+        raise FileNotFoundError(errno.ENOENT, f"'' is not a folder name ({option} names the folder to write)")
+    if "\0" in text:
+        raise OSError(errno.EINVAL, f"{text!r} holds a NUL character, which no file name can")
+    try:
+        mode = os.stat(text).st_mode
+    except FileNotFoundError:
+        if os.path.islink(text):  # made where the link points, a folder would appear wherever that is
+            raise FileNotFoundError(
+                errno.ENOENT, f"is a symbolic link to {os.readlink(text)!r}, which does not exist", text
+            ) from None
+        return Path(text)
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            raise OSError(errno.ELOOP, "is a symbolic link loop", text) from None
+        raise
+    if not stat.S_ISDIR(mode):
+        raise NotADirectoryError(errno.ENOTDIR, f"is not a folder ({option} names the folder to write)", text)
+    return Path(text)
 
 
 def _temporary_name(path: Path) -> Path:
@@ -329,9 +376,11 @@ def replace_folder(folder: str | os.PathLike, build: Callable[[Path], T]) -> T:
     A failure leaves the old folder as it was and no temporary folder. Returns what ``build``
     returns."""
     shown = os.fsdecode(os.fspath(folder))
-    folder = Path(os.path.abspath(shown))  # "." has no name to put a temporary beside
-    if folder.exists() and not folder.is_dir():
-        raise NotADirectoryError(errno.ENOTDIR, "is not a folder", shown)
+    check_output_folder(shown)
+    # A link to a folder is followed: the target's contents are replaced and the link stays a link
+    # (swapping the link itself for a folder would leave the target stale). realpath also gives "."
+    # a name to put a temporary beside.
+    folder = Path(os.path.realpath(shown))
     if folder == Path.cwd() or folder in Path.cwd().parents:  # swapped away, it would leave us in a deleted folder
         raise OSError(errno.EBUSY, "is the working folder or holds it; give another folder", shown)
     folder.parent.mkdir(parents=True, exist_ok=True)

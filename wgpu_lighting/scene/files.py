@@ -58,13 +58,25 @@ from typing import Any
 
 import tomli_w
 
-from .. import atomic
+from .. import atomic, inputs
 from ..errors import SceneError
 from ..geometry.builtin import BUILTIN_MESHES
 from ..geometry.mesh import Mesh
 from .framing import fit_camera
 from .meshes import file_material
-from .model import LIGHT_TYPES, BuiltinMesh, Camera, Lighting, Material, MeshFile, Scene, SceneObject, field_names
+from .model import (
+    LIGHT_TYPES,
+    MAX_OBJECTS,
+    BuiltinMesh,
+    Camera,
+    Lighting,
+    Material,
+    MeshFile,
+    Scene,
+    SceneObject,
+    field_names,
+    too_many_objects,
+)
 
 __all__ = [
     "SceneFileError",
@@ -77,6 +89,11 @@ __all__ = [
 ]
 
 PathLike = str | os.PathLike
+
+MAX_SCENE_FILE_BYTES = 16 << 20
+"""The largest scene file read. Every key written, an object takes about 400 bytes of TOML, so
+MAX_OBJECTS of them with comments fit many times over, and reading 16 MiB takes a fraction of a
+second; a larger "scene" is not one (/dev/zero, a sparse file), and is refused before it is read."""
 
 
 class SceneFileError(SceneError):
@@ -96,8 +113,10 @@ class SceneFileError(SceneError):
 def load_scene(path: PathLike) -> Scene:
     """Read a scene file; relative mesh paths become absolute against the file's folder."""
     file = os.fspath(path)
-    with open(file, "rb") as fp:
-        raw = fp.read()
+    try:  # a regular file of bounded size: never a FIFO (blocks), /dev/zero (endless) or a sparse 3 GB file
+        raw = inputs.read_regular(file, MAX_SCENE_FILE_BYTES, "MAX_SCENE_FILE_BYTES")
+    except SceneError as error:
+        raise SceneFileError(file, "", error.rule) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -134,6 +153,8 @@ def scene_from_dict(data: dict[str, Any], base_dir: PathLike | None = None) -> S
     if "lights" in data:
         kwargs["lights"] = tuple(_light(p, t) for p, t in _array_of_tables("lights", data["lights"]))
     objects = data.get("objects", [])
+    if isinstance(objects, list) and len(objects) > MAX_OBJECTS:  # before building any of them
+        raise SceneError("objects", too_many_objects(len(objects)))
     kwargs["objects"] = tuple(_object(p, t, base_dir) for p, t in _array_of_tables("objects", objects))
     scene = Scene(**kwargs)
     # the file asks for a frame, so reading it gives the framed scene (square; render refits for its size)

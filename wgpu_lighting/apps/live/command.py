@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ... import atomic
 from ...errors import SceneError
 
 DEFAULT_OUT = "out/live"
@@ -36,6 +37,7 @@ def add_command(subparsers: argparse._SubParsersAction, scene_from_argument: Cal
 
 def check_out(out: str) -> None:
     """--out must be a folder, or a new name in a folder this process may write in."""
+    atomic.check_output_folder(out)  # "" and a link loop, said as every command says them
     path = Path(os.path.abspath(out))
     if path.exists() and not path.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, "is not a folder (--out names the page's folder)", out)
