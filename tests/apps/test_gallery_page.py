@@ -145,6 +145,47 @@ def test_code_blocks_are_highlighted(page, gallery):
     assert blocks >= 28 and spans > 50 * blocks
 
 
+FIRST_SCREEN = """() => {
+    const image = document.querySelector("section.figure article.panel a.view.main img").getBoundingClientRect();
+    const guide = document.querySelector("details.guide");
+    return [image.top, image.bottom, image.width, window.innerHeight, guide.open,
+            guide.querySelector("p.legend") !== null, document.querySelector("details.contents nav a") !== null];
+}"""
+
+
+@pytest.mark.parametrize("viewport", [{"width": 1024, "height": 768}, {"width": 1920, "height": 1080}])
+def test_the_first_screen_shows_the_first_figure_and_the_guide_is_a_click_away(browser, gallery, viewport):
+    page = browser.new_page(viewport=viewport)
+    try:
+        page.goto(gallery.as_uri(), wait_until="load")
+        top, bottom, width, height, guide_open, has_legend, has_contents = page.evaluate(FIRST_SCREEN)
+        assert 0 <= top and bottom <= height and width >= 320, (top, bottom, width, height)
+        assert not guide_open and has_legend and has_contents  # folded, not gone
+        page.locator("details.guide summary").click()
+        assert page.locator("details.guide p.legend").is_visible()
+    finally:
+        page.close()
+
+
+def first_screens(folder: Path) -> list[Path]:
+    """Photograph a gallery's first screen at 1024x768 and 1920x1080 (``python
+    tests/apps/test_gallery_page.py --first-screen DIR``), to look at."""
+    from playwright.sync_api import sync_playwright
+
+    index = build_gallery(folder / "gallery", size=224)
+    shots = []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=["--no-sandbox"])
+        for width, height in ((1024, 768), (1920, 1080)):
+            page = browser.new_page(viewport={"width": width, "height": height})
+            page.goto(index.as_uri(), wait_until="load")
+            shots.append(folder / f"first-screen-{width}x{height}.png")
+            page.screenshot(path=str(shots[-1]))
+            page.close()
+        browser.close()
+    return shots
+
+
 def screenshot(out_png: Path, anchor: str = "lambert_law") -> None:
     """Build a gallery and photograph it at 1024x768 opened at ``anchor``, as a lecturer projects it."""
     import tempfile
@@ -161,4 +202,7 @@ def screenshot(out_png: Path, anchor: str = "lambert_law") -> None:
 
 
 if __name__ == "__main__":
-    screenshot(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/images/gallery.png"))
+    if sys.argv[1:2] == ["--first-screen"]:
+        print("\n".join(map(str, first_screens(Path(sys.argv[2])))))
+    else:
+        screenshot(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/images/gallery.png"))

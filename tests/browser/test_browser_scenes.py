@@ -7,10 +7,10 @@ test per size, so a failure lists every scene and form at once.
 
 Each browser backend is judged against the float64 reference on its own G-buffer (both have
 one: WebGL2 renders rgba32float through EXT_color_buffer_float), per vertex on its own triangles
-with the weights its position and normal give (reference.interpolation_weights), and every pair
+with the weights its position and normal give (gbuffer_reference.interpolation_weights), and every pair
 across rasterizers (SwiftShader against llvmpipe) with the strict 1/255 tolerance, leaving out
 only the pixels beside a projected edge that the two sub-pixel grids gave to different surfaces
-(crosscheck.snap_distance, docs/api-differences.md). All 318 forms pass."""
+(crosscheck.snap_distance, docs/api-differences.md). All 324 forms pass."""
 
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def test_without_the_sub_pixel_grids_the_faceted_teapot_fails_on_its_silhouette(
     assert any("covered by the first image only" in f for f in report.failures), report.table()
 
 
-@pytest.mark.parametrize("name", ["default", "light_spot", "lights_all_kinds"])
+@pytest.mark.parametrize("name", ["default", "light_spot", "lights_all_kinds", "color_material"])
 def test_compare_on_the_command_line_passes(name, capsys):
     from wgpu_lighting.apps import cli
 

@@ -1,5 +1,5 @@
 """Every built-in scene passes `compare` on wgpu, moderngl and wgpu-gl, at the command's default
-size and at 128x96 (issue 12, item 15b): 53 scenes x 2 sizes, three backends and the reference
+size and at 128x96 (issue 12, item 15b): 54 scenes x 2 sizes, three backends and the reference
 each (measured: about 30 s on lavapipe and llvmpipe with the machine to itself)."""
 
 from __future__ import annotations

@@ -28,6 +28,7 @@ WGSL_RENAMES = {"object": "object_"}
 
 STAGE_INPUTS = {
     "PixelVarying": "pixel_in",
+    "ColouredPixelVarying": "pixel_in",
     "VertexValue": "vertex_in",
     "VertexValues": "vertex_in",
     "TriangleVarying": "triangle_in",
@@ -35,10 +36,12 @@ STAGE_INPUTS = {
 """An entry point's ``in`` parameter -> the GLSL interface block instance it reads."""
 BUILTIN_INPUTS = {"front_facing": "gl_FrontFacing", "vertex_index": "uint(gl_VertexID)"}
 """A ``@builtin`` parameter -> the GLSL built-in variable (gl_VertexID is an int; WGSL's index a u32)."""
-VERTEX_INPUT = "VertexInput"
-"""The vertex buffer: a struct parameter in WGSL (``v.p_local``), globals in GLSL (``p_local``)."""
+VERTEX_INPUTS = ("VertexInput", "ColouredVertexInput")
+"""The vertex buffers: a struct parameter in WGSL (``v.p_local``), globals in GLSL (``p_local``);
+a colour material's adds the colour array (``v.colour``, GLSL's ``colour``)."""
 STAGE_OUTPUTS = {
     "PixelVarying": ("gl_Position", "pixel_out.p_view", "pixel_out.n_view"),
+    "ColouredPixelVarying": ("gl_Position", "pixel_out.p_view", "pixel_out.n_view", "pixel_out.colour"),
     "VertexValue": ("gl_Position", "vertex_out.value"),
     "VertexValues": ("gl_Position", "vertex_out.front", "vertex_out.back"),
     "GBuffer": ("position_object", "normal_facing"),
@@ -244,7 +247,7 @@ def _stage_interface(toks: list[str], parameters: str, returns: str) -> list[str
             continue
         declared, type_ = (part.strip() for part in parameter.rsplit(":", 1))
         name = declared.split()[-1]
-        if type_ == VERTEX_INPUT:
+        if type_ in VERTEX_INPUTS:
             dropped.add(name)
         elif type_ in STAGE_INPUTS:
             renames[name] = STAGE_INPUTS[type_]

@@ -35,7 +35,7 @@ from wgpu_lighting.scene.model import (
     SceneObject,
 )
 from wgpu_lighting.shading import layout, reference
-from wgpu_lighting.verify import metrics
+from wgpu_lighting.verify import gbuffer_reference, metrics
 
 SIZE = (128, 96)
 FLOAT_RELATIVE = 1e-5
@@ -43,14 +43,16 @@ VERTEX_ABSOLUTE = 1e-5
 
 
 def reference_image(scene, gbuffer, clamp=True):
-    return reference.shade_gbuffer(scene, gbuffer, clamp=clamp)
+    return gbuffer_reference.shade_gbuffer(scene, gbuffer, clamp=clamp)
 
 
 def near_toon_threshold(scene, gbuffer):
     """Toon pixels whose intensity is near a band threshold (float32 may pick either band)."""
     if scene.lighting.model != "toon":
         return np.zeros(gbuffer.covered.shape, bool)
-    return metrics.near_toon_threshold(reference.toon_intensity_gbuffer(scene, gbuffer), scene.lighting.toon_thresholds)
+    return metrics.near_toon_threshold(
+        gbuffer_reference.toon_intensity_gbuffer(scene, gbuffer), scene.lighting.toon_thresholds
+    )
 
 
 def check_per_pixel(renderer, scene, size=SIZE, float_relative=FLOAT_RELATIVE):
@@ -98,7 +100,12 @@ def test_every_scene_per_pixel(renderer, name):
     check_per_pixel(renderer, scenes.get_scene(name))
 
 
-@pytest.mark.parametrize("name", scenes.scene_names())
+@pytest.mark.parametrize(
+    # the vertices pass reads no colour array: a colour material's per-vertex values are judged
+    # on the image instead (tests/crosscheck/test_color_material.py, per vertex on every backend)
+    "name",
+    [name for name in scenes.scene_names() if scenes.get_scene(name).lighting.color_material == "off"],
+)
 def test_every_scene_per_vertex_values(renderer, name):
     check_per_vertex(renderer, scenes.get_scene(name))
 

@@ -18,7 +18,7 @@ from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.scene.library import light_scene, many_lights
 from wgpu_lighting.shaders import variants
 from wgpu_lighting.shaders.variants import ShaderKey
-from wgpu_lighting.shading import reference
+from wgpu_lighting.verify import gbuffer_reference
 
 SIZE = (64, 48)
 
@@ -37,7 +37,18 @@ def test_deferred_variant_joins_the_forward_lighting_files():
     assert key.source().count("fn shade_lit(") == 1  # joined once, not copied
 
 
-@pytest.mark.parametrize("name", scenes.scene_names())
+UNCOLOURED = [name for name in scenes.scene_names() if scenes.get_scene(name).lighting.color_material == "off"]
+"""Every scene the G-buffer paths draw: their G-buffer holds no vertex colour (see below)."""
+
+
+@pytest.mark.parametrize("path", ["deferred", "tiled", "forward_list"])
+def test_the_light_list_paths_refuse_a_colour_material_by_name(paths, path):
+    scene = scenes.get_scene("color_material")
+    with pytest.raises((ValueError, RenderError), match="color_material"):
+        paths.render(scene, SIZE, path=path)
+
+
+@pytest.mark.parametrize("name", UNCOLOURED)
 def test_deferred_equals_forward(renderer, paths, name):
     scene = scenes.get_scene(name).with_lighting(frequency="per_pixel")
     covered = renderer.render_gbuffer(scene, SIZE).covered
@@ -62,7 +73,7 @@ def test_per_vertex_is_forward_only(paths):
 def test_many_lights_deferred_matches_the_reference(renderer, paths):
     lit = many_lights(40, seed=3)
     gbuffer = renderer.render_gbuffer(lit.scene, SIZE)
-    want = reference.shade_gbuffer(lit.scene, gbuffer, lights=lit.lights, clamp=False)
+    want = gbuffer_reference.shade_gbuffer(lit.scene, gbuffer, lights=lit.lights, clamp=False)
     got = paths.render(lit, SIZE, path="deferred", float_output=True)
     relative = (np.abs(got - want) / np.maximum(1.0, np.abs(want)))[gbuffer.covered]
     assert relative.max() <= 1e-5

@@ -23,7 +23,13 @@ from wgpu_lighting.scene.model import MAX_LIGHTS
 from wgpu_lighting.shaders.variants import ShaderKey
 
 SIZE = (64, 48)
-LIT_SCENES = [name for name in scenes.scene_names() if scenes.get_scene(name).lighting.model != "toon"]
+# the light lists hold no colour array: a colour material's scene is the forward path's
+# (test_the_light_list_paths_refuse_a_colour_material_by_name, tests/gpu/test_deferred.py)
+LIT_SCENES = [
+    name
+    for name in scenes.scene_names()
+    if scenes.get_scene(name).lighting.model != "toon" and scenes.get_scene(name).lighting.color_material == "off"
+]
 PER_VERTEX_SCENES = [name for name in LIT_SCENES if scenes.get_scene(name).lighting.frequency == "per_vertex"]
 
 

@@ -37,18 +37,24 @@ APPROXIMATION_VARIANTS = 224
 schlick_specular and f16 for phong and blinn_phong (2 x 32 each), inverse_sqrt for the 3 lit
 models (96). Tested in tests/gpu/test_approximations.py."""
 
+COLOR_MATERIAL_VARIANTS = 480
+"""glColorMaterial's five modes (ambient, diffuse, specular, emission, ambient_and_diffuse), each
+a variant of the lit colour variants with lights from the uniform: 5 x 3 models x 2 frequencies
+x 8 light-kind sets x 2 sidednesses. Judged by tests/crosscheck/test_color_material.py."""
+
 
 def test_variant_space_is_pinned():
     keys = all_keys()
-    assert len(keys) == len(set(keys)) == VARIANT_COUNT + APPROXIMATION_VARIANTS
+    assert len(keys) == len(set(keys)) == VARIANT_COUNT + APPROXIMATION_VARIANTS + COLOR_MATERIAL_VARIANTS
     assert sum(k.approximation != "exact" for k in keys) == APPROXIMATION_VARIANTS
+    assert sum(k.coloured for k in keys) == COLOR_MATERIAL_VARIANTS
 
 
 def test_every_variant_builds(renderer):
     from wgpu_lighting.backends.wgpu.light_paths import LightPaths
 
     # the light paths build their compute and list variants, the renderer the rest
-    assert LightPaths(renderer).compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS
+    assert LightPaths(renderer).compile_all() == VARIANT_COUNT + APPROXIMATION_VARIANTS + COLOR_MATERIAL_VARIANTS
 
 
 def test_every_key_is_a_row_of_the_table():
@@ -181,7 +187,7 @@ def test_all_features_holds_everything():
 def test_generated_part_is_small():
     # the only WGSL not on disk: a few one-line functions (documented in wgsl/README.md)
     for key in all_keys():
-        assert len(variants.dispatch_wgsl(key).splitlines()) <= 21
+        assert len(variants.dispatch_wgsl(key).splitlines()) <= 22  # 21, and a colour material's terms
 
 
 def test_light_values_do_not_recompile_and_a_light_layout_is_one_pipeline_per_cull_mode(renderer):

@@ -97,7 +97,7 @@ ALL_DEFAULTS = {name: build() for name, (build, _) in BUILTIN_MESHES.items()}
 
 
 def test_registry_names_and_descriptions():
-    assert set(BUILTIN_MESHES) == {"uv_sphere", "icosphere", "cube", "torus", "plane", "teapot"}
+    assert set(BUILTIN_MESHES) == {"uv_sphere", "colour_sphere", "icosphere", "cube", "torus", "plane", "teapot"}
     for name, (build, description) in BUILTIN_MESHES.items():
         assert build.__name__ == name and description
 
@@ -271,7 +271,8 @@ def test_unknown_parameter_is_named_with_the_known_ones():
 
 
 def test_unknown_mesh_name():
-    with pytest.raises(SceneError, match="'sphere' is not a built-in mesh; known: cube, icosphere") as caught:
+    known = "known: colour_sphere, cube, icosphere"
+    with pytest.raises(SceneError, match=f"'sphere' is not a built-in mesh; {known}") as caught:
         build_builtin(*_named(BuiltinMesh.of("sphere")))
     assert caught.value.path == "name"
 

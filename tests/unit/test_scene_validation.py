@@ -400,7 +400,7 @@ def test_mesh_normals_must_match_positions():
         (
             "[lighting]\ntwo_side = true\n" + OBJECT_TOML,
             "lighting.two_side: unknown key; known: model, frequency, local_viewer, two_sided, global_ambient, "
-            "toon_thresholds, toon_colours; did you mean two_sided?",
+            "toon_thresholds, toon_colours, color_material; did you mean two_sided?",
         ),
         (
             '[[lights]]\nkind = "point"\n[[lights]]\nkind = "spot"\nspot_cutof = 20\n' + OBJECT_TOML,
@@ -582,7 +582,7 @@ def test_toml_errors_are_reported_under_their_path(text, message):
 def test_toml_unknown_builtin_mesh():
     with rejects(
         "objects[0].mesh.builtin: 'sphere' is not a built-in mesh; "
-        "known: uv_sphere, icosphere, cube, torus, plane, teapot"
+        "known: uv_sphere, colour_sphere, icosphere, cube, torus, plane, teapot"
     ):
         loads_scene('[[objects]]\nmesh = { builtin = "sphere" }\n')
 

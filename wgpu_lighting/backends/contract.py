@@ -31,6 +31,15 @@ from ..scene.model import Scene
 ALL_MODELS = frozenset({"lambert", "phong", "blinn_phong", "toon"})
 ALL_FREQUENCIES = frozenset({"per_vertex", "per_pixel"})
 MESA_SUBPIXEL_BITS = 8
+CACHED_TARGET_PIXELS = 1 << 20
+"""Frames of at most this many pixels (1024x1024) keep their render targets for the next frame of
+that size (animations, benchmarks and the gallery draw one size again and again). A larger
+frame's targets are freed once each pass is read back: colour, float, G-buffer and their
+readback buffers are about 150 bytes a pixel, 2.5 GB at 4096x4096, which a renderer kept for
+another scene would hold, and compare holds three renderers. (Freed per pass, Mesa returns the
+memory before the next pass; freed after the frame, llvmpipe kept it. Making them again costs a
+2048x2048 frame on lavapipe up to about 30 ms of wall time, none of GPU time.) A caller holding several
+renderers' frames at once (compare) frees the smaller ones itself with ``release_targets()``."""
 """lavapipe and llvmpipe snap vertices to 1/256 pixel (llvmpipe's FIXED_ORDER; lavapipe reports
 subPixelPrecisionBits 8): the grid of every backend on Mesa's rasterizers."""
 
@@ -48,7 +57,10 @@ class Capabilities:
     may put a pixel centre on either side of an edge. ``models`` and ``frequencies`` are the
     lighting it draws (finer refusals: :meth:`Backend.refusal`). ``shader_language`` is the
     language whose modules ``overrides`` replaces (``wgsl`` or ``glsl``; None: no shader of ours,
-    so the shader mutations do not apply). ``max_size`` is its largest image side."""
+    so the shader mutations do not apply). ``max_size`` is its largest image side.
+    ``color_material``: whether it draws a colour material (``lighting.color_material``: the
+    plan's vertex colours, ``PlannedObject.colours``, replacing material terms); a backend that
+    does not say so refuses such a scene by name rather than drawing it without its colours."""
 
     outputs: frozenset[str]
     float_formats: tuple[str, ...] = ()
@@ -61,6 +73,7 @@ class Capabilities:
     frequencies: frozenset[str] = ALL_FREQUENCIES
     shader_language: str | None = None
     max_size: int = 8192
+    color_material: bool = False
 
     @property
     def judged_gbuffer(self) -> bool:
@@ -81,6 +94,7 @@ class Capabilities:
             "frequencies": sorted(self.frequencies),
             "shader_language": self.shader_language,
             "max_size": self.max_size,
+            "color_material": self.color_material,
         }
 
 
@@ -155,6 +169,11 @@ def lighting_refusal(capabilities: Capabilities, scene: Scene) -> SceneError | N
         return SceneError("lighting.frequency", f"{lighting.frequency}: this backend does not light so")
     if lighting.model not in capabilities.models:
         return SceneError("lighting.model", f"{lighting.model}: this backend does not draw it")
+    if lighting.color_material != "off" and not capabilities.color_material:
+        return SceneError(
+            "lighting.color_material",
+            f'"{lighting.color_material}": this backend draws no colour material (its capabilities say so)',
+        )
     return None
 
 

@@ -13,6 +13,9 @@ scene only by setting that state, as an OpenGL program of the lecture's time did
   ``GL_LIGHT_MODEL_TWO_SIDE``, ``GL_NORMALIZE``, ``glShadeModel(GL_SMOOTH)``;
 - vertex arrays of local positions and normals (``glVertexPointer``, ``glNormalPointer``) into
   the plan's interleaved vertices (``PlannedObject.vertices``, 24 bytes a vertex);
+- a colour material as OpenGL's own: ``glColorMaterial(GL_FRONT_AND_BACK, mode)`` with
+  ``glEnable(GL_COLOR_MATERIAL)`` and a colour array (``glColorPointer``) into the plan's
+  vertex colours (``PlannedObject.colours``);
 - each object's cull decision as ``glCullFace`` in the lighting's sense
   (``PlannedObject.lighting_cull``), with ``glFrontFace(GL_CW)`` under a mirroring model-view
   (the faces the lighting calls front stay front, for culling and two-sided light);
@@ -58,7 +61,7 @@ from ..shading.reference import ATTENUATION_MIN_DENOMINATOR
 from ..shading.transforms import clip_from_view, model_matrix, view_from_world
 from .contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 
-INSTALL = "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri"
+INSTALL = "pip install 'wgpu-lighting[fixed-function]'; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri"
 GL_RANGE_MAX = 128.0
 """The fixed function's largest shininess and spot exponent (larger is GL_INVALID_VALUE)."""
 SINGULAR = 1e-7
@@ -100,6 +103,21 @@ def refusal(scene: Scene, max_lights: int = 8, base_dir: str | Path | None = Non
         )
     if lighting.model == "toon":
         return SceneError("lighting.model", "toon: the fixed function has no bands; they need a fragment shader")
+    if lighting.model == "lambert" and lighting.color_material == "specular":
+        return SceneError(
+            "lighting.color_material",
+            '"specular" under lambert: the fixed function draws Lambert as a black specular material, '
+            "and GL_SPECULAR colour material would put the colour back into that term",
+        )
+    if lighting.color_material in ("diffuse", "ambient_and_diffuse"):
+        for i, obj in enumerate(scene.objects):
+            for field, material in (("material", obj.material), ("back_material", obj.back)):
+                if material.alpha != 1.0:
+                    return SceneError(
+                        f"objects[{i}].{field}.alpha",
+                        f"{material.alpha:g}: a GL_DIFFUSE colour material takes the diffuse alpha from the "
+                        "colour array, whose colours are opaque (RGB), where our shaders keep the material's alpha",
+                    )
     for i, obj in enumerate(scene.objects):
         singular = np.linalg.svd(model_matrix(obj)[:3, :3], compute_uv=False)
         if not singular[-1] > SINGULAR * singular[0]:
@@ -218,6 +236,7 @@ def frame_calls(scene: Scene, aspect: float, *, camera_relative: bool | None = N
         Call("glLightModelfv", ("GL_LIGHT_MODEL_AMBIENT", _vec(lighting.global_ambient, 1.0))),
         Call("glLightModeli", ("GL_LIGHT_MODEL_LOCAL_VIEWER", int(lighting.local_viewer))),
         Call("glLightModeli", ("GL_LIGHT_MODEL_TWO_SIDE", int(lighting.two_sided))),
+        *_color_material_calls(lighting.color_material),
         Call("glMatrixMode", ("GL_MODELVIEW",)),
         Call("glLoadMatrixd", (view,)),  # GL_POSITION and GL_SPOT_DIRECTION are moved by it
     ]
@@ -247,6 +266,18 @@ def frame_calls(scene: Scene, aspect: float, *, camera_relative: bool | None = N
         else:  # a point light, or a spot of cutoff 180, which OpenGL treats as one
             calls.append(Call("glLightf", (gl_light, "GL_SPOT_CUTOFF", 180.0)))
     return calls
+
+
+def _color_material_calls(mode: str) -> list[Call]:
+    """glColorMaterial: the terms the colour array replaces, on both faces (glColorMaterial's
+    default face, and the rule the shaders and the reference follow), or disabled."""
+    if mode == "off":
+        return [Call("glDisable", ("GL_COLOR_MATERIAL",))]
+    # glColorMaterial first: enabling it makes the current colour track the mode set at that moment
+    return [
+        Call("glColorMaterial", ("GL_FRONT_AND_BACK", f"GL_{mode.upper()}")),
+        Call("glEnable", ("GL_COLOR_MATERIAL",)),
+    ]
 
 
 def _material_calls(face: str, material: Material, model: str) -> list[Call]:
@@ -409,6 +440,7 @@ class FixedFunctionRenderer(PlanRenderer):
             frequencies=frozenset({"per_vertex"}),
             shader_language=None,  # no shader of ours: the shader mutations do not apply
             max_size=max_size,
+            color_material=True,  # glColorMaterial: the plan's colours (PlannedObject.colours)
         )
 
     def refusal(self, scene: Scene, base_dir: str | Path | None = None) -> SceneError | None:
@@ -527,6 +559,9 @@ class FixedFunctionRenderer(PlanRenderer):
         self._execute(frame_calls(scene, plan.aspect, camera_relative=self.CAMERA_RELATIVE))
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+        coloured = scene.lighting.color_material != "off"
+        if coloured:
+            GL.glEnableClientState(GL.GL_COLOR_ARRAY)
         for index in plan.draw_order:
             planned = plan.objects[index]
             self._execute(object_calls(scene, planned, compose_on_gpu=self.COMPOSE_ON_GPU))
@@ -535,9 +570,12 @@ class FixedFunctionRenderer(PlanRenderer):
             address = planned.vertices.ctypes.data
             GL.glVertexPointer(3, GL.GL_FLOAT, VERTEX_STRIDE, ctypes.c_void_p(address))
             GL.glNormalPointer(GL.GL_FLOAT, VERTEX_STRIDE, ctypes.c_void_p(address + NORMAL_OFFSET))
+            if coloured:  # the plan's colours, RGB float32 a vertex, which outlive the draw too
+                GL.glColorPointer(3, GL.GL_FLOAT, 12, ctypes.c_void_p(planned.colours.ctypes.data))
             GL.glDrawElements(GL.GL_TRIANGLES, planned.indices.size, GL.GL_UNSIGNED_INT, planned.indices)
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
         GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
+        GL.glDisableClientState(GL.GL_COLOR_ARRAY)
         if plan.samples > 1:  # resolve the samples, as WebGPU's resolve target does
             GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, draw)
             GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, read)

@@ -43,10 +43,10 @@ from ..shaders.glsl_stage import stage_source
 from ..shaders.variants import ShaderKey
 from ..shading import layout
 from ..shading.transforms import DepthRange
-from .contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
+from .contract import CACHED_TARGET_PIXELS, MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 
 INSTALL_EGL = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
-INSTALL_MODERNGL = "pip install moderngl"
+INSTALL_MODERNGL = "pip install 'wgpu-lighting[gl]'"
 BLOCK_BINDINGS = {f"{struct.name}Block": point for point, (_, _, struct, _) in enumerate(layout.BINDINGS)}
 """Uniform block -> binding point, in layout.BINDINGS order (GLSL 330 cannot say it in the shader)."""
 MESH_CACHE_SIZE = 64
@@ -115,6 +115,7 @@ class GLRenderer(PlanRenderer):
             subpixel_bits=MESA_SUBPIXEL_BITS,  # llvmpipe
             shader_language="glsl",
             max_size=int(self.ctx.info["GL_MAX_TEXTURE_SIZE"]),
+            color_material=True,  # glColorMaterial: the plan's colours (PlannedObject.colours)
         )
         # WebGPU takes flat-interpolated values from a triangle's first vertex; OpenGL's default
         # is the last. No variant interpolates flat today; this keeps any future one identical.
@@ -122,6 +123,7 @@ class GLRenderer(PlanRenderer):
         self._programs: dict[ShaderKey, Any] = {}
         self._meshes: dict[tuple, tuple[Any, Any]] = {}
         self._vaos: dict[tuple, Any] = {}
+        self._colour_buffers: dict[tuple, Any] = {}
         self._targets: dict[tuple, Any] = {}
         self._frame = self.ctx.buffer(reserve=layout.FRAME.size)
         self._lights = self.ctx.buffer(reserve=layout.LIGHTS.size)
@@ -196,6 +198,9 @@ class GLRenderer(PlanRenderer):
                     self._vaos.pop(vao_key).release()
                 vbo.release()
                 ibo.release()
+                colours = self._colour_buffers.pop(old_key, None)
+                if colours is not None:
+                    colours.release()
             self._meshes[planned.mesh_key] = entry
         return entry
 
@@ -207,9 +212,13 @@ class GLRenderer(PlanRenderer):
             attributes = [a for a in ("p_local", "n_local") if a in program]
             formats = {"p_local": "3f", "n_local": "3f"}
             layout_text = " ".join(formats[a] if a in attributes else "12x" for a in ("p_local", "n_local"))
-            vao = self._live().vertex_array(
-                program, [(vbo, layout_text, *attributes)], index_buffer=ibo, index_element_size=4
-            )
+            buffers = [(vbo, layout_text, *attributes)]
+            if "colour" in program:  # a colour material's variant: the colour array, a buffer of its own
+                colours = self._colour_buffers.get(planned.mesh_key)
+                if colours is None:
+                    colours = self._colour_buffers[planned.mesh_key] = self._live().buffer(planned.colours)
+                buffers.append((colours, "3f", "colour"))
+            vao = self._live().vertex_array(program, buffers, index_buffer=ibo, index_element_size=4)
             self._vaos[vao_key] = vao
         return vao
 
@@ -308,7 +317,31 @@ class GLRenderer(PlanRenderer):
             channel = {"f1": np.uint8, "f2": np.float16, "f4": np.float32}[dtype]
             image = np.frombuffer(data, dtype=channel).reshape(height, width, 4)[::-1]  # OpenGL: bottom row first
             images.append(np.ascontiguousarray(image, dtype=np.float32 if dtype == "f2" else channel))
+        if width * height > CACHED_TARGET_PIXELS:
+            self._release_framebuffers((plan.size, dtypes, msaa))
         err = ctx.error
         if err != "GL_NO_ERROR":
             raise RenderError(f"OpenGL reported {err} while drawing {key.label}")
         return images
+
+    def release_targets(self) -> None:
+        """Release every frame's cached framebuffers; the next frame of a size makes its own again
+        (CACHED_TARGET_PIXELS)."""
+        with self.lock, self._current():
+            for cache_key in list(self._targets):
+                self._release_framebuffers(cache_key)
+
+    def _release_framebuffers(self, cache_key: tuple) -> None:
+        """Release one frame's framebuffers and their attachments, and forget them (CACHED_TARGET_PIXELS)."""
+        fbos = self._targets.pop(cache_key, None)
+        if fbos is None:
+            return
+        # moderngl remembers the bound framebuffer by its GL name and skips binding a new one of
+        # the same name, which OpenGL reuses once this is released: bind the default one first
+        self._live().detect_framebuffer(0).use()
+        for fbo in {id(f): f for f in fbos}.values():
+            attachments = [*fbo.color_attachments, fbo.depth_attachment]
+            fbo.release()
+            for attachment in attachments:
+                if attachment is not None:
+                    attachment.release()

@@ -9,7 +9,8 @@ cull the meshes); now :func:`plan_frame` does it once and every backend reads th
   (one OBJECT_STRIDE slot an object) and the Frame per clip-depth convention
   (:meth:`FramePlan.frame_bytes`: WebGPU's [0, 1], OpenGL's [-1, 1]);
 - ``objects``: per scene object its resolved mesh, the interleaved float32 vertices (local
-  position, local normal: 24 bytes a vertex) and uint32 indices, view_from_local and the normal
+  position, local normal: 24 bytes a vertex), the vertex colours (12 bytes a vertex, drawn
+  only by a colour material's variant: ``keys["colour"].coloured``) and uint32 indices, view_from_local and the normal
   matrix, whether the model-view mirrors, and the cull decision, both in window space (what a
   pipeline's cull mode takes) and in the lighting's sense (what glCullFace takes under a
   glFrontFace that follows the mirroring);
@@ -82,6 +83,14 @@ class PlannedObject:
     def vertices(self) -> np.ndarray:
         """(N, 6) float32, C order: local position then local normal (zeros for a mesh without)."""
         return _mesh_arrays(self.mesh)[0]
+
+    @property
+    def colours(self) -> np.ndarray:
+        """(N, 3) float32, C order: the vertex colours a colour material reads (the colour
+        variants whose key is ``coloured``), a vertex buffer of their own so that a scene
+        without a colour material uploads none; white where the mesh has none (GL's current
+        colour when no colour array is enabled)."""
+        return _mesh_colours(self.mesh)
 
     @property
     def indices(self) -> np.ndarray:
@@ -290,6 +299,19 @@ def _plan_object(
         cull=window,
         lighting_cull=_SWAP[window] if mirrored else window,
     )
+
+
+_colours: weakref.WeakKeyDictionary[Mesh, np.ndarray] = weakref.WeakKeyDictionary()
+
+
+def _mesh_colours(mesh: Mesh) -> np.ndarray:
+    with _arrays_lock:
+        colours = _colours.get(mesh)
+        if colours is None:
+            rgb = mesh.colours if mesh.colours is not None else np.ones_like(mesh.positions)
+            colours = _colours[mesh] = np.ascontiguousarray(rgb, dtype=np.float32)
+            colours.flags.writeable = False
+        return colours
 
 
 # One set of CPU arrays per resolved Mesh (a Mesh is immutable and compares by identity): the

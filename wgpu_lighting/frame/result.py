@@ -9,6 +9,7 @@ or the unindexed ``triangles`` pass).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -93,3 +94,31 @@ class Frame:
     """(H, W, 4) float32, unclamped (per-pixel colours may exceed 1; per-vertex colours are
     clamped at the vertex, as the spec says)."""
     gbuffer: GBuffer | None = None
+
+    # --- showing and keeping it (wl.render returns a Frame) -------------------------------------
+
+    def _repr_png_(self) -> bytes | None:
+        """The image as PNG, which is how Jupyter shows a Frame (None: a frame without a colour
+        image, shown as its repr)."""
+        if self.image is None:
+            return None
+        import io
+
+        from PIL import Image
+
+        buffer = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(self.image)).save(buffer, format="PNG")
+        return buffer.getvalue()
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the image to ``path`` (PNG, or another format its extension names), atomically."""
+        if self.image is None:
+            raise ValueError("this frame has no colour image (its plan asked for none)")
+        from .. import atomic
+
+        atomic.write_image(path, self.image)
+
+    def __repr__(self) -> str:
+        drawn = [name for name in ("image", "float_image", "gbuffer") if getattr(self, name) is not None]
+        width, height = self.plan.size
+        return f"<Frame {width}x{height}: {', '.join(drawn) or 'nothing'}; {self.timing.wall_ms:.1f} ms>"

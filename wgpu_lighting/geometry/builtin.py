@@ -1,4 +1,4 @@
-"""The built-in meshes (sphere, icosphere, cube, torus, plane; the teapot registers itself from
+"""The built-in meshes (sphere, coloured sphere, icosphere, cube, torus, plane; the teapot registers itself from
 :mod:`.newell_teapot`), their registry and the checks of their parameters.
 
 Local space is y-up; counter-clockwise triangles face outwards (the lecture's rule); a built-in
@@ -177,6 +177,17 @@ def _subdivide_on_sphere(n_local: np.ndarray, faces: np.ndarray) -> tuple[np.nda
     children = [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]  # three corners, one middle
     faces = np.stack([np.stack(child, axis=-1) for child in children], axis=1)
     return np.vstack([n_local, midpoints]), faces.reshape(-1, 3)
+
+
+@register_builtin(
+    "uv_sphere with a colour per vertex, 0.5 + 0.5 n (red towards +x, green +y, blue +z), for color_material"
+)
+def colour_sphere(radius: float = 1.0, segments: int = 32, rings: int = 16) -> Mesh:
+    """:func:`uv_sphere` with vertex colours that turn smoothly with the normal, so a colour
+    material shows every hue and its interpolation across a triangle can be judged."""
+    sphere = uv_sphere(radius, segments, rings)
+    assert sphere.normals is not None, "a built-in sphere has analytic normals"
+    return Mesh(sphere.positions, sphere.indices, sphere.normals, "colour_sphere", 0.5 + 0.5 * sphere.normals)
 
 
 @register_builtin("subdivided icosahedron, evenly sized triangles; 20 * 4^subdivisions triangles")

@@ -49,12 +49,15 @@ class Mesh:
 
     positions: (N, 3) float64; indices: (M, 3) uint32, counter-clockwise triangles face outwards;
     normals: (N, 3) float64 unit vectors, or None when the mesh came without them.
+    colours: (N, 3) float64 RGB in [0, 1] per vertex (a file's vertex colours, or its texture
+    baked to them), or None: what ``Lighting.color_material`` colours the material with.
     """
 
     positions: np.ndarray
     indices: np.ndarray
     normals: np.ndarray | None = None
     name: str = "mesh"
+    colours: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         field = self.name
@@ -80,12 +83,14 @@ class Mesh:
             t, c = outside
             raise SceneError(f"{field}.indices[{t}][{c}]", f"{int(idx[t, c])} is out of range for {len(pos)} vertices")
         nrm = None if self.normals is None else _checked_normals(field, self.normals, pos.shape)
+        rgb = None if self.colours is None else _checked_colours(field, self.colours, pos.shape)
         idx = idx.astype(np.uint32)  # a copy: the caller's array stays theirs
         pos.setflags(write=False)
         idx.setflags(write=False)
         object.__setattr__(self, "positions", pos)
         object.__setattr__(self, "indices", idx)
         object.__setattr__(self, "normals", nrm)
+        object.__setattr__(self, "colours", rgb)
 
     @property
     def vertex_count(self) -> int:
@@ -100,7 +105,8 @@ class Mesh:
         are read-only, so they are shared rather than copied: a million-triangle mesh's copy and
         checks cost tens of milliseconds)."""
         mesh = object.__new__(Mesh)
-        for name, value in (("positions", self.positions), ("indices", self.indices), ("name", self.name)):
+        shared = {"positions": self.positions, "indices": self.indices, "name": self.name, "colours": self.colours}
+        for name, value in shared.items():
             object.__setattr__(mesh, name, value)
         object.__setattr__(mesh, "normals", _checked_normals(self.name, normals, self.positions.shape))
         return mesh
@@ -114,3 +120,18 @@ def _checked_normals(field: str, normals: np.ndarray, shape: tuple[int, ...]) ->
     _finite_rows(f"{field}.normals", nrm)
     nrm.setflags(write=False)
     return nrm
+
+
+def _checked_colours(field: str, colours: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only float64 copy of (N, 3) RGB vertex colours matching positions of ``shape``,
+    each in [0, 1] (what a colour array of unsigned bytes or clamped floats holds in GL)."""
+    rgb = np.array(colours, dtype=np.float64, copy=True)
+    if rgb.shape != shape:
+        raise SceneError(f"{field}.colours", f"shape {rgb.shape} does not match positions {shape}")
+    _finite_rows(f"{field}.colours", rgb)
+    outside = np.argwhere((rgb < 0.0) | (rgb > 1.0))
+    if len(outside):
+        row, col = outside[0]
+        raise SceneError(f"{field}.colours[{row}][{col}]", f"{rgb[row, col]:g} is not in [0, 1]")
+    rgb.setflags(write=False)
+    return rgb

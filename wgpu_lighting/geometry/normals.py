@@ -176,4 +176,5 @@ def flat_shaded(mesh: Mesh) -> Mesh:
     n_face[~n_face.any(axis=1)] = FALLBACK_NORMAL
     positions = mesh.positions[mesh.indices].reshape(-1, 3)
     indices = np.arange(len(positions), dtype=np.uint32).reshape(-1, 3)
-    return Mesh(positions, indices, np.repeat(n_face, 3, axis=0), mesh.name)
+    colours = None if mesh.colours is None else mesh.colours[mesh.indices].reshape(-1, 3)
+    return Mesh(positions, indices, np.repeat(n_face, 3, axis=0), mesh.name, colours)

@@ -14,6 +14,7 @@ from ..geometry.mesh import Mesh
 from .model import (
     FREQUENCIES,
     MAX_LIGHTS,
+    MAX_OBJECTS,
     REFLECTION_MODELS,
     BuiltinMesh,
     Camera,
@@ -59,6 +60,7 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "FREQUENCIES",
     "MAX_LIGHTS",
+    "MAX_OBJECTS",
     "REFLECTION_MODELS",
     "SCENES",
     "BuiltinMesh",

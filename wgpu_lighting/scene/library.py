@@ -433,6 +433,25 @@ def _multi_object() -> Scene:
     )
 
 
+@_register(
+    "color_material",
+    "glColorMaterial: a sphere's vertex colours as ambient and diffuse; the floor, without colours, white",
+    "color-material",
+)
+def _color_material() -> Scene:
+    # the floor has no colour array: under a colour material it takes GL's current colour, white
+    return Scene(
+        objects=(
+            SceneObject(BuiltinMesh.of("colour_sphere", segments=24, rings=12), material=WHITE_CERAMIC, name="sphere"),
+            _floor(),
+        ),
+        lights=(KEY_LIGHT, PointLight(position=(1.5, 1.0, 2.5), attenuation=(1.0, 0.1, 0.05), diffuse=(0.5, 0.5, 0.5))),
+        camera=offset_camera((0.4, 1.9, 5.2), (0.0, -0.3, 0.0)),
+        lighting=Lighting(color_material="ambient_and_diffuse"),
+        background=BACKGROUND,
+    )
+
+
 # ---------------------------------------------------------------------------------------------
 # The lecture gallery's base scenes (tag ``gallery``): one per figure that no scene above shows.
 # wgpu_lighting.apps.gallery.figures derives each figure's series from its base (a term zeroed, a light

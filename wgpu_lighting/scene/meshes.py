@@ -5,6 +5,8 @@ normals its ``normals`` field asks for.
 from __future__ import annotations
 
 import functools
+import os
+import re
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -12,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import checks
+from .. import checks, inputs
 from ..errors import InvertedWindingWarning, MissingDependency, SceneError
 from ..geometry.builtin import build_builtin
 from ..geometry.mesh import Mesh, first_nonfinite, first_out_of_range
@@ -24,10 +26,14 @@ from .model import NORMAL_SOURCES, BuiltinMesh, MeshFile, SceneObject
 # --- Resolving a scene object's mesh ----------------------------------------------------------
 
 
-def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
-    """(positions, indices, normals or None) of every triangle mesh placed in a trimesh Scene,
-    moved by its node transform; normals by the normal matrix, and the winding reversed under a
-    mirroring transform so that counter-clockwise still faces outwards."""
+Part = tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]
+"""(positions, indices, normals or None, vertex colours or None) of one mesh in a file."""
+
+
+def _scene_parts(scene: Any) -> list[Part]:
+    """(positions, indices, normals or None, colours or None) of every triangle mesh placed in
+    a trimesh Scene, moved by its node transform; normals by the normal matrix, and the winding
+    reversed under a mirroring transform so that counter-clockwise still faces outwards."""
     parts = []
     for node in scene.graph.nodes_geometry:
         world_from_node, geometry_name = scene.graph[node]
@@ -48,20 +54,47 @@ def _scene_parts(scene: Any) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | 
                 normals = normals @ normal_matrix(world_from_node).T
         if is_mirrored(world_from_node):
             indices = indices[:, ::-1]
-        parts.append((positions, indices, normals))
+        parts.append((positions, indices, normals, vertex_colours(tm)))
     return parts
 
 
-def _concatenate(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:
-    """One Mesh from several parts; normals are kept only when every part has them."""
+def vertex_colours(tm: Any) -> np.ndarray | None:
+    """(N, 3) RGB in [0, 1] per vertex of a trimesh mesh, or None: the file's vertex colours
+    (a PLY's red/green/blue, an OBJ's or glTF's COLOR_0), or its texture baked to them, one
+    texel a vertex at the vertex's UV (``visual.to_color()``: what glColorMaterial can draw, a
+    colour per vertex; detail between the vertices is lost, so a coarse mesh looks blurred)."""
+    visual: Any = getattr(tm, "visual", None)
+    kind = getattr(visual, "kind", None)
+    if kind == "texture":
+        material = getattr(visual, "material", None)
+        image = getattr(material, "image", None) or getattr(material, "baseColorTexture", None)  # MTL, glTF
+        if getattr(visual, "uv", None) is None or image is None:
+            return None  # a material without an image (a base colour factor): material = "from_file" reads it
+        visual = visual.to_color()
+        kind = visual.kind
+    if kind != "vertex":
+        return None  # face colours would need the vertices split per face; none of ours have them
+    rgba = np.asarray(visual.vertex_colors)
+    if len(rgba) != len(tm.vertices):
+        return None
+    return np.asarray(rgba[:, :3], dtype=np.float64) / 255.0
+
+
+def _concatenate(parts: list[Part], name: str) -> Mesh:
+    """One Mesh from several parts; normals are kept only when every part has them, colours
+    when any part has them (white for the others: GL's current colour where no array is)."""
     if len(parts) == 1:  # Mesh copies the arrays itself: no stacking copy first
-        return Mesh(*parts[0], name)
-    offsets = np.cumsum([0] + [len(p) for p, _, _ in parts[:-1]])
-    positions = np.vstack([p for p, _, _ in parts])
-    indices = np.vstack([i + offset for (_, i, _), offset in zip(parts, offsets, strict=True)])
-    part_normals = [n for _, _, n in parts if n is not None]
+        positions, indices, normals, colours = parts[0]
+        return Mesh(positions, indices, normals, name, colours)
+    offsets = np.cumsum([0] + [len(p) for p, _, _, _ in parts[:-1]])
+    positions = np.vstack([p for p, _, _, _ in parts])
+    indices = np.vstack([i + offset for (_, i, _, _), offset in zip(parts, offsets, strict=True)])
+    part_normals = [n for _, _, n, _ in parts if n is not None]
     normals = np.vstack(part_normals) if len(part_normals) == len(parts) else None
-    return Mesh(positions, indices, normals, name)
+    colours = None
+    if any(c is not None for _, _, _, c in parts):
+        colours = np.vstack([np.ones_like(p) if c is None else c for p, _, _, c in parts])
+    return Mesh(positions, indices, normals, name, colours)
 
 
 PIP_NAMES = {"charset_normalizer": "charset-normalizer", "PIL": "Pillow", "yaml": "PyYAML", "cv2": "opencv-python"}
@@ -96,6 +129,82 @@ def _not_this_format(path: Path) -> str | None:
         return "is not a PLY file: it does not start with the line 'ply'"
     if suffix in _TEXT_FORMATS and b"\0" in head:
         return f"is not an {_TEXT_FORMATS[suffix]} file: {_TEXT_FORMATS[suffix]} is text, and byte {head.index(0)} is 0"
+    return None
+
+
+_OBJ_ZERO_INDEX = re.compile(rb"(?m)^[ \t]*f[ \t][^\n]*?(?<=[ \t/])-?0+(?=[ \t/\r\n]|\Z)")
+"""A face line (``f ...``) with an index of 0 in any of its v/vt/vn slots."""
+
+
+def _obj_zero_index(path: Path) -> str | None:
+    """Where an OBJ face uses index 0, which names no vertex (OBJ counts from 1, and from -1
+    backwards), or None. trimesh reads 0 as the last vertex, silently."""
+    with path.open("rb") as file:
+        text = file.read()
+    found = _OBJ_ZERO_INDEX.search(text)
+    if found is None:
+        return None
+    line = text.count(b"\n", 0, found.start()) + 1
+    end = text.find(b"\n", found.end())
+    face = text[found.start() : end if end >= 0 else len(text)].decode("utf-8", "replace").strip()
+    shown = face if len(face) <= 60 else face[:57] + "..."
+    return f"line {line} ({shown!r}): index 0 names no vertex (OBJ counts from 1, and from -1 back from the last)"
+
+
+GLTF_COMPRESSIONS = {
+    "KHR_draco_mesh_compression": "a Draco decoder",
+    "EXT_meshopt_compression": "a meshoptimizer decoder",
+}
+"""glTF extensions that compress the vertex data, and what reading them needs: trimesh has
+neither, and reads such a file's accessors (which have no buffer view) as zeros, so the mesh
+would collapse to one point."""
+
+
+def _gltf_json(path: Path) -> Any:
+    """The JSON part of a .gltf (the whole file) or a .glb (its first chunk), or None when it
+    cannot be parsed here (trimesh then says what is wrong)."""
+    import json
+
+    try:
+        with path.open("rb") as file:
+            if path.suffix.lower() == ".glb":
+                header = file.read(20)  # magic, version, length; then the JSON chunk's length and type
+                if len(header) < 20 or header[:4] != b"glTF" or header[16:20] != b"JSON":
+                    return None
+                length = int(np.frombuffer(header[12:16], dtype="<u4")[0])
+                if length > MAX_NAMED_FILE_BYTES:
+                    return None
+                text = file.read(length)
+            else:
+                text = file.read(MAX_NAMED_FILE_BYTES)
+        return json.loads(text)
+    except (OSError, ValueError):
+        return None
+
+
+def _undecodable_gltf(path: Path) -> str | None:
+    """Why a glTF cannot be drawn here (its vertex data compressed by an extension we have no
+    decoder for: :data:`GLTF_COMPRESSIONS`), or None. An extension in ``extensionsRequired``
+    is refused; one only in ``extensionsUsed`` only when some accessor has no uncompressed
+    data (no ``bufferView``), since such a file may carry an uncompressed fallback."""
+    if path.suffix.lower() not in (".gltf", ".glb"):
+        return None
+    document = _gltf_json(path)
+    if not isinstance(document, dict):
+        return None
+    required = document.get("extensionsRequired") or []
+    used = document.get("extensionsUsed") or []
+    accessors = document.get("accessors") or []
+    no_data = any(isinstance(a, dict) and "bufferView" not in a and "sparse" not in a for a in accessors)
+    for extension, decoder in GLTF_COMPRESSIONS.items():
+        if (isinstance(required, list) and extension in required) or (
+            isinstance(used, list) and extension in used and no_data
+        ):
+            return (
+                f"cannot be read: its vertex data is compressed with the glTF extension {extension}, "
+                f"which needs {decoder}, and trimesh (our glTF reader) has none; "
+                "export it again without mesh compression"
+            )
     return None
 
 
@@ -256,18 +365,82 @@ def _load_mesh_file(source: MeshFile, base_dir: str | Path | None) -> Mesh:
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
     shown = repr(str(path))
-    if not path.exists():
-        raise SceneError("path", f"{shown} does not exist")
-    if not path.is_file():
-        raise SceneError("path", f"{shown} is not a file")
+    why = inputs.refusal(path)  # a FIFO would block trimesh's open(), a device never end
+    if why is not None:
+        raise SceneError("path", f"{shown} {why}")
     try:
         wrong = _not_this_format(path)
     except OSError as error:
         raise SceneError("path", f"{shown} cannot be read: {error.strerror or error}") from None
+    if wrong is None and path.suffix.lower() == ".obj":
+        wrong = _obj_zero_index(path)
     if wrong is not None:
         raise SceneError("path", f"{shown} {wrong}")
+    undecodable = _undecodable_gltf(path)
+    if undecodable is not None:
+        raise SceneError("path", f"{shown} {undecodable}")
     stat = path.stat()
     return _read_mesh_file(str(path.absolute()), stat.st_size, stat.st_mtime_ns, shown)
+
+
+def _load_trimesh_scene(trimesh: Any, path: Path, shown: str) -> Any:
+    """``trimesh.load_scene(path, process=False)``, with the files the mesh file names (a glTF's
+    buffers and images, an OBJ's mtllib, an MTL's map_Kd) read only when they are regular files:
+    trimesh's own resolver opens whatever is named, and a FIFO there blocks forever. trimesh
+    treats a resolver's error as a missing material or texture and goes on, so a refused file is
+    remembered and reported here, naming the file that names it."""
+    resolver = _regular_files_resolver(trimesh)(str(path))
+    try:
+        scene = trimesh.load_scene(str(path), process=False, resolver=resolver)
+    except Exception:
+        if not resolver.refused and not resolver.missing:
+            raise
+        if not resolver.refused:  # a glTF without its buffer fails, and trimesh's reason is the bare name
+            raise SceneError("path", f"{shown} names {resolver.missing[0]!r}, which is not beside it") from None
+    if resolver.refused:
+        name, why = resolver.refused[0]
+        raise SceneError("path", f"{shown} names {name!r}, which {why}")
+    return scene
+
+
+@functools.cache
+def _regular_files_resolver(trimesh: Any) -> type:
+    """A trimesh FilePathResolver (same names, same folder rule) that opens only regular files,
+    without blocking, and records what it refused. Made once trimesh is imported."""
+
+    class RegularFilesResolver(trimesh.resolvers.FilePathResolver):
+        def __init__(self, source: str) -> None:
+            super().__init__(source)
+            self.refused: list[tuple[str, str]] = []
+            self.missing: list[str] = []  # a missing MTL or texture is no error (trimesh goes on); a buffer is
+
+        def get(self, name: str) -> bytes:
+            candidates = (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1])
+            for candidate in candidates:
+                try:
+                    where = self.absolute(candidate)
+                except ValueError:  # outside the mesh file's folder: trimesh's rule, kept
+                    continue
+                except RuntimeError:  # pathlib's "symlink loop" (Python < 3.13)
+                    self.refused.append((name, "is a symbolic link loop"))
+                    raise FileNotFoundError(name) from None
+                if not os.path.lexists(where):
+                    continue
+                try:
+                    return inputs.read_regular(where, MAX_NAMED_FILE_BYTES, "MAX_NAMED_FILE_BYTES")
+                except SceneError as error:
+                    self.refused.append((name, error.rule))
+                    raise FileNotFoundError(name) from None
+            self.missing.append(name)
+            return super().get(name)  # trimesh's own error for a name that is not there
+
+    return RegularFilesResolver
+
+
+MAX_NAMED_FILE_BYTES = 1 << 30
+"""The largest file a mesh file names (a glTF buffer, a texture, an MTL) that is read: bigger
+than any model this draws at interactive speed, and small enough that a sparse file or a
+mistaken name cannot take the machine's memory."""
 
 
 @functools.lru_cache(maxsize=8)
@@ -280,7 +453,7 @@ def _read_mesh_file(resolved: str, size: int, mtime_ns: int, shown: str) -> Mesh
     import trimesh  # imported here: it takes a while, and only file meshes need it
 
     try:
-        scene = trimesh.load_scene(str(path), process=False)
+        scene = _load_trimesh_scene(trimesh, path, shown)
         for name, tm in list(scene.geometry.items()):
             scene.geometry[name] = _with_strips(tm, trimesh)
         meshes = {name: tm for name, tm in scene.geometry.items() if hasattr(tm, "faces") and len(tm.faces)}
@@ -300,7 +473,7 @@ def _read_mesh_file(resolved: str, size: int, mtime_ns: int, shown: str) -> Mesh
             said = _ply_unread(path, shown, error)
             if said is not None:
                 raise said from None
-        raise SceneError("path", f"{shown} cannot be read: {error}") from None
+        raise SceneError("path", f"{shown} cannot be read: {_reason(error)}") from None
     if not parts:
         said = _ply_unread(path, shown, None) if path.suffix.lower() == ".ply" else None
         raise said or SceneError("path", f"{shown} cannot be read: it holds no triangles")
@@ -308,6 +481,17 @@ def _read_mesh_file(resolved: str, size: int, mtime_ns: int, shown: str) -> Mesh
         return _concatenate(parts, path.stem or "mesh")
     except SceneError as error:
         raise SceneError("path", f"{shown} cannot be read: {error}") from None
+
+
+def _reason(error: Exception) -> str:
+    """trimesh's error as a reason: its message, unless that is empty or only a name (a KeyError
+    says ``'x'``: a key the file lacks), then what kind of error it was too."""
+    text = str(error)
+    if isinstance(error, KeyError):
+        return f"trimesh looked for {text} in it and found nothing there (KeyError)"
+    if not text.strip():
+        return f"trimesh failed with {type(error).__name__} and no message"
+    return text
 
 
 def _given_normals(mesh: Mesh) -> Mesh:
@@ -433,6 +617,13 @@ def local_positions(obj: SceneObject, base_dir: str | Path | None = None) -> np.
     return source.positions
 
 
+def file_mesh(source: MeshFile, base_dir: str | Path | None = None) -> Mesh:
+    """The mesh in a file as read (its own normals and vertex colours, before a SceneObject's
+    normals choice), read once per content as for drawing it; errors are SceneErrors under
+    ``path``. What a scene made for a mesh file (scene.mesh_scene) decides its colours by."""
+    return _load_mesh_file(source, base_dir)
+
+
 def _unit_colour(values: Any) -> tuple[float, float, float]:
     """The RGB of a colour trimesh holds as uint8 (0-255) or floats (0-1)."""
     rgb = np.asarray(values, dtype=np.float64).reshape(-1)[:3]
@@ -471,7 +662,7 @@ def _read_file_materials(resolved: str, size: int, mtime_ns: int) -> tuple[tuple
     content like the mesh itself."""
     import trimesh
 
-    scene = trimesh.load_scene(resolved, process=False)
+    scene = _load_trimesh_scene(trimesh, Path(resolved), repr(resolved))
     found = []
     for name, tm in scene.geometry.items():
         if not hasattr(tm, "faces") or len(tm.faces) == 0:
@@ -486,7 +677,7 @@ def file_material(source: MeshFile, base_dir: str | Path | None = None) -> dict[
     OBJ's MTL Ka/Kd/Ks/Ns as ambient/diffuse/specular/shininess, a glTF's base colour factor as
     the diffuse colour. A SceneError under ``path`` names the file when it holds no material, or
     several different ones (one scene object has one material)."""
-    _load_mesh_file(source, base_dir)  # the file's own checks and messages first, as for drawing it
+    mesh = _load_mesh_file(source, base_dir)  # the file's own checks and messages first, as for drawing it
     path = Path(source.path).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
@@ -497,6 +688,13 @@ def file_material(source: MeshFile, base_dir: str | Path | None = None) -> dict[
     except ImportError as error:
         raise _missing_module(error, shown) from None
     found = [fields for _, _, fields in parts if fields is not None]
+    if not found and mesh.colours is not None:
+        # a texture (or vertex colours) and no glMaterial colours: glColorMaterial's case
+        raise SceneError(
+            "path",
+            f'{shown} holds vertex colours or a texture, not material colours, for material = "from_file"; '
+            'draw them with lighting.color_material = "ambient_and_diffuse" and write the material instead',
+        )
     if not found:
         hint = (
             " (an OBJ names its MTL with mtllib and usemtl; is the .mtl beside it?)"

@@ -36,11 +36,30 @@ ReflectionModel = Literal["lambert", "phong", "blinn_phong", "toon"]
 Frequency = Literal["per_vertex", "per_pixel"]
 NormalSource = Literal["given", "face", "uniform", "area", "angle"]
 CullMode = Literal["auto", "back", "front", "none"]
+ColorMaterial = Literal["off", "ambient", "diffuse", "specular", "emission", "ambient_and_diffuse"]
 
 REFLECTION_MODELS: tuple[ReflectionModel, ...] = ("lambert", "phong", "blinn_phong", "toon")
 FREQUENCIES: tuple[Frequency, ...] = ("per_vertex", "per_pixel")
 NORMAL_SOURCES: tuple[NormalSource, ...] = ("given", "face", "uniform", "area", "angle")
 CULL_MODES: tuple[CullMode, ...] = ("auto", "back", "front", "none")
+COLOR_MATERIAL_MODES: tuple[ColorMaterial, ...] = (
+    "off",
+    "ambient",
+    "diffuse",
+    "specular",
+    "emission",
+    "ambient_and_diffuse",
+)
+"""glColorMaterial's modes (GL_AMBIENT, GL_DIFFUSE, ...) and ``off`` (glDisable(GL_COLOR_MATERIAL))."""
+COLOR_MATERIAL_TERMS: dict[str, tuple[str, ...]] = {
+    "off": (),
+    "ambient": ("ambient",),
+    "diffuse": ("diffuse",),
+    "specular": ("specular",),
+    "emission": ("emission",),
+    "ambient_and_diffuse": ("ambient", "diffuse"),
+}
+"""The material terms each mode replaces by the vertex colour."""
 UpAxis = Literal["y", "z"]
 UP_AXES: tuple[UpAxis, ...] = ("y", "z")
 PROJECTIONS = ("perspective", "orthographic")
@@ -194,6 +213,11 @@ def _unit(v: Vec3) -> Vec3:
     return (v[0] / length, v[1] / length, v[2] / length)
 
 
+NEAREST_NEAR_OF_FAR = 2.0**-24
+"""The smallest near a camera takes, as a fraction of its far: float32's 24-bit significand tells
+far - near from far only above it."""
+
+
 @dataclass(frozen=True)
 class Camera:
     """A look-at camera. ``fov_y`` is the vertical field of view in degrees (perspective);
@@ -240,6 +264,14 @@ class Camera:
         if near >= far:
             raise SceneError(
                 "far", f"{checks.format_number(far)} must be greater than near ({checks.format_number(near)})"
+            )
+        if near < far * NEAREST_NEAR_OF_FAR:
+            # the GPU's matrices are float32: there far - near rounds to far and near itself to 0
+            # (1e-300 is 0 in float32), so depth collapses and the backends disagree on what is in front
+            raise SceneError(
+                "near",
+                f"{near:g} is too small for far = {checks.format_number(far)}: float32 (the GPU's) cannot tell "
+                f"far - near from far below far / 2^24 = {far * NEAREST_NEAR_OF_FAR:.6g}; use a near of at least that",
             )
         _set(self, "near", near)
         _set(self, "far", far)
@@ -388,7 +420,14 @@ class Lighting:
 
     Toon (docs/spec.md section 4): intensity = dot(L, n) for the first light; the colour is
     ``toon_colours[i]`` for the first threshold the intensity exceeds, else the last colour.
-    Thresholds are strictly decreasing; there is one more colour than thresholds."""
+    Thresholds are strictly decreasing; there is one more colour than thresholds.
+
+    ``color_material`` is glColorMaterial with glEnable(GL_COLOR_MATERIAL): each vertex's colour
+    (the mesh's ``colours``; white where a mesh has none, GL's current colour) replaces the
+    material terms the mode names, on both faces (GL_FRONT_AND_BACK, glColorMaterial's default
+    face), so two-sided lighting colours the back material's terms too. ``off`` (the default)
+    lights with the materials alone. Toon takes its colours from its bands, not the material,
+    so it refuses a colour material (docs/spec.md section 1)."""
 
     model: ReflectionModel = "blinn_phong"
     frequency: Frequency = "per_pixel"
@@ -397,6 +436,7 @@ class Lighting:
     global_ambient: RGB = (0.2, 0.2, 0.2)
     toon_thresholds: tuple[float, ...] = DEFAULT_TOON_THRESHOLDS
     toon_colours: tuple[RGB, ...] = DEFAULT_TOON_COLOURS
+    color_material: ColorMaterial = "off"
 
     MAX_TOON_BANDS = 8
 
@@ -428,10 +468,27 @@ class Lighting:
             raise SceneError("toon_colours", f"has {len(colours)} bands; at most {self.MAX_TOON_BANDS} are supported")
         _set(self, "toon_thresholds", thresholds)
         _set(self, "toon_colours", colours)
+        checks.choice("color_material", self.color_material, COLOR_MATERIAL_MODES)
+        if self.color_material != "off" and self.model == "toon":
+            raise SceneError(
+                "color_material",
+                f'"{self.color_material}" has nothing to colour under toon: its colours are toon_colours, '
+                'not the material; use color_material = "off" or another model',
+            )
 
 
 MAX_LIGHTS = 8
 """Lights per scene that every shader variant holds without recompiling (OpenGL guaranteed 8)."""
+
+MAX_OBJECTS = 1000
+"""Objects per scene. Each object is a draw of its own (its uniforms, its mesh upload, its cull
+decision, and in the reference its own G-buffer pass): about 2 ms an object on lavapipe, so 1000
+draw in about 2 s where 20,000 took 42 s and 400 MB. A model of more pieces is one mesh file."""
+
+
+def too_many_objects(count: int) -> str:
+    """The rule a scene of ``count`` objects breaks, said the same way by the model and the file reader."""
+    return f"has {count} objects; at most MAX_OBJECTS = {MAX_OBJECTS} (merge the pieces into one mesh file)"
 
 
 @dataclass(frozen=True)
@@ -450,6 +507,8 @@ class Scene:
         objects = (self.objects,) if isinstance(self.objects, SceneObject) else checks.sequence("objects", self.objects)
         if not objects:
             raise SceneError("objects", "the scene has no objects to draw")
+        if len(objects) > MAX_OBJECTS:
+            raise SceneError("objects", too_many_objects(len(objects)))
         for i, obj in enumerate(objects):
             if not isinstance(obj, SceneObject):
                 raise SceneError(f"objects[{i}]", f"{type(obj).__name__} is not a SceneObject")

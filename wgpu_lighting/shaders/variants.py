@@ -53,7 +53,7 @@ from itertools import combinations
 
 import numpy as np
 
-from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
+from ..scene.model import COLOR_MATERIAL_MODES, COLOR_MATERIAL_TERMS, FREQUENCIES, REFLECTION_MODELS, Scene
 from ..shading.layout import LIGHT_KINDS
 from ..shading.transforms import effective_light_kinds
 from . import shader_text, shown_path
@@ -102,10 +102,18 @@ class Combination:
     light_kinds: str = "scene"
     sides: tuple[bool, ...] = (False, True)
     approximations: tuple[str, ...] = ("exact",)
+    color_materials: tuple[str, ...] = ("off",)
 
 
 COMBINATIONS = (
-    Combination("colour", "colour", "uniform", REFLECTION_MODELS + (ALL,), approximations=APPROXIMATIONS),
+    Combination(
+        "colour",
+        "colour",
+        "uniform",
+        REFLECTION_MODELS + (ALL,),
+        approximations=APPROXIMATIONS,
+        color_materials=COLOR_MATERIAL_MODES,
+    ),
     Combination("forward_list", "colour", "list", LIT_MODELS, light_kinds="every"),
     Combination("vertices", "vertices", "uniform", REFLECTION_MODELS + (ALL,), ("per_vertex",)),
     Combination("gbuffer", "gbuffer", "none", (NONE,), ("per_pixel",), light_kinds="none", sides=(False,)),
@@ -117,7 +125,10 @@ COMBINATIONS = (
 """Every valid (pass, light source) pair and what it takes; wgsl/README.md has the same table.
 Rules for every row: toon and ``none`` hold no light kinds (toon's one light is the uniform's
 ``lights.items[toon_light]``, even in the deferred pass); ``all`` holds every kind and is
-two-sided; approximations are for specialised lit models only (:data:`_APPROXIMATED_MODELS`)."""
+two-sided; approximations are for specialised lit models only (:data:`_APPROXIMATED_MODELS`);
+a colour material (``color_materials``, the scene's ``lighting.color_material``) is for the
+specialised lit models, exact (toon's colours are its bands; the all-features variant is the
+benchmark's baseline, which draws no colour array)."""
 
 
 def combination(pass_name: str, lights: str | None, model: str) -> Combination:
@@ -160,11 +171,17 @@ FILE_ORDER = (
     "toon",
     "<dispatch>",
     "all_features",
+    "color_material",
     "pixel_varying",
+    "pixel_varying_coloured",
     "per_pixel",
+    "per_pixel_coloured",
     "per_pixel_two_sided",
+    "per_pixel_two_sided_coloured",
     "per_vertex",
+    "per_vertex_coloured",
     "per_vertex_two_sided",
+    "per_vertex_two_sided_coloured",
     "gbuffer",
     "triangle_index",
     "vertex_check",
@@ -209,6 +226,7 @@ class ShaderKey:
     pass_name: str = "colour"
     lights: str = "uniform"
     approximation: str = "exact"
+    color_material: str = "off"
 
     def __post_init__(self) -> None:
         if self.pass_name not in PASSES:
@@ -242,6 +260,20 @@ class ShaderKey:
         object.__setattr__(self, "light_kinds", kinds)
         object.__setattr__(self, "two_sided", self.model == ALL or (bool(self.two_sided) and True in row.sides))
         self._check_approximation(row)
+        self._check_color_material(row)
+
+    def _check_color_material(self, row: Combination) -> None:
+        # The colour array is drawn by the specialised lit colour variants, exact.
+        if self.color_material not in COLOR_MATERIAL_MODES:
+            raise ValueError(f"color_material {self.color_material!r} is not one of {COLOR_MATERIAL_MODES}")
+        if self.color_material == "off":
+            return
+        if self.color_material not in row.color_materials or self.model not in LIT_MODELS:
+            raise ValueError(
+                f"color_material {self.color_material!r} is for the lit colour variants, not {row.name}:{self.model}"
+            )
+        if self.approximation != "exact":
+            raise ValueError(f"color_material {self.color_material!r} draws exact, not {self.approximation!r}")
 
     def _check_approximation(self, row: Combination) -> None:
         # Specialised lit colour variants only. A model the approximation has nothing to act on
@@ -281,6 +313,8 @@ class ShaderKey:
         if all_features:
             if approximation != "exact":
                 raise ValueError("approximations are for the specialised variants, not all_features")
+            if lighting.color_material != "off":
+                raise ValueError("color_material is for the specialised variants, not all_features")
             return cls.all_features(lighting.frequency, pass_name)
         frequency = "per_vertex" if pass_name == "vertices" else lighting.frequency
         lights = combination(pass_name, lights, lighting.model).lights
@@ -292,6 +326,7 @@ class ShaderKey:
             pass_name=pass_name,
             lights=lights,
             approximation=approximation,
+            color_material=lighting.color_material,
         )
 
     @classmethod
@@ -336,9 +371,16 @@ class ShaderKey:
         if self.pass_name == "tiled":
             return ("cs_tile_cull", "cs_tiled", "cs_tiled_float")
         suffix = "_two_sided" if self.two_sided else ""
+        coloured = "_coloured" if self.coloured else ""
         if self.frequency == "per_pixel":
-            return ("vs_per_pixel", "fs_per_pixel" + suffix)
-        return ("vs_per_vertex" + suffix, "fs_per_vertex" + suffix)
+            return ("vs_per_pixel" + coloured, "fs_per_pixel" + suffix + coloured)
+        return ("vs_per_vertex" + suffix + coloured, "fs_per_vertex" + suffix)
+
+    @property
+    def coloured(self) -> bool:
+        """Whether the variant reads the colour array (a colour material): its vertex input has
+        location 2, the mesh's colours, in a vertex buffer of their own."""
+        return self.color_material != "off"
 
     @property
     def modules(self) -> tuple[str, ...]:
@@ -363,9 +405,16 @@ class ShaderKey:
         if self.pass_name != "colour":
             wanted |= set(_PASS_FILES[self.pass_name])
         elif self.frequency == "per_pixel":
-            wanted |= {"pixel_varying", "per_pixel_two_sided" if self.two_sided else "per_pixel"}
+            coloured = "_coloured" if self.coloured else ""
+            wanted |= {
+                "pixel_varying" + coloured,
+                ("per_pixel_two_sided" if self.two_sided else "per_pixel") + coloured,
+            }
         else:
-            wanted.add("per_vertex_two_sided" if self.two_sided else "per_vertex")
+            stage = "per_vertex_two_sided" if self.two_sided else "per_vertex"
+            wanted |= {stage, stage + "_coloured"} if self.coloured else {stage}
+        if self.coloured:
+            wanted.add("color_material")
         if self.lights == "list":
             wanted |= set(_LIST_FILES[self.pass_name])
         if self.approximation != "exact":
@@ -394,7 +443,8 @@ class ShaderKey:
         kinds = "+".join(self.light_kinds) or "no-lights"
         sides = "two-sided" if self.two_sided else "one-sided"
         approximation = "" if self.approximation == "exact" else f"/{self.approximation}"
-        return f"{self.combination.name}:{self.model}/{self.frequency}/{kinds}/{sides}{approximation}"
+        coloured = f"/color-{self.color_material}" if self.coloured else ""
+        return f"{self.combination.name}:{self.model}/{self.frequency}/{kinds}/{sides}{approximation}{coloured}"
 
     def source(self) -> str:
         return shader_source(self)
@@ -416,9 +466,13 @@ def all_keys() -> tuple[ShaderKey, ...]:
     kinds_of_row: dict[str, list[tuple[str, ...]]] = {"scene": kind_sets, "every": [LIGHT_KINDS], "none": [()]}
     keys: dict[ShaderKey, None] = {}  # the constructor normalises; equal keys collapse
     for row in COMBINATIONS:
-        for approximation in row.approximations:
+        for approximation, color_material in [(a, "off") for a in row.approximations] + [
+            ("exact", mode) for mode in row.color_materials if mode != "off"
+        ]:
             for model in row.models:
                 if approximation != "exact" and model not in _APPROXIMATED_MODELS[approximation]:
+                    continue
+                if color_material != "off" and model not in LIT_MODELS:
                     continue
                 for frequency in row.frequencies:
                     for kinds in kinds_of_row[row.light_kinds]:
@@ -431,6 +485,7 @@ def all_keys() -> tuple[ShaderKey, ...]:
                                 pass_name=row.pass_name,
                                 lights=row.lights,
                                 approximation=approximation,
+                                color_material=color_material,
                             )
                             keys[key] = None
     return tuple(keys)
@@ -461,6 +516,16 @@ SPECULAR_POWER = DispatchFunction("specular_power", "f32", (("x", "f32"), ("n", 
 LIGHT_RANGE_ENDS = tuple(DispatchFunction(name.lower(), "u32") for name in LIGHT_LAYOUT)
 """directional_end(), point_end(), spot_end(): the light loops' bounds."""
 NORMALIZE_PER_LIGHT = DispatchFunction("normalize_per_light", "vec3<f32>", (("v", "vec3<f32>"),))
+COLOR_MATERIAL_TERMS_FUNCTION = DispatchFunction("color_material_terms", "u32")
+"""The material terms the colour material replaces: COLOUR_EMISSION | COLOUR_AMBIENT | ... of
+color_material.wgsl, a constant of the variant."""
+COLOUR_TERM_BITS = {"emission": 1, "ambient": 2, "diffuse": 4, "specular": 8}
+"""color_material.wgsl's COLOUR_EMISSION, COLOUR_AMBIENT, COLOUR_DIFFUSE, COLOUR_SPECULAR."""
+
+
+def color_material_bits(mode: str) -> int:
+    """The COLOUR_* bits of the terms ``mode`` replaces (scene.model.COLOR_MATERIAL_TERMS)."""
+    return sum(COLOUR_TERM_BITS[term] for term in COLOR_MATERIAL_TERMS[mode])
 
 
 @dataclass(frozen=True)
@@ -515,6 +580,8 @@ def dispatch(key: ShaderKey) -> tuple[Forward, ...]:
         forwards.append(Forward(SPECULAR_POWER, _SPECULAR_POWER.get(key.approximation, "safe_pow")))
     if "lights" in modules:
         forwards.append(Forward(NORMALIZE_PER_LIGHT, _NORMALIZE_PER_LIGHT.get(key.approximation, "normalize_or_zero")))
+    if key.coloured:
+        forwards.append(Forward(COLOR_MATERIAL_TERMS_FUNCTION, value=f"{color_material_bits(key.color_material)}u"))
     return tuple(forwards)
 
 

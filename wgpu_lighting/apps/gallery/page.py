@@ -18,15 +18,12 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 from html import escape
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from pygments import highlight
-from pygments.formatters import HtmlFormatter
-from pygments.lexers import get_lexer_by_name
-from pygments.util import ClassNotFound
-
+from ...extras import require
 from ...verify import metrics
 
 METRIC_LABELS = {
@@ -83,10 +80,21 @@ def short_comparison_label(key: str) -> str:
 PANEL_SIZE = 320
 """The panel images' default width in CSS pixels; the page's size control changes it."""
 
-_HIGHLIGHT = HtmlFormatter(style="default", nowrap=True)
 
-CSS = (
-    """
+@lru_cache(maxsize=1)
+def _formatter() -> Any:
+    """Pygments' HTML formatter, imported when a page is written (the gallery extra): the command
+    line builds its parsers from this package, and a core install has no Pygments."""
+    formatters = require("pygments.formatters", "gallery", "the gallery's highlighted shader code")
+    return formatters.HtmlFormatter(style="default", nowrap=True)
+
+
+def token_css() -> str:
+    """The CSS of Pygments' token classes under ``.hl``."""
+    return "\n".join(_formatter().get_token_style_defs(".hl"))
+
+
+CSS = """
 :root { --ink: #1d1f24; --muted: #4f5563; --line: #d9dce3; --card: #ffffff; --page: #f3f4f7;
         --pass: #1f7a3a; --fail: #b3261e; --code: #f7f7f9; --panel: PANEL_SIZEpx; }
 * { box-sizing: border-box; }
@@ -99,7 +107,13 @@ header p { margin: 4px 0; color: var(--muted); }
 .badge { display: inline-block; font-size: 16px; font-weight: 700; letter-spacing: .04em; padding: 1px 9px;
          border-radius: 10px; color: #fff; }
 .badge.pass { background: var(--pass); } .badge.fail { background: var(--fail); }
-nav { margin: 14px 0 22px; columns: 18em; column-gap: 28px; }
+header { margin: 0 0 14px; }
+header p.verdict { margin: 2px 0 8px; }
+.folds { display: flex; flex-wrap: wrap; gap: 6px 22px; align-items: flex-start; }
+.folds details { font-size: 17px; }
+.folds details[open] { flex: 1 1 100%; }
+.folds summary { cursor: pointer; color: var(--ink); font-weight: 600; }
+nav { margin: 8px 0 8px; columns: 18em; column-gap: 28px; }
 nav a { color: var(--ink); text-decoration: none; } nav a:hover { text-decoration: underline; }
 nav li { margin: 2px 0; break-inside: avoid; }
 label.size { display: inline-flex; align-items: center; gap: 8px; font-size: 16px; }
@@ -149,8 +163,7 @@ p.legend { font-size: 17px; max-width: 60em; }
 #zoom img { width: min(94vw, calc(100vh - 80px)); height: auto; aspect-ratio: 1; }
 #zoom img.diff { image-rendering: pixelated; }
 """.replace("PANEL_SIZE", str(PANEL_SIZE))
-    + "\n".join(_HIGHLIGHT.get_token_style_defs(".hl"))
-)
+"""The page's own CSS; :func:`token_css` follows it in the page."""
 
 SCRIPT = """
 (function () {
@@ -244,11 +257,16 @@ def zoom(rows: Sequence[str]) -> str:
 def highlighted(source: str, language: str) -> str:
     """``source`` as HTML spans of Pygments' token classes (styled by ``.hl`` in the CSS); the text
     is kept exactly, newlines and all. A Pygments without the language's lexer gives plain text."""
+    formatter = _formatter()
+    from pygments import highlight
+    from pygments.lexers import get_lexer_by_name
+    from pygments.util import ClassNotFound
+
     try:
         lexer = get_lexer_by_name(language, stripnl=False, ensurenl=False)
     except ClassNotFound:
         return escape(source)
-    shown = highlight(source, lexer, _HIGHLIGHT)
+    shown = highlight(source, lexer, formatter)
     # The lexer ends its last token with a newline the source may not have.
     return shown[:-1] if shown.endswith("\n") and not source.endswith("\n") else shown
 
@@ -472,21 +490,27 @@ def render_html(report: dict[str, Any]) -> str:
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<title>{escape(report['title'])}</title><style>{CSS}</style></head>\n"
+        f"<title>{escape(report['title'])}</title><style>{CSS}{token_css()}</style></head>\n"
         f'<body data-status="{_status(report["passed"])}">'
+        # The first screen is the title, one line of verdict and the first figure: a projector at
+        # 1024x768 shows a figure at once. The reading guide and the list of figures are one
+        # click away, folded (<details>), rather than the 700 px of text above the first image.
         f"<header><h1>{escape(report['title'])} {_badge(report['passed'])}</h1>"
+        f'<p class="verdict">{len(figures)} figures, {report["panel_count"]} panels at {size[0]}×{size[1]}; '
+        f"{verdict}.</p>"
+        '<div class="folds"><details class="guide"><summary>How to read this page</summary>'
         "<p>PV112 lecture 5, <i>Lighting and materials</i>: each figure rendered by WebGPU (wgpu on Vulkan) and by "
         f"OpenGL (moderngl){_drawn_also(rows)}, the images "
         "compared pixel by pixel, and each compared with a float64 evaluation of the same equation on the same "
         "pixels. The magnified difference is black where the APIs agree exactly.</p>"
-        f"<p>{len(figures)} figures, {report['panel_count']} panels at {size[0]}×{size[1]}, rendered in "
-        f"{report['seconds']:.1f} s; {verdict}.</p>"
-        f"<p>Backends: {backends}. Generated by {escape(report['generator'])} on {escape(report['created'])}; "
+        f"<p>Rendered in {report['seconds']:.1f} s. Backends: {backends}. Generated by "
+        f"{escape(report['generator'])} on {escape(report['created'])}; "
         'the same data is in <a href="report.json">report.json</a>.</p>'
-        f'<p class="legend">{legend(report["diff_levels"], rows)}</p>{fixed_note}'
+        f'<p class="legend">{legend(report["diff_levels"], rows)}</p>{fixed_note}</details>'
+        f'<details class="contents"><summary>The {len(figures)} figures</summary>'
+        f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav></details>'
         f'<label class="size">panel size <input type="range" id="panel-size" min="160" max="1200" step="20" '
-        f'value="{PANEL_SIZE}"></label></header>'
-        f'<nav><ol style="list-style:none;padding:0;margin:0">{toc}</ol></nav>\n'
+        f'value="{PANEL_SIZE}"></label></div></header>\n'
         f"{sections}\n<footer><p>Rebuild with <code>wgpu-lighting gallery --out DIR{_backends_option(report)}</code>; "
         "docs/gallery.md says what each figure shows and how the panels are made.</p></footer>"
         f"{zoom(rows)}<script>{SCRIPT}</script></body></html>\n"

@@ -17,18 +17,19 @@ from __future__ import annotations
 
 import base64
 import inspect
+import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from itertools import combinations
 from typing import Any
 
 import numpy as np
-from pygments import highlight
-from pygments.formatters import HtmlFormatter
-from pygments.lexers import get_lexer_by_name
 
 from ... import __version__
 from ...backends.browser.renderer import page_layout
+from ...errors import SceneError
+from ...extras import require
 from ...geometry.builtin import BUILTIN_MESHES
 from ...geometry.mesh import Mesh
 from ...geometry.topology import FLATTENED, solidity
@@ -97,7 +98,14 @@ def layout_json() -> dict[str, Any]:
 # --- the variants ---------------------------------------------------------------------------
 
 _HEADER = "// ---- "
-_FORMATTER = HtmlFormatter(nowrap=True)
+
+
+@lru_cache(maxsize=1)
+def _formatter() -> Any:
+    """Pygments' HTML formatter, imported when a page is built (the gallery extra; a core install
+    has none, and the command line imports this module to build its parsers)."""
+    formatters = require("pygments.formatters", "gallery", "the live page's highlighted shader code")
+    return formatters.HtmlFormatter(nowrap=True)
 
 
 def pieces_of(source: str) -> list[str]:
@@ -114,8 +122,12 @@ def pieces_of(source: str) -> list[str]:
 
 def highlighted(text: str, language: str) -> str:
     """Pygments HTML of one piece, its newlines kept as they are (so pieces join)."""
+    formatter = _formatter()
+    from pygments import highlight
+    from pygments.lexers import get_lexer_by_name
+
     lexer = get_lexer_by_name(language, stripnl=False, ensurenl=False)
-    return highlight(text, lexer, _FORMATTER)
+    return highlight(text, lexer, formatter)
 
 
 class PieceStore:
@@ -278,6 +290,23 @@ class MeshStore:
     def __init__(self) -> None:
         self.meshes: list[dict[str, Any]] = []
         self._seen: set[tuple[str, str]] = set()
+        self._file_names: dict[str, str] = {}  # a mesh file's absolute path -> the name the page shows
+
+    def file_name(self, path: str, base_dir: str | None) -> str:
+        """The name the page gives a mesh file: its file name, with as many of its folders as
+        tell it from another file of the same name. Never the absolute path: a page is shared,
+        and the user's folders are not the reader's business (the exported TOML names the file
+        as a neighbour of the scene, which is where to put it)."""
+        where = os.path.abspath(os.path.join(base_dir or "", path))
+        if where not in self._file_names:
+            parts = where.replace(os.sep, "/").split("/")
+            taken = set(self._file_names.values())
+            shown = next(
+                (name for depth in range(1, len(parts)) if (name := "/".join(parts[-depth:])) not in taken),
+                f"{len(taken)}-{parts[-1]}",
+            )
+            self._file_names[where] = shown
+        return self._file_names[where]
 
     def add(self, table: dict[str, Any], normals: str, drawn: Mesh) -> None:
         key = (repr(sorted(table.items())), normals)
@@ -304,6 +333,13 @@ def scene_state(scene: Scene, meshes: MeshStore, base_dir: str | None = None) ->
     A mesh built in Python is drawn under {"embedded": name}. The page orbits its own camera, so
     a camera the scene asks to fit is fitted here, and a light riding on the camera
     (camera_offset) is placed where it is in the world: the exported TOML says so too."""
+    if scene.lighting.color_material != "off":
+        # the page's variants (reachable_keys) and its meshes carry no colour array
+        raise SceneError(
+            "lighting.color_material",
+            f'"{scene.lighting.color_material}": the live page draws no colour material '
+            '(render and compare do); set it to "off" to show the scene here',
+        )
     if getattr(scene.camera, "fit", False):
         from ...scene.framing import fit_camera
 
@@ -330,6 +366,7 @@ def scene_state(scene: Scene, meshes: MeshStore, base_dir: str | None = None) ->
         elif isinstance(obj.mesh, BuiltinMesh):
             meshes.add_builtin(obj.mesh, obj.normals)
         elif isinstance(obj.mesh, MeshFile):
+            table["mesh"] = {"path": meshes.file_name(obj.mesh.path, base_dir)}
             meshes.add(table["mesh"], obj.normals, resolve_mesh(obj, base_dir))
     return state
 

@@ -104,7 +104,10 @@ CONTROLS: tuple[Control, ...] = (
 """Every control, in the order the page shows them within their group."""
 
 NOT_CONTROLLED = {
-    "lighting": {"toon_thresholds_count": "the number of toon bands is the preset's"},
+    "lighting": {
+        "toon_thresholds_count": "the number of toon bands is the preset's",
+        "color_material": "the page's meshes carry no colour array: a scene with one is refused (bundle.scene_state)",
+    },
     "light": {"camera_offset": "the page places every light in the world (bundle.scene_state)"},
     "material": {"alpha": "the page draws opaque surfaces, as the lecture does"},
     "object": {

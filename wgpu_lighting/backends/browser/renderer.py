@@ -98,9 +98,13 @@ def _b64(data: bytes | np.ndarray) -> str:
 
 def _mesh_upload(planned: PlannedObject) -> dict[str, str]:
     """A mesh as the page's setMesh takes it: positions and normals apart (two vertex buffers
-    there), from the plan's interleaved vertices."""
+    there), from the plan's interleaved vertices, and its colours when it has them (the page
+    draws a mesh without them white under a colour material, GL's current colour)."""
     vertices = planned.vertices
-    return {"positions": _b64(vertices[:, :3]), "normals": _b64(vertices[:, 3:]), "indices": _b64(planned.indices)}
+    upload = {"positions": _b64(vertices[:, :3]), "normals": _b64(vertices[:, 3:]), "indices": _b64(planned.indices)}
+    if planned.mesh.colours is not None:
+        upload["colours"] = _b64(planned.colours)
+    return upload
 
 
 class BrowserRenderer(PlanRenderer):
@@ -131,6 +135,7 @@ class BrowserRenderer(PlanRenderer):
             subpixel_bits=SWIFTSHADER_SUBPIXEL_BITS,
             shader_language=self.shader_language,
             max_size=int(made["maxTextureSize"]),
+            color_material=True,  # glColorMaterial: the plan's colours (PlannedObject.colours)
         )
         self._meshes: OrderedDict[tuple, str] = OrderedDict()  # mesh_key -> the page's name
         self._mesh_count = 0
@@ -277,6 +282,7 @@ class WebGPURenderer(BrowserRenderer):
             "fragmentEntry": fragment_entry,
             "constants": constants,
             "label": key.label,
+            "colours": key.coloured,
         }
 
 

@@ -58,7 +58,7 @@ from ...geometry.mesh import Mesh
 from ...scene.model import Scene
 from ...shaders.variants import ShaderKey, all_keys, overridden_source, triangle_indices
 from ...shading import layout
-from ..contract import MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
+from ..contract import CACHED_TARGET_PIXELS, MESA_SUBPIXEL_BITS, BackendInfo, Capabilities, PlanRenderer
 from . import readback
 from .device import Gpu, open_gpu
 from .gpu_normals import with_gpu_normals
@@ -87,6 +87,17 @@ class CacheStats:
     frames: int = 0
 
 
+COLOUR_BUFFER = [
+    {
+        "array_stride": 12,
+        "step_mode": wgpu.VertexStepMode.vertex,
+        "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 0, "shader_location": 2}],
+    }
+]
+"""Vertex buffer 1 of a colour material's variants: the colour array (color_material.wgsl's
+ColouredVertexInput.colour), RGB float32 a vertex (FramePlan's PlannedObject.colours)."""
+
+
 @dataclass
 class _GpuMesh:
     mesh: Mesh
@@ -95,6 +106,7 @@ class _GpuMesh:
     index_count: int
     planned: PlannedObject  # the arrays it was made from (the unindexed copy is made from them)
     unindexed: Any = None  # the vertices three a triangle, in index order: the triangles pass's
+    colours: Any = None  # the colour array of a colour material (made on first use)
 
 
 @dataclass
@@ -199,6 +211,7 @@ class Renderer(PlanRenderer):
             subpixel_bits=MESA_SUBPIXEL_BITS,  # lavapipe reports subPixelPrecisionBits 8; llvmpipe snaps alike
             shader_language="wgsl",
             max_size=self.max_texture_dimension,
+            color_material=True,  # glColorMaterial: the plan's colours (PlannedObject.colours)
         )
 
     @property
@@ -453,7 +466,8 @@ class Renderer(PlanRenderer):
                                 {"format": wgpu.VertexFormat.float32x3, "offset": 12, "shader_location": 1},
                             ],
                         }
-                    ],
+                    ]
+                    + (COLOUR_BUFFER if key.coloured else []),
                 },
                 # cull "none" is OpenGL's default; the plan gives each object its SceneObject.cull
                 primitive={
@@ -503,6 +517,14 @@ class Renderer(PlanRenderer):
         while len(self._meshes) > MESH_CACHE_SIZE:
             self._meshes.popitem(last=False)
         return entry
+
+    def _colours(self, gpu_mesh: _GpuMesh) -> Any:
+        """The mesh's colour array (vertex buffer 1 of a colour material's variant), made on first use."""
+        if gpu_mesh.colours is None:
+            gpu_mesh.colours = self.device.create_buffer_with_data(
+                label=f"{gpu_mesh.mesh.name} colours", data=gpu_mesh.planned.colours, usage=wgpu.BufferUsage.VERTEX
+            )
+        return gpu_mesh.colours
 
     def _unindexed(self, gpu_mesh: _GpuMesh) -> Any:
         """The mesh's vertex buffer expanded to three vertices a triangle (made on first use)."""
@@ -698,6 +720,8 @@ class Renderer(PlanRenderer):
                 render_pass.draw(gpu_mesh.index_count)
             else:
                 render_pass.set_vertex_buffer(0, gpu_mesh.vertices)
+                if key.coloured:
+                    render_pass.set_vertex_buffer(1, self._colours(gpu_mesh))
                 render_pass.set_index_buffer(gpu_mesh.indices, wgpu.IndexFormat.uint32)
                 render_pass.draw_indexed(gpu_mesh.index_count)
         render_pass.end()
@@ -730,7 +754,31 @@ class Renderer(PlanRenderer):
             del data
         finally:
             targets.readback.unmap()
+        if width * height > CACHED_TARGET_PIXELS:
+            self._release_targets((size, formats, msaa))
         return images
+
+    @serialised
+    def release_targets(self) -> None:
+        """Free every frame's cached render targets and readback buffers; the next frame of a size
+        makes its own again (CACHED_TARGET_PIXELS)."""
+        for cache_key in list(self._targets):
+            self._release_targets(cache_key)
+        # wgpu-native frees destroyed textures when the device is next polled; without a poll they
+        # stay until this renderer draws again, which in compare is after every other backend drew
+        poll = getattr(self.device, "_poll", None)
+        if callable(poll):
+            poll(True)
+
+    def _release_targets(self, cache_key: tuple) -> None:
+        """Destroy one frame's targets and forget them (CACHED_TARGET_PIXELS)."""
+        targets = self._targets.pop(cache_key, None)
+        if targets is None:
+            return
+        resources = [*targets.colour, *targets.resolved, targets.depth, targets.readback]
+        for resource in {id(r): r for r in resources}.values():
+            with contextlib.suppress(Exception):  # a lost device may refuse; the objects go anyway
+                resource.destroy()
 
     _gpu_ms: float | None = None
 

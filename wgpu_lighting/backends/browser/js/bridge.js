@@ -38,7 +38,7 @@
     return { id, description: made.description, depthRange: made.depthRange, maxTextureSize: made.maxTextureSize };
   }
 
-  // request: { shader?, meshes?: {name: {positions, normals, indices} as base64}, forget?: [name],
+  // request: { shader?, meshes?: {name: {positions, normals, indices, colours?} as base64}, forget?: [name],
   //            uniforms?: {binding name: base64}, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
   async function frame(id, request) {
     const made = renderer(id);
@@ -48,6 +48,7 @@
         positions: await decode(mesh.positions, Float32Array),
         normals: await decode(mesh.normals, Float32Array),
         indices: await decode(mesh.indices, Uint32Array),
+        ...(mesh.colours ? { colours: await decode(mesh.colours, Float32Array) } : {}),
       });
     }
     for (const name of request.forget || []) made.deleteMesh(name);

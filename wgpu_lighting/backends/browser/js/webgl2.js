@@ -98,6 +98,9 @@
       this.meshes = new Map();
       this.targets = null;
       this.drawn = null; // the target of the last offscreen draw, for read*
+      // a colour material's colour (location 2) where a mesh has no colour array: white, GL's
+      // current colour (the generic attribute is context state, not a vertex array's)
+      gl.vertexAttrib3f(2, 1.0, 1.0, 1.0);
     }
 
     // Objects a draw may hold: one slot of every dynamic-offset binding each.
@@ -166,10 +169,19 @@
       const vertexCount = mesh.positions.length / 3;
       const largest = mesh.indices.reduce((a, b) => (a > b ? a : b), 0);
       if (largest >= vertexCount) fail(where, `index ${largest} is out of range for ${vertexCount} vertices`);
+      if (mesh.colours !== undefined) {
+        checkTypedArray(where, "colours", mesh.colours, Float32Array, 3);
+        if (mesh.colours.length !== mesh.positions.length) {
+          fail(where, `colours has ${mesh.colours.length} entries, positions ${mesh.positions.length}`);
+        }
+      }
       const gl = this.gl;
       this.deleteMesh(name);
-      // one vertex array per mesh: p_local at location 0, n_local at 1 (bindings.glsl)
-      const { vao, buffers } = this.vertexArray([mesh.positions, mesh.normals]);
+      // one vertex array per mesh: p_local at location 0, n_local at 1 (bindings.glsl), and the
+      // colour array of a colour material at 2 (color_material.glsl) when the mesh has colours;
+      // without one, location 2 reads the generic attribute, white (set in the constructor)
+      const arrays = mesh.colours === undefined ? [mesh.positions, mesh.normals] : [mesh.positions, mesh.normals, mesh.colours];
+      const { vao, buffers } = this.vertexArray(arrays);
       const indices = gl.createBuffer();
       gl.bindVertexArray(vao);
       gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);

@@ -191,7 +191,9 @@
         const lines = errors.map((m) => `line ${m.lineNum}:${m.linePos}: ${m.message}`);
         fail("setShader", `Tint rejects the WGSL:\n${lines.join("\n")}`);
       }
-      this.shader = { module, vertexEntry: shader.vertexEntry, fragmentEntry: shader.fragmentEntry, constants };
+      // colours: the variant reads the colour array of a colour material (vertex buffer 2)
+      const colours = shader.colours === true;
+      this.shader = { module, vertexEntry: shader.vertexEntry, fragmentEntry: shader.fragmentEntry, constants, colours };
       this.pipelines = new Map();
     }
 
@@ -204,6 +206,12 @@
       checkTypedArray(where, "indices", mesh.indices, Uint32Array, 3);
       if (mesh.normals.length !== mesh.positions.length) {
         fail(where, `normals has ${mesh.normals.length} entries, positions ${mesh.positions.length}`);
+      }
+      if (mesh.colours !== undefined) {
+        checkTypedArray(where, "colours", mesh.colours, Float32Array, 3);
+        if (mesh.colours.length !== mesh.positions.length) {
+          fail(where, `colours has ${mesh.colours.length} entries, positions ${mesh.positions.length}`);
+        }
       }
       const vertexCount = mesh.positions.length / 3;
       const largest = mesh.indices.reduce((a, b) => (a > b ? a : b), 0);
@@ -218,6 +226,7 @@
         positions: upload("positions", mesh.positions, GPUBufferUsage.VERTEX),
         normals: upload("normals", mesh.normals, GPUBufferUsage.VERTEX),
         indices: upload("indices", mesh.indices, GPUBufferUsage.INDEX),
+        colours: mesh.colours === undefined ? null : upload("colours", mesh.colours, GPUBufferUsage.VERTEX),
         indexCount: mesh.indices.length,
         source: mesh, // for the unindexed copy the triangles target draws, made when first needed
         unindexed: null,
@@ -244,6 +253,17 @@
       return mesh.unindexed;
     }
 
+    // The colour array a colour material's variant reads; a mesh without one is white (GL's
+    // current colour where no colour array is enabled), made when first drawn so.
+    coloursOf(mesh) {
+      if (!mesh.colours) {
+        const white = new Float32Array(mesh.source.positions.length).fill(1.0);
+        mesh.colours = this.device.createBuffer({ label: "white colours", size: white.byteLength, usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST });
+        this.device.queue.writeBuffer(mesh.colours, 0, white);
+      }
+      return mesh.colours;
+    }
+
     hasMesh(name) {
       return this.meshes.has(name);
     }
@@ -252,7 +272,8 @@
       const old = this.meshes.get(name);
       if (old) {
         const unindexed = old.unindexed ? [old.unindexed.positions, old.unindexed.normals] : [];
-        for (const buffer of [old.positions, old.normals, old.indices, ...unindexed]) buffer.destroy();
+        const colours = old.colours ? [old.colours] : [];
+        for (const buffer of [old.positions, old.normals, old.indices, ...colours, ...unindexed]) buffer.destroy();
         this.meshes.delete(name);
       }
     }
@@ -302,7 +323,7 @@
         pipeline = this.device.createRenderPipeline({
           label: `${vertexEntry}/${fragmentEntry} ${key}`,
           layout: this.pipelineLayout,
-          vertex: { module, entryPoint: vertexEntry, constants, buffers: [attribute(0), attribute(1)] },
+          vertex: { module, entryPoint: vertexEntry, constants, buffers: [attribute(0), attribute(1), ...(this.shader.colours ? [attribute(2)] : [])] },
           fragment: { module, entryPoint: fragmentEntry, constants, targets: formats.map((format) => ({ format })) },
           primitive: { topology: "triangle-list", frontFace: "ccw", cullMode: cull },
           depthStencil: { format: DEPTH_FORMAT, depthWriteEnabled: true, depthCompare: "less" },
@@ -424,6 +445,7 @@
         } else {
           pass.setVertexBuffer(0, mesh.positions);
           pass.setVertexBuffer(1, mesh.normals);
+          if (this.shader.colours) pass.setVertexBuffer(2, this.coloursOf(mesh));
           pass.setIndexBuffer(mesh.indices, "uint32");
           pass.drawIndexed(mesh.indexCount);
         }
