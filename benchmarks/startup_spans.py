@@ -35,8 +35,8 @@ from wgpu_lighting.backends.wgpu import device
 from wgpu_lighting.backends.wgpu.renderer import Renderer
 from wgpu_lighting.apps.bench.peers import peers_scene, user_uv_sphere
 span("import wgpu_lighting")
-if hasattr(device, "precompiled_ffi"):
-    device.precompiled_ffi.install()
+if hasattr(device, "precompiled_ffi"):  # on, as in the command line (opt-in since issue 24)
+    device.precompiled_ffi.install(default=True)
 device.preparse_ffi_types()  # imports wgpu-py's backend when install() did not
 span("wgpu-py native backend (cffi declarations)")
 wgpu.gpu.enumerate_adapters_sync()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Idempotent set-up on Debian or Ubuntu: system packages when missing, then .venv with the
-# package and its test extras. Every other script in ci/ starts by sourcing this one.
+# package, every extra and the test tools. Every other script in ci/ starts by sourcing this one.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -69,11 +69,11 @@ fi
 # Reinstall only when the project's metadata changed since the last install.
 stamp=.venv/.wgpu-lighting-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-    echo "ci/setup.sh: installing wgpu-lighting and its test extras into .venv"
+    echo "ci/setup.sh: installing wgpu-lighting with every extra and the test tools into .venv"
     # Some machines' pip configuration names local indexes that may be absent; drop that noise
     # but keep pip's exit status (pipefail).
     .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip 2>&1 | { grep -v '^WARNING: Location' || true; }
-    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test]' 2>&1 | { grep -v '^WARNING: Location' || true; }
-    .venv/bin/python -c "import wgpu_lighting, wgpu, moderngl" # fail loudly if the install did not take
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[all,test]' 2>&1 | { grep -v '^WARNING: Location' || true; }
+    .venv/bin/python -c "import wgpu_lighting, wgpu, pyglm, moderngl, OpenGL, playwright, pygments, nbclient" # fail loudly if the install did not take
     touch "$stamp"
 fi

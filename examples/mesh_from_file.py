@@ -14,12 +14,8 @@ import sys
 from pathlib import Path
 
 import trimesh
-from PIL import Image
 
-from wgpu_lighting.backends.wgpu.renderer import Renderer
-from wgpu_lighting.scene.files import load_scene, save_scene
-from wgpu_lighting.scene.framing import fit_camera
-from wgpu_lighting.scene.model import Camera, Material, MeshFile, PointLight, Scene, SceneObject
+import wgpu_lighting as wl
 
 args = sys.argv[1:]
 if args and not args[0].endswith(".png"):
@@ -31,25 +27,24 @@ else:
     up_axis = "z"
 out = args[0] if args else "mesh_from_file.png"
 
-scene = Scene(
+scene = wl.Scene(
     objects=(
-        SceneObject(
-            MeshFile(str(mesh_path.resolve())),
+        wl.SceneObject(
+            wl.MeshFile(str(mesh_path.resolve())),
             normals="angle",
-            material=Material(diffuse=(0.3, 0.8, 0.4), specular=(0.6, 0.6, 0.6), shininess=32),
+            material=wl.Material(diffuse=(0.3, 0.8, 0.4), specular=(0.6, 0.6, 0.6), shininess=32),
             up_axis=up_axis,
         ),
     ),
     # above and to the right of the viewer, in units of the viewing distance: the light moves with the camera
-    lights=(PointLight(camera_offset=(0.6, 0.8, 0.0)),),
-    camera=Camera(eye=(3.2, 1.0, 1.2)),  # only the direction counts: the fit sets the distance
+    lights=(wl.PointLight(camera_offset=(0.6, 0.8, 0.0)),),
+    # only the direction counts: fit = true frames the mesh's bounding sphere whatever its size
+    camera=wl.Camera(eye=(3.2, 1.0, 1.2), fit=True),
 )
-scene = fit_camera(scene)  # the mesh's bounding sphere fills the view
 
 scene_file = mesh_path.with_name(mesh_path.stem + "_scene.toml")
-save_scene(scene, scene_file)  # the mesh path is stored relative to the TOML file
-scene = load_scene(scene_file)  # ...and resolved against it on load
+wl.save_scene(scene, scene_file)  # the mesh path is stored relative to the TOML file
+scene = wl.load_scene(scene_file)  # ...and resolved against it on load
 
-image = Renderer().render(scene, size=(256, 256))
-Image.fromarray(image).save(out)
+wl.render(scene, size=(256, 256)).save(out)
 print(f"lit {mesh_path} -> {out}; scene saved as {scene_file}")

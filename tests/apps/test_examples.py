@@ -1,4 +1,5 @@
-"""Every script in examples/ and the README's Python example run as a user would run them."""
+"""Every script in examples/ and the README's Python example run as a user would run them (and
+benchmarks/gpu_normals.py, which was one)."""
 
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ def _assert_lit_image(path: Path) -> None:
 
 
 def test_there_are_examples():
-    assert {p.stem for p in EXAMPLES} >= {"render_builtin", "custom_scene", "mesh_from_file", "gpu_normals"}
+    assert {p.stem for p in EXAMPLES} >= {"render_builtin", "custom_scene", "mesh_from_file"}
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.stem for p in EXAMPLES])
@@ -37,8 +38,12 @@ def test_example_runs(script: Path, tmp_path: Path):
     pngs = sorted(tmp_path.glob("*.png"))
     for png in pngs:
         _assert_lit_image(png)
-    if script.stem != "gpu_normals":
-        assert pngs, f"{script.name} wrote no image"
+    assert pngs, f"{script.name} wrote no image"
+
+
+def test_the_gpu_normals_benchmark_runs(tmp_path: Path):
+    printed = _run([str(ROOT / "benchmarks" / "gpu_normals.py"), "3"], tmp_path)
+    assert "with_gpu_normals: a Mesh with normals" in printed
 
 
 def test_readme_python_example_runs(tmp_path: Path):

@@ -38,6 +38,7 @@ def test_every_commands_help_states_the_rule(name):
     table = text[text.index("exit status:") :]
     assert "\n  0  " in table and "\n  1  " in table and "\n  2  bad input" in table.replace("the test is broken: ", "")
     checks = {"compare": "a comparison failed", "gallery": "a figure fails", "hardcases": "a case fails"}
+    checks["conformance"] = "a case is unexpected"
     assert (checks[name] if name in checks else "checks nothing") in table
 
 

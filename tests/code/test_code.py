@@ -77,8 +77,10 @@ def test_mypy():
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
 
 
-def test_the_top_level_holds_only_subpackages_and_three_small_modules():
+def test_the_top_level_holds_only_subpackages_and_a_few_small_modules():
     modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
-    assert modules == ["atomic", "checks", "errors"], modules
+    # api: the curated API's verbs (wl.render, wl.compare, wl.live); extras: the optional parts'
+    # pip commands; inputs: bounded reads of the user's files
+    assert modules == ["api", "atomic", "checks", "errors", "extras", "inputs"], modules
     packages = sorted(p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file())
     assert packages == ["apps", "backends", "frame", "geometry", "scene", "shaders", "shading", "verify"], packages

@@ -458,7 +458,7 @@ def test_missing_moderngl_says_what_to_install(monkeypatch):
     import sys
 
     monkeypatch.setitem(sys.modules, "moderngl", None)
-    with pytest.raises(BackendUnavailable, match="pip install moderngl"):
+    with pytest.raises(BackendUnavailable, match=r"pip install 'wgpu-lighting\[gl\]'"):
         gl_backend.GLRenderer()
 
 

@@ -24,6 +24,7 @@ from wgpu_lighting.scene import library as scenes
 from wgpu_lighting.shaders import variants
 from wgpu_lighting.shaders.variants import APPROXIMATIONS, ShaderKey, all_keys, iter_functions, module_text
 from wgpu_lighting.shading import reference
+from wgpu_lighting.verify import gbuffer_reference
 
 SIZE = (128, 96)
 APPROXIMATE = APPROXIMATIONS[1:]
@@ -130,7 +131,7 @@ def approximation_errors(renderer, scene) -> dict[str, tuple[float, float]]:
     """(largest, mean) per-channel error of each approximation against the float64 reference,
     on the pixels the G-buffer says were shaded (rgba32float, per pixel)."""
     gbuffer = renderer.render_gbuffer(scene, SIZE)
-    want = reference.shade_gbuffer(scene, gbuffer, clamp=False)[gbuffer.covered][:, :3]
+    want = gbuffer_reference.shade_gbuffer(scene, gbuffer, clamp=False)[gbuffer.covered][:, :3]
     errors = {}
     for name in APPROXIMATIONS:
         got = renderer.render_float(scene, SIZE, approximation=name)[gbuffer.covered][:, :3]

@@ -27,6 +27,7 @@ backend draws it.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -44,9 +45,11 @@ from ..frame.plan import SAMPLE_COUNTS
 from ..scene.files import SceneFileError, dumps_scene, load_scene, save_scene
 from ..scene.framing import fit_camera
 from ..scene.library import MAX_MANY_LIGHTS, SCENES, LightScene, get_scene, many_lights
+from ..scene.mesh_scene import kind_of_path, mesh_scene
 from ..scene.meshes import resolve_mesh
 from ..scene.model import FREQUENCIES, REFLECTION_MODELS, Scene
 from ..shaders.variants import ShaderKey
+from . import memory_budget
 
 PROG = "wgpu-lighting"
 PASSED, FAILED, BROKEN = 0, 1, 2
@@ -91,10 +94,29 @@ class HelpFormatter(argparse.HelpFormatter):
         return super()._fill_text(text, width, indent)
 
 
+PRECOMPILED_FFI_SWITCH = "WGPU_LIGHTING_PRECOMPILED_FFI"
+"""backends/wgpu/precompiled_ffi.py's switch (named here, so that the command line does not import
+the wgpu backend to start): on in the command line unless the user set it, off in the library."""
+
+
+@contextlib.contextmanager
+def precompiled_ffi_on():
+    """The command's run with the precompiled cffi declarations on (unless the user's environment
+    says otherwise); the environment as it was afterwards, for a program that calls main()."""
+    if PRECOMPILED_FFI_SWITCH in os.environ:
+        yield
+        return
+    os.environ[PRECOMPILED_FFI_SWITCH] = "1"
+    try:
+        yield
+    finally:
+        os.environ.pop(PRECOMPILED_FFI_SWITCH, None)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), precompiled_ffi_on():
             # scene_to_draw prints these, one line an object; each backend reading the mesh again
             # would repeat them as Python warnings
             warnings.simplefilter("ignore", InvertedWindingWarning)
@@ -137,7 +159,10 @@ def _message(error: BaseException) -> str:
         return f"the Python module {error.name!r} is not installed here" if error.name else str(error)
     if isinstance(error, OSError) and error.strerror:
         return f"{error.filename}: {error.strerror}" if error.filename else error.strerror
-    return str(error)
+    text = str(error)
+    if isinstance(error, OSError) or not text.strip():  # FileNotFoundError('x') says only "x"; some say nothing
+        return f"{type(error).__name__}: {text}" if text.strip() else f"{type(error).__name__} (with no message)"
+    return text
 
 
 def print_json(data: Any) -> None:
@@ -150,15 +175,28 @@ def print_json(data: Any) -> None:
 
 def add_scene_argument(parser: argparse.ArgumentParser, dest: str = "scene") -> None:
     parser.add_argument(
-        dest, metavar="SCENE", help="a built-in scene name (see `wgpu-lighting scenes`) or a scene .toml file"
+        dest,
+        metavar="SCENE",
+        help="a built-in scene name (see `wgpu-lighting scenes`), a scene .toml file, or a mesh file "
+        "(.obj, .ply, .stl, .off, .gltf, .glb: drawn framed, with a default lamp)",
     )
 
 
 def scene_from_argument(text: str) -> Scene:
-    """A built-in scene by name, else the scene file at that path."""
+    """A built-in scene by name, else the scene file or the mesh file at that path (by its
+    suffix: scene.mesh_scene)."""
     if text in SCENES:
         return get_scene(text)
-    if text.endswith(".toml") or os.path.exists(text):
+    try:
+        kind = kind_of_path(text)
+    except SceneError as error:
+        raise SceneFileError(text, "", error.rule) from None
+    if kind == "mesh":
+        try:
+            return mesh_scene(text)
+        except SceneError as error:  # the mesh file's own message: 'bunny.obj: mesh.path: ...'
+            raise SceneFileError(text, error.path, error.rule) from None
+    if text.endswith(".toml") or os.path.lexists(text):  # lexists: a link loop is reported as one, not as a name
         return load_scene(text)
     return get_scene(text)  # raises: unknown name, with the close matches
 
@@ -393,8 +431,10 @@ def add_scene(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_scene(args: argparse.Namespace) -> int:
+    if args.output is not None:  # -o "" is a name, and an empty one: refused, not stdout
+        atomic.check_output_file(args.output)
     scene = scene_from_argument(args.scene)
-    if args.output:
+    if args.output is not None:
         save_scene(scene, args.output)
         print(f"wrote {args.output}")
     else:
@@ -504,7 +544,8 @@ def run_render(args: argparse.Namespace) -> int:
     atomic.image_format(args.output)
     for output in (args.output, args.float_output):
         if output is not None:
-            atomic.check_target(output)
+            atomic.check_output_file(output)
+    memory_budget.check("render", args.size, args.msaa)  # before a byte of it is allocated
     lit = _many_lights_argument(args.scene)
     scene = lit.scene if lit else scene_to_draw(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
@@ -724,19 +765,60 @@ def add_compare(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--out",
         metavar="DIR",
-        help="write each image, the references and magnified diffs to DIR (black: equal; dim blue: at most "
+        help="write each image, the references, magnified diffs and an HTML page of the verdict (what each rule "
+        "excused, the worst pixels left) to DIR (black: equal; dim blue: at most "
         "1/255, rounding; red to white: above 1/255, white from 8/255; cyan: covered by one image only)",
     )
     parser.add_argument("--json", metavar="FILE", dest="json_output", help="write the report as JSON to FILE")
+    parser.add_argument(
+        "--rules",
+        action=_PrintRules,
+        help="print the judge's rules (what each excuses and why, its bounds and their measurements) and exit",
+    )
+    parser.add_argument(
+        "--without",
+        action="append",
+        default=[],
+        type=_rule_name,
+        metavar="RULE",
+        help="switch one rule of the judge off (repeat for more; see --rules): the pixels it excused are judged",
+    )
+    parser.add_argument(
+        "--strict", action="store_true", help="switch every rule of the judge off: every covered pixel is judged"
+    )
     parser.set_defaults(run=run_compare, fails_when="a comparison failed its tolerance")
 
 
+class _PrintRules(argparse.Action):
+    """compare --rules: the table of rules, without a scene to draw."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ..verify import rules
+
+        print(rules.rules_text())
+        parser.exit(0)
+
+
+def _rule_name(text: str) -> str:
+    from ..verify import rules
+
+    if text not in rules.RULE_NAMES:
+        raise argparse.ArgumentTypeError(f"unknown rule {text!r}; the rules are {', '.join(rules.RULE_NAMES)}")
+    return text
+
+
 def run_compare(args: argparse.Namespace) -> int:
-    from ..verify import crosscheck, metrics
+    from ..verify import crosscheck, metrics, rules
 
     backends = _backends(args.backends or DEFAULT_COMPARE_BACKENDS)
-    if args.json_output:
-        atomic.check_target(args.json_output)
+    if args.json_output is not None:  # --json "" names no file: refused, as --out ""
+        atomic.check_output_file(args.json_output)
+    if args.out is not None:
+        atomic.check_output_folder(args.out)
+    memory_budget.check("compare", args.size, args.msaa)  # before a byte of it is allocated
     scene = scene_to_draw(args.scene)
     if args.per_vertex:
         scene = scene.with_lighting(frequency="per_vertex")
@@ -744,19 +826,27 @@ def run_compare(args: argparse.Namespace) -> int:
         scene = fit_camera(scene, aspect=args.size[0] / args.size[1], base_dir=_scene_dir(args.scene))
     base_dir = _scene_dir(args.scene)
     _refuse_undrawable(scene, backends, base_dir)
-    report = crosscheck.crosscheck(scene, backends=backends, size=args.size, base_dir=base_dir, msaa=args.msaa)
-    print(report.table())
-    if args.out:
+    chosen = rules.chosen_rules(args.without, strict=args.strict)
+    report = crosscheck.crosscheck(
+        scene, backends=backends, size=args.size, base_dir=base_dir, msaa=args.msaa, rules=chosen
+    )
+    broken = compare_broken(report, required=backends if args.backends else ())
+    table = report.table()
+    if broken:  # the verdict line would say PASS of a comparison that could not be made (exit 2)
+        head, _, verdict = table.rpartition("\n")
+        if verdict.startswith("overall:"):
+            table = f"{head}\noverall: NOT MADE (see the error below)"
+    print(table)
+    if args.out is not None:
         # A scene file's own stem names the files; a built-in scene's name is safe as it is.
         stem = Path(args.scene).stem if os.path.exists(args.scene) else None
         written = crosscheck.write_report(report, args.out, json_path=args.json_output, stem=stem)
         print(f"wrote {len(written)} files to {args.out}")
         print(f"diff images (*-{metrics.heatmap_scale()}.png): " + metrics.HEATMAP_LEGEND.format(floor=1, levels=8))
-    elif args.json_output:
+    elif args.json_output is not None:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
-    if args.json_output:
+    if args.json_output is not None:
         print(f"wrote {args.json_output}")
-    broken = compare_broken(report, required=backends if args.backends else ())
     if broken:
         print(f"{PROG}: error: the comparison could not be made: {broken}", file=sys.stderr)
         return BROKEN
@@ -826,6 +916,9 @@ def add_bench(subparsers: argparse._SubParsersAction) -> None:
 def run_bench(args: argparse.Namespace) -> int:
     from .bench import speed_error as bench
 
+    atomic.check_output_folder(args.out)
+    if args.doc is not None:
+        atomic.check_output_file(args.doc)
     command = " ".join(
         [PROG, "bench"]
         + (["--quick"] if args.quick else [])
@@ -893,9 +986,13 @@ def run_gallery(args: argparse.Namespace) -> int:
     if args.size < 16 or args.size > 2048:
         raise SceneError("--size", f"{args.size} is not in [16, 2048] pixels")
     backends = None if args.backends is None else gallery.gallery_backends(_backends(args.backends))
-    if args.readme_images and backends is not None:  # the composites are WebGPU and OpenGL only
+    if args.readme_images is not None:
+        atomic.check_output_folder(args.readme_images, "--readme-images")
+    else:
+        atomic.check_output_folder(args.out)
+    if args.readme_images is not None and backends is not None:  # the composites are WebGPU and OpenGL only
         raise SceneError("--backends", "the README images show wgpu and moderngl only; leave out --backends")
-    if args.readme_images:
+    if args.readme_images is not None:
         written, failures = gallery.write_readme_images(args.readme_images, size=min(args.size, 192))
         for path in written:
             print(f"wrote {path}")
@@ -956,13 +1053,16 @@ def run_hardcases(args: argparse.Namespace) -> int:
     from ..verify import hardcases
 
     backends = _backends(args.backends)
+    for output in (args.json_output, args.markdown):  # before the cases run, not after
+        if output is not None:
+            atomic.check_output_file(output)
     size = args.size or hardcases.SIZE
     report = hardcases.run_all(backends, size, cases=args.cases)
     print(hardcases.table(report))
-    if args.json_output:
+    if args.json_output is not None:
         atomic.write_text(args.json_output, json.dumps(report.to_dict(), indent=2) + "\n")
         print(f"wrote {args.json_output}")
-    if args.markdown:
+    if args.markdown is not None:
         command = " ".join(
             [PROG, "hardcases", "--backends", ",".join(backends)]
             + (["--size", f"{size[0]}x{size[1]}"] if args.size else [])
@@ -1054,9 +1154,12 @@ def run_bench_lights(args: argparse.Namespace) -> int:
         )
     for output in (args.json, args.plot):
         if output is not None:
-            atomic.check_target(output)
+            atomic.check_output_file(output)
     if args.plot:
         atomic.image_format(args.plot)
+        from ..extras import require
+
+        require("matplotlib", "gallery", "--plot")  # asked before the benchmark runs, not after
     if min(args.epsilons, default=0) < 0:
         raise SceneError("--epsilons", f"{min(args.epsilons):g} is negative; each must be >= 0")
     rows = lights_bench.run(
@@ -1086,6 +1189,12 @@ def add_bench_peers(subparsers: argparse._SubParsersAction) -> None:
     peers.add_command(subparsers)
 
 
+def add_conformance(subparsers: argparse._SubParsersAction) -> None:
+    from .conformance import command  # its parsers and runs live beside the run (issue 26)
+
+    command.add_command(subparsers)
+
+
 def add_live(subparsers: argparse._SubParsersAction) -> None:
     from .live import command  # its parser and run live beside the page (issue 16)
 
@@ -1105,6 +1214,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     add_hardcases,
     add_bench_lights,
     add_bench_peers,
+    add_conformance,
     add_live,
 ]
 """The subcommands in help order; each adds its parser and sets ``run``."""

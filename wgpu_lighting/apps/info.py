@@ -14,20 +14,25 @@ from importlib import metadata
 from typing import Any
 
 from .. import __version__
+from ..extras import pip_command
 
-PACKAGES = (
-    "wgpu",
-    "numpy",
-    "trimesh",
-    "Pillow",
-    "moderngl",
-    "tomli-w",
-    "flip-evaluator",
-    "matplotlib",
-    "tqdm",
-    "Pygments",
-)
-"""Distribution names, as pip knows them."""
+PACKAGES = {
+    "wgpu": None,
+    "numpy": None,
+    "PyGLM": None,
+    "trimesh": None,
+    "charset-normalizer": None,
+    "Pillow": None,
+    "tomli-w": None,
+    "moderngl": "gl",
+    "PyOpenGL": "fixed-function",
+    "playwright": "browser",
+    "Pygments": "gallery",
+    "matplotlib": "gallery",
+    "tqdm": "gallery",
+    "flip-evaluator": "flip",
+}
+"""Distribution names, as pip knows them, and the extra that brings each (None: the core)."""
 
 VULKAN_HINT = "install Mesa's lavapipe software Vulkan driver: apt-get install mesa-vulkan-drivers"
 EGL_HINT = "install Mesa's EGL and OpenGL drivers: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -48,7 +53,9 @@ def gather() -> dict[str, Any]:
         "opengl": opengl_context(),
     }
     report["hints"] = [h for h in (report["wgpu"].get("hint"), report["opengl"].get("hint")) if h]
-    report["hints"] += [f"pip install {name}" for name, version in report["packages"].items() if version is None]
+    missing = [name for name, version in report["packages"].items() if version is None]
+    report["hints"] += [pip_command(extra) if (extra := PACKAGES[name]) else f"pip install {name}" for name in missing]
+    report["hints"] = list(dict.fromkeys(report["hints"]))  # an extra bringing several packages: once
     return report
 
 
@@ -99,7 +106,8 @@ def opengl_context() -> dict[str, Any]:
     try:
         import moderngl
     except ImportError as error:
-        return {"renderer": None, "version": None, "vendor": None, "error": str(error), "hint": "pip install moderngl"}
+        hint = "pip install 'wgpu-lighting[gl]'"
+        return {"renderer": None, "version": None, "vendor": None, "error": str(error), "hint": hint}
     try:
         # moderngl-stubs types **settings as dict[str, Any]; moderngl passes them on as keywords.
         ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]

@@ -46,8 +46,9 @@ DEFAULT_HARD_CASES = ("wgpu", "moderngl")
 """What ``hardcases`` runs unless told: WebGPU and OpenGL, each with a float output and a
 G-buffer of its own to judge the cases on."""
 INSTALL = {
-    "moderngl": "pip install moderngl; apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri",
-    "fixed-function": "pip install PyOpenGL; apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri",
+    "moderngl": "pip install 'wgpu-lighting[gl]'; apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri",
+    "fixed-function": "pip install 'wgpu-lighting[fixed-function]'; "
+    "apt-get install libopengl0 libegl1 libegl-mesa0 libgl1-mesa-dri",
     "browser-webgpu": "pip install 'wgpu-lighting[browser]'; apt-get install chromium",
     "browser-webgl2": "pip install 'wgpu-lighting[browser]'; apt-get install chromium",
     "wgpu": "pip install wgpu; apt-get install mesa-vulkan-drivers",

@@ -48,7 +48,15 @@ from typing import NamedTuple, Union
 import numpy as np
 
 from ..scene.model import MAX_LIGHTS, Lighting, Material, Scene, SceneObject
-from .transforms import DepthRange, ViewLight, clip_from_view, effective_light_kind, object_matrices, view_lights
+from . import host
+from .transforms import (
+    DepthRange,
+    ViewLight,
+    clip_from_view,
+    effective_light_kind,
+    object_matrices,  # noqa: F401 - the reference's, read as layout.object_matrices by tests
+    view_lights,
+)
 
 MAX_TOON_BANDS = Lighting.MAX_TOON_BANDS
 UNIFORM_OFFSET_ALIGNMENT = 256
@@ -499,7 +507,10 @@ def pack_toon(lighting: Lighting) -> bytes:
 def pack_object(scene: Scene, obj: SceneObject, index: int = 0) -> bytes:
     """Object bytes (OBJECT.size long); place them OBJECT_STRIDE apart for dynamic offsets."""
     r = OBJECT.zeros()
-    view_from_local, normal, mirrored = object_matrices(scene, obj)
+    # the host's matrices with glm, as the lecture's C++ makes them (shading/host.py); the reference
+    # makes its own in numpy (transforms.object_matrices), and tests/unit/test_host_matrices.py
+    # proves the two equal
+    view_from_local, normal, mirrored = host.object_matrices(scene, obj)
     r["view_from_local"] = _columns(view_from_local, 4)
     r["normal_matrix"] = _columns(normal, 3)
     pack_material(r["front"], obj.material)

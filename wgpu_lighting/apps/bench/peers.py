@@ -73,13 +73,18 @@ def peers_scene(mesh: Mesh) -> Scene:
 
 # --- the workers: one fresh process per run ---------------------------------------------------
 
-PEERS = ("moderngl", "raw_wgpu", "floor", "renderer", "renderer_cull_none")
+PEERS = ("moderngl", "raw_wgpu", "floor", "renderer", "renderer_precompiled", "renderer_cull_none")
 """moderngl first: the ratios are against it. Both hand-written peers cull back faces, as their
 users would for this closed sphere and as the Renderer's ``cull = "auto"`` does, so the ratios
 compare like with like. ``floor`` is raw wgpu with the same vertex stage, culling, depth and
 readback and a fragment stage that writes only the normal: the rasterizer's own cost, below which
 no lighting can go. ``renderer_cull_none`` is the Renderer with ``cull = "none"`` (every face
-shaded, as before cull = "auto"): the before of the same run."""
+shaded, as before cull = "auto"): the before of the same run. ``renderer`` starts as a library
+user's program does (the precompiled cffi declarations off, the default since issue 24),
+``renderer_precompiled`` as the command line does (switched on: backends/wgpu/precompiled_ffi.py)."""
+PRECOMPILED_FFI_SWITCH = "WGPU_LIGHTING_PRECOMPILED_FFI"  # precompiled_ffi.SWITCH, not imported to start
+PRECOMPILED_PEERS = frozenset({"renderer_precompiled"})
+"""Peers run with the precompiled declarations switched on; every other runs with the switch unset."""
 SIZES = {"16k": (64, 128), "250k": (250, 500)}
 WORKER_FILES = {"moderngl": "moderngl_peer.py", "raw_wgpu": "raw_wgpu_peer.py", "floor": "raw_wgpu_peer.py"}
 WORKER_JOBS = {"floor": {"fragment": "normal"}}
@@ -147,12 +152,15 @@ BEFORE = "renderer_before"
 the same alternating rounds: a before/after pair measured under the same load."""
 
 
-def worker_environment(bytecode_folder: str, tree: str | None = None) -> dict[str, str]:
+def worker_environment(bytecode_folder: str, tree: str | None = None, precompiled: bool = False) -> dict[str, str]:
     """A worker's environment: Python's compiled bytecode kept (in ``bytecode_folder``), as for
     any installed package, even where the shell sets PYTHONDONTWRITEBYTECODE (this project's
     machines do: every run then recompiled wgpu_lighting's sources, ~35 ms of its start-up that
-    the peers' installed packages never pay); ``tree``: a source tree to import instead."""
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    the peers' installed packages never pay); ``tree``: a source tree to import instead;
+    ``precompiled``: the precompiled cffi declarations switched on (else the switch is unset)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", PRECOMPILED_FFI_SWITCH)}
+    if precompiled:
+        env[PRECOMPILED_FFI_SWITCH] = "1"
     env["PYTHONPYCACHEPREFIX"] = bytecode_folder
     if tree:
         env["PYTHONPATH"] = tree
@@ -167,7 +175,9 @@ def _run_once(
         command = [python, "-c", _RENDERER_WORKER, json.dumps({**spec, "cull": cull})]
     else:
         command = [python, str(BENCHMARKS / WORKER_FILES[peer]), json.dumps({**spec, **WORKER_JOBS.get(peer, {})})]
-    env = worker_environment(bytecode_folder or tempfile.gettempdir(), before if peer == BEFORE else None)
+    env = worker_environment(
+        bytecode_folder or tempfile.gettempdir(), before if peer == BEFORE else None, peer in PRECOMPILED_PEERS
+    )
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=str(BENCHMARKS), env=env)
     if done.returncode != 0:
         raise RuntimeError(f"{peer} worker failed ({done.returncode}): {done.stderr.strip()[-2000:]}")
@@ -285,7 +295,9 @@ def add_command(subparsers) -> None:
         description="The issue-13 scene (a seamed UV sphere given as a Mesh, one directional + one point + one "
         "spot light, per-pixel Blinn-Phong, read back every frame) through moderngl with a plain GLSL 330 shader, "
         "raw wgpu-py with a plain WGSL shader (benchmarks/; both cull back faces, as the Renderer does), the floor "
-        "(raw wgpu writing only the normal: the rasterizer's own cost) and the Renderer: a fresh process per run, "
+        "(raw wgpu writing only the normal: the rasterizer's own cost) and the Renderer, started as a library "
+        "user's program starts it (renderer: the precompiled cffi declarations off, the default) and as the "
+        "command line does (renderer_precompiled: on): a fresh process per run, "
         "alternating rounds, medians; prints frame and start-up ratios against moderngl.",
     )
     parser.add_argument("--rounds", type=int, default=5, help="alternating rounds of fresh processes (default 5)")
@@ -309,8 +321,8 @@ def run_command(args) -> int:
     for option in ("rounds", "frames", "size"):
         if getattr(args, option) < 1:  # bad input is exit status 2 with its name, before minutes of timing
             raise SceneError(f"--{option}", f"{getattr(args, option)} must be >= 1")
-    if args.json_output:
-        atomic.check_target(args.json_output)
+    if args.json_output is not None:
+        atomic.check_output_file(args.json_output)
     if args.quick:
         results = run(["16k"], rounds=2, frames=3, size=64, sizes={"16k": (8, 16)})
     else:
@@ -324,6 +336,6 @@ def run_command(args) -> int:
         )
     for line in report_lines(results):
         print(line)
-    if args.json_output:
+    if args.json_output is not None:
         atomic.write_text(args.json_output, json.dumps(results, indent=2) + "\n")
     return 0

@@ -49,6 +49,7 @@ import numpy as np
 
 from ... import __version__, atomic
 from ...errors import LightingError
+from ...extras import require
 from ...frame.plan import SAMPLE_COUNTS as FRAME_SAMPLE_COUNTS
 from ...scene.library import GOLD, KEY_LIGHT, WHITE_CERAMIC, compose, get_scene, offset_camera, rotate
 from ...scene.meshes import resolve_mesh
@@ -858,8 +859,7 @@ def markdown(report: dict[str, Any]) -> str:
 
 def plot(rows: Sequence[dict[str, Any]], scene: str, front: Sequence[str], path: Path, quick: bool = False) -> Path:
     """Error (RMSE) against GPU time for one scene, log-log, with its Pareto front marked."""
-    import matplotlib
-
+    matplotlib = require("matplotlib", "gallery", "the benchmark's plots")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -1006,8 +1006,7 @@ def update_doc(doc: Path, report: dict[str, Any]) -> Path:
 def progress_bar(total: int, progress: bool | None = None):
     """The sweep's tqdm bar on stderr, shown only on a terminal (a log gets none) and never when
     ``progress`` is False."""
-    from tqdm import tqdm
-
+    tqdm = require("tqdm", "gallery", "the benchmark's progress bar").tqdm
     shown = progress is not False and sys.stderr.isatty()
     return tqdm(total=total, desc="bench", unit="point", file=sys.stderr, dynamic_ncols=True, disable=not shown)
 

@@ -655,6 +655,7 @@ def run_gallery(
     rows = DEFAULT_ROWS if backends is None else gallery_backends(backends)[len(BACKENDS) :]
     out = Path(out_dir)
     atomic.refuse_foreign_folder(out, GALLERY_FILES, "a gallery")
+    gallery_page.token_css()  # the page's highlighter (the gallery extra), asked before a minute of rendering
     start = time.perf_counter()
     why_not: dict[str, str] = {}
     # Started before the folder is: a backend asked for that cannot start stops the run with the old gallery intact.

@@ -16,9 +16,8 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
-from pygments.formatters import HtmlFormatter
-
 from ... import atomic
+from ...extras import require
 from ...scene.model import Scene
 from . import bundle
 
@@ -58,7 +57,8 @@ def render_html(data: dict[str, Any]) -> str:
     from ...verify.metrics import HEATMAP_LEGEND
 
     legend = HEATMAP_LEGEND.format(floor=data["heat"]["floor"], levels=data["heat"]["levels"]).split("; cyan")[0]
-    css = _own_file("page.css") + HtmlFormatter().get_style_defs(".highlight")
+    formatters = require("pygments.formatters", "gallery", "the live page's highlighted shader code")
+    css = _own_file("page.css") + formatters.HtmlFormatter().get_style_defs(".highlight")
     return (
         '<!doctype html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'

@@ -8,7 +8,10 @@ or any substring of an adapter's description (``llvmpipe``, ``NVIDIA``...).
 
 from __future__ import annotations
 
+import importlib
 import os
+import sys
+import threading
 from dataclasses import dataclass
 from functools import cache
 
@@ -166,9 +169,28 @@ def describe(adapter: wgpu.GPUAdapter) -> str:
     return f"{info['device']} ({info['adapter_type']}) via {info['backend_type']}"
 
 
+HOST_MATRICES_MODULE = "pyglm.glm"
+"""What the first frame's uniforms are made with (shading/host.py): PyGLM, whose import is about
+9 ms of Python, imported on a thread while this one waits on wgpu-native (cffi releases the GIL
+around its calls) enumerating the adapters and opening the device."""
+
+
+def _import_on_a_thread(module: str) -> None:
+    if module not in sys.modules:
+        threading.Thread(target=_import_quietly, args=(module,), name=f"import {module}", daemon=True).start()
+
+
+def _import_quietly(module: str) -> None:
+    try:
+        importlib.import_module(module)
+    except ImportError:  # the first frame's own import then says what is missing
+        pass
+
+
 def choose_adapter(preference: str | None = None) -> wgpu.GPUAdapter:
     """The adapter ``preference`` names (see the module docstring); Vulkan when it names none."""
     wanted = (preference or os.environ.get(ADAPTER_ENV) or "vulkan").strip()
+    _import_on_a_thread(HOST_MATRICES_MODULE)
     precompiled_ffi.install()
     preparse_ffi_types()  # wgpu-py's own parser's cache, when the precompiled declarations are not in use
     adapters = wgpu.gpu.enumerate_adapters_sync()

@@ -1,10 +1,11 @@
 """Vertex normals on the GPU for a mesh that comes without them.
 
 A bumpy sphere is built here from nothing but positions and triangles, its normals are computed
-by the two compute passes of wgsl/normals.wgsl, and the result is compared with the float64
-numpy computation in wgpu_lighting.geometry.
+by the two compute passes of wgsl/normals.wgsl, and the result and its time are compared with
+the float64 numpy computation in wgpu_lighting.geometry. It drives the backend's internals, so it
+lives with the other timing scripts rather than in examples/ (which use the public API alone).
 
-    python examples/gpu_normals.py [subdivisions]
+    python benchmarks/gpu_normals.py [subdivisions]
 """
 
 from __future__ import annotations
