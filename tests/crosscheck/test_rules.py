@@ -100,3 +100,20 @@ def test_the_cli_lists_switches_off_and_refuses_rules(tmp_path, capsys):
     assert main([*common, "--strict", "--out", str(tmp_path)]) == 1
     page = next(tmp_path.glob("*-report.html")).read_text()
     assert "wgpu vs reference" in page and "msaa-edges" in page and "<img src='default-wgpu.png'" in page
+
+
+def test_attribution_counts_only_the_pixels_the_verdict_measured():
+    """At 4x MSAA the edge pixels are excused (msaa-edges): a backend 8/255 too bright fails on the
+    pixels left, and the attribution names as many failing pixels as the verdict measured over its
+    small bound, not the excused edge pixels too (it once counted 1314 where 2 failed)."""
+    from doubles import Brightened
+    from wgpu_lighting.backends import make_renderer
+
+    with make_renderer("wgpu") as inner:
+        report = cc.crosscheck(
+            get_scene("lambert_wall"), backends=("wgpu",), size=(192, 192), msaa=4, renderers={"wgpu": Brightened(inner)}
+        )
+    run = report.runs["wgpu"]
+    assert not report.passed and run.account is not None and run.account.excused.get("msaa-edges", 0) > 0
+    found = report.attributions["wgpu"]
+    assert found.pixels == run.vs_reference.above_small > 0, (found.pixels, run.vs_reference.above_small)

@@ -99,6 +99,7 @@ class BackendRun:
     gbuffer_note: str | None = None  # why it is not its own
     reference: np.ndarray | None = None  # (H, W, 4) float64 reference on that G-buffer
     reference_mask: np.ndarray | None = None
+    judged_mask: np.ndarray | None = None  # reference_mask less the pixels a rule excused: what was measured
     ambiguous: int = 0  # pixels left out: toon near a threshold, or no valid triangle
     vs_reference: Comparison | None = None
     seconds: float = 0.0
@@ -733,6 +734,7 @@ class _Judging:
             run.reference_mask = facts.covered & ~facts.no_reference & ~unsure
             run.ambiguous = int((facts.covered & ~run.reference_mask).sum())
             run.account = account
+            run.judged_mask = judged
             run.vs_reference = metrics.compare(
                 run.reference, run.image, mask_a=judged, mask_b=judged & run.covered, tolerance=reference_tolerance
             )
@@ -883,7 +885,9 @@ def _attribute_failures(report: CrossCheckReport, scene: Scene, gbuffers, facts,
         gbuffer = gbuffers[run.gbuffer_source]
         chosen = _triangles_for(run, gbuffer, gbuffers, scene)
         triangles = None if chosen is None else chosen[0]
-        failing = run.reference_mask & (
+        # only the pixels the verdict measured: one a rule excused (an MSAA edge, say) failed nothing
+        judged = run.judged_mask if run.judged_mask is not None else run.reference_mask
+        failing = judged & (
             np.abs(run.reference - metrics.as_float(run.image))[..., :3].max(axis=-1) > report.reference_tolerance.small
         )
         report.attributions[name] = attribution.attribute(
