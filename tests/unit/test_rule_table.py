@@ -62,8 +62,7 @@ def test_the_judge_keeps_no_module_level_mutable_state():
 
 
 def test_no_function_of_the_judge_runs_over_60_lines():
-    # gbuffer_reference.shade_gbuffer grows with the vertex colours (color_material) and is split there
-    judge = [path for path in JUDGE if path.name != "gbuffer_reference.py"]
+    judge = list(JUDGE)
     long = [
         f"{path.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)"
         for path in judge

@@ -230,66 +230,79 @@ def shade_gbuffer(
     eye, parts = _gbuffer_objects(scene, gbuffer, lights)
     out = np.empty(np.shape(gbuffer.covered) + (4,))
     out[...] = scene.background
+    # per vertex: the triangles under the pixels; a per-pixel colour material: theirs, for the colours
+    under_pixels = triangles if triangles is not None or lighting.color_material == "off" else colour_triangles
     for index, pixels, p_view, n_view, facing in parts:
-        obj = scene.objects[index]
-        if triangles is None and lighting.color_material != "off":
-            assert colour_triangles is not None, "checked above"
-            under = _pixel_triangles(
-                scene, obj, p_view, n_view, np.asarray(colour_triangles)[pixels], base_dir, pixels.shape[0], min_weight
-            )
-            colour = shade(
-                p_view,
-                n_view,
-                eye,
-                obj.material,
-                lighting,
-                obj.back_material,
-                facing=facing,
-                clamp=clamp,
-                colours=under.interpolate(under.colours),
-            )
-            colour[~under.valid] = np.nan
-            out[pixels] = colour
+        surface = _PixelSurface(scene.objects[index], p_view, n_view, facing, pixels.shape[0])
+        if under_pixels is None:
+            out[pixels] = _per_pixel_colour(surface, eye, lighting, clamp)
             continue
-        if triangles is None:
-            colour = np.empty((len(p_view), 4))
-            for part in _chunks(len(p_view)):
-                colour[part] = shade(
-                    p_view[part],
-                    n_view[part],
-                    eye,
-                    obj.material,
-                    lighting,
-                    obj.back_material,
-                    facing=facing[part],
-                    clamp=clamp,
-                )
-            out[pixels] = colour
-            continue
-        vertices = _pixel_triangles(
-            scene, obj, p_view, n_view, np.asarray(triangles)[pixels], base_dir, pixels.shape[0], min_weight
+        under = _pixel_triangles(
+            scene, surface.obj, p_view, n_view, np.asarray(under_pixels)[pixels], base_dir, surface.height, min_weight
         )
-        lit_side = facing | (not lighting.two_sided)  # where the front material and +N apply
-        if lighting.model == "toon":
-            intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
-            colour = toon_colour(
-                intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp
-            )
+        if triangles is not None:
+            out[pixels] = _per_vertex_colour(surface, under, eye, lighting, clamp)
         else:
-            front, back = shade_vertices(
-                vertices.p_view,
-                vertices.n_view,
-                eye,
-                obj.material,
-                lighting,
-                obj.back_material,
-                clamp=clamp,
-                colours=vertices.colours if lighting.color_material != "off" else None,
-            )
-            colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
-        colour[~vertices.valid] = np.nan
-        out[pixels] = colour
+            out[pixels] = _per_pixel_colour(surface, eye, lighting, clamp, under)
     return out
+
+
+class _PixelSurface(NamedTuple):
+    """One object's covered pixels as its G-buffer gave them (view space), for the reference."""
+
+    obj: SceneObject
+    p_view: np.ndarray
+    n_view: np.ndarray
+    facing: np.ndarray
+    height: int  # the image's, in which the pixels' triangles are solved on screen
+
+
+def _per_pixel_colour(surface: _PixelSurface, eye, lighting, clamp: bool, coloured: Any = None) -> np.ndarray:
+    """:func:`shade` at each pixel's P and N, in chunks (REFERENCE_CHUNK_PIXELS); ``coloured``: the
+    pixels' triangles when a colour material lights each pixel with its interpolated vertex colour
+    (a pixel without a valid triangle is NaN)."""
+    obj = surface.obj
+    colour = np.empty((len(surface.p_view), 4))
+    colours = None if coloured is None else coloured.interpolate(coloured.colours)
+    for part in _chunks(len(surface.p_view)):
+        colour[part] = shade(
+            surface.p_view[part],
+            surface.n_view[part],
+            eye,
+            obj.material,
+            lighting,
+            obj.back_material,
+            facing=surface.facing[part],
+            clamp=clamp,
+            colours=None if colours is None else colours[part],
+        )
+    if coloured is not None:
+        colour[~coloured.valid] = np.nan
+    return colour
+
+
+def _per_vertex_colour(surface: _PixelSurface, vertices: Any, eye, lighting, clamp: bool) -> np.ndarray:
+    """The per-vertex variants' colour: each triangle's vertices lit (toon: its intensity), then
+    interpolated with the pixel's weights; a pixel without a valid triangle is NaN."""
+    obj = surface.obj
+    lit_side = surface.facing | (not lighting.two_sided)  # where the front material and +N apply
+    if lighting.model == "toon":
+        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
+        colour = toon_colour(intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp)
+    else:
+        front, back = shade_vertices(
+            vertices.p_view,
+            vertices.n_view,
+            eye,
+            obj.material,
+            lighting,
+            obj.back_material,
+            clamp=clamp,
+            colours=vertices.colours if lighting.color_material != "off" else None,
+        )
+        colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
+    colour[~vertices.valid] = np.nan
+    return colour
 
 
 def toon_intensity_gbuffer(
