@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -121,6 +122,20 @@ def test_flip_grows_with_the_error():
     large = np.clip(a.astype(int) + 60, 0, 255).astype(np.uint8)
     assert 0 < compare(a, small).flip_mean < compare(a, large).flip_mean
     assert compare(a, large, tolerance=Tolerance(max_abs=1, max_share_above_small=1, max_flip_mean=0.01)).failures
+
+
+def test_a_flip_bound_without_the_flip_extra_is_refused_not_skipped(monkeypatch):
+    """The FLIP column may be n/a, but a tolerance that bounds FLIP must be checked: without
+    flip-evaluator it is a MissingDependency naming the extra, never a silent pass."""
+    from wgpu_lighting.errors import MissingDependency
+    from wgpu_lighting.verify import metrics
+
+    monkeypatch.setitem(sys.modules, "flip_evaluator", None)  # as if not installed
+    monkeypatch.setattr(metrics.importlib.util, "find_spec", lambda name, *a: None)
+    a = flat(0, (4, 4))
+    assert compare(a, a).flip_mean is None and not metrics.flip_available()
+    with pytest.raises(MissingDependency, match=r"pip install 'wgpu-lighting\[flip\]'"):
+        compare(a, a, tolerance=Tolerance(max_flip_mean=0.01))
 
 
 def test_shape_mismatch_is_an_error():

@@ -23,6 +23,8 @@ import pytest
 import trimesh
 from PIL import Image
 
+pytestmark = pytest.mark.gpu
+
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("wgpu_lighting", "wgsl", "glsl", "pyproject.toml", "README.md", "LICENSE")
 EXTRAS_PACKAGES = {
@@ -202,11 +204,8 @@ EXTRA_STEPS = [
     ),
     ("notebook", 'page = wl.live("light_point"); assert \'id="live-data"\' in page.html; print("works")'),
     ("gallery", ["bench-lights", "--counts", "1", "--paths", "forward", "--rounds", "1", "--plot", "lights.png"]),
-    (
-        "flip",
-        'c = wl.compare("light_point", backends=["wgpu", "moderngl"], size=(48, 48)); '
-        'assert c.to_dict()["pairs"]["wgpu vs moderngl"]["flip_mean"] is not None; print("works")',
-    ),
+    # FLIP is a column of a comparison that judges without it: the table says it is missing
+    ("flip", ["compare", "light_point", "--backends", "wgpu,moderngl", "--size", "48x48"]),
     ("browser", ["render", "light_point", "--size", "48x48", "--backend", "browser-webgl2", "-o", "browser.png"]),
 ]
 
@@ -224,8 +223,13 @@ def test_each_extra_brings_its_feature(core, tmp_path):
         else:
             command = [str(python), "-c", "import wgpu_lighting as wl\n" + feature]
         before = _run(command, tmp_path, check=False)
-        assert before.returncode != 0, f"{extra}: worked before its extra was installed"
-        assert f"wgpu-lighting[{extra}]" in before.stderr or extra == "flip", f"{extra}: {before.stderr[-1500:]}"
+        if extra == "flip":
+            assert "FLIP n/a: flip-evaluator is not installed (pip install 'wgpu-lighting[flip]')" in before.stdout
+        else:
+            assert before.returncode != 0, f"{extra}: worked before its extra was installed"
+            assert f"wgpu-lighting[{extra}]" in before.stderr, f"{extra}: {before.stderr[-1500:]}"
         _run([str(python), "-m", "pip", "install", "-q", f"{core['wheel']}[{extra}]"], tmp_path)
         after = _run(command, tmp_path)
         assert isinstance(feature, list) or after.stdout.strip().endswith("works"), after.stdout
+        if extra == "flip":
+            assert "FLIP n/a" not in after.stdout and "wgpu vs moderngl" in after.stdout, after.stdout

@@ -60,6 +60,7 @@ import numpy as np
 from ..backends import DEFAULT_COMPARE, backend_names, forget_renderer, get_renderer
 from ..backends.contract import Capabilities
 from ..errors import LightingError
+from ..extras import pip_command
 from ..frame.plan import plan_frame
 from ..scene.meshes import resolve_mesh
 from ..scene.model import Scene
@@ -304,6 +305,8 @@ class CrossCheckReport:
     def _notes(self) -> list[str]:
         """The table's lines below the rows: what was left out, and why."""
         lines: list[str] = []
+        if not metrics.flip_available():
+            lines.append(f"FLIP n/a: flip-evaluator is not installed ({pip_command('flip')})")
         shown = [(f"{a} vs {b}", v) for (a, b), v in self.visibility.items()]
         shown += [(f"{n} vs {r.gbuffer_source}'s G-buffer", r.visibility) for n, r in self.runs.items() if r.visibility]
         for label, visibility in shown:

@@ -16,6 +16,7 @@ anywhere (``max_abs``) and the share of compared pixels allowed above a smaller 
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
 from collections.abc import Sequence
@@ -26,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from .. import atomic
+from ..extras import require
 
 # Differences of uint8 images are multiples of 1/255 computed in float64; "above 1/255" must not
 # catch 1/255 itself because of the last bit.
@@ -248,6 +250,11 @@ FLIP_BAND_ROWS = 256
 """Rows of the image FLIP evaluates at once."""
 
 
+def flip_available() -> bool:
+    """Whether the FLIP metric's package (the ``flip`` extra) is installed."""
+    return importlib.util.find_spec("flip_evaluator") is not None
+
+
 def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
     if not mask.any():
         return None
@@ -346,6 +353,9 @@ def compare(
     compared = int(both.sum())
     max_abs, mean_abs, rmse, worst_pixel, above_small, above_max = _statistics(diff, both, tolerance)
     del diff  # gone before FLIP allocates its own (compare's peak at large sizes)
+    if tolerance.max_flip_mean is not None:
+        # a FLIP bound must be checked, never skipped for want of the metric: refuse without it
+        require("flip_evaluator", "flip", "a tolerance with max_flip_mean")
     flip_mean = _flip_mean(fa, fb, both) if flip else None
     psnr = math.inf if rmse == 0.0 else 20.0 * math.log10(1.0 / rmse)
     return Comparison(
