@@ -189,6 +189,13 @@ def _number(value: Any) -> str:
 METRIC_COLUMNS = ("compared", "max_abs_255", "rmse", "psnr", "share_above_small", "flip_mean", "passed")
 
 
+def _metric(values: dict[str, Any], column: str) -> str:
+    """One cell of the metrics table: the JSON holds an infinite PSNR (equal images) as None."""
+    if column == "psnr" and values.get("psnr") is None and values.get("compared"):
+        return "inf"
+    return _number(values.get(column))
+
+
 def comparison_html(comparison: Comparison) -> str:
     """The comparison as one HTML fragment: the images, the magnified differences, the metrics,
     what each rule excused, and the verdict with its failures."""
@@ -224,7 +231,7 @@ def comparison_html(comparison: Comparison) -> str:
     ]
     parts.append("<table><tr><th>comparison</th>" + "".join(f"<th>{c}</th>" for c in METRIC_COLUMNS) + "</tr>")
     for label, values in rows:
-        cells = "".join(f"<td>{_number(values.get(column))}</td>" for column in METRIC_COLUMNS)
+        cells = "".join(f"<td>{_metric(values, column)}</td>" for column in METRIC_COLUMNS)
         parts.append(f"<tr><td>{escape(label)}</td>{cells}</tr>")
     parts.append("</table>")
     accounts = data.get("accounts") or {}

@@ -12,6 +12,8 @@ from PIL import Image
 
 import wgpu_lighting as wl
 
+pytestmark = pytest.mark.gpu
+
 
 def _lit(image: np.ndarray) -> bool:
     return int(image[..., :3].max()) - int(image[..., :3].min()) > 60
@@ -63,3 +65,10 @@ def test_compare_judges_and_shows_every_backend():
     assert comparison.to_dict()["passed"] is True
     page = comparison._repr_html_()
     assert page.count("<img ") == 4 and "<b>PASS</b>" in page  # two images, the reference, the difference
+
+
+def test_equal_images_show_an_infinite_psnr_not_none():
+    """The JSON holds PSNR inf as None; the notebook's table says inf (wgpu and moderngl agree
+    to the bit on light_spot at 128x128)."""
+    page = wl.compare("light_spot", backends=["wgpu", "moderngl"], size=(128, 128))._repr_html_()
+    assert "<td>inf</td>" in page and "<td>None</td>" not in page
