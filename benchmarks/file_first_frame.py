@@ -7,7 +7,9 @@ Run: .venv/bin/python benchmarks/file_first_frame.py [--rounds N] [--rows R --co
 The file is the peers benchmark's seamed UV sphere (wgpu_lighting.apps.bench.peers) at 525 x
 1050 quads (1,102,500 triangles, 552,476 vertices with normals), written once to build/. Peers,
 in alternating rounds: the Renderer given a ``MeshFile`` (trimesh reads it, as for any scene
-file), moderngl with trimesh (``trimesh.load``, a user's usual call) and moderngl with plain
+file; ``renderer`` with the precompiled cffi declarations off, as a library user's program starts,
+``renderer_precompiled`` with them on, as the command line starts), moderngl with trimesh
+(``trimesh.load``, a user's usual call) and moderngl with plain
 numpy (the PLY header parsed by hand, the body one ``np.fromfile``), both drawing every face
 (OpenGL's default). Printed: medians of the whole-process wall time (spawn to exit, as a user
 times ``python script.py``) and of the in-process time to the first image, with ratios against
@@ -146,13 +148,16 @@ def _worker_main(name: str, path: str, size: int, image_out: str) -> None:
     print(json.dumps({"first_image_ms": result["first_image_ms"]}))
 
 
-def run_once(name: str, path: Path, size: int, bytecode: str, image_out: str = "", tree: str = "") -> dict:
+def run_once(
+    name: str, path: Path, size: int, bytecode: str, image_out: str = "", tree: str = "", precompiled: bool = False
+) -> dict:
     """One worker in a fresh process, bytecode cached in ``bytecode`` as for installed packages
-    (peers.worker_environment); ``tree``: a source tree whose wgpu_lighting it imports."""
+    (peers.worker_environment); ``tree``: a source tree whose wgpu_lighting it imports;
+    ``precompiled``: the precompiled cffi declarations switched on, as the command line does."""
     from wgpu_lighting.apps.bench.peers import worker_environment
 
     command = [sys.executable, "-c", _WORKER, name, str(path), str(size), image_out]
-    env = worker_environment(bytecode, tree)
+    env = worker_environment(bytecode, tree, precompiled)
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, timeout=900, cwd=str(HERE), env=env)
     process_ms = (time.perf_counter() - start) * 1e3
@@ -197,7 +202,9 @@ def main() -> None:
     import numpy as np
     import wgpu
 
-    names = list(WORKERS) + (["renderer_before"] if args.before else [])
+    # renderer: as a library user's program starts (the precompiled cffi declarations off, the
+    # default since issue 24); renderer_precompiled: as the command line starts (switched on)
+    names = list(WORKERS) + ["renderer_precompiled"] + (["renderer_before"] if args.before else [])
     runs: dict[str, list[dict]] = {name: [] for name in names}
     loads = [os.getloadavg()[0]]
     with tempfile.TemporaryDirectory() as bytecode:
@@ -206,8 +213,11 @@ def main() -> None:
             for name in order:
                 last = round_index == args.rounds - 1
                 image = str(HERE.parent / "build" / f"first_frame_{name}.npy") if last else ""
-                worker, tree = ("renderer", args.before) if name == "renderer_before" else (name, "")
-                runs[name].append(run_once(worker, path, args.size, bytecode, image, tree))
+                worker = "renderer" if name.startswith("renderer") else name
+                tree = args.before if name == "renderer_before" else ""
+                runs[name].append(
+                    run_once(worker, path, args.size, bytecode, image, tree, name == "renderer_precompiled")
+                )
                 print(f"round {round_index + 1}/{args.rounds} {name}: {runs[name][-1]}", file=sys.stderr, flush=True)
             loads.append(os.getloadavg()[0])
     triangles = args.rows * args.cols * 2

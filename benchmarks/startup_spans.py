@@ -36,7 +36,11 @@ from wgpu_lighting.backends.wgpu.renderer import Renderer
 from wgpu_lighting.apps.bench.peers import peers_scene, user_uv_sphere
 span("import wgpu_lighting")
 if hasattr(device, "precompiled_ffi"):  # on, as in the command line (opt-in since issue 24)
-    device.precompiled_ffi.install(default=True)
+    import inspect  # a tree from before issue 24 installs them by default, and its install() takes no switch
+    if "default" in inspect.signature(device.precompiled_ffi.install).parameters:
+        device.precompiled_ffi.install(default=True)
+    else:
+        device.precompiled_ffi.install()
 device.preparse_ffi_types()  # imports wgpu-py's backend when install() did not
 span("wgpu-py native backend (cffi declarations)")
 wgpu.gpu.enumerate_adapters_sync()

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -208,6 +207,8 @@ def run(
     run and of the runs' start-ups (bytecode is cached from the first round on, as for installed
     packages: :func:`worker_environment`). The last round's images are compared with moderngl's.
     ``before``: a source tree whose Renderer runs too, as peer :data:`BEFORE`."""
+    import statistics  # here, not at the top: the Renderer's worker imports this module inside its timed start-up
+
     sizes = {**SIZES, **(sizes or {})}
     peers = [p for p in PEERS if p.startswith("renderer") or (BENCHMARKS / WORKER_FILES[p]).exists()]
     peers += [BEFORE] if before else []
