@@ -77,3 +77,17 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -c "import wgpu_lighting, wgpu, pyglm, moderngl, OpenGL, playwright, pygments, nbclient" # fail loudly if the install did not take
     touch "$stamp"
 fi
+
+# TypeScript's compiler checks the shipped JavaScript (tests/code/test_javascript.py runs
+# `tsc --checkJs`); the tests need it, the package never does, so it lives under .venv, pinned
+# with WebGPU's type declarations, and is installed from npm only when missing or of another pin.
+TYPESCRIPT_PACKAGES=(typescript@5.9.3 @webgpu/types@0.1.74)
+typescript_folder=.venv/typescript
+typescript_stamp=$typescript_folder/.installed
+if [ ! -x "$typescript_folder/node_modules/.bin/tsc" ] || [ "$(cat "$typescript_stamp" 2>/dev/null)" != "${TYPESCRIPT_PACKAGES[*]}" ]; then
+    command -v npm >/dev/null || apt_install nodejs npm
+    echo "ci/setup.sh: installing ${TYPESCRIPT_PACKAGES[*]} from npm into $typescript_folder"
+    mkdir -p "$typescript_folder"
+    (cd "$typescript_folder" && npm install --no-audit --no-fund --no-save --silent "${TYPESCRIPT_PACKAGES[@]}")
+    echo "${TYPESCRIPT_PACKAGES[*]}" >"$typescript_stamp"
+fi

@@ -1,6 +1,6 @@
 // types.glsl: every struct the shaders share with the CPU, as GLSL (wgsl/types.wgsl's twin).
 // The structs nested in the uniform blocks are here; the blocks themselves are in bindings.glsl.
-// Regenerate with `python -m wgpu_lighting.shaders.generated`; tests/unit/test_generated_shaders.py fails when this
+// Regenerate with `python -m wgpu_lighting.shaders.generated`; tests/shaders/test_generated_shaders.py fails when this
 // file and wgpu_lighting/shading/layout.py differ. The byte offsets are std140's, equal to WGSL's.
 // ---- generated from wgpu_lighting/shading/layout.py below this line: do not edit ----
 #define MAX_LIGHTS 8

@@ -15,6 +15,13 @@ settings.register_profile("ci", derandomize=True, database=None)
 if os.environ.get("CI"):
     settings.load_profile("ci")
 
+# Under pytest-xdist each worker is a process whose lavapipe and llvmpipe start a rasterizer
+# thread per core: workers times threads at most the cores, or they fight over them. Set before
+# any device is made (Mesa reads it then); ci/test.sh sets it already, a plain `pytest -n N` here.
+_WORKERS = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+if _WORKERS > 1 and "LP_NUM_THREADS" not in os.environ:
+    os.environ["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // _WORKERS))
+
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     """The conformance suite's options (tests/backends/conftest.py says what they do)."""
@@ -39,3 +46,28 @@ def renderer():
     from wgpu_lighting.backends.wgpu.renderer import Renderer
 
     return Renderer()
+
+
+BROWSER_BACKENDS = ("browser-webgpu", "browser-webgl2")
+BROWSER_FIXTURES = frozenset({"webgpu", "webgl2"})
+"""tests/backends/browser/conftest.py's renderers: a test asking for one drives Chromium."""
+GPU_FIXTURES = frozenset({"renderer", "webgpu", "webgl2"})
+"""The session's wgpu renderer (lavapipe) and the browsers' (SwiftShader through Chromium)."""
+
+
+@pytest.hookimpl(tryfirst=True)  # before `-m` selects by them
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The markers a test earns by what it asks for, beside those its module states
+    (``pytestmark``): a browser renderer or a browser backend among its parameters makes it a
+    ``browser`` test, and every browser test and every test given a renderer is a ``gpu`` one, so
+    ``-m "not gpu"`` leaves exactly what runs with no Vulkan or GL driver."""
+    for item in items:
+        fixtures = set(getattr(item, "fixturenames", ()))
+        if item.get_closest_marker("browser") is None and (
+            fixtures & BROWSER_FIXTURES or any(name in item.nodeid for name in BROWSER_BACKENDS)
+        ):
+            item.add_marker(pytest.mark.browser)
+        if item.get_closest_marker("gpu") is None and (
+            fixtures & GPU_FIXTURES or item.get_closest_marker("browser") is not None
+        ):
+            item.add_marker(pytest.mark.gpu)

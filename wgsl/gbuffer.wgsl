@@ -1,5 +1,5 @@
 // gbuffer.wgsl: what the per-pixel pass shades, written out so the float64 reference can be
-// evaluated on exactly those pixels (tests/gpu/test_accuracy.py). Both targets are rgba32float and
+// evaluated on exactly those pixels (tests/shading/test_accuracy.py). Both targets are rgba32float and
 // cleared to zero, so w = 0 means "no object here".
 
 struct GBuffer {

@@ -1,7 +1,7 @@
 // types.wgsl: every struct and constant the shaders share with the CPU.
 // GENERATED from wgpu_lighting/shading/layout.py - do not edit; regenerate with
 //     python -m wgpu_lighting.shaders.generated
-// tests/unit/test_generated_shaders.py fails when this file and the declaration differ.
+// tests/shaders/test_generated_shaders.py fails when this file and the declaration differ.
 // The @N comments are byte offsets; the same bytes serve the GLSL std140 blocks.
 
 const MAX_LIGHTS: u32 = 8u;

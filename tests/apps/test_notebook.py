@@ -17,6 +17,8 @@ import pytest
 from nbclient import NotebookClient
 from PIL import Image
 
+pytestmark = [pytest.mark.xdist_group("notebook"), pytest.mark.gpu]
+
 ROOT = Path(__file__).resolve().parents[2]
 NOTEBOOK = ROOT / "examples" / "lighting.ipynb"
 

@@ -22,7 +22,7 @@ Which tests exist depends on what each backend says of itself, so the backends a
 when this module is collected (the process's shared instances, which the tests then use), and
 asked there which scenes they refuse. A backend whose sweep would take longer than
 SWEEP_BUDGET_S, by its own frame time measured then, sweeps QUICK_SCENES instead (the
-browsers: a frame is ~0.15 s plus the page; tests/browser/test_browser_scenes.py sweeps them
+browsers: a frame is ~0.15 s plus the page; tests/backends/browser/test_browser_scenes.py sweeps them
 fully); ``--full-sweep`` sweeps everything everywhere. No test is skipped: a test left without
 parameters for the backends asked is deselected (conftest.py).
 
@@ -53,6 +53,8 @@ from wgpu_lighting.scene.library import get_scene, scene_names
 from wgpu_lighting.scene.model import FREQUENCIES, DirectionalLight, Scene
 from wgpu_lighting.shaders import shader_text
 from wgpu_lighting.verify.crosscheck import crosscheck
+
+pytestmark = pytest.mark.gpu
 
 SIZE = (64, 48)
 """Small, to keep the sweep fast, and not square, so that a backend that ignores the plan's
@@ -310,6 +312,7 @@ def plans_to_draw(capabilities: Capabilities) -> list[tuple[str, int, str]]:
 # --- every built-in scene: drawn right, or refused by a field -------------------------------------
 
 
+@pytest.mark.slow
 def test_a_scene_it_draws_passes_against_the_reference(accepted):
     name, scene_name, form = accepted
     backend = get_renderer(name)
@@ -368,8 +371,8 @@ def test_names_a_field_reads_paths_as_the_scene_errors_write_them():
 @dataclass(frozen=True)
 class Mutation:
     """A known bug: ``function`` of shader module ``module`` replaced, in each language, and the
-    scene that shows it against the reference (tests/crosscheck/test_mutations.py,
-    tests/browser/test_browser_mutations.py)."""
+    scene that shows it against the reference (tests/verify/test_mutations.py,
+    tests/backends/browser/test_browser_mutations.py)."""
 
     module: str
     function: str

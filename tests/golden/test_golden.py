@@ -16,6 +16,8 @@ from PIL import Image
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.verify.metrics import Tolerance, assert_images_match
 
+pytestmark = pytest.mark.gpu
+
 FOLDER = Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("golden_update", FOLDER / "update.py")
 golden = importlib.util.module_from_spec(_spec)

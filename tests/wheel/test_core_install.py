@@ -23,7 +23,7 @@ import pytest
 import trimesh
 from PIL import Image
 
-pytestmark = pytest.mark.gpu
+pytestmark = [pytest.mark.xdist_group("core_install"), pytest.mark.slow, pytest.mark.gpu]
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("wgpu_lighting", "wgsl", "glsl", "pyproject.toml", "README.md", "LICENSE")

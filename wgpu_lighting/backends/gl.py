@@ -11,7 +11,7 @@ difference between the APIs (or a bug in one port):
   ``wgsl/types.wgsl``; only the Frame's projection differs, built for OpenGL's clip depth
   [-1, 1] (``plan.frame_bytes("negative_one_to_one")``);
 - the same shader structure: ``glsl/`` mirrors ``wgsl/`` file by file (same stems, same
-  function names, the same bodies up to syntax: tests/crosscheck/test_twins.py), joined per
+  function names, the same bodies up to syntax: tests/shaders/test_twins.py), joined per
   :class:`~wgpu_lighting.shaders.variants.ShaderKey` (the plan's ``keys``) in
   ``variants.FILE_ORDER`` with the dispatch that the WGSL's comes from (``variants.dispatch``);
 - the same pipeline state: depth test LESS, each object's cull decision (``PlannedObject.cull``,

@@ -8,7 +8,7 @@ layout change, rewrite them with
 
     python -m wgpu_lighting.shaders.generated
 
-tests/unit/test_generated_shaders.py fails while any of them differs from what this writes.
+tests/shaders/test_generated_shaders.py fails while any of them differs from what this writes.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ WGSL_TYPES_HEADER = """\
 // types.wgsl: every struct and constant the shaders share with the CPU.
 // GENERATED from wgpu_lighting/shading/layout.py - do not edit; regenerate with
 //     python -m wgpu_lighting.shaders.generated
-// tests/unit/test_generated_shaders.py fails when this file and the declaration differ.
+// tests/shaders/test_generated_shaders.py fails when this file and the declaration differ.
 // The @N comments are byte offsets; the same bytes serve the GLSL std140 blocks.
 
 """

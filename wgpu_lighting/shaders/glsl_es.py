@@ -3,7 +3,7 @@
 The browser's OpenGL is WebGL2, whose shading language is GLSL ES 3.00 (compiled by ANGLE).
 Rather than a third copy of every shader file, :func:`glsl_es` rewrites GLSL 330 text, a file or
 a joined stage, with the few rules below; everything else is the 330 text as it is, so the twin
-tests (tests/crosscheck/test_twins.py) hold for the ES text too.
+tests (tests/shaders/test_twins.py) hold for the ES text too.
 
 1. The version line: ``#version 330 core`` -> ``#version 300 es``, followed by default
    precisions (ES has no default float precision in the fragment stage; ``highp`` is the

@@ -461,7 +461,7 @@ def triangle_indices(recorded: np.ndarray, object_index: np.ndarray) -> np.ndarr
 
 def all_keys() -> tuple[ShaderKey, ...]:
     """Every variant :data:`COMBINATIONS` allows: every scene's, plus the all-features ones.
-    Its size is pinned by tests/gpu/test_variants.py, so a new axis cannot slip in untested."""
+    Its size is pinned by tests/shaders/test_variants.py, so a new axis cannot slip in untested."""
     kind_sets = [c for r in range(len(LIGHT_KINDS) + 1) for c in combinations(LIGHT_KINDS, r)]
     kinds_of_row: dict[str, list[tuple[str, ...]]] = {"scene": kind_sets, "every": [LIGHT_KINDS], "none": [()]}
     keys: dict[ShaderKey, None] = {}  # the constructor normalises; equal keys collapse

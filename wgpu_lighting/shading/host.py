@@ -16,7 +16,7 @@ cofactor (glm's inverse transpose up to a positive scale, finite where the model
 
 The float64 reference (shading/reference.py, verify/) computes every matrix in numpy on its own
 (shading/transforms.py), so the judge shares no arithmetic with what it judges;
-tests/unit/test_host_matrices.py proves the two equal.
+tests/shading/test_host_matrices.py proves the two equal.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ The compute workgroup sizes live here too (:data:`TILE_SIZE`, :data:`VERTEX_CHEC
 :data:`NORMALS_WORKGROUP_SIZE`), as WGSL ``const`` in the same generated text, so the shader's
 ``@workgroup_size`` and the Python that counts workgroups read one value.
 ``python -m wgpu_lighting.shaders.generated`` writes this text into the shader files (this module
-knows structs, not files); ``tests/unit/test_generated_shaders.py`` fails when a file differs.
+knows structs, not files); ``tests/shaders/test_generated_shaders.py`` fails when a file differs.
 
 The rules are WGSL's uniform address space rules, which equal std140 for the types used here
 (docs/spec.md section 7): scalars align to 4; vec3 and vec4 align to 16 and a scalar may follow a
@@ -508,7 +508,7 @@ def pack_object(scene: Scene, obj: SceneObject, index: int = 0) -> bytes:
     """Object bytes (OBJECT.size long); place them OBJECT_STRIDE apart for dynamic offsets."""
     r = OBJECT.zeros()
     # the host's matrices with glm, as the lecture's C++ makes them (shading/host.py); the reference
-    # makes its own in numpy (transforms.object_matrices), and tests/unit/test_host_matrices.py
+    # makes its own in numpy (transforms.object_matrices), and tests/shading/test_host_matrices.py
     # proves the two equal
     view_from_local, normal, mirrored = host.object_matrices(scene, obj)
     r["view_from_local"] = _columns(view_from_local, 4)

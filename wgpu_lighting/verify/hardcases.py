@@ -52,7 +52,7 @@ SIZE = (96, 96)
 """Image size of every case: small, as the suite runs in the tests."""
 BACKENDS = DEFAULT_HARD_CASES
 FLOAT_BOUND = 1e-5
-"""The default float relative bound: float32 rounding through the whole equation (tests/gpu/test_accuracy.py)."""
+"""The default float relative bound: float32 rounding through the whole equation (tests/shading/test_accuracy.py)."""
 UNORM_BOUND = 2.0
 """The default rgba8 bound, in levels of 255: float32 error moving a value across a rounding boundary."""
 SPOT_EDGE_AMBIGUITY = 1e-5
@@ -732,7 +732,7 @@ CASES: tuple[HardCase, ...] = (
         "spot_cone_edge",
         "hard_spot_cone_edge",
         "points exactly on the edge: `>` puts them outside, and float32 rounds either way",
-        "spot_effect tests cos >= cos(cutoff): the edge is inside (tests/gpu/test_wgsl_guards.py)",
+        "spot_effect tests cos >= cos(cutoff): the edge is inside (tests/shaders/test_wgsl_guards.py)",
         "Hard-edged pool; pixels within 1e-5 of the edge are ambiguous and counted.",
         ambiguous=spot_edge_pixels,
     ),
@@ -1048,7 +1048,7 @@ def markdown(report: Report, command: str = "wgpu-lighting hardcases --markdown 
         "G-buffer pixels (relative error `|gpu - ref| / max(1, |ref|)`); rgba8 against the clamped reference",
         "(levels of 255); and the case's own expectation. `ambiguous_px`: pixels where float32 may fall either",
         "side of a discontinuity (spot cone edge, toon threshold), left out and counted. The guards' unit",
-        "tests (naive twin fails, ours does not) are in `tests/gpu/test_wgsl_guards.py`.",
+        "tests (naive twin fails, ours does not) are in `tests/shaders/test_wgsl_guards.py`.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),

@@ -75,7 +75,7 @@ class Tolerance:
     versus Mesa's GLSL front end) round float32 arithmetic differently, which moves a value across
     a unorm8 rounding boundary in a few pixels. Measured on every built-in scene and the 48-variant
     matrix: at most 1/255 and no pixel above 1/255 (docs/api-differences.md); the defaults allow one
-    level more, and every planted bug in tests/crosscheck/test_mutations.py exceeds them by far.
+    level more, and every planted bug in tests/verify/test_mutations.py exceeds them by far.
     """
 
     max_abs: float = 2 / 255

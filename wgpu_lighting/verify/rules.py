@@ -176,7 +176,7 @@ llvmpipe's more than the positions explain: above 2 degrees on at most 1.2% of a
 12 degrees at most (faceted_teapot, 128x96); inside one triangle both G-buffers name, up to 33
 degrees on hard_nonuniform_scale's slivers, so triangle identity cannot tighten this. A normal
 transformed by the model-view matrix is off by more than 10 degrees on 96% of nonuniform_scale's
-pixels (tests/browser/test_browser_mutations.py)."""
+pixels (tests/backends/browser/test_browser_mutations.py)."""
 BORROWED_MIN_WEIGHT = 2e-3
 """A triangle index from another backend's G-buffer judges a pixel only where the pixel's
 barycentric weights in that triangle are all above this: near an edge its own rasterizer may have

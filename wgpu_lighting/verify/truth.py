@@ -303,7 +303,7 @@ def _local_normal(shape: Shape, p_local: np.ndarray) -> np.ndarray:
     if shape.kind == "sphere":
         return p_local / np.linalg.norm(p_local, axis=-1, keepdims=True)
     # The torus normal points from the tube's centre circle to the point (equal in direction to
-    # the gradient of the quartic, which tests/unit/test_truth.py checks).
+    # the gradient of the quartic, which tests/verify/test_truth.py checks).
     radial = p_local * np.array([1.0, 0.0, 1.0])
     centre = shape.major_radius * radial / np.linalg.norm(radial, axis=-1, keepdims=True)
     n = p_local - centre

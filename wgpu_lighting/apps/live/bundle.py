@@ -6,7 +6,7 @@ controls. The JavaScript reads all of it and re-types none of it.
 Variants share most of their files, so each variant's text is kept as a list of *pieces*: the
 source cut before every ``// ---- <file>`` header line, each distinct piece stored once with its
 Pygments HTML. Joining a variant's pieces gives back exactly ``ShaderKey.source()`` (and the
-GLSL ES stage text), which tests/apps/test_live_build.py checks for every variant.
+GLSL ES stage text), which tests/apps/live/test_live_build.py checks for every variant.
 
 Meshes are the presets' own plus a ladder of tessellations of each built-in mesh (so per-vertex
 lighting can be shown failing on a coarse mesh and recovering on a fine one), as base64 of the

@@ -9,7 +9,7 @@ slider range is for the hand (``low``, ``high``, ``step``); what the scene model
 ``limits`` (a closed interval, with ``also`` for lone values such as a 180-degree cutoff), and
 ``setParam`` refuses a value outside it by path, as the model would. Every field of the model
 that the lecture talks about has a row here; :func:`uncovered_fields` says which fields do not,
-so a new field cannot slip past the page unnoticed (tests/apps/test_live_build.py).
+so a new field cannot slip past the page unnoticed (tests/apps/live/test_live_build.py).
 """
 
 from __future__ import annotations

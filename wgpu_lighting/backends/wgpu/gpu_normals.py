@@ -12,7 +12,7 @@ max(geometry.DEGENERATE_FLATNESS, FLATNESS_NOISE), a sum has cancelled below
 max(geometry.CANCELLED, (k + 4) u) of its weights (k faces, u = 2^-24), and ties between
 adjacent faces' areas are decided on float32 areas. Accuracy: an angle error of at most about
 2 u times the vertex's condition number, 1e-7 to 5e-7 rad on smooth meshes
-(``tests/gpu/test_gpu_normals.py`` has the error model).
+(``tests/backends/wgpu/test_gpu_normals.py`` has the error model).
 
 Entry points: :func:`gpu_vertex_normals` (an array) and :func:`with_gpu_normals` (a Mesh), which a
 renderer calls when a mesh comes without normals and the ``gpu_normals`` option is on.

@@ -1,3 +1,4 @@
+// @ts-check
 // controls.js: the control panel, built from the rows Python describes (apps/live/controls.py)
 // for the lights, objects and options the state has. Every input carries data-param, its path in
 // the TOML schema, and calls set(path, value) when moved; refresh() puts the state's values back

@@ -1,3 +1,4 @@
+// @ts-check
 // live.js: the page itself. It holds the state (the scene as the TOML schema names it), applies
 // presets, draws through both views when anything changes, drags the camera or a light, shows
 // the running variant's code, exports TOML, and exposes all of it as window.wgpuLighting
@@ -179,7 +180,8 @@
     $("#next").addEventListener("click", () => step(1));
     // left / right (and a presenter remote's page keys) step like slides, unless a control has them
     document.addEventListener("keydown", (event) => {
-      if (event.target.closest("input, select, textarea") || event.altKey || event.ctrlKey || event.metaKey) return;
+      const target = /** @type {Element} */ (event.target); // keydown reaches elements only
+      if (target.closest("input, select, textarea") || event.altKey || event.ctrlKey || event.metaKey) return;
       const by = { ArrowRight: 1, PageDown: 1, ArrowLeft: -1, PageUp: -1 }[event.key];
       if (by) {
         event.preventDefault();
@@ -275,7 +277,8 @@
 
   function dragging() {
     let last = null;
-    for (const canvas of document.querySelectorAll("canvas.drag")) {
+    const canvases = /** @type {NodeListOf<HTMLCanvasElement>} */ (document.querySelectorAll("canvas.drag"));
+    for (const canvas of canvases) {
       canvas.addEventListener("pointerdown", (event) => {
         last = [event.clientX, event.clientY];
         canvas.setPointerCapture(event.pointerId);
@@ -386,7 +389,7 @@
     };
   }
 
-  window.wgpuLighting = {
+  globalThis.wgpuLighting = {
     ready: start(),
     get state() {
       return copy(state);

@@ -1,3 +1,4 @@
+// @ts-check
 // packing.js: the page's scene state into the uniform bytes layout.py packs, in the browser.
 //
 // Two halves, each a port of one Python module (every function names the one it follows):

@@ -1,3 +1,4 @@
+// @ts-check
 // state.js: the page's scene state, held as the TOML schema names it (docs/scene-files.md), and
 // what follows from it: paths such as "lights[0].spot_cutoff", the checks setParam makes, the
 // variant the state runs, the mesh each object draws, its cull mode, and the state as TOML.
@@ -6,6 +7,16 @@
 // JSON), so the exported TOML is read by scene.files.loads_scene key for key. Classic script:
 // one global, WgpuLightingState.
 "use strict";
+
+/**
+ * The page's scene state: the dictionary scene.files.scene_to_dict writes, keyed as the TOML
+ * schema names it (docs/scene-files.md); its fields are read by name, so loosely typed here.
+ * @typedef {Record<string, any>} SceneState
+ */
+/**
+ * A mesh the page holds (bundle.mesh_json): its arrays, its bounds and whether it is closed.
+ * @typedef {{solid: boolean, low: number[], high: number[]} & Record<string, any>} PageMesh
+ */
 
 globalThis.WgpuLightingState = (() => {
   // --- paths ------------------------------------------------------------------------------------
@@ -96,6 +107,11 @@ globalThis.WgpuLightingState = (() => {
   }
 
   // Rules across fields, as scene.model checks them after a change.
+  /**
+   * Throws an Error "path: rule" for the first cross-field rule the state breaks.
+   * @param {SceneState} state
+   * @returns {void}
+   */
   function checkScene(state) {
     state.lights.forEach((light, i) => {
       const vectors = light.kind === "directional" ? ["direction"] : light.kind === "spot" ? ["spot_direction"] : [];
@@ -219,6 +235,12 @@ globalThis.WgpuLightingState = (() => {
   }
 
   // The mesh the page holds for an object's mesh table and normals, or undefined.
+  /**
+   * @param {Record<string, any>} data the page's data
+   * @param {Record<string, any>} table an object's mesh table
+   * @param {string} normals the object's normals
+   * @returns {PageMesh | undefined} the page's mesh drawn for them, if it holds one
+   */
   function findMesh(data, table, normals) {
     const wanted = complete(table, data.mesh_defaults);
     return data.meshes.find((m) => m.normals === normals && sameTable(complete(m.mesh, data.mesh_defaults), wanted));
@@ -257,6 +279,13 @@ globalThis.WgpuLightingState = (() => {
 
   // geometry/topology.window_cull with _culling_is_invisible: "auto" culls back faces only of a
   // closed outward mesh wholly beyond the near plane and not flattened; a mirror swaps the faces.
+  /**
+   * @param {SceneState} state
+   * @param {Record<string, any>} object one of state.objects
+   * @param {PageMesh} mesh the page's mesh it draws
+   * @param {{flattened: number}} data the page's data (topology.FLATTENED)
+   * @returns {"none" | "back" | "front"} the pipeline's cull mode, counter-clockwise front faces in window space
+   */
   function windowCull(state, object, mesh, data) {
     const { viewFromLocal, mirrored } = WgpuLightingPacking.objectMatrices(state, object);
     let cull = object.cull;
@@ -316,6 +345,10 @@ globalThis.WgpuLightingState = (() => {
   }
 
   // The state as a TOML scene file; a mesh made in Python (bundle.EMBEDDED) has no TOML name.
+  /**
+   * @param {SceneState} state
+   * @returns {string} a TOML scene file that loads back to the state
+   */
   function toToml(state) {
     state.objects.forEach((object, i) => {
       if ("embedded" in object.mesh) {
@@ -327,5 +360,5 @@ globalThis.WgpuLightingState = (() => {
     return TOML_HEADER + out.join("\n").replace(/^\n+/, "") + "\n";
   }
 
-  return { parsePath, getPath, controlFor, withParam, variantName, findMesh, ladderOf, windowCull, toToml, copy, tessellated, complete };
+  return { parsePath, getPath, controlFor, withParam, checkScene, variantName, findMesh, ladderOf, windowCull, toToml, copy, tessellated, complete };
 })();

@@ -1,3 +1,4 @@
+// @ts-check
 // views.js: the two renderers (the browser backends' webgpu.js and webgl2.js, inlined in the
 // page) drawing the state, and the third view, their difference magnified.
 //

@@ -1,3 +1,4 @@
+// @ts-check
 // bridge.js: the Python backends' glue (backends/browser/session.py), not part of the renderer
 // API: bytes cross page.evaluate as base64 strings, and one call draws a whole frame, so a
 // frame costs one round trip. A page that uses webgpu.js or webgl2.js needs none of this.
@@ -7,17 +8,31 @@
   const renderers = new Map();
   let nextId = 1;
 
+  /**
+   * @template {ArrayBufferView} T
+   * @param {string} base64
+   * @param {new (buffer: ArrayBuffer) => T} Type
+   * @returns {Promise<T>}
+   */
   async function decode(base64, Type) {
     // a data: URL decodes in native code, far faster than atob and a loop for megabytes
     const response = await fetch(`data:application/octet-stream;base64,${base64}`);
     return new Type(await response.arrayBuffer());
   }
 
+  /**
+   * @param {ArrayBufferView} array
+   * @returns {Promise<string>} its bytes as base64
+   */
   function encode(array) {
-    const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
+    // the page's arrays are never over shared memory, which a Blob could not take
+    const bytes = new Uint8Array(/** @type {ArrayBuffer} */ (array.buffer), array.byteOffset, array.byteLength);
     return new Promise((resolve, reject) => {
       const reader = new FileReader();
-      reader.onload = () => resolve(reader.result.slice(reader.result.indexOf(",") + 1));
+      reader.onload = () => {
+        const url = /** @type {string} */ (reader.result); // readAsDataURL's result is a string
+        resolve(url.slice(url.indexOf(",") + 1));
+      };
       reader.onerror = () => reject(reader.error);
       reader.readAsDataURL(new Blob([bytes]));
     });
@@ -29,9 +44,14 @@
     return found;
   }
 
+  /**
+   * @param {"webgpu" | "webgl2"} api
+   * @param {Record<string, any>} layout the bindings and sample counts (Python: page_layout())
+   * @returns {Promise<{id: number, description: string, depthRange: any, maxTextureSize: number}>}
+   */
   async function create(api, layout) {
     const canvas = document.createElement("canvas");
-    const made = api === "webgpu" ? await WgpuLightingWebGPU.create(canvas, layout) : await WgpuLightingWebGL2.create(canvas, layout);
+    const made = api === "webgpu" ? await globalThis.WgpuLightingWebGPU.create(canvas, layout) : await globalThis.WgpuLightingWebGL2.create(canvas, layout);
     const id = nextId;
     nextId += 1;
     renderers.set(id, made);
@@ -40,6 +60,11 @@
 
   // request: { shader?, meshes?: {name: {positions, normals, indices, colours?} as base64}, forget?: [name],
   //            uniforms?: {binding name: base64}, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
+  /**
+   * One whole frame in one round trip: the changes the request names, the draw, the read-back.
+   * @param {number} id a renderer made by create
+   * @param {Record<string, any>} request (backends/browser/renderer.py builds it)
+   */
   async function frame(id, request) {
     const made = renderer(id);
     if (request.shader) await made.setShader(request.shader);
@@ -71,6 +96,7 @@
     return { images: await Promise.all(images.map(encode)), drawMs };
   }
 
+  /** @param {number} id */
   function destroy(id) {
     const found = renderers.get(id);
     if (found) {

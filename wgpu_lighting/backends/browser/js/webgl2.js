@@ -1,3 +1,4 @@
+// @ts-check
 // webgl2.js: the GLSL twin through the browser's WebGL2 (in Chromium: ANGLE, GLSL ES 3.00), the
 // twin of backends/gl.py. A classic script defining one global, WgpuLightingWebGL2 (README.md
 // beside this file is the API). It runs the GLSL ES that shaders/glsl_es.py generates from the
@@ -14,10 +15,21 @@
   const MULTISAMPLED_TARGET = "rgba8unorm"; // as in WebGPU, where rgba32float cannot be multisampled
   const CULL_MODES = ["none", "front", "back"];
 
+  /**
+   * @param {string} where the API function that was called
+   * @param {string} message what was wrong with its arguments
+   * @returns {never}
+   */
   function fail(where, message) {
     throw new Error(`WgpuLightingWebGL2.${where}: ${message}`);
   }
 
+  /**
+   * @param {string} where
+   * @param {string} name
+   * @param {unknown} value an ArrayBuffer or a typed array
+   * @returns {Uint8Array} a view of its bytes (no copy)
+   */
   function bytesOf(where, name, value) {
     if (value instanceof ArrayBuffer) return new Uint8Array(value);
     if (ArrayBuffer.isView(value)) return new Uint8Array(value.buffer, value.byteOffset, value.byteLength);
@@ -242,6 +254,7 @@
       if (!bytes || typeof bytes !== "object") fail("setUniforms", "give an object of ArrayBuffers");
       const unknown = Object.keys(bytes).filter((name) => !this.uniforms.has(name));
       if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")} (the layout's: ${[...this.uniforms.keys()].join(", ")})`);
+      /** @type {[string, Uint8Array][]} */
       const checked = [];
       for (const [name, value] of Object.entries(bytes)) {
         if (value === undefined) continue;

@@ -1,3 +1,4 @@
+// @ts-check
 // webgpu.js: our WGSL through the browser's WebGPU (in Chromium: Dawn, with Tint compiling the
 // WGSL), the twin of backends/wgpu/renderer.py. A classic script defining one global,
 // WgpuLightingWebGPU (README.md beside this file is the API). It runs the WGSL text Python
@@ -23,10 +24,21 @@
 
   // --- checking input: every bad argument gets an Error naming it -----------------------------
 
+  /**
+   * @param {string} where the API function that was called
+   * @param {string} message what was wrong with its arguments
+   * @returns {never}
+   */
   function fail(where, message) {
     throw new Error(`WgpuLightingWebGPU.${where}: ${message}`);
   }
 
+  /**
+   * @param {string} where
+   * @param {string} name
+   * @param {unknown} value an ArrayBuffer or a typed array
+   * @returns {Uint8Array} a view of its bytes (no copy)
+   */
   function bytesOf(where, name, value) {
     if (value instanceof ArrayBuffer) return new Uint8Array(value);
     if (ArrayBuffer.isView(value)) return new Uint8Array(value.buffer, value.byteOffset, value.byteLength);
@@ -283,6 +295,7 @@
       if (!bytes || typeof bytes !== "object") fail("setUniforms", "give an object of ArrayBuffers");
       const unknown = Object.keys(bytes).filter((name) => !this.uniforms.has(name));
       if (unknown.length) fail("setUniforms", `unknown bindings ${unknown.join(", ")} (the layout's: ${[...this.uniforms.keys()].join(", ")})`);
+      /** @type {[string, Uint8Array][]} */
       const checked = [];
       for (const [name, value] of Object.entries(bytes)) {
         if (value === undefined) continue;
