@@ -225,3 +225,49 @@ def test_a_wrong_normal_beside_an_edge_is_left_out_but_not_one_away_from_it():
     scene = get_scene("default")
     snapped = cc._snapped_apart(cc.snap_distance(8, 4), *runs, gbuffers, scene, SHAPE[::-1], None, {"edges": edge})
     assert snapped is not None and snapped[2, 3] and not snapped[6, 6]
+
+
+def _regions(shape, object_index, depth, facing):
+    """A G-buffer of flat surfaces facing the eye, one object per region, at the given depths."""
+    rows, columns = np.mgrid[0 : shape[0], 0 : shape[1]]
+    position = np.stack([0.01 * columns, -0.01 * rows, depth], axis=-1)
+    return SimpleNamespace(
+        covered=np.ones(shape, dtype=bool),
+        object_index=object_index,
+        facing=facing,
+        normal=np.broadcast_to(UP, shape + (3,)).astype(np.float32),
+        position=position.astype(np.float32),
+    )
+
+
+@pytest.mark.parametrize("band_rows", [1, 3, 16])
+def test_bands_of_rows_find_what_the_whole_image_finds(monkeypatch, band_rows):
+    """compare_surfaces works in bands of rows (SURFACE_BAND_ROWS, for compare's memory), each
+    with its neighbour rows: on two G-buffers with ties, edges along rows and columns (so across
+    every band boundary) and an occlusion, every band size gives the whole image's answer, pixel
+    for pixel."""
+    from wgpu_lighting.verify import visibility
+
+    shape = (40, 40)
+    rows, columns = np.mgrid[0 : shape[0], 0 : shape[1]]
+    depth = np.full(shape, -4.0)
+    objects_a = ((columns >= 20) | (rows >= 17)).astype(np.int32)
+    objects_b = ((columns >= 21) | (rows >= 18)).astype(np.int32)  # both edges one pixel over
+    objects_b[30:34, 3:8] = 2  # an object a shows nowhere, far in front: an occlusion
+    depth_b = np.where(objects_b == 2, -1.0, depth)
+    facing_b = np.ones(shape, dtype=bool)
+    facing_b[2:6, 25:30] = False  # the same points seen from their other side: depth ties
+    a = _regions(shape, objects_a, depth, np.ones(shape, dtype=bool))
+    b = _regions(shape, objects_b, depth_b, facing_b)
+    monkeypatch.setattr(visibility, "SURFACE_BAND_ROWS", 10_000)
+    whole = compare_surfaces(a, b)
+    assert whole.ties and whole.edges and whole.occlusions, whole  # something of each kind to find
+    monkeypatch.setattr(visibility, "SURFACE_BAND_ROWS", band_rows)
+    banded = compare_surfaces(a, b)
+    assert (banded.compared, banded.ties, banded.edges, banded.occlusions) == (
+        whole.compared,
+        whole.ties,
+        whole.edges,
+        whole.occlusions,
+    )
+    assert np.array_equal(banded.mask, whole.mask)

@@ -505,7 +505,9 @@ class Comparand:
     def difference(self) -> np.ndarray:
         """(H, W): the largest per-channel difference of the two images as rendered."""
         if self._difference is None:
-            self._difference = np.nan_to_num(np.abs(self.images[0] - self.images[1])[..., :3].max(axis=-1))
+            # the colour channels only, and abs in place: one (H, W, 3) temporary, not two (H, W, 4)
+            colour = np.subtract(self.images[0][..., :3], self.images[1][..., :3])
+            self._difference = np.nan_to_num(np.abs(colour, out=colour).max(axis=-1))
         return self._difference
 
 
@@ -739,7 +741,10 @@ class _Judging:
             run.account = account
             run.judged_mask = judged
             run.vs_reference = metrics.compare(
-                run.reference, run.image, mask_a=judged, mask_b=judged & run.covered, tolerance=reference_tolerance
+                *comparand.images,  # the image as floats already, as judge_pair passes them
+                mask_a=judged,
+                mask_b=judged & run.covered,
+                tolerance=reference_tolerance,
             )
         ambiguous = np.zeros(self.size[::-1], dtype=bool)
         for run in self.drawn:

@@ -35,6 +35,7 @@ read as ties everywhere (the table then shows nearly every pixel as a visibility
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -187,6 +188,12 @@ def _shown_nearby(
     return found
 
 
+SURFACE_BAND_ROWS = 256
+"""Rows :func:`compare_surfaces` works on at once (with one more above and below, the neighbours
+an edge is looked for in): its float64 temporaries, some 170 bytes a pixel, then take a band's
+size, not the image's (compare at 2048x2048)."""
+
+
 def compare_surfaces(
     a: Any, b: Any, *, tie_relative: float = TIE_RELATIVE, triangle_ties_only: bool = False
 ) -> Visibility:
@@ -201,6 +208,51 @@ def compare_surfaces(
     covered_a, covered_b = np.asarray(a.covered, dtype=bool), np.asarray(b.covered, dtype=bool)
     if covered_a.shape != covered_b.shape:
         raise ValueError(f"G-buffer sizes differ: {covered_a.shape} and {covered_b.shape}")
+    height = covered_a.shape[0]
+    mask = np.zeros(covered_a.shape, dtype=bool)
+    compared = ties = edges = occlusions = 0
+    for top in range(0, height, SURFACE_BAND_ROWS):
+        bottom = min(top + SURFACE_BAND_ROWS, height)
+        above, below = max(top - 1, 0), min(bottom + 1, height)  # the band's neighbours, for edges
+        both, tie, edge, occlusion = _surface_masks(
+            _rows(a, above, below), _rows(b, above, below), tie_relative, triangle_ties_only
+        )
+        inner = slice(top - above, bottom - above)
+        compared += int(both[inner].sum())
+        ties += int(tie[inner].sum())
+        edges += int(edge[inner].sum())
+        occlusions += int(occlusion[inner].sum())
+        mask[top:bottom] = (tie | edge | occlusion)[inner]
+    return Visibility(
+        shape=(int(covered_a.shape[0]), int(covered_a.shape[1])),
+        compared=compared,
+        ties=ties,
+        edges=edges,
+        occlusions=occlusions,
+        mask=mask,
+    )
+
+
+def _rows(gbuffer: Any, above: int, below: int) -> SimpleNamespace:
+    """The G-buffer's rows ``above`` to ``below`` (views, not copies), with the fields
+    :func:`_surface_masks` reads."""
+    triangle = triangles_of(gbuffer)
+    return SimpleNamespace(
+        covered=np.asarray(gbuffer.covered, dtype=bool)[above:below],
+        object_index=np.asarray(gbuffer.object_index)[above:below],
+        facing=np.asarray(gbuffer.facing, dtype=bool)[above:below],
+        normal=np.asarray(gbuffer.normal)[above:below],
+        position=np.asarray(gbuffer.position)[above:below],
+        triangle=None if triangle is None else triangle[above:below],
+    )
+
+
+def _surface_masks(
+    a: Any, b: Any, tie_relative: float, triangle_ties_only: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(both covered, ties, edges, occlusions) of two G-buffers of one size: compare_surfaces on
+    one band, its edge pixels looked for among the band's own neighbours."""
+    covered_a, covered_b = np.asarray(a.covered, dtype=bool), np.asarray(b.covered, dtype=bool)
     both = covered_a & covered_b
     normal_a, normal_b = _unit(a.normal), _unit(b.normal)
     position_a, position_b = np.asarray(a.position, np.float64), np.asarray(b.position, np.float64)
@@ -226,14 +278,7 @@ def compare_surfaces(
         )
         edge = candidates & nearby
     occlusion = discrete & ~tie & ~edge
-    return Visibility(
-        shape=(int(both.shape[0]), int(both.shape[1])),
-        compared=int(both.sum()),
-        ties=int(tie.sum()),
-        edges=int(edge.sum()),
-        occlusions=int(occlusion.sum()),
-        mask=tie | edge | occlusion,
-    )
+    return both, tie, edge, occlusion
 
 
 def near_segments(segments: np.ndarray, shape: tuple[int, int], distance: float) -> np.ndarray:
