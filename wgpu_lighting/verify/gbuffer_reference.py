@@ -112,7 +112,7 @@ class _PixelTriangles(NamedTuple):
         return np.einsum("kc,kc...->k...", self.weights, values[self.corners])
 
 
-def _pixel_triangles(
+def pixel_triangles(
     scene: Scene,
     obj: SceneObject,
     p_pixels: np.ndarray,
@@ -122,6 +122,10 @@ def _pixel_triangles(
     height: int,
     min_weight: float | None = None,
 ) -> _PixelTriangles:
+    """One object's vertices in view space and, for each pixel (its G-buffer's P and N and the
+    triangle index under it), the triangle's corners and the rasterizer's weights in it: what the
+    per-vertex reference interpolates with (verify/attribution.py changes a term and does the same).
+    ``min_weight``: see :func:`shade_gbuffer`."""
     mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
     view_from_local, normal_matrix, _ = object_matrices(scene, obj)
     p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
@@ -237,7 +241,7 @@ def shade_gbuffer(
         if under_pixels is None:
             out[pixels] = _per_pixel_colour(surface, eye, lighting, clamp)
             continue
-        under = _pixel_triangles(
+        under = pixel_triangles(
             scene, surface.obj, p_view, n_view, np.asarray(under_pixels)[pixels], base_dir, surface.height, min_weight
         )
         if triangles is not None:
@@ -328,7 +332,7 @@ def toon_intensity_gbuffer(
         if triangles is None:
             out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
             continue
-        vertices = _pixel_triangles(
+        vertices = pixel_triangles(
             scene,
             scene.objects[index],
             p_view,
@@ -341,18 +345,3 @@ def toon_intensity_gbuffer(
         intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
         out[pixels] = np.where(vertices.valid, intensity, np.nan)
     return out
-
-
-def pixel_triangles(
-    scene: Scene,
-    obj: SceneObject,
-    p_pixels: np.ndarray,
-    n_pixels: np.ndarray,
-    triangles: np.ndarray,
-    base_dir: str | os.PathLike | None,
-    height: int,
-) -> _PixelTriangles:
-    """One object's vertices in view space and, for each pixel (its G-buffer's P and N and the
-    triangle index under it), the triangle's corners and the rasterizer's weights in it: what the
-    per-vertex reference interpolates with (verify/attribution.py changes a term and does the same)."""
-    return _pixel_triangles(scene, obj, p_pixels, n_pixels, triangles, base_dir, height)
