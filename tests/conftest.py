@@ -48,10 +48,26 @@ def renderer():
     return Renderer()
 
 
+@pytest.fixture(scope="session")
+def chromium():
+    """The worker's one Chromium, the browser backends' own (backends/browser/session.py), for a
+    test's own pages (session_browser.py): opening the live page or the gallery costs no second
+    launch. CI has Chromium and Playwright (ci/setup.sh), so a missing one FAILS, never skips."""
+    from wgpu_lighting.backends.browser.session import browser_session
+    from wgpu_lighting.errors import BackendUnavailable
+
+    try:
+        from session_browser import session_browser
+
+        return session_browser(browser_session())
+    except (ImportError, BackendUnavailable) as error:
+        pytest.fail(f"Chromium cannot start here (CI installs Chromium and Playwright: ci/setup.sh): {error}")
+
+
 BROWSER_BACKENDS = ("browser-webgpu", "browser-webgl2")
-BROWSER_FIXTURES = frozenset({"webgpu", "webgl2"})
-"""tests/backends/browser/conftest.py's renderers: a test asking for one drives Chromium."""
-GPU_FIXTURES = frozenset({"renderer", "webgpu", "webgl2"})
+BROWSER_FIXTURES = frozenset({"webgpu", "webgl2", "chromium"})
+"""tests/backends/browser/conftest.py's renderers and the worker's Chromium: a test asking for one drives Chromium."""
+GPU_FIXTURES = frozenset({"renderer", "webgpu", "webgl2", "chromium"})
 """The session's wgpu renderer (lavapipe) and the browsers' (SwiftShader through Chromium)."""
 
 

@@ -46,13 +46,8 @@ def gallery(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def browser():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=chromium_path(), args=["--no-sandbox"])
-        yield browser
-        browser.close()
+def browser(chromium):
+    return chromium  # the worker's one Chromium (tests/conftest.py)
 
 
 @pytest.fixture

@@ -20,10 +20,8 @@ import pytest
 from wgpu_lighting.apps.gallery.figures import figure
 from wgpu_lighting.apps.live import bundle
 from wgpu_lighting.apps.live.page import write_live_page
-from wgpu_lighting.backends.browser import session
 from wgpu_lighting.backends.browser.renderer import SWIFTSHADER_SUBPIXEL_BITS, gbuffer_from_bytes
 from wgpu_lighting.backends.contract import Capabilities, PlanRenderer
-from wgpu_lighting.errors import BackendUnavailable
 from wgpu_lighting.frame import Frame, Timing
 from wgpu_lighting.scene.files import loads_scene
 from wgpu_lighting.scene.library import get_scene
@@ -45,19 +43,8 @@ def page_file(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def browser():
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError as error:
-        pytest.fail(f"playwright is missing (CI installs the test extras): {error}")
-    try:
-        executable = session.chromium_path()  # the browser backends' own choice of Chromium
-    except BackendUnavailable as error:
-        pytest.fail(f"chromium is missing (CI installs it with apt: ci/setup.sh): {error}")
-    with sync_playwright() as playwright:
-        launched = playwright.chromium.launch(executable_path=executable, args=list(session.CHROMIUM_ARGS))
-        yield launched
-        launched.close()
+def browser(chromium):
+    return chromium  # the worker's one Chromium (tests/conftest.py)
 
 
 class LivePage:

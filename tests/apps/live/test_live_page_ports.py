@@ -15,8 +15,7 @@ from pathlib import Path
 import pytest
 
 from wgpu_lighting.apps.live.page import write_live_page
-from wgpu_lighting.backends.browser import session
-from wgpu_lighting.errors import BackendUnavailable, SceneError
+from wgpu_lighting.errors import SceneError
 from wgpu_lighting.frame.plan import plan_frame
 from wgpu_lighting.scene.files import dumps_scene, loads_scene, scene_from_dict
 from wgpu_lighting.scene.library import get_scene, scene_names
@@ -50,28 +49,18 @@ CHECK = """(states) => states.map((state) => {
 
 
 @pytest.fixture(scope="module")
-def page(tmp_path_factory):
+def page(tmp_path_factory, chromium):
     index: Path = write_live_page(
         tmp_path_factory.mktemp("ports") / "page", scenes=[(get_scene(n), None) for n in SHOWN], figures=False
     )
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError as error:
-        pytest.fail(f"playwright is missing (CI installs the test extras): {error}")
-    try:
-        executable = session.chromium_path()
-    except BackendUnavailable as error:
-        pytest.fail(f"chromium is missing (CI installs it with apt: ci/setup.sh): {error}")
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=executable, args=list(session.CHROMIUM_ARGS))
-        opened = browser.new_page()
-        errors: list[str] = []
-        opened.on("pageerror", lambda e: errors.append(str(e)))
-        opened.goto(index.as_uri())
-        opened.evaluate("window.wgpuLighting.ready")
-        assert not errors, errors
-        yield opened
-        browser.close()
+    opened = chromium.new_page()  # in the worker's one Chromium (tests/conftest.py)
+    errors: list[str] = []
+    opened.on("pageerror", lambda e: errors.append(str(e)))
+    opened.goto(index.as_uri())
+    opened.evaluate("window.wgpuLighting.ready")
+    assert not errors, errors
+    yield opened
+    opened.close()
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from wgpu_lighting.backends.browser.renderer import SWIFTSHADER_SUBPIXEL_BITS, W
 from wgpu_lighting.backends.contract import Backend
 from wgpu_lighting.errors import BackendUnavailable, RenderError
 from wgpu_lighting.frame import SAMPLE_COUNTS, Frame, plan_frame
-from wgpu_lighting.scene.library import get_scene
+from wgpu_lighting.scene.library import get_scene, scene_names
 from wgpu_lighting.shading import layout
 from wgpu_lighting.verify import metrics
 
@@ -115,6 +115,31 @@ def test_bad_input_is_named(backend, request):
         browser.render(get_scene("default"), (0, 10))
     with pytest.raises(RenderError, match="not a Scene"):
         browser.render("default", SIZE)
+
+
+COMPILED_VARIANTS = 16
+"""The variants each page renderer keeps compiled (webgpu.js and webgl2.js)."""
+
+
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_a_variant_set_again_draws_as_it_did_from_the_cache_and_after_it_was_forgotten(backend, request):
+    """The page keeps the last 16 variants compiled: one drawn again while kept (reused) and
+    after 17 others (compiled anew) gives the image it gave first, and so does each of the others."""
+    browser = request.getfixturevalue(backend)
+    size = (32, 24)
+    scenes, keys = [], set()
+    for name in scene_names():  # one scene a colour variant, more than the page keeps
+        scene = get_scene(name)
+        key = plan_frame(scene, size).keys["colour"]
+        if key not in keys:
+            keys.add(key)
+            scenes.append(scene)
+    assert len(scenes) > COMPILED_VARIANTS + 1
+    chosen = scenes[: COMPILED_VARIANTS + 2]
+    first = [browser.render(scene, size) for scene in chosen]
+    assert np.array_equal(browser.render(chosen[-2], size), first[-2])  # still kept: reused
+    assert np.array_equal(browser.render(chosen[0], size), first[0])  # forgotten: compiled again
+    assert np.array_equal(browser.render(chosen[-1], size), first[-1])
 
 
 def test_a_broken_shader_is_a_render_error_naming_the_compiler():

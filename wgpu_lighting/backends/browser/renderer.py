@@ -158,23 +158,27 @@ class BrowserRenderer(PlanRenderer):
         )
 
     def draw_plan(self, plan: FramePlan) -> Frame:
-        """One round trip a draw target: rgba8unorm, rgba32float, and the G-buffer's two passes."""
+        """One round trip for the whole plan: its draw targets (rgba8unorm, rgba32float, the
+        G-buffer's two passes) drawn and read back in one call to the page."""
         if self.closed:
             raise RenderError(f"this {self.name} renderer is closed")
         width, height = plan.size
-        page_ms = 0.0
-        image = float_image = gbuffer = None
+        draws: list[tuple[str, str, Any, int]] = []  # pass, target, clear colour, samples
         if plan.wants("colour"):
-            (data,), page_ms = self._draw(plan, "colour", "rgba8unorm", plan.clear["colour"], plan.samples, page_ms)
-            image = np.frombuffer(data, dtype=np.uint8).reshape(height, width, 4).copy()
+            draws.append(("colour", "rgba8unorm", plan.clear["colour"], plan.samples))
         if plan.wants("float"):
-            (data,), page_ms = self._draw(plan, "colour", "rgba32float", plan.clear["float"], plan.samples, page_ms)
-            float_image = np.frombuffer(data, dtype=np.float32).reshape(height, width, 4).copy()
+            draws.append(("colour", "rgba32float", plan.clear["float"], plan.samples))
         if plan.wants("gbuffer"):
             clear = plan.clear["gbuffer"]
-            (position, normal), page_ms = self._draw(plan, "gbuffer", "gbuffer", clear, 1, page_ms)
-            (triangles,), page_ms = self._draw(plan, "triangles", "triangles", clear, 1, page_ms)
-            gbuffer = gbuffer_from_bytes(plan.size, position, normal, triangles)
+            draws += [("gbuffer", "gbuffer", clear, 1), ("triangles", "triangles", clear, 1)]
+        read, page_ms = self._draw(plan, draws)
+        image = float_image = gbuffer = None
+        if "rgba8unorm" in read:
+            image = np.frombuffer(read["rgba8unorm"][0], dtype=np.uint8).reshape(height, width, 4).copy()
+        if "rgba32float" in read:
+            float_image = np.frombuffer(read["rgba32float"][0], dtype=np.float32).reshape(height, width, 4).copy()
+        if "gbuffer" in read:
+            gbuffer = gbuffer_from_bytes(plan.size, *read["gbuffer"], *read["triangles"])
         timing = Timing(wall_ms=0.0, spans={"page": page_ms})
         return Frame(plan, timing, image=image, float_image=float_image, gbuffer=gbuffer)
 
@@ -222,33 +226,29 @@ class BrowserRenderer(PlanRenderer):
         }
         return {b.name: _b64(by_struct[b.struct]) for b in layout.BINDINGS}
 
-    def _draw(
-        self, plan: FramePlan, pass_name: str, target: str, clear: Any, samples: int, page_ms: float
-    ) -> tuple[list[bytes], float]:
-        """One draw of a pass into a target and its read-back, with the page's time added to ``page_ms``."""
-        key = plan.keys[pass_name]
-        constants = plan.pipeline_constants(pass_name)
-        shader_id = (key, tuple(sorted(constants.items())))
-        shader = self.shader(key, constants) if shader_id != self._shader else None  # before any mesh is named
+    def _draw(self, plan: FramePlan, draws: list[tuple[str, str, Any, int]]) -> tuple[dict[str, list[bytes]], float]:
+        """Each draw (pass, target, clear colour, samples) of a plan and its read-back, in one call
+        to the page: the images read back by target, and the page's time drawing and reading."""
         named, upload, forget = self._meshes_for(plan)
-        request: dict[str, Any] = {
-            "meshes": upload,
-            "forget": forget,
-            "draw": {
-                "width": plan.width,
-                "height": plan.height,
-                "target": target,
-                "clear": list(clear),
-                # in the plan's draw order, each with its uniform slot (its index in the scene)
-                "objects": [{"mesh": named[i], "cull": plan.objects[i].cull, "slot": i} for i in plan.draw_order],
-                "samples": samples,
-            },
-            "read": _READS[target],
-        }
+        # in the plan's draw order, each with its uniform slot (its index in the scene)
+        objects = [{"mesh": named[i], "cull": plan.objects[i].cull, "slot": i} for i in plan.draw_order]
+        requested, shown = [], self._shader
+        for pass_name, target, clear, samples in draws:
+            key = plan.keys[pass_name]
+            constants = plan.pipeline_constants(pass_name)
+            shader_id = (key, tuple(sorted(constants.items())))
+            size = {"width": plan.width, "height": plan.height}
+            draw: dict[str, Any] = {
+                "draw": {**size, "target": target, "clear": list(clear), "objects": objects, "samples": samples},
+                "read": _READS[target],
+            }
+            if shader_id != shown:  # the page draws with the shader it was given last
+                draw["shader"] = self.shader(key, constants)
+                shown = shader_id
+            requested.append(draw)
+        request: dict[str, Any] = {"meshes": upload, "forget": forget, "draws": requested}
         if plan is not self._uniforms:  # a plan drawn frame after frame sends its bytes once
             request["uniforms"] = self._uniform_bytes(plan)
-        if shader is not None:
-            request["shader"] = shader
         try:
             reply = self.session.call("frame", self._id, request)
         except RenderError as error:
@@ -256,9 +256,14 @@ class BrowserRenderer(PlanRenderer):
             self._shader = self._uniforms = None
             for cache_key in [k for k, name in self._meshes.items() if name in upload]:
                 del self._meshes[cache_key]
-            raise RenderError(f"{self.name}: {key.label}: {error}") from None
-        self._shader, self._uniforms = shader_id, plan
-        return [base64.b64decode(image) for image in reply["images"]], page_ms + float(reply["drawMs"])
+            labels = ", ".join(dict.fromkeys(plan.keys[pass_name].label for pass_name, *_ in draws))
+            raise RenderError(f"{self.name}: {labels}: {error}") from None
+        self._shader, self._uniforms = shown, plan
+        read = {
+            target: [base64.b64decode(image) for image in images]
+            for (_, target, *_), images in zip(draws, reply["images"], strict=True)
+        }
+        return read, float(reply["drawMs"])
 
 
 class WebGPURenderer(BrowserRenderer):

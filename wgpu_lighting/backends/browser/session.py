@@ -25,10 +25,13 @@ import queue
 import shutil
 import signal
 import threading
+from collections.abc import Callable
 from importlib.resources import files
-from typing import Any
+from typing import Any, TypeVar
 
 from ...errors import BackendUnavailable, RenderError
+
+T = TypeVar("T")
 
 CHROMIUM_ENV = "WGPU_LIGHTING_CHROMIUM"
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
@@ -89,7 +92,8 @@ class BrowserSession:
     """A launched Chromium with the renderer page open, driven from a thread of its own: Playwright's
     sync API belongs to the thread that starts it and refuses a second one on the same thread, so
     keeping it off the caller's thread lets any thread draw (one call at a time) and leaves the
-    caller's free for its own Playwright (the live page's tests open pages of their own)."""
+    caller's free for its own Playwright. A caller's own pages in this Chromium go through
+    :meth:`run`, on the session's thread (the page tests open theirs so: one browser a process)."""
 
     def __init__(self) -> None:
         try:
@@ -102,6 +106,8 @@ class BrowserSession:
         self.lock = threading.Lock()
         self._requests: queue.Queue = queue.Queue()
         self._started: queue.Queue = queue.Queue()
+        self._browser: Any = None  # Playwright's Browser and the renderers' page, once started
+        self._page: Any = None
         self._thread = threading.Thread(target=self._run, name="wgpu-lighting browser", daemon=True)
         self._children_before = set(_children(os.getpid()))
         _kill_on_terminate()
@@ -123,7 +129,6 @@ class BrowserSession:
     # --- the session's thread -------------------------------------------------------------------
 
     def _run(self) -> None:
-        from playwright.sync_api import Error as PlaywrightError
         from playwright.sync_api import sync_playwright
 
         try:
@@ -148,18 +153,17 @@ class BrowserSession:
             except Exception:  # the driver is gone already
                 pass
             return
+        self._browser, self._page = browser, page
         self._started.put(None)
         while True:
             request = self._requests.get()
             if request is None:
                 break
-            expression, arguments, reply = request
+            work, reply = request
             try:
-                reply.put((True, page.evaluate(expression, arguments)))
-            except PlaywrightError as error:
-                reply.put((False, _first_line(error)))
-            except Exception as error:  # any failure goes back to the caller
-                reply.put((False, f"{type(error).__name__}: {error}"))
+                reply.put((True, work(browser, page)))
+            except Exception as error:  # any failure goes back to the caller, who raises it
+                reply.put((False, error))
         for stop in (browser.close, playwright.stop):
             try:
                 stop()
@@ -184,14 +188,37 @@ class BrowserSession:
     def call(self, function: str, *arguments: Any) -> Any:
         """``WgpuLightingBridge.<function>(...arguments)`` in the page; a JavaScript error comes
         back as a RenderError with its message."""
+        from playwright.sync_api import Error as PlaywrightError
+
+        expression = f"(args) => WgpuLightingBridge.{function}(...args)"
+        try:
+            return self._on_thread(lambda browser, page: page.evaluate(expression, list(arguments)))
+        except PlaywrightError as error:
+            raise RenderError(f"in the browser: {_first_line(error)}") from None
+        except RenderError:
+            raise
+        except Exception as error:
+            raise RenderError(f"in the browser: {type(error).__name__}: {error}") from None
+
+    def run(self, function: Callable[[Any], T]) -> T:
+        """``function(browser)`` on the session's thread, with its Playwright ``Browser``: a
+        caller's own pages in this Chromium (the live page's tests open theirs so) rather than a
+        second launch. Its result or its exception comes back. The Playwright objects it makes
+        belong to the session's thread: use them only inside another ``run``."""
+        return self._on_thread(lambda browser, page: function(browser))
+
+    def _on_thread(self, work: Callable[[Any, Any], T]) -> T:
+        """``work(browser, renderer_page)`` on the session's thread, one call at a time."""
         if not self.alive:
             raise RenderError("the browser is closed")
+        if threading.current_thread() is self._thread:
+            return work(self._browser, self._page)  # a run's own callback: it holds the lock already
         reply: queue.Queue = queue.Queue()
         with self.lock:
-            self._requests.put((f"(args) => WgpuLightingBridge.{function}(...args)", list(arguments), reply))
+            self._requests.put((work, reply))
             ok, value = reply.get()
         if not ok:
-            raise RenderError(f"in the browser: {value}")
+            raise value
         return value
 
     def close(self) -> None:

@@ -1,7 +1,8 @@
 // @ts-check
 // bridge.js: the Python backends' glue (backends/browser/session.py), not part of the renderer
-// API: bytes cross page.evaluate as base64 strings, and one call draws a whole frame, so a
-// frame costs one round trip. A page that uses webgpu.js or webgl2.js needs none of this.
+// API: bytes cross page.evaluate as base64 strings (Playwright returns a typed array as a list of
+// numbers, slower still), and one call draws a whole frame plan, every target, so a frame costs
+// one round trip. A page that uses webgpu.js or webgl2.js needs none of this.
 "use strict";
 
 (function () {
@@ -58,16 +59,18 @@
     return { id, description: made.description, depthRange: made.depthRange, maxTextureSize: made.maxTextureSize };
   }
 
-  // request: { shader?, meshes?: {name: {positions, normals, indices, colours?} as base64}, forget?: [name],
-  //            uniforms?: {binding name: base64}, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }
+  // request: { meshes?: {name: {positions, normals, indices, colours?} as base64}, forget?: [name],
+  //            uniforms?: {binding name: base64},
+  //            draws: [{ shader?, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }] }
   /**
-   * One whole frame in one round trip: the changes the request names, the draw, the read-back.
+   * One whole frame plan in one round trip: the meshes and bytes the request names, then each of
+   * its draws (its own shader, when it has one) with its read-back.
    * @param {number} id a renderer made by create
    * @param {Record<string, any>} request (backends/browser/renderer.py builds it)
+   * @returns {Promise<{images: string[][], drawMs: number}>} each draw's images, base64
    */
   async function frame(id, request) {
     const made = renderer(id);
-    if (request.shader) await made.setShader(request.shader);
     for (const [name, mesh] of Object.entries(request.meshes || {})) {
       made.setMesh(name, {
         positions: await decode(mesh.positions, Float32Array),
@@ -82,18 +85,24 @@
       for (const [name, base64] of Object.entries(request.uniforms)) uniforms[name] = await decode(base64, Uint8Array);
       made.setUniforms(uniforms);
     }
-    const start = performance.now();
-    await made.draw(request.draw);
-    let images;
-    if (request.read === "pixels") images = [await made.readPixels()];
-    else if (request.read === "float") images = [await made.readFloat()];
-    else if (request.read === "triangles") images = [await made.readTriangles()];
-    else {
-      const gbuffer = await made.readGBuffer();
-      images = [gbuffer.positionObject, gbuffer.normalFacing];
+    const images = [];
+    let drawMs = 0;
+    for (const { shader, draw, read } of request.draws) {
+      if (shader) await made.setShader(shader);
+      const start = performance.now();
+      await made.draw(draw);
+      let readBack;
+      if (read === "pixels") readBack = [await made.readPixels()];
+      else if (read === "float") readBack = [await made.readFloat()];
+      else if (read === "triangles") readBack = [await made.readTriangles()];
+      else {
+        const gbuffer = await made.readGBuffer();
+        readBack = [gbuffer.positionObject, gbuffer.normalFacing];
+      }
+      drawMs += performance.now() - start; // draw and readback, inside the page
+      images.push(await Promise.all(readBack.map(encode)));
     }
-    const drawMs = performance.now() - start; // draw and readback, inside the page
-    return { images: await Promise.all(images.map(encode)), drawMs };
+    return { images, drawMs };
   }
 
   /** @param {number} id */

@@ -14,6 +14,9 @@
   const RECORD_TARGETS = ["gbuffer", "triangles"]; // cleared to zero: w = 0 means nothing drawn
   const MULTISAMPLED_TARGET = "rgba8unorm"; // as in WebGPU, where rgba32float cannot be multisampled
   const CULL_MODES = ["none", "front", "back"];
+  // programs a renderer keeps linked (the least recently set deleted first): a variant set again
+  // (the same scene at another size, a page redrawn) is not compiled and linked again by ANGLE
+  const COMPILED_VARIANTS = 16;
 
   /**
    * @param {string} where the API function that was called
@@ -107,6 +110,7 @@
         this.uniforms.set(spec.name, { spec: { ...spec }, point, buffer, slots: 0 });
       });
       this.program = null;
+      this.programs = new Map(); // the two stages' text -> their linked program
       this.meshes = new Map();
       this.targets = null;
       this.drawn = null; // the target of the last offscreen draw, for read*
@@ -146,6 +150,26 @@
       if (!shader || typeof shader.vertex !== "string" || typeof shader.fragment !== "string") {
         fail("setShader", "shader must be { vertex, fragment }: the GLSL ES 3.00 text of both stages");
       }
+      const key = JSON.stringify([shader.vertex, shader.fragment]);
+      const linked = this.programs.get(key);
+      if (linked) {
+        this.programs.delete(key); // set again: the most recent now
+        this.programs.set(key, linked);
+        this.program = linked;
+        return;
+      }
+      const program = this.link(shader);
+      if (this.programs.size >= COMPILED_VARIANTS) {
+        const [oldest, forgotten] = this.programs.entries().next().value;
+        this.gl.deleteProgram(forgotten);
+        this.programs.delete(oldest);
+      }
+      this.programs.set(key, program);
+      this.program = program;
+    }
+
+    // The program of both stages, its uniform blocks bound to the layout's points
+    link(shader) {
       const gl = this.gl;
       const vertex = this.compile(gl.VERTEX_SHADER, shader.vertex, "vertex");
       const fragment = this.compile(gl.FRAGMENT_SHADER, shader.fragment, "fragment");
@@ -164,8 +188,7 @@
         const index = gl.getUniformBlockIndex(program, spec.block);
         if (index !== gl.INVALID_INDEX) gl.uniformBlockBinding(program, index, point);
       }
-      if (this.program) gl.deleteProgram(this.program);
-      this.program = program;
+      return program;
     }
 
     setMesh(name, mesh) {

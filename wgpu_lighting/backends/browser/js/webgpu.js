@@ -21,6 +21,10 @@
   const MULTISAMPLED_TARGET = "rgba8unorm"; // rgba32float cannot be multisampled in WebGPU
   const DEPTH_FORMAT = "depth32float";
   const BYTES_PER_ROW_ALIGNMENT = 256; // copyTextureToBuffer's rule
+  // variants a renderer keeps compiled, with their pipelines (the least recently set forgotten
+  // first): a variant set again (the same scene at another size, a page redrawn) is not given to
+  // Tint and SwiftShader's pipeline compiler again, which is most of a small draw's time
+  const COMPILED_VARIANTS = 16;
 
   // --- checking input: every bad argument gets an Error naming it -----------------------------
 
@@ -144,6 +148,7 @@
       this.makeGroups();
       this.shader = null;
       this.pipelines = new Map(); // "formats|cull" -> GPURenderPipeline of this.shader
+      this.compiled = new Map(); // a variant's text, entries and constants -> { shader, pipelines }
       this.meshes = new Map();
       this.targets = null; // the offscreen textures of the last size and target
       this.readback = null; // what the last offscreen draw copied out
@@ -196,17 +201,27 @@
       for (const [name, value] of Object.entries(constants)) {
         if (!Number.isFinite(value)) fail("setShader", `constant ${name} is ${value}, not a number`);
       }
-      const module = this.device.createShaderModule({ label: shader.label || "variant", code: shader.wgsl });
-      const info = await module.getCompilationInfo();
-      const errors = info.messages.filter((m) => m.type === "error");
-      if (errors.length) {
-        const lines = errors.map((m) => `line ${m.lineNum}:${m.linePos}: ${m.message}`);
-        fail("setShader", `Tint rejects the WGSL:\n${lines.join("\n")}`);
-      }
       // colours: the variant reads the colour array of a colour material (vertex buffer 2)
       const colours = shader.colours === true;
-      this.shader = { module, vertexEntry: shader.vertexEntry, fragmentEntry: shader.fragmentEntry, constants, colours };
-      this.pipelines = new Map();
+      const key = JSON.stringify([shader.wgsl, shader.vertexEntry, shader.fragmentEntry, constants, colours]);
+      let compiled = this.compiled.get(key);
+      if (compiled) {
+        this.compiled.delete(key); // set again: the most recent now
+      } else {
+        const module = this.device.createShaderModule({ label: shader.label || "variant", code: shader.wgsl });
+        const info = await module.getCompilationInfo();
+        const errors = info.messages.filter((m) => m.type === "error");
+        if (errors.length) {
+          const lines = errors.map((m) => `line ${m.lineNum}:${m.linePos}: ${m.message}`);
+          fail("setShader", `Tint rejects the WGSL:\n${lines.join("\n")}`);
+        }
+        const variant = { module, vertexEntry: shader.vertexEntry, fragmentEntry: shader.fragmentEntry, constants, colours };
+        compiled = { shader: variant, pipelines: new Map() };
+        if (this.compiled.size >= COMPILED_VARIANTS) this.compiled.delete(this.compiled.keys().next().value);
+      }
+      this.compiled.set(key, compiled);
+      this.shader = compiled.shader;
+      this.pipelines = compiled.pipelines;
     }
 
     setMesh(name, mesh) {
