@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from wgpu_lighting import backends
@@ -13,7 +15,8 @@ from wgpu_lighting.errors import BackendUnavailable
 from wgpu_lighting.scene.library import get_scene
 from wgpu_lighting.scene.model import FREQUENCIES, REFLECTION_MODELS, PointLight, SpotLight
 from wgpu_lighting.verify import crosscheck as cc
-from wgpu_lighting.verify.metrics import Tolerance
+from wgpu_lighting.verify import rules
+from wgpu_lighting.verify.metrics import Tolerance, as_uint8
 
 pytestmark = pytest.mark.gpu
 
@@ -104,6 +107,17 @@ def test_report_to_dict_and_files(tmp_path):
         ]
     )
     assert json.loads(written["json"].read_text())["scene"] == "two_sided"
+
+
+def test_without_flip_the_verdicts_and_figures_are_the_same_and_flip_is_not_measured():
+    scene = get_scene("lights_all_kinds")
+    full = cc.crosscheck(scene, backends=("wgpu", "moderngl"), size=(64, 48))
+    lean = cc.crosscheck(scene, backends=("wgpu", "moderngl"), size=(64, 48), flip=False)
+    assert full.passed == lean.passed and full.failures == lean.failures
+    assert len(full.comparisons) == len(lean.comparisons) == 3  # the pair and each against the reference
+    for with_flip, without in zip(full.comparisons, lean.comparisons, strict=True):
+        assert with_flip.flip_mean is not None and without.flip_mean is None
+        assert replace(with_flip, flip_mean=None) == without
 
 
 def test_an_unavailable_backend_is_reported_and_the_rest_still_compared(monkeypatch):
@@ -206,3 +220,58 @@ def test_the_cli_compare_command_fails_on_a_difference(tmp_path, capsys, monkeyp
     with pytest.raises(SystemExit) as usage:
         cli.main(["compare", "default", "--size", "abc"])
     assert usage.value.code == 2
+
+
+def _moved_pair(rng: np.random.Generator, shape: tuple[int, int]) -> cc.Comparand:
+    """Two G-buffers that put each point a hair apart (some too far, some normals too far turned,
+    some not at all) and two references that moved with them, for the moved-inputs rule."""
+    position = np.stack([rng.normal(0, 1, shape), rng.normal(0, 1, shape), np.full(shape, -5.0)], -1)
+    normal = rng.normal(0, 1, shape + (3,))
+    moved = position * (1.0 + rng.choice([0.0, 1e-4, 5e-3, 5e-2], shape))[..., None]
+    turned = normal + rng.choice([0.0, 0.05, 0.5], shape)[..., None] * rng.normal(0, 1, shape + (3,))
+    reference_a = rng.random(shape + (4,))
+    reference_b = np.clip(reference_a + rng.normal(0, 0.02, reference_a.shape), 0.0, 1.0)
+    gbuffers = {
+        name: SimpleNamespace(position=p.astype(np.float32), normal=n.astype(np.float32))
+        for name, p, n in (("a", position, normal), ("b", moved, turned))
+    }
+    runs = [
+        cc.BackendRun(name, True, image=as_uint8(reference), gbuffer_source=name, reference=reference)
+        for name, reference in (("a", reference_a), ("b", reference_b))
+    ]
+    covered = rng.random(shape) < 0.9
+    facts = {name: cc.RunFacts(covered, np.zeros(shape, dtype=bool), None, None) for name in ("a", "b")}
+    pair = cc.Comparand(
+        "pair",
+        tuple(runs),
+        tuple(runs),
+        (runs[0].image, runs[1].image),
+        facts,
+        None,
+        None,
+        Tolerance(),
+        moved=lambda: cc._moved_inputs(runs[0], runs[1], gbuffers, facts),
+    )
+    pair.left = rng.random(shape) < 0.7
+    return pair
+
+
+@pytest.mark.parametrize("band_rows", [1, 4, 9])
+def test_moved_inputs_in_bands_of_rows_excuse_what_the_whole_image_does(monkeypatch, band_rows):
+    """The moved-inputs rule takes the two G-buffers' bounds a band of rows at a time
+    (MOVED_BAND_ROWS, for compare's memory): every band size excuses the whole image's pixels and
+    measures the same largest angle and distance needed."""
+    pair = _moved_pair(np.random.default_rng(5), (29, 13))
+    monkeypatch.setattr(cc, "MOVED_BAND_ROWS", 10_000)
+    whole = rules.moved_inputs(pair)
+    assert whole.mask.any() and not whole.mask.all() and set(whole.needed) == {"degrees", "relative"}
+    monkeypatch.setattr(cc, "MOVED_BAND_ROWS", band_rows)
+    banded = rules.moved_inputs(pair)
+    assert np.array_equal(banded.mask, whole.mask) and banded.needed == whole.needed
+
+
+def test_a_run_judged_on_another_g_buffer_shares_its_reference():
+    """The reference depends on the G-buffer alone: wgpu-gl, judged on wgpu's, is lit once with it."""
+    report = cc.crosscheck(get_scene("default"), backends=("wgpu", "wgpu-gl"), size=(64, 48), attribute=False)
+    wgpu, gl = report.runs["wgpu"], report.runs["wgpu-gl"]
+    assert gl.gbuffer_source == "wgpu" and gl.reference is wgpu.reference and gl.vs_reference is not None

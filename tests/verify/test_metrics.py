@@ -124,6 +124,16 @@ def test_flip_grows_with_the_error():
     assert compare(a, large, tolerance=Tolerance(max_abs=1, max_share_above_small=1, max_flip_mean=0.01)).failures
 
 
+def test_flip_left_out_is_still_measured_where_a_tolerance_bounds_it():
+    rng = np.random.default_rng(5)
+    a = rng.integers(0, 256, (32, 32, 4), dtype=np.uint8)
+    large = np.clip(a.astype(int) + 60, 0, 255).astype(np.uint8)
+    assert compare(a, large, flip=False).flip_mean is None
+    bounded = Tolerance(max_abs=1, max_share_above_small=1, max_flip_mean=0.01)
+    measured = compare(a, large, tolerance=bounded, flip=False)
+    assert measured.flip_mean == compare(a, large).flip_mean and measured.failures
+
+
 def test_a_flip_bound_without_the_flip_extra_is_refused_not_skipped(monkeypatch):
     """The FLIP column may be n/a, but a tolerance that bounds FLIP must be checked: without
     flip-evaluator it is a MissingDependency naming the extra, never a silent pass."""
@@ -208,3 +218,38 @@ def test_near_toon_threshold_takes_one_tolerance_either_side():
     half = 0.5 * TOON_THRESHOLD_TOLERANCE
     intensity = np.array([0.5 - half, 0.5 + half, 0.5 + 2 * TOON_THRESHOLD_TOLERANCE, 0.2, np.nan])
     assert near_toon_threshold(intensity, (0.9, 0.5, 0.2)).tolist() == [True, True, False, True, False]
+
+
+@pytest.mark.parametrize("band_rows", [1, 3, 7])
+def test_bands_of_rows_give_the_whole_images_figures_bit_for_bit(monkeypatch, band_rows):
+    """compare, diff_heatmap, as_uint8 and coverage_from_background widen a band of rows at a
+    time (IMAGE_BAND_ROWS, for compare's memory): every band size gives what the whole image
+    gives, to the last bit of the mean and RMS (the covered pixels' differences are summed in the
+    same order), on a uint8 image against a float one with NaN and values out of range."""
+    from wgpu_lighting.verify import metrics
+
+    rng = np.random.default_rng(7)
+    rendered = rng.integers(0, 256, (23, 11, 4), dtype=np.uint8)
+    reference = rendered / 255.0 + rng.normal(0.0, 0.01, rendered.shape)
+    reference[3, 4, 1] = np.nan
+    reference[9, 2] = 1.3
+    covered = rng.random(rendered.shape[:2]) < 0.8
+    other = rng.integers(0, 256, rendered.shape, dtype=np.uint8)
+
+    def everything():
+        return (
+            compare(reference, rendered, mask_a=covered, mask_b=covered & (rendered[..., 0] > 9)),
+            compare(rendered, other, background=(0.1, 0.2, 0.3, 1.0), flip=False),
+            diff_heatmap(reference, rendered, mask_a=covered, mask_b=~covered),
+            as_uint8(reference),
+            coverage_from_background(rendered, (0.5, 0.5, 0.5, 1.0)),
+        )
+
+    monkeypatch.setattr(metrics, "IMAGE_BAND_ROWS", 10_000)
+    whole = everything()
+    assert whole[0].mean_abs > 0.0 and whole[0].compared > 100  # something to sum
+    monkeypatch.setattr(metrics, "IMAGE_BAND_ROWS", band_rows)
+    banded = everything()
+    assert banded[:2] == whole[:2]  # every figure, exactly
+    for found, expected in zip(banded[2:], whole[2:], strict=True):
+        assert np.array_equal(found, expected)

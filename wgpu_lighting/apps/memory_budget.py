@@ -25,18 +25,19 @@ BUDGET_ENV = "WGPU_LIGHTING_MEMORY_BUDGET"
 
 FIXED_BYTES = {"compare": 180 << 20, "render": 160 << 20}
 """Python, numpy, wgpu, Mesa's lavapipe and llvmpipe, loaded, before any pixel: the maximum
-resident set at 16x16 (compare 172 MB, render 150 MB)."""
+resident set at 16x16 (compare 178 MB, render 150 MB)."""
 
-BYTES_PER_PIXEL = {"compare": 580, "render": 17}
+BYTES_PER_PIXEL = {"compare": 420, "render": 17}
 """Growth with the pixel count, measured (maximum resident set less the fixed part) and rounded
-up: compare took 1.38 GB at 1448x1448 and 2.37 GB at 2048x2048, 520 to 570 a pixel (three images
-and G-buffers, a float64 reference on each, the judge's masks and its pair rules' float copies);
-render 8192x8192 took 1.24 GB, 16 a pixel (the colour target, its readback, the image and the PNG
-encoder's rows)."""
+up: compare took 0.99 to 1.01 GB at 1448x1448 and 1.74 GB at 2048x2048, 370 to 390 a pixel (three images
+and two G-buffers, the float64 reference on each G-buffer, what the drivers keep for the frame, the
+judge's masks; its float64 copies of the images and its pair rules' bounds are a band of rows at
+a time); render 8192x8192 took 1.24 GB, 16 a pixel (the colour target, its readback, the image
+and the PNG encoder's rows)."""
 
 BYTES_PER_CACHED_PIXEL = {"compare": 100, "render": 0}
 """Up to CACHED_TARGET_PIXELS (1024x1024) each renderer keeps its frame's render targets for the
-next frame, and Mesa keeps what they took: compare 1024x1024 took 0.88 GB, 660 a pixel."""
+next frame, and Mesa keeps what they took: compare 1024x1024 took 0.69 to 0.70 GB, 475 to 490 a pixel."""
 
 BYTES_PER_EXTRA_SAMPLE = {"compare": 40, "render": 8}
 """Each sample past the first adds a multisampled colour and depth target (4 + 4 bytes) per

@@ -49,11 +49,11 @@ import json
 import math
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -428,7 +428,7 @@ class RunFacts:
     borrowed_unsure: np.ndarray | None
 
 
-def _triangles_for(run: BackendRun, gbuffer: Any, gbuffers: Mapping[str, Any], scene: Scene):
+def _triangles_for(gbuffer: Any, gbuffers: Mapping[str, Any], scene: Scene):
     """(triangles, the G-buffer they were borrowed from or None), or None when a per-vertex
     reference has no triangle index to use."""
     # per pixel, a colour material's interpolated vertex colours need the triangles too
@@ -444,31 +444,30 @@ def _triangles_for(run: BackendRun, gbuffer: Any, gbuffers: Mapping[str, Any], s
     return np.where(source.object_index == gbuffer.object_index, source.triangle, -1), source
 
 
-def _run_reference(scene: Scene, run: BackendRun, gbuffers: Mapping[str, Any], base_dir) -> RunFacts | None:
-    """Light the run's G-buffer with the reference (run.reference) and gather its facts; None
-    (with a note) when a per-vertex reference has no triangles to light."""
-    assert run.gbuffer_source is not None, "only runs with a G-buffer to judge them on"
-    gbuffer = gbuffers[run.gbuffer_source]
-    chosen = _triangles_for(run, gbuffer, gbuffers, scene)
+def _light_gbuffer(
+    scene: Scene, source: str, gbuffers: Mapping[str, Any], base_dir
+) -> tuple[np.ndarray, RunFacts] | None:
+    """The reference on G-buffer ``source`` and its facts; None when a per-vertex reference has
+    no triangles to light. It depends on the G-buffer alone, so every run judged on one shares it."""
+    gbuffer = gbuffers[source]
+    chosen = _triangles_for(gbuffer, gbuffers, scene)
     if chosen is None:
-        run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
         return None
-    triangles, source = chosen
+    triangles, lent_by = chosen
     ref, distance = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, None)
     covered = np.asarray(gbuffer.covered, dtype=bool)
     no_reference = covered & ~np.isfinite(ref).all(axis=-1)
     unsure = None
     if scene.lighting.frequency == "per_vertex":
         unsure = no_reference.copy()
-        if source is not None:
+        if lent_by is not None:
             # where the two G-buffers put another point, the borrowed triangle is trusted only
             # well inside it: near an edge this rasterizer may have picked the neighbour
-            p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(source.position, np.float64)
+            p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(lent_by.position, np.float64)
             agree = np.linalg.norm(p_run - p_source, axis=-1) <= MOVED_RELATIVE[0] * np.linalg.norm(p_run, axis=-1)
             strict, _ = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, BORROWED_MIN_WEIGHT)
             unsure |= covered & ~agree & ~np.isfinite(strict).all(axis=-1)
-    run.reference = ref
-    return RunFacts(covered, no_reference, distance, unsure)
+    return ref, RunFacts(covered, no_reference, distance, unsure)
 
 
 # --- running the rules --------------------------------------------------------------------------
@@ -481,8 +480,9 @@ WORST_PIXELS = 5
 @dataclass
 class Comparand:
     """One comparison as the rules see it (rules.py): a backend against the reference on its
-    G-buffer (``kind`` "reference") or two backends (``kind`` "pair"), the two images as rendered,
-    and what the judge gathered. ``snapped`` and ``moved`` compare the pair's two G-buffers."""
+    G-buffer (``kind`` "reference") or two backends (``kind`` "pair"), the two images as rendered
+    (uint8, or the float64 reference; :meth:`widened` gives a band of rows of both in float64), and
+    what the judge gathered. ``snapped`` and ``moved`` compare the pair's two G-buffers."""
 
     kind: str
     runs: tuple[BackendRun, ...]
@@ -502,12 +502,21 @@ class Comparand:
     def shape(self) -> tuple[int, int]:
         return self.images[0].shape[:2]
 
+    def widened(self, rows: slice) -> tuple[np.ndarray, np.ndarray]:
+        """The two images' ``rows`` as float64 in [0, 1] (metrics.as_float): the rules widen a band
+        at a time, so no whole image is held in float64 (32 bytes a pixel) besides the reference."""
+        first, second = self.images
+        return metrics.as_float(first[rows]), metrics.as_float(second[rows])
+
     def difference(self) -> np.ndarray:
-        """(H, W): the largest per-channel difference of the two images as rendered."""
+        """(H, W): the largest colour-channel difference of the two images as rendered."""
         if self._difference is None:
-            # the colour channels only, and abs in place: one (H, W, 3) temporary, not two (H, W, 4)
-            colour = np.subtract(self.images[0][..., :3], self.images[1][..., :3])
-            self._difference = np.nan_to_num(np.abs(colour, out=colour).max(axis=-1))
+            difference = np.empty(self.shape)
+            for rows in metrics.row_bands(self.shape[0]):
+                first, second = self.widened(rows)
+                colour = np.subtract(first[..., :3], second[..., :3])
+                difference[rows] = np.nan_to_num(np.abs(colour, out=colour).max(axis=-1))
+            self._difference = difference
         return self._difference
 
 
@@ -663,6 +672,7 @@ class _Judging:
     gbuffers: dict[str, Any]
     table: tuple[Rule, ...]
     report: CrossCheckReport
+    flip: bool = True  # each comparison's mean FLIP error measured (metrics.compare's flip)
     edges: np.ndarray | None = None  # the MSAA edge pixels, where that rule applies
     facts: dict[str, RunFacts] = field(default_factory=dict)
     surfaces: dict[str, Any] = field(default_factory=dict)
@@ -715,19 +725,25 @@ class _Judging:
 
     def judge_references(self, reference_tolerance: Tolerance) -> None:
         """Each run against the reference on its G-buffer, on the pixels no rule excuses."""
+        # per G-buffer: a run judged on another's shares that one's reference (32 bytes a pixel)
+        lit: dict[str, tuple[np.ndarray, RunFacts] | None] = {}
         for run in self.drawn:
             if run.gbuffer_source is None or run.covered is None:
                 continue
-            facts = _run_reference(self.scene, run, self.gbuffers, self.base_dir)
-            if facts is None:
+            if run.gbuffer_source not in lit:
+                lit[run.gbuffer_source] = _light_gbuffer(self.scene, run.gbuffer_source, self.gbuffers, self.base_dir)
+            found = lit[run.gbuffer_source]
+            if found is None:
+                run.gbuffer_note = "per-vertex reference skipped: it needs a G-buffer with triangle indices"
                 continue
+            run.reference, facts = found
             self.facts[run.name] = facts
-            assert run.reference is not None and run.image is not None, "set by _run_reference"
+            assert run.image is not None, "drawn"
             comparand = Comparand(
                 "reference",
                 (run,),
                 tuple(self.drawn),
-                (run.reference, metrics.as_float(run.image)),
+                (run.reference, run.image),
                 self.facts,
                 self.edges,
                 run.visibility,
@@ -741,10 +757,11 @@ class _Judging:
             run.account = account
             run.judged_mask = judged
             run.vs_reference = metrics.compare(
-                *comparand.images,  # the image as floats already, as judge_pair passes them
+                *comparand.images,
                 mask_a=judged,
                 mask_b=judged & run.covered,
                 tolerance=reference_tolerance,
+                flip=self.flip,
             )
         ambiguous = np.zeros(self.size[::-1], dtype=bool)
         for run in self.drawn:
@@ -761,7 +778,7 @@ class _Judging:
             report.visibility[(a, b)] = self.surface_differences(a, b)
         if run_a.covered is None or run_b.covered is None:
             report.pairs[(a, b)] = metrics.compare(
-                run_a.image, run_b.image, background=self.scene.background, tolerance=report.tolerance
+                run_a.image, run_b.image, background=self.scene.background, tolerance=report.tolerance, flip=self.flip
             )
             report.accounts[(a, b)] = Account(report.pairs[(a, b)].compared, {})
             return
@@ -770,7 +787,7 @@ class _Judging:
             "pair",
             (run_a, run_b),
             tuple(self.drawn),
-            (metrics.as_float(run_a.image), metrics.as_float(run_b.image)),
+            (run_a.image, run_b.image),
             self.facts,
             self.edges,
             report.visibility.get((a, b)),
@@ -780,7 +797,7 @@ class _Judging:
                     snap, run_a, run_b, self.gbuffers, self.scene, self.size, self.base_dir, self.edge_cache
                 )
             ),
-            moved=functools.cache(lambda: _moved_inputs(run_a, run_b, self.gbuffers, self.facts)),
+            moved=lambda: _moved_inputs(run_a, run_b, self.gbuffers, self.facts),
         )
         kept, account, claimed = apply_rules(comparand, self.table, run_a.covered | run_b.covered)
         report.accounts[(a, b)] = account
@@ -789,14 +806,13 @@ class _Judging:
             report.snapped[(a, b)] = account.excused["snapped-edges"]
         if "moved-inputs" in claimed and comparand.moved() is not None:
             report.splits[(a, b)] = account.excused["moved-inputs"]
-        # the rules are done with what these measured (some 60 bytes a pixel): gone before compare's own
-        comparand.moved.cache_clear()
-        comparand.snapped.cache_clear()
+        comparand.snapped.cache_clear()  # the rules are done with it: gone before compare's own
         report.pairs[(a, b)] = metrics.compare(
-            *comparand.images,  # the images as floats already: converting again would hold them twice
+            *comparand.images,
             mask_a=run_a.covered & kept,
             mask_b=run_b.covered & kept,
             tolerance=report.tolerance,
+            flip=self.flip,
         )
         if not report.pairs[(a, b)].passed:
             both = run_a.covered & run_b.covered & kept
@@ -805,7 +821,7 @@ class _Judging:
             unsure = _without_reference(claimed, self.edges.shape)
             on_edges = self.edges & ~unsure
             report.edge_pairs[(a, b)] = metrics.compare(
-                *comparand.images, mask_a=on_edges, mask_b=on_edges, tolerance=report.edge_tolerance
+                *comparand.images, mask_a=on_edges, mask_b=on_edges, tolerance=report.edge_tolerance, flip=self.flip
             )
 
 
@@ -823,6 +839,7 @@ def crosscheck(
     edge_tolerance: Tolerance = Tolerance.msaa_edges(),
     rules: Sequence[Rule] = RULES,
     attribute: bool = True,
+    flip: bool = True,
 ) -> CrossCheckReport:
     """Render ``scene`` with each backend, then judge each backend against the reference on its
     G-buffer pixels and every pair against each other, each on the pixels that no rule of
@@ -835,7 +852,9 @@ def crosscheck(
     msaa-edges rule leaves the pixels next to an edge of a G-buffer out of those comparisons,
     and each pair is compared on them apart, with ``edge_tolerance`` (report.edge_pairs).
     ``attribute``: for a backend that fails against the reference, name the lighting term whose
-    change explains its failing pixels best (report.attributions)."""
+    change explains its failing pixels best (report.attributions). ``flip``: measure each
+    comparison's mean FLIP error (the table's FLIP column; a tolerance that bounds it is always
+    measured). A sweep that reads only the verdicts passes False: FLIP is a sixth of a judge's time."""
     for name in backends:
         if not (renderers and name in renderers) and name not in backend_names():
             raise ValueError(f"unknown backend {name!r}; choose from {', '.join(backend_names())}")
@@ -853,7 +872,7 @@ def crosscheck(
         edge_tolerance=edge_tolerance,
         rules=tuple(rule.name for rule in rules),
     )
-    judging = _Judging(scene, (width, height), base_dir, runs, gbuffers, tuple(rules), report)
+    judging = _Judging(scene, (width, height), base_dir, runs, gbuffers, tuple(rules), report, flip)
     judging.find_edges(msaa)
     judging.find_surfaces()
     if with_reference:
@@ -891,7 +910,7 @@ def _attribute_failures(report: CrossCheckReport, scene: Scene, gbuffers, facts,
         if run.vs_reference is None or run.vs_reference.passed or run.image is None or name not in facts:
             continue
         gbuffer = gbuffers[run.gbuffer_source]
-        chosen = _triangles_for(run, gbuffer, gbuffers, scene)
+        chosen = _triangles_for(gbuffer, gbuffers, scene)
         triangles = None if chosen is None else chosen[0]
         # only the pixels the verdict measured: one a rule excused (an MSAA edge, say) failed nothing
         judged = run.judged_mask if run.judged_mask is not None else run.reference_mask
@@ -904,15 +923,27 @@ def _attribute_failures(report: CrossCheckReport, scene: Scene, gbuffers, facts,
 
 
 MOVED_BAND_ROWS = 128
-"""Rows :func:`_moved_inputs` works on at once."""
+"""Rows :func:`_moved_inputs` yields at once."""
 
 
-def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any], facts: Mapping[str, RunFacts]):
+class MovedBand(NamedTuple):
+    """:func:`_moved_inputs` on one band of rows (each array that band's)."""
+
+    rows: slice
+    same_point: np.ndarray  # (h, W) bool: one surface point rasterized on two sub-pixel grids
+    explained: np.ndarray  # (h, W, 4): how far the reference moved there, per channel (0 elsewhere)
+    angle: np.ndarray  # (h, W) degrees between the two G-buffers' normals
+    relative: np.ndarray  # (h, W) distance between their positions, as a share of the distance to the eye
+
+
+def _moved_inputs(
+    run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, Any], facts: Mapping[str, RunFacts]
+) -> Iterator[MovedBand] | None:
     """Where two backends, each judged on its own G-buffer, rasterized one surface point on two
     sub-pixel grids (MOVED_RELATIVE, MOVED_DEGREES), how far the reference on their two
     G-buffers moved there, per channel (0 elsewhere), and the angle (degrees) and relative
-    distance between the two G-buffers' normals and positions. None when the pair has no two
-    references."""
+    distance between the two G-buffers' normals and positions: band by band of MOVED_BAND_ROWS
+    rows, top first. None when the pair has no two references."""
     name_a, name_b = run_a.gbuffer_source, run_b.gbuffer_source
     if name_a is None or name_b is None or name_a == name_b or run_a.reference is None or run_b.reference is None:
         return None
@@ -920,28 +951,28 @@ def _moved_inputs(run_a: BackendRun, run_b: BackendRun, gbuffers: Mapping[str, A
         return None
     g_a, g_b = gbuffers[name_a], gbuffers[name_b]
     judged_a, judged_b = (facts[r.name].covered & ~facts[r.name].no_reference for r in (run_a, run_b))
-    shape = judged_a.shape
     references = (np.asarray(run_a.reference), np.asarray(run_b.reference))  # checked above: both there
-    same_point = np.empty(shape, dtype=bool)
-    explained = np.empty(references[0].shape)
-    angle, relative = np.empty(shape), np.empty(shape)
+    return _moved_bands(g_a, g_b, judged_a & judged_b, references)
+
+
+def _moved_bands(g_a: Any, g_b: Any, judged: np.ndarray, references: tuple[np.ndarray, np.ndarray]):
     # In bands of rows: every step is per pixel, so the bands give the whole image's values, and
-    # the float64 copies of two G-buffers and references (some 300 bytes a pixel) stay a band's size
-    for top in range(0, shape[0], MOVED_BAND_ROWS):
+    # the float64 copies of two G-buffers and references (some 300 bytes a pixel), and the bounds
+    # themselves (some 50), stay a band's size: the rule uses each band and lets it go
+    for top in range(0, judged.shape[0], MOVED_BAND_ROWS):
         rows = slice(top, top + MOVED_BAND_ROWS)
         p_a, p_b = np.asarray(g_a.position[rows], np.float64), np.asarray(g_b.position[rows], np.float64)
         n_a, n_b = np.asarray(g_a.normal[rows], np.float64), np.asarray(g_b.normal[rows], np.float64)
-        relative[rows] = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)
+        relative = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)
         with np.errstate(invalid="ignore", divide="ignore"):
             cos = (n_a * n_b).sum(-1) / (np.linalg.norm(n_a, axis=-1) * np.linalg.norm(n_b, axis=-1))
         cos = np.clip(np.nan_to_num(cos), -1.0, 1.0)
         along = cos >= np.cos(np.radians(MOVED_DEGREES))
-        near = (relative[rows] > MOVED_RELATIVE[0]) & (relative[rows] <= MOVED_RELATIVE[1])
-        same_point[rows] = judged_a[rows] & judged_b[rows] & near & along
+        near = (relative > MOVED_RELATIVE[0]) & (relative <= MOVED_RELATIVE[1])
+        same_point = judged[rows] & near & along
         clamped = [np.clip(np.nan_to_num(reference[rows]), 0.0, 1.0) for reference in references]
-        explained[rows] = np.where(same_point[rows][..., None], np.abs(clamped[0] - clamped[1]), 0.0)
-        angle[rows] = np.degrees(np.arccos(cos))
-    return same_point, explained, angle, relative
+        explained = np.where(same_point[..., None], np.abs(clamped[0] - clamped[1]), 0.0)
+        yield MovedBand(rows, same_point, explained, np.degrees(np.arccos(cos)), relative)
 
 
 def snap_distance(bits_a: int, bits_b: int) -> float:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -209,19 +209,39 @@ class Comparison:
         }
 
 
-def as_float(image: np.ndarray) -> np.ndarray:
-    """An image as float64 in [0, 1]: uint8 is divided by 255, floats are taken as they are (a
-    float64 one is returned itself, not copied: callers only read it). One image-sized array is
-    made at most, which at 2048x2048 is 128 MB saved for each image compare judges."""
+IMAGE_BAND_ROWS = 256
+"""Rows of an image that compare, diff_heatmap, as_uint8 and coverage_from_background widen to
+float64 at once. Every step of theirs is per pixel (or, for compare's figures, over the pixels in
+row order), so bands give the whole image's values bit for bit, and the float64 copies (32 bytes a
+pixel for each side and for their difference, some 130 MB each at 2048x2048) stay a band's size."""
+
+
+def row_bands(height: int) -> Iterator[slice]:
+    """Consecutive slices of IMAGE_BAND_ROWS rows that cover ``height`` rows, top first."""
+    rows = IMAGE_BAND_ROWS
+    return (slice(top, min(top + rows, height)) for top in range(0, height, rows))
+
+
+def image_array(image: np.ndarray) -> np.ndarray:
+    """An H x W x 3 or 4 image of uint8 or float pixels as an array, unconverted; a ValueError
+    for any other shape or type."""
     image = np.asarray(image)
     if image.ndim != 3 or image.shape[2] not in (3, 4):
         raise ValueError(f"expected an H x W x 3 or 4 image, got shape {image.shape}")
+    if image.dtype != np.uint8 and not np.issubdtype(image.dtype, np.floating):
+        raise ValueError(f"expected uint8 or float pixels, got {image.dtype}")
+    return image
+
+
+def as_float(image: np.ndarray) -> np.ndarray:
+    """An image as float64 in [0, 1]: uint8 is divided by 255, floats are taken as they are (a
+    float64 one is returned itself, not copied: callers only read it). One image-sized array is
+    made at most; callers that can, widen a band of rows at a time (:data:`IMAGE_BAND_ROWS`)."""
+    image = image_array(image)
     if image.dtype == np.uint8:
         widened = image.astype(np.float64)
         widened /= 255.0  # in place: the same values as image / 255.0, without a second array
         return widened
-    if not np.issubdtype(image.dtype, np.floating):
-        raise ValueError(f"expected uint8 or float pixels, got {image.dtype}")
     return np.asarray(image, dtype=np.float64)
 
 
@@ -230,16 +250,28 @@ def as_uint8(image: np.ndarray) -> np.ndarray:
     image = np.asarray(image)
     if image.dtype == np.uint8:
         return image
-    return np.round(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
+    if image.ndim < 2:
+        return _rounded_to_uint8(image)
+    out = np.empty(image.shape, dtype=np.uint8)
+    for rows in row_bands(image.shape[0]):  # the clipped and scaled copies stay a band's size
+        out[rows] = _rounded_to_uint8(image[rows])
+    return out
+
+
+def _rounded_to_uint8(values: np.ndarray) -> np.ndarray:
+    return np.round(np.clip(np.nan_to_num(values, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 def coverage_from_background(image: np.ndarray, background: Sequence[float] | np.ndarray) -> np.ndarray:
     """Pixels that differ from the background colour (RGBA or RGB in [0, 1]) in any channel by
     more than half a level. A lit pixel that equals the background counts as uncovered."""
-    pixels = as_float(image)
+    pixels = image_array(image)
     bg = np.asarray(background, dtype=np.float64)[: pixels.shape[2]]
     bg = np.round(bg * 255.0) / 255.0  # the background as it was stored
-    return np.any(np.abs(pixels - bg) > 0.5 / 255.0, axis=2)
+    covered = np.empty(pixels.shape[:2], dtype=bool)
+    for rows in row_bands(pixels.shape[0]):
+        covered[rows] = np.any(np.abs(as_float(pixels[rows]) - bg) > 0.5 / 255.0, axis=2)
+    return covered
 
 
 FLIP_HALO_PX = 32
@@ -272,8 +304,10 @@ def _flip_mean(a: np.ndarray, b: np.ndarray, mask: np.ndarray) -> float | None:
     for top in range(int(rows[0]), int(rows[-1]) + 1, FLIP_BAND_ROWS):
         bottom = min(top + FLIP_BAND_ROWS, int(rows[-1]) + 1)
         above, below = max(top - FLIP_HALO_PX, 0), min(bottom + FLIP_HALO_PX, mask.shape[0])
-        ref = np.ascontiguousarray(np.clip(a[above:below, left:right, :3], 0.0, 1.0), dtype=np.float32)
-        test = np.ascontiguousarray(np.clip(b[above:below, left:right, :3], 0.0, 1.0), dtype=np.float32)
+        ref, test = (
+            np.ascontiguousarray(np.clip(as_float(image[above:below, left:right])[..., :3], 0.0, 1.0), np.float32)
+            for image in (a, b)
+        )
         error_map, _, _ = flip_evaluator.evaluate(ref, test, "LDR", applyMagma=False, computeMeanError=False)
         errors = np.asarray(error_map).reshape(below - above, right - left)[top - above : bottom - above]
         total += float(errors[mask[top:bottom, left:right]].sum(dtype=np.float64))
@@ -304,19 +338,33 @@ def _coverage(mask_a, a, mask_b, b, shape, background) -> tuple[np.ndarray, np.n
     return ma, mb
 
 
-def _statistics(diff: np.ndarray, both: np.ndarray, tolerance: Tolerance):
+def _statistics(a: np.ndarray, b: np.ndarray, channels: int, both: np.ndarray, tolerance: Tolerance):
     """compare's figures over the pixels ``both`` cover: max, mean and RMS difference, the worst
-    pixel (row, column) and the pixels above ``small`` and ``max_abs``."""
+    pixel (row, column) and the pixels above ``small`` and ``max_abs``. The two images are widened
+    and differenced a band of rows at a time; the covered pixels' differences are gathered in row
+    order, as one array, so the mean and RMS sum the very values a whole-image difference would,
+    in the same order."""
     if not both.any():
         return 0.0, 0.0, 0.0, None, 0, 0
-    pixel_diff = diff.max(axis=2)
-    d = diff[both]
+    pixel_diff = np.empty(both.shape)
+    d = np.empty((int(both.sum()), channels))  # the differences of the pixels ``both`` covers
+    filled = 0
+    for rows in row_bands(both.shape[0]):
+        diff = np.subtract(as_float(a[rows])[..., :channels], as_float(b[rows])[..., :channels])
+        np.abs(diff, out=diff)
+        diff[np.isnan(diff)] = 1.0  # NaN in a float image is a difference, not a pass
+        pixel_diff[rows] = diff.max(axis=2)
+        taken = diff[both[rows]]
+        d[filled : filled + len(taken)] = taken
+        filled += len(taken)
     worst = np.where(both, pixel_diff, -1.0)
     row, column = np.unravel_index(int(np.argmax(worst)), both.shape)
+    max_abs, mean_abs = float(d.max()), float(d.mean())
+    np.multiply(d, d, out=d)  # squared in place: the values of d * d without a second array
     return (
-        float(d.max()),
-        float(d.mean()),
-        float(math.sqrt(float(np.mean(d * d)))),
+        max_abs,
+        mean_abs,
+        float(math.sqrt(float(np.mean(d)))),
         (int(row), int(column)),
         int((pixel_diff[both] > tolerance.small + _EPS).sum()),
         int((pixel_diff[both] > tolerance.max_abs + _EPS).sum()),
@@ -336,27 +384,24 @@ def compare(
     """Compare image ``a`` (the reference side, for FLIP) with image ``b``.
 
     Coverage: ``mask_a`` / ``mask_b`` (H x W bool) when given, else from ``background`` when given,
-    else every pixel is covered. A mask given for one image only serves both.
+    else every pixel is covered. A mask given for one image only serves both. ``flip`` False
+    leaves the mean FLIP error out, unless ``tolerance`` bounds it: a bound is never skipped.
     """
-    fa, fb = as_float(a), as_float(b)
-    if fa.shape[:2] != fb.shape[:2]:
-        raise ValueError(f"image sizes differ: {fa.shape[:2]} and {fb.shape[:2]}")
-    channels = min(fa.shape[2], fb.shape[2])
-    fa, fb = fa[..., :channels], fb[..., :channels]
-    shape = fa.shape[:2]
+    a, b = image_array(a), image_array(b)
+    if a.shape[:2] != b.shape[:2]:
+        raise ValueError(f"image sizes differ: {a.shape[:2]} and {b.shape[:2]}")
+    channels = min(a.shape[2], b.shape[2])
+    shape = a.shape[:2]
 
     ma, mb = _coverage(mask_a, a, mask_b, b, shape, background)
     both = ma & mb
 
-    diff = np.abs(fa - fb)  # NaN in a float image is a difference, not a pass
-    diff[np.isnan(diff)] = 1.0  # in place: one image-sized float64 array fewer
     compared = int(both.sum())
-    max_abs, mean_abs, rmse, worst_pixel, above_small, above_max = _statistics(diff, both, tolerance)
-    del diff  # gone before FLIP allocates its own (compare's peak at large sizes)
+    max_abs, mean_abs, rmse, worst_pixel, above_small, above_max = _statistics(a, b, channels, both, tolerance)
     if tolerance.max_flip_mean is not None:
         # a FLIP bound must be checked, never skipped for want of the metric: refuse without it
         require("flip_evaluator", "flip", "a tolerance with max_flip_mean")
-    flip_mean = _flip_mean(fa, fb, both) if flip else None
+    flip_mean = _flip_mean(a, b, both) if flip or tolerance.max_flip_mean is not None else None
     psnr = math.inf if rmse == 0.0 else 20.0 * math.log10(1.0 / rmse)
     return Comparison(
         shape=(int(shape[0]), int(shape[1])),
@@ -418,22 +463,28 @@ def diff_heatmap(
     difference of at most ``floor`` levels (the tolerance's ``small``: rounding, and 0.5/255 is the
     unorm8 rounding against the float64 reference) is a dim blue, so that a passing comparison
     does not look like failure; above it the ramp starts at red and reaches white at ``levels``.
-    Pixels covered by one image only are cyan. :data:`HEATMAP_LEGEND` says this in words."""
-    fa, fb = as_float(a), as_float(b)
-    channels = min(fa.shape[2], fb.shape[2])
-    d = np.abs(fa[..., :channels] - fb[..., :channels])
-    d = np.where(np.isnan(d), 1.0, d).max(axis=2) * 255.0
-    above = d > floor + _EPS * 255.0
-    span = max(levels - floor, 1e-9)
-    t = np.where(above, 0.3 + 0.7 * np.clip((d - floor) / span, 0.0, 1.0), 0.0)
-    rgb = _ramp(t)
-    rgb[(d > _EPS * 255.0) & ~above] = HEATMAP_BELOW_FLOOR
+    Pixels covered by one image only are cyan. :data:`HEATMAP_LEGEND` says this in words.
+    Drawn a band of rows at a time (:data:`IMAGE_BAND_ROWS`): every pixel's colour is its own."""
+    a, b = image_array(a), image_array(b)
+    channels = min(a.shape[2], b.shape[2])
+    one_sided = None
     if mask_a is not None or mask_b is not None:
         ma = np.asarray(mask_a if mask_a is not None else mask_b, dtype=bool)
         mb = np.asarray(mask_b if mask_b is not None else mask_a, dtype=bool)
-        rgb[ma ^ mb] = HEATMAP_ONE_SIDED
-    out = np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2)
-    return as_uint8(out)
+        one_sided = ma ^ mb
+    out = np.empty(a.shape[:2] + (4,), dtype=np.uint8)
+    for rows in row_bands(a.shape[0]):
+        d = np.abs(as_float(a[rows])[..., :channels] - as_float(b[rows])[..., :channels])
+        d = np.where(np.isnan(d), 1.0, d).max(axis=2) * 255.0
+        above = d > floor + _EPS * 255.0
+        span = max(levels - floor, 1e-9)
+        t = np.where(above, 0.3 + 0.7 * np.clip((d - floor) / span, 0.0, 1.0), 0.0)
+        rgb = _ramp(t)
+        rgb[(d > _EPS * 255.0) & ~above] = HEATMAP_BELOW_FLOOR
+        if one_sided is not None:
+            rgb[one_sided[rows]] = HEATMAP_ONE_SIDED
+        out[rows] = as_uint8(np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2))
+    return out
 
 
 def side_by_side(

@@ -83,10 +83,11 @@ def _largest(values: np.ndarray, where: np.ndarray) -> dict[str, float]:
 
 # --- the rules' masks ---------------------------------------------------------------------------
 # Each takes crosscheck's Comparand ``c``: c.kind ("reference" or "pair"), c.shape, c.runs (the
-# one or two runs compared), c.all_runs (every run that rendered), c.images ((H, W, 4) floats in
-# [0, 1], the two sides as rendered), c.difference(), c.facts (per run name: RunFacts), c.edges,
-# c.visibility, c.tolerance, c.left (the pixels no earlier rule excused: what a rule needed is
-# measured there) and, for the pairs, c.snapped() and c.moved(), which compare two G-buffers.
+# one or two runs compared), c.all_runs (every run that rendered), c.images ((H, W, 4), the two
+# sides as rendered: uint8, or the float64 reference), c.widened(rows) (a band of rows of both as
+# float64 in [0, 1]), c.difference(), c.facts (per run name: RunFacts), c.edges, c.visibility,
+# c.tolerance, c.left (the pixels no earlier rule excused: what a rule needed is measured there)
+# and, for the pairs, c.snapped() and c.moved() (band by band), which compare two G-buffers.
 
 
 def toon_band_threshold(c: Any) -> Excused:
@@ -147,18 +148,21 @@ def moved_inputs(c: Any) -> Excused:
     differ by no more than the reference moved between those G-buffers (plus one rounding step)."""
     if c.kind != "pair":
         return Excused(_none(c.shape), {})
-    moved = c.moved()
-    if moved is None:
+    bands = c.moved()
+    if bands is None:
         return Excused(_none(c.shape), {})
-    same_point, explained, angle, relative = moved
-    difference = np.abs(c.images[0] - c.images[1])[..., :3]
-    beyond = difference.max(axis=-1) > c.tolerance.small  # within a step it passes on its own
-    within = (difference <= explained[..., :3] + c.tolerance.small).all(axis=-1)
-    mask = same_point & beyond & within
-    needed = {}
-    if (mask & c.left).any():
-        claimed = mask & c.left
-        needed = {"degrees": float(angle[claimed].max()), "relative": float(relative[claimed].max())}
+    mask = _none(c.shape)
+    needed: dict[str, float] = {}
+    for band in bands:  # per pixel, so band by band; the largest needed is the largest of the bands'
+        first, second = c.widened(band.rows)
+        difference = np.abs(first - second)[..., :3]
+        beyond = difference.max(axis=-1) > c.tolerance.small  # within a step it passes on its own
+        within = (difference <= band.explained[..., :3] + c.tolerance.small).all(axis=-1)
+        mask[band.rows] = band.same_point & beyond & within
+        claimed = mask[band.rows] & c.left[band.rows]
+        if claimed.any():
+            for key, values in (("degrees", band.angle), ("relative", band.relative)):
+                needed[key] = max(needed.get(key, -np.inf), float(values[claimed].max()))
     return Excused(mask, needed)
 
 
