@@ -219,7 +219,11 @@ def judges(name: str, capabilities: Capabilities, scene: Scene) -> tuple[str, ..
 def judged(name: str, backend: Backend, scene: Scene) -> Any:
     """The cross-check of ``backend`` (as ``name``) against the reference, with its judges."""
     return crosscheck(
-        scene, backends=(*judges(name, backend.capabilities, scene), name), size=SIZE, renderers={name: backend}
+        scene,
+        backends=(*judges(name, backend.capabilities, scene), name),
+        size=SIZE,
+        renderers={name: backend},
+        flip=False,  # the verdicts and the blamed term are what it reads
     )
 
 

@@ -18,7 +18,7 @@ SIZES = [(256, 256), (128, 96)]
 @pytest.mark.parametrize("size", SIZES, ids=[f"{w}x{h}" for w, h in SIZES])
 @pytest.mark.parametrize("name", scene_names())
 def test_every_built_in_scene_passes_compare_on_every_backend(name, size, tmp_path):
-    report = cc.crosscheck(get_scene(name), backends=cc.DEFAULT_BACKENDS, size=size)
+    report = cc.crosscheck(get_scene(name), backends=cc.DEFAULT_BACKENDS, size=size, flip=False)
     for backend in ("wgpu", "moderngl"):
         assert report.runs[backend].available, report.table()
     if not report.passed:

@@ -1,17 +1,20 @@
 """Every built-in scene through the browser: `compare --backends wgpu,browser-webgpu,browser-webgl2`
-in its own form and its per-vertex and per-pixel forms, at 128x96 and at the command's default
-size (256x256). Per-vertex forms add moderngl, whose G-buffer's triangle index (gl_PrimitiveID)
-the wgpu per-vertex reference borrows (WGSL has no primitive index); the browsers draw their own
-(ShaderKey.triangles(): the mesh unindexed, the vertex index naming the triangle). One test per
-scene and size, its three forms together: a failure names every failing scene, and pytest-xdist's
-workers share the sweep.
+in its per-vertex and per-pixel forms (its own form is one of the two), at 128x96 and at the
+command's default size (256x256). Per-vertex forms add moderngl, whose G-buffer's triangle index
+(gl_PrimitiveID) the wgpu per-vertex reference borrows (WGSL has no primitive index); the browsers
+draw their own (ShaderKey.triangles(): the mesh unindexed, the vertex index naming the triangle).
+One test per scene and form, its two sizes together (the page then draws each variant a second
+time from its compiled pipelines): a failure names every failing size, and pytest-xdist's workers
+share the sweep.
 
 Each browser backend is judged against the float64 reference on its own G-buffer (both have
 one: WebGL2 renders rgba32float through EXT_color_buffer_float), per vertex on its own triangles
 with the weights its position and normal give (gbuffer_reference.interpolation_weights), and every pair
 across rasterizers (SwiftShader against llvmpipe) with the strict 1/255 tolerance, leaving out
 only the pixels beside a projected edge that the two sub-pixel grids gave to different surfaces
-(crosscheck.snap_distance, docs/api-differences.md). All 324 forms pass."""
+(crosscheck.snap_distance, docs/api-differences.md). The verdicts are what the sweep reads, so the
+mean FLIP error (a sixth of a judge's time, bounded by no tolerance here) is not measured. All
+216 forms pass."""
 
 from __future__ import annotations
 
@@ -23,21 +26,27 @@ from wgpu_lighting.verify import crosscheck as cc
 pytestmark = pytest.mark.browser
 
 BROWSERS = ("browser-webgpu", "browser-webgl2")
-FORMS = ("own", "per_vertex", "per_pixel")
+FORMS = ("per_vertex", "per_pixel")
+SIZES = ((128, 96), (256, 256))
 
 
 def form_of(name: str, form: str):
-    scene = get_scene(name)
-    return scene if form == "own" else scene.with_lighting(frequency=form)
+    return get_scene(name).with_lighting(frequency=form)
 
 
-def judged(name: str, size: tuple[int, int], forms: tuple[str, ...]) -> list[str]:
+def test_each_scenes_own_form_is_one_the_sweep_judges():
+    """The sweep judges two forms a scene: its own must be one of them, or it would go unjudged."""
+    for name in scene_names():
+        assert get_scene(name) in (form_of(name, form) for form in FORMS), name
+
+
+def judged(name: str, form: str, sizes: tuple[tuple[int, int], ...] = SIZES) -> list[str]:
     problems = []
-    for form in forms:
-        scene = form_of(name, form)
-        per_vertex = scene.lighting.frequency == "per_vertex"
-        backends = ("wgpu", "moderngl", *BROWSERS) if per_vertex else ("wgpu", *BROWSERS)
-        report = cc.crosscheck(scene, backends=backends, size=size)
+    scene = form_of(name, form)
+    per_vertex = scene.lighting.frequency == "per_vertex"
+    backends = ("wgpu", "moderngl", *BROWSERS) if per_vertex else ("wgpu", *BROWSERS)
+    for size in sizes:
+        report = cc.crosscheck(scene, backends=backends, size=size, flip=False)
         unavailable = [b for b in BROWSERS if not report.runs[b].available or report.runs[b].error]
         if unavailable or not report.passed:
             problems.append(f"{name} ({form}) at {size[0]}x{size[1]}: {report.failures}\n{report.table()}")
@@ -48,16 +57,10 @@ def judged(name: str, size: tuple[int, int], forms: tuple[str, ...]) -> list[str
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("name", scene_names())
-def test_every_built_in_scene_through_the_browser_at_128x96(name):
-    problems = judged(name, (128, 96), FORMS)
-    assert not problems, "\n".join(problems)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", scene_names())
-def test_every_built_in_scene_through_the_browser_at_the_default_size(name):
-    problems = judged(name, (256, 256), FORMS)
+def test_every_built_in_scene_through_the_browser(name, form):
+    problems = judged(name, form)
     assert not problems, "\n".join(problems)
 
 
@@ -65,7 +68,7 @@ def test_without_the_sub_pixel_grids_the_faceted_teapot_fails_on_its_silhouette(
     """The snap rule is what makes faceted_teapot pass: its 7 one-sided pixels (0.44% > 0.2%) all
     lie within 0.0104 px of a projected edge (0.047 allowed: SwiftShader's 1/16 grid and Mesa's
     1/256), and without the rule they fail the coverage bound as before."""
-    scene = form_of("faceted_teapot", "own")
+    scene = get_scene("faceted_teapot")
     report = cc.crosscheck(scene, backends=("wgpu", "browser-webgpu"), size=(128, 96))
     assert report.passed and report.snapped[("wgpu", "browser-webgpu")] > 0, report.table()
     from doubles import WrappedBackend

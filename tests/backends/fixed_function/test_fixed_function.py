@@ -74,7 +74,7 @@ def test_every_blinn_phong_and_lambert_scene_is_drawn_or_refused_for_a_named_rea
 
 @pytest.mark.parametrize("name", drawable())
 def test_every_drawable_scene_passes_compare_in_its_per_vertex_form(name, tmp_path):
-    report = cc.crosscheck(per_vertex(name), backends=BACKENDS, size=SIZE)
+    report = cc.crosscheck(per_vertex(name), backends=BACKENDS, size=SIZE, flip=False)  # the verdicts only
     if not report.passed:
         cc.write_report(report, tmp_path)
     assert report.passed, report.table() + f"\npictures in {tmp_path}"
