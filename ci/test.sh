@@ -6,9 +6,9 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash ci/setup.sh
 
 cores=$(nproc)
-# One worker per core. Measured on the 2-core machine class (issue 28, the whole suite, load from
-# other work alongside): 1 process 772 s, 2 workers 497 s, 3 workers 461 s; the third worker's 7%
-# is within what the load moved, and it would oversubscribe the cores (3 rasterizing threads on 2).
+# One worker per core. Measured on the 2-core machine class (issue 28, the whole suite of 3,379
+# tests, the machine otherwise quiet): 1 process 346 s, 2 workers 250 s, 3 workers 269 s (a third
+# worker oversubscribes the cores: 3 rasterizing threads and their Chromiums on 2).
 # WGPU_LIGHTING_TEST_WORKERS overrides it (1 runs the suite in this process).
 workers=${WGPU_LIGHTING_TEST_WORKERS:-$cores}
 # lavapipe and llvmpipe start a rasterizer thread per core in every process: workers times

@@ -1,6 +1,7 @@
 """Every built-in scene passes `compare` on wgpu, moderngl and wgpu-gl, at the command's default
 size and at 128x96 (issue 12, item 15b): 54 scenes x 2 sizes, three backends and the reference
-each (measured: about 30 s on lavapipe and llvmpipe with the machine to itself)."""
+each (measured: about 11 s of test time on lavapipe and llvmpipe, FLIP left out: the verdicts are
+what it reads)."""
 
 from __future__ import annotations
 
