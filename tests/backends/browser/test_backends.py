@@ -117,6 +117,29 @@ def test_bad_input_is_named(backend, request):
         browser.render("default", SIZE)
 
 
+@pytest.mark.parametrize("backend", ["webgpu", "webgl2"])
+def test_a_frame_past_one_reply_comes_back_in_slices_as_it_would_whole(backend, request, monkeypatch):
+    """A plan whose images outgrow REPLY_BYTES is held by the page and taken a slice at a time:
+    the same bytes, uneven last slices included, and the page lets go of them after."""
+    from wgpu_lighting.backends.browser import renderer as browser_renderer
+
+    browser = request.getfixturevalue(backend)
+    plan = plan_frame(get_scene("multi_object"), SIZE, outputs=("colour", "float", "gbuffer"))
+    whole = browser.render(plan)
+    calls = []
+    real_call = browser.session.call
+    monkeypatch.setattr(browser.session, "call", lambda name, *args: calls.append(name) or real_call(name, *args))
+    # 128x96: 49,152 bytes of colour (5 slices), then four float images of 196,608 (20 each)
+    monkeypatch.setattr(browser_renderer, "REPLY_BYTES", 10_000)
+    sliced = browser.render(plan)
+    assert calls.count("frame") == 1 and calls.count("read") == 5 + 4 * 20 and calls[-1] == "release", calls
+    assert np.array_equal(sliced.image, whole.image) and np.array_equal(sliced.float_image, whole.float_image)
+    for field in ("position", "normal", "object_index", "triangle", "covered"):
+        assert np.array_equal(getattr(sliced.gbuffer, field), getattr(whole.gbuffer, field), equal_nan=True), field
+    with pytest.raises(RenderError, match="holds no image 0"):
+        browser.session.call("read", browser._id, 0, 0, 10)
+
+
 COMPILED_VARIANTS = 16
 """The variants each page renderer keeps compiled (webgpu.js and webgl2.js)."""
 

@@ -46,6 +46,11 @@ from .session import BrowserSession, browser_session
 
 MESH_CACHE_SIZE = 64
 """Meshes a page keeps (least recently drawn forgotten first)."""
+REPLY_BYTES = 16 << 20
+"""The most read-back bytes one call to the page returns: a frame's images up to this come back
+with the frame (every plan up to about 512x512 in one round trip), a larger frame's in slices of
+this size (js/bridge.js read). Each reply is held as base64 by Chromium, Playwright's driver and
+Python at once: a 2048x2048 G-buffer plan's 218 MB in one reply took about 0.9 GB more at its peak."""
 SWIFTSHADER_SUBPIXEL_BITS = 4
 """SwiftShader, the rasterizer under both browser APIs here (Dawn's Vulkan and ANGLE's), snaps
 vertices to 1/16 pixel (SUBPIXEL_PRECISION_BITS = 4 in its VkConfig.hpp), where Mesa snaps to
@@ -79,7 +84,10 @@ def page_layout() -> dict[str, Any]:
 
 
 def gbuffer_from_bytes(
-    size: tuple[int, int], position_object: bytes, normal_facing: bytes, triangle_object: bytes
+    size: tuple[int, int],
+    position_object: bytes | bytearray,
+    normal_facing: bytes | bytearray,
+    triangle_object: bytes | bytearray,
 ) -> GBuffer:
     """The G-buffer from what a page reads back (js/README.md: readGBuffer's two targets and
     readTriangles', each width x height x 4 float32, top row first)."""
@@ -159,7 +167,8 @@ class BrowserRenderer(PlanRenderer):
 
     def draw_plan(self, plan: FramePlan) -> Frame:
         """One round trip for the whole plan: its draw targets (rgba8unorm, rgba32float, the
-        G-buffer's two passes) drawn and read back in one call to the page."""
+        G-buffer's two passes) drawn and read back in one call to the page; a frame of more than
+        REPLY_BYTES of images comes back in slices of that size after it."""
         if self.closed:
             raise RenderError(f"this {self.name} renderer is closed")
         width, height = plan.size
@@ -226,9 +235,12 @@ class BrowserRenderer(PlanRenderer):
         }
         return {b.name: _b64(by_struct[b.struct]) for b in layout.BINDINGS}
 
-    def _draw(self, plan: FramePlan, draws: list[tuple[str, str, Any, int]]) -> tuple[dict[str, list[bytes]], float]:
+    def _draw(
+        self, plan: FramePlan, draws: list[tuple[str, str, Any, int]]
+    ) -> tuple[dict[str, list[bytes | bytearray]], float]:
         """Each draw (pass, target, clear colour, samples) of a plan and its read-back, in one call
-        to the page: the images read back by target, and the page's time drawing and reading."""
+        to the page (and a frame past REPLY_BYTES taken in slices after it): the images read back
+        by target, and the page's time drawing and reading."""
         named, upload, forget = self._meshes_for(plan)
         # in the plan's draw order, each with its uniform slot (its index in the scene)
         objects = [{"mesh": named[i], "cull": plan.objects[i].cull, "slot": i} for i in plan.draw_order]
@@ -246,11 +258,12 @@ class BrowserRenderer(PlanRenderer):
                 draw["shader"] = self.shader(key, constants)
                 shown = shader_id
             requested.append(draw)
-        request: dict[str, Any] = {"meshes": upload, "forget": forget, "draws": requested}
+        request: dict[str, Any] = {"meshes": upload, "forget": forget, "draws": requested, "replyBytes": REPLY_BYTES}
         if plan is not self._uniforms:  # a plan drawn frame after frame sends its bytes once
             request["uniforms"] = self._uniform_bytes(plan)
         try:
             reply = self.session.call("frame", self._id, request)
+            images = self._images(reply)
         except RenderError as error:
             # what the page holds is unknown now: send the shader, the bytes and these meshes again
             self._shader = self._uniforms = None
@@ -259,11 +272,27 @@ class BrowserRenderer(PlanRenderer):
             labels = ", ".join(dict.fromkeys(plan.keys[pass_name].label for pass_name, *_ in draws))
             raise RenderError(f"{self.name}: {labels}: {error}") from None
         self._shader, self._uniforms = shown, plan
-        read = {
-            target: [base64.b64decode(image) for image in images]
-            for (_, target, *_), images in zip(draws, reply["images"], strict=True)
-        }
+        read = {target: found for (_, target, *_), found in zip(draws, images, strict=True)}
         return read, float(reply["drawMs"])
+
+    def _images(self, reply: dict[str, Any]) -> list[list[bytes | bytearray]]:
+        """Each draw's read-back images: from the reply, or taken from the page a slice at a time
+        when the frame held them back (more than REPLY_BYTES together)."""
+        if "images" in reply:
+            return [[base64.b64decode(image) for image in draw] for draw in reply["images"]]
+        images: list[list[bytes | bytearray]] = []
+        index = 0  # the page numbers the held images draw after draw
+        for sizes in reply["sizes"]:
+            images.append([])
+            for size in sizes:
+                image = bytearray(size)
+                for offset in range(0, size, REPLY_BYTES):
+                    piece = base64.b64decode(self.session.call("read", self._id, index, offset, REPLY_BYTES))
+                    image[offset : offset + len(piece)] = piece
+                images[-1].append(image)
+                index += 1
+        self.session.call("release", self._id)  # the page's copies: no longer needed
+        return images
 
 
 class WebGPURenderer(BrowserRenderer):

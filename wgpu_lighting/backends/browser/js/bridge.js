@@ -7,6 +7,10 @@
 
 (function () {
   const renderers = new Map();
+  // renderer id -> the read-back arrays of its last frame, when they were more than one reply
+  // carries: Python takes them a slice at a time (read), so no page.evaluate holds a whole
+  // large frame's base64 (at 2048x2048 a G-buffer plan reads back 218 MB)
+  const held = new Map();
   let nextId = 1;
 
   /**
@@ -60,17 +64,21 @@
   }
 
   // request: { meshes?: {name: {positions, normals, indices, colours?} as base64}, forget?: [name],
-  //            uniforms?: {binding name: base64},
+  //            uniforms?: {binding name: base64}, replyBytes: the most read-back bytes one reply carries,
   //            draws: [{ shader?, draw: draw options, read: "pixels" | "float" | "gbuffer" | "triangles" }] }
   /**
    * One whole frame plan in one round trip: the meshes and bytes the request names, then each of
-   * its draws (its own shader, when it has one) with its read-back.
+   * its draws (its own shader, when it has one) with its read-back. The read-backs come back as
+   * base64 when they are request.replyBytes or less together; else they are held for read and
+   * only their sizes come back.
    * @param {number} id a renderer made by create
    * @param {Record<string, any>} request (backends/browser/renderer.py builds it)
-   * @returns {Promise<{images: string[][], drawMs: number}>} each draw's images, base64
+   * @returns {Promise<{images?: string[][], sizes?: number[][], drawMs: number}>} per draw, its
+   *   images (base64) or their sizes in bytes
    */
   async function frame(id, request) {
     const made = renderer(id);
+    held.delete(id); // a frame's read-backs replace the last one's
     for (const [name, mesh] of Object.entries(request.meshes || {})) {
       made.setMesh(name, {
         positions: await decode(mesh.positions, Float32Array),
@@ -85,24 +93,49 @@
       for (const [name, base64] of Object.entries(request.uniforms)) uniforms[name] = await decode(base64, Uint8Array);
       made.setUniforms(uniforms);
     }
-    const images = [];
+    /** @type {ArrayBufferView[][]} */
+    const readBacks = [];
     let drawMs = 0;
     for (const { shader, draw, read } of request.draws) {
       if (shader) await made.setShader(shader);
       const start = performance.now();
       await made.draw(draw);
-      let readBack;
-      if (read === "pixels") readBack = [await made.readPixels()];
-      else if (read === "float") readBack = [await made.readFloat()];
-      else if (read === "triangles") readBack = [await made.readTriangles()];
+      if (read === "pixels") readBacks.push([await made.readPixels()]);
+      else if (read === "float") readBacks.push([await made.readFloat()]);
+      else if (read === "triangles") readBacks.push([await made.readTriangles()]);
       else {
         const gbuffer = await made.readGBuffer();
-        readBack = [gbuffer.positionObject, gbuffer.normalFacing];
+        readBacks.push([gbuffer.positionObject, gbuffer.normalFacing]);
       }
       drawMs += performance.now() - start; // draw and readback, inside the page
-      images.push(await Promise.all(readBack.map(encode)));
     }
-    return { images, drawMs };
+    const bytes = readBacks.flat().reduce((sum, array) => sum + array.byteLength, 0);
+    if (bytes <= request.replyBytes) {
+      const images = await Promise.all(readBacks.map((arrays) => Promise.all(arrays.map(encode))));
+      return { images, drawMs };
+    }
+    held.set(id, readBacks.flat());
+    return { sizes: readBacks.map((arrays) => arrays.map((array) => array.byteLength)), drawMs };
+  }
+
+  /**
+   * A slice of an image the renderer's last frame held back, as base64.
+   * @param {number} id a renderer made by create
+   * @param {number} index the image's place among the frame's read-backs, draw after draw
+   * @param {number} offset its first byte
+   * @param {number} length how many bytes at most
+   */
+  function read(id, index, offset, length) {
+    const images = held.get(id);
+    const image = images ? images[index] : undefined;
+    if (!image) throw new Error(`WgpuLightingBridge.read: renderer ${id} holds no image ${index}`);
+    const end = Math.min(offset + length, image.byteLength);
+    return encode(new Uint8Array(/** @type {ArrayBuffer} */ (image.buffer), image.byteOffset + offset, end - offset));
+  }
+
+  /** @param {number} id the renderer whose held read-backs Python has taken */
+  function release(id) {
+    held.delete(id);
   }
 
   /** @param {number} id */
@@ -111,8 +144,9 @@
     if (found) {
       found.destroy();
       renderers.delete(id);
+      held.delete(id);
     }
   }
 
-  globalThis.WgpuLightingBridge = { create, frame, destroy };
+  globalThis.WgpuLightingBridge = { create, frame, read, release, destroy };
 })();
