@@ -257,6 +257,25 @@ def test_render_refuses_a_size_beyond_the_memory_budget(tmp_path, capsys, monkey
     assert not list(tmp_path.iterdir())
 
 
+def test_the_browser_backends_and_more_backends_are_counted_in_the_estimate(capsys, monkeypatch, no_rendering):
+    """Chromium's processes and each browser backend's page cost more than a native backend
+    (measured: compare with both browsers took 3.62 GB at 2048x2048, the default three 1.74 GB):
+    a size the default backends fit in is refused with the browsers, naming the smaller square."""
+    browsers = ["wgpu", "browser-webgpu", "browser-webgl2"]
+    default = memory_budget.estimate("compare", (2048, 2048))
+    assert memory_budget.estimate("compare", (2048, 2048), backends=browsers) >= 3.62e9 > default
+    six = ["wgpu", "moderngl", "wgpu-gl", "fixed-function", *browsers[1:]]
+    assert memory_budget.estimate("compare", (512, 512), backends=six) > memory_budget.estimate(
+        "compare", (512, 512), backends=browsers
+    )
+    assert memory_budget.estimate("render", (4096, 4096), backends=["browser-webgl2"]) >= 1.54e9
+    monkeypatch.setenv(memory_budget.BUDGET_ENV, "3G")
+    assert memory_budget.estimate("compare", (2048, 2048)) < 3 << 30  # fits without the browsers
+    message = refused(capsys, ["compare", "default", "--size", "2048x2048", "--backends", ",".join(browsers)])
+    side = memory_budget.largest_square("compare", 3 << 30, backends=browsers)
+    assert 1024 < side < 2048 and message.endswith(f"the largest square that fits is {side}x{side}"), message
+
+
 def test_a_budget_that_is_not_a_size_is_named(capsys, monkeypatch, no_rendering):
     monkeypatch.setenv(memory_budget.BUDGET_ENV, "lots")
     message = refused(capsys, ["compare", "default"])

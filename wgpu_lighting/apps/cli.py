@@ -545,7 +545,7 @@ def run_render(args: argparse.Namespace) -> int:
     for output in (args.output, args.float_output):
         if output is not None:
             atomic.check_output_file(output)
-    memory_budget.check("render", args.size, args.msaa)  # before a byte of it is allocated
+    memory_budget.check("render", args.size, args.msaa, backends=(backend,))  # before a byte of it is allocated
     lit = _many_lights_argument(args.scene)
     scene = lit.scene if lit else scene_to_draw(args.scene)
     changes = {k: v for k, v in (("model", args.model), ("frequency", args.frequency)) if v}
@@ -818,7 +818,7 @@ def run_compare(args: argparse.Namespace) -> int:
         atomic.check_output_file(args.json_output)
     if args.out is not None:
         atomic.check_output_folder(args.out)
-    memory_budget.check("compare", args.size, args.msaa)  # before a byte of it is allocated
+    memory_budget.check("compare", args.size, args.msaa, backends=backends)  # before a byte of it is allocated
     scene = scene_to_draw(args.scene)
     if args.per_vertex:
         scene = scene.with_lighting(frequency="per_vertex")

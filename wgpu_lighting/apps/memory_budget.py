@@ -2,7 +2,8 @@
 
 ``compare`` holds every backend's image, float image and G-buffer, the reference on each and the
 judge's masks at once, so its memory grows with the pixel count: measured with ``/usr/bin/time
--v`` (maximum resident set) on the ``default`` scene, three backends, lavapipe and llvmpipe. A
+-v`` (maximum resident set) on the ``default`` scene, three backends, lavapipe and llvmpipe; more
+backends, and the browser backends with Chromium's processes, add their own share. A
 size whose estimate exceeds the budget is refused with the largest square size that fits, rather
 than found out by the kernel's OOM killer minutes later.
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 
 from ..backends.contract import CACHED_TARGET_PIXELS
 from ..errors import SceneError
@@ -43,16 +45,45 @@ BYTES_PER_EXTRA_SAMPLE = {"compare": 40, "render": 8}
 """Each sample past the first adds a multisampled colour and depth target (4 + 4 bytes) per
 backend drawing it, while the frame is drawn."""
 
+COMPARED_BACKENDS = 3
+"""compare's BYTES_PER_PIXEL is for its default three backends (wgpu, moderngl, wgpu-gl) or fewer."""
+BYTES_PER_MORE_BACKEND_PIXEL = 150
+"""Each backend compared past COMPARED_BACKENDS: its images and G-buffer and the reference on it
+(moderngl beside wgpu alone added 143 a pixel at 2048x2048)."""
 
-def _per_pixel(command: str, pixels: int, samples: int) -> int:
+BROWSER_BACKENDS = frozenset({"browser-webgpu", "browser-webgl2"})
+BROWSER_FIXED_BYTES = {"compare": 560 << 20, "render": 400 << 20}
+"""Chromium's processes and Playwright's driver, started, the first browser backend's (they share
+one browser), summed over the processes (PSS): compare wgpu with both browsers at 16x16 took 0.71
+GB, 0.53 GB more than without them; render 0.52 GB."""
+BYTES_PER_BROWSER_PIXEL = {"compare": 200, "render": 50}
+"""Each browser backend drawn, over a native one: its page's targets and read-backs in Chromium,
+the slices they come back in and a G-buffer of its own the judge lights, over every process
+(PSS): compare wgpu with both browsers took 2.29 GB at 1448x1448 and 3.62 GB at 2048x2048 (at
+most 760 a pixel beyond the browsers' fixed part, against 420 + 2 x 200); render 4096x4096 took
+1.54 GB (61 a pixel against 17 + 50)."""
+
+
+def _browsers(backends: Sequence[str]) -> int:
+    return sum(1 for name in backends if name in BROWSER_BACKENDS)
+
+
+def _fixed(command: str, backends: Sequence[str]) -> int:
+    return FIXED_BYTES[command] + (BROWSER_FIXED_BYTES[command] if _browsers(backends) else 0)
+
+
+def _per_pixel(command: str, pixels: int, samples: int, backends: Sequence[str] = ()) -> int:
     cached = BYTES_PER_CACHED_PIXEL[command] if pixels <= CACHED_TARGET_PIXELS else 0
-    return BYTES_PER_PIXEL[command] + cached + BYTES_PER_EXTRA_SAMPLE[command] * (samples - 1)
+    more = max(len(backends) - COMPARED_BACKENDS, 0) * BYTES_PER_MORE_BACKEND_PIXEL if command == "compare" else 0
+    browsers = _browsers(backends) * BYTES_PER_BROWSER_PIXEL[command]
+    return BYTES_PER_PIXEL[command] + cached + more + browsers + BYTES_PER_EXTRA_SAMPLE[command] * (samples - 1)
 
 
-def estimate(command: str, size: tuple[int, int], samples: int = 1) -> int:
-    """Bytes ``command`` (compare or render) is expected to need at ``size`` and ``samples``."""
+def estimate(command: str, size: tuple[int, int], samples: int = 1, backends: Sequence[str] = ()) -> int:
+    """Bytes ``command`` (compare or render) is expected to need at ``size`` and ``samples`` with
+    ``backends`` (the names it draws with; none given: the command's default ones)."""
     pixels = size[0] * size[1]
-    return FIXED_BYTES[command] + _per_pixel(command, pixels, samples) * pixels
+    return _fixed(command, backends) + _per_pixel(command, pixels, samples, backends) * pixels
 
 
 def _meminfo_available() -> int | None:
@@ -110,30 +141,32 @@ def budget() -> tuple[int, str]:
     return available, f"the memory available now (MemAvailable); {BUDGET_ENV} sets another"
 
 
-def largest_square(command: str, limit: int, samples: int = 1) -> int:
+def largest_square(command: str, limit: int, samples: int = 1, backends: Sequence[str] = ()) -> int:
     """The side of the largest square image ``command`` fits in ``limit`` bytes (0: none)."""
-    room = limit - FIXED_BYTES[command]
+    room = limit - _fixed(command, backends)
     if room <= 0:
         return 0
-    side = math.isqrt(room // _per_pixel(command, CACHED_TARGET_PIXELS + 1, samples))
+    side = math.isqrt(room // _per_pixel(command, CACHED_TARGET_PIXELS + 1, samples, backends))
     if side * side <= CACHED_TARGET_PIXELS:  # small enough that the renderers keep their targets
-        side = math.isqrt(room // _per_pixel(command, 1, samples))
+        side = math.isqrt(room // _per_pixel(command, 1, samples, backends))
     return side
 
 
-def check(command: str, size: tuple[int, int], samples: int = 1, option: str = "--size") -> None:
-    """A SceneError under ``option`` when ``command`` at ``size`` would not fit the budget, naming
-    the estimate, the budget and the largest square size that would fit."""
-    need = estimate(command, size, samples)
+def check(
+    command: str, size: tuple[int, int], samples: int = 1, option: str = "--size", backends: Sequence[str] = ()
+) -> None:
+    """A SceneError under ``option`` when ``command`` at ``size`` with ``backends`` would not fit
+    the budget, naming the estimate, the budget and the largest square size that would fit."""
+    need = estimate(command, size, samples, backends)
     limit, source = budget()
     if need <= limit:
         return
-    side = largest_square(command, limit, samples)
+    side = largest_square(command, limit, samples, backends)
     fits = f"the largest square that fits is {side}x{side}" if side else "no image fits"
-    per_pixel = _per_pixel(command, size[0] * size[1], samples)
+    per_pixel = _per_pixel(command, size[0] * size[1], samples, backends)
     raise SceneError(
         option,
         f"{size[0]}x{size[1]} would need about {format_bytes(need)} for {command} "
-        f"({FIXED_BYTES[command] >> 20} MiB and {per_pixel} bytes a pixel), more than the memory budget of "
+        f"({_fixed(command, backends) >> 20} MiB and {per_pixel} bytes a pixel), more than the memory budget of "
         f"{format_bytes(limit)} ({source}); {fits}",
     )
