@@ -31,7 +31,8 @@ resident set at 16x16 (compare 178 MB, render 150 MB)."""
 
 BYTES_PER_PIXEL = {"compare": 420, "render": 17}
 """Growth with the pixel count, measured (maximum resident set less the fixed part) and rounded
-up: compare took 0.99 to 1.01 GB at 1448x1448 and 1.74 GB at 2048x2048, 370 to 390 a pixel (three images
+up: compare took 0.99 to 1.01 GB at 1448x1448 and 1.74 GB at 2048x2048, 370 to 390 a pixel, per
+vertex 0.98 and 1.71 GB (the reference's per-vertex weights are solved a band at a time) (three images
 and two G-buffers, the float64 reference on each G-buffer, what the drivers keep for the frame, the
 judge's masks; its float64 copies of the images and its pair rules' bounds are a band of rows at
 a time); render 8192x8192 took 1.24 GB, 16 a pixel (the colour target, its readback, the image

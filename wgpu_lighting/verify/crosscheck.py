@@ -444,6 +444,18 @@ def _triangles_for(gbuffer: Any, gbuffers: Mapping[str, Any], scene: Scene):
     return np.where(source.object_index == gbuffer.object_index, source.triangle, -1), source
 
 
+def _same_points(position: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """(H, W): where two G-buffers' positions are within MOVED_RELATIVE of each other, widened to
+    float64 a band of rows at a time (metrics.row_bands; each pixel's is its own) rather than two
+    whole (H, W, 3) float64 copies."""
+    position, other = np.asarray(position), np.asarray(other)
+    agree = np.empty(position.shape[:2], dtype=bool)
+    for rows in metrics.row_bands(len(position)):
+        p_run, p_other = np.asarray(position[rows], np.float64), np.asarray(other[rows], np.float64)
+        agree[rows] = np.linalg.norm(p_run - p_other, axis=-1) <= MOVED_RELATIVE[0] * np.linalg.norm(p_run, axis=-1)
+    return agree
+
+
 def _light_gbuffer(
     scene: Scene, source: str, gbuffers: Mapping[str, Any], base_dir
 ) -> tuple[np.ndarray, RunFacts] | None:
@@ -463,8 +475,7 @@ def _light_gbuffer(
         if lent_by is not None:
             # where the two G-buffers put another point, the borrowed triangle is trusted only
             # well inside it: near an edge this rasterizer may have picked the neighbour
-            p_run, p_source = np.asarray(gbuffer.position, np.float64), np.asarray(lent_by.position, np.float64)
-            agree = np.linalg.norm(p_run - p_source, axis=-1) <= MOVED_RELATIVE[0] * np.linalg.norm(p_run, axis=-1)
+            agree = _same_points(gbuffer.position, lent_by.position)
             strict, _ = _reference_and_toon_distance(scene, gbuffer, triangles, base_dir, BORROWED_MIN_WEIGHT)
             unsure |= covered & ~agree & ~np.isfinite(strict).all(axis=-1)
     return ref, RunFacts(covered, no_reference, distance, unsure)

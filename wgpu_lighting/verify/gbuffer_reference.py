@@ -12,7 +12,7 @@ pixel's position and normal (:func:`interpolation_weights`).
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -21,6 +21,7 @@ from ..scene.meshes import resolve_mesh
 from ..scene.model import Light, Scene, SceneObject
 from ..shading.reference import dot, shade, shade_vertices, toon_colour, toon_intensity
 from ..shading.transforms import ViewLight, object_matrices, view_from_world, view_light, view_lights
+from . import metrics
 
 
 def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -97,6 +98,25 @@ def interpolation_weights(
     return np.where(usable[:, None], both, from_position)
 
 
+class MeshInView(NamedTuple):
+    """One object's mesh in view space: what every band of its pixels interpolates from."""
+
+    p_view: np.ndarray  # (V, 3) vertex positions
+    n_view: np.ndarray  # (V, 3) vertex normals, as the vertex stage computes them
+    colours: np.ndarray  # (V, 3) vertex colours (white where the mesh has none: GL's current colour)
+    indices: np.ndarray  # (T, 3) each triangle's vertex indices
+
+
+def mesh_in_view(scene: Scene, obj: SceneObject, base_dir: str | os.PathLike | None) -> MeshInView:
+    """``obj``'s mesh moved to view space by the scene's camera and the object's transform."""
+    mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
+    view_from_local, normal_matrix, _ = object_matrices(scene, obj)
+    p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
+    normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+    colours = mesh.colours if mesh.colours is not None else np.ones_like(mesh.positions)
+    return MeshInView(p_view, normals @ normal_matrix.T, colours, mesh.indices)
+
+
 class _PixelTriangles(NamedTuple):
     """One object's vertices in view space and, for each of its pixels, the triangle under it."""
 
@@ -121,73 +141,109 @@ def pixel_triangles(
     base_dir: str | os.PathLike | None,
     height: int,
     min_weight: float | None = None,
+    mesh: MeshInView | None = None,
 ) -> _PixelTriangles:
     """One object's vertices in view space and, for each pixel (its G-buffer's P and N and the
     triangle index under it), the triangle's corners and the rasterizer's weights in it: what the
     per-vertex reference interpolates with (verify/attribution.py changes a term and does the same).
-    ``min_weight``: see :func:`shade_gbuffer`."""
-    mesh = resolve_mesh(obj, None if base_dir is None else str(base_dir))
-    view_from_local, normal_matrix, _ = object_matrices(scene, obj)
-    p_view = mesh.positions @ view_from_local[:3, :3].T + view_from_local[:3, 3]
-    normals = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
-    n_view = normals @ normal_matrix.T
-    valid = (triangles >= 0) & (triangles < mesh.triangle_count)
+    ``height`` is the whole image's; ``min_weight``: see :func:`shade_gbuffer`; ``mesh``: the
+    object's :func:`mesh_in_view`, when the caller already has it (one per band of pixels)."""
+    if mesh is None:
+        mesh = mesh_in_view(scene, obj, base_dir)
+    valid = (triangles >= 0) & (triangles < len(mesh.indices))
     corners = mesh.indices[np.where(valid, triangles, 0)].astype(np.int64)
-    weights = interpolation_weights(
-        p_pixels,
-        n_pixels,
-        [p_view[corners[:, k]] for k in range(3)],
-        [n_view[corners[:, k]] for k in range(3)],
-        scene.camera,
-        height,
-    )
+    weights = np.empty(corners.shape)
+    # in chunks: the weights' solve holds some 900 bytes of float64 temporaries a pixel (the
+    # stacked 6x3 systems, their pseudo-inverses and the corners' positions and normals)
+    for part in _chunks(len(corners)):
+        weights[part] = interpolation_weights(
+            p_pixels[part],
+            n_pixels[part],
+            [mesh.p_view[corners[part, k]] for k in range(3)],
+            [mesh.n_view[corners[part, k]] for k in range(3)],
+            scene.camera,
+            height,
+        )
     if min_weight is not None:  # a triangle index from another rasterizer: only well inside it
         valid &= weights.min(axis=-1) >= min_weight
-    colours = mesh.colours if mesh.colours is not None else np.ones_like(mesh.positions)
-    return _PixelTriangles(p_view, n_view, corners, weights, valid, colours)
+    return _PixelTriangles(mesh.p_view, mesh.n_view, corners, weights, valid, mesh.colours)
 
 
-def _interpolated_toon_intensity(
-    vertices: _PixelTriangles, light: ViewLight, lit_side: np.ndarray, two_sided: bool
-) -> np.ndarray:
-    """Per-vertex toon: the intensity at the vertices (of -N for the back side), interpolated."""
-    front = vertices.interpolate(toon_intensity(vertices.p_view, vertices.n_view, light))
-    if not two_sided:
-        return front
-    back = vertices.interpolate(toon_intensity(vertices.p_view, -vertices.n_view, light))
-    return np.where(lit_side, front, back)
+class _LitVertices(NamedTuple):
+    """Per vertex, what the per-vertex variants interpolate: the colours (toon: the intensity)
+    of the front side and, two-sided, of the back side (lit with -N and the back material)."""
+
+    front: np.ndarray  # (V, 4) or, toon, (V,)
+    back: np.ndarray | None  # None when one-sided: every pixel takes the front's
+
+    def interpolate(self, vertices: _PixelTriangles, lit_side: np.ndarray) -> np.ndarray:
+        """The lit side's values at each pixel, interpolated in its triangle."""
+        front = vertices.interpolate(self.front)
+        if self.back is None:
+            return front
+        side = lit_side.reshape(lit_side.shape + (1,) * (front.ndim - 1))
+        return np.where(side, front, vertices.interpolate(self.back))
 
 
-def _gbuffer_objects(scene: Scene, gbuffer: Any, lights: Sequence[Light] | None):
-    """(view-space lights, and per object with pixels: its index, pixel mask, P, N and facing)."""
+def _toon_vertices(mesh: MeshInView, light: ViewLight, two_sided: bool) -> _LitVertices:
+    """Per-vertex toon: the intensity at an object's vertices (of -N for the back side)."""
+    back = toon_intensity(mesh.p_view, -mesh.n_view, light) if two_sided else None
+    return _LitVertices(toon_intensity(mesh.p_view, mesh.n_view, light), back)
+
+
+def _lit_vertices(mesh: MeshInView, obj: SceneObject, eye, lighting, clamp: bool) -> _LitVertices:
+    """An object's vertices lit as the per-vertex variants light them (toon: its intensity)."""
+    if lighting.model == "toon":
+        return _toon_vertices(mesh, eye[0], lighting.two_sided)
+    front, back = shade_vertices(
+        mesh.p_view,
+        mesh.n_view,
+        eye,
+        obj.material,
+        lighting,
+        obj.back_material,
+        clamp=clamp,
+        colours=mesh.colours if lighting.color_material != "off" else None,
+    )
+    return _LitVertices(front, back if lighting.two_sided else None)
+
+
+def _eye_lights(scene: Scene, lights: Sequence[Light] | None) -> tuple[ViewLight, ...]:
+    """The lights in view space: ``lights`` (world space) when given, else the scene's."""
     if lights is None:
-        eye = view_lights(scene)
-    else:
-        view = view_from_world(scene.camera)
-        eye = tuple(view_light(light, view) for light in lights)
+        return tuple(view_lights(scene))
+    view = view_from_world(scene.camera)
+    return tuple(view_light(light, view) for light in lights)
+
+
+def _objects_shown(scene: Scene, gbuffer: Any) -> list[int]:
+    """The indices of the scene's objects that cover at least one pixel, in order."""
+    shown = np.unique(np.asarray(gbuffer.object_index)[np.asarray(gbuffer.covered, dtype=bool)])
+    return [int(index) for index in shown if 0 <= index < len(scene.objects)]
+
+
+def _object_bands(gbuffer: Any, index: int, height: int) -> Iterator[tuple[slice, np.ndarray, _PixelSurface]]:
+    """Object ``index``'s pixels a band of rows at a time (metrics.row_bands): the band's rows,
+    the mask of the object's pixels in them and those pixels' surface. Every reference value is
+    its own pixel's (and its triangle's vertices'), so bands give the whole image's bit for bit,
+    and the float64 P and N and what is solved from them stay a band's size, not the image's."""
     covered = np.asarray(gbuffer.covered, dtype=bool)
     object_index = np.asarray(gbuffer.object_index)
-    parts = []
-    for index in range(len(scene.objects)):
-        pixels = covered & (object_index == index)
+    position, normal, facing = (np.asarray(a) for a in (gbuffer.position, gbuffer.normal, gbuffer.facing))
+    for rows in metrics.row_bands(covered.shape[0]):
+        pixels = covered[rows] & (object_index[rows] == index)
         if pixels.any():
-            parts.append(
-                (
-                    index,
-                    pixels,
-                    # picked, then widened: widening the whole image first would hold (H, W, 3) float64 twice
-                    np.asarray(gbuffer.position)[pixels].astype(np.float64),
-                    np.asarray(gbuffer.normal)[pixels].astype(np.float64),
-                    np.asarray(gbuffer.facing)[pixels],
-                )
-            )
-    return eye, parts
+            # picked, then widened: widening the band first would hold its (rows, W, 3) float64 twice
+            p_view = position[rows][pixels].astype(np.float64)
+            n_view = normal[rows][pixels].astype(np.float64)
+            yield rows, pixels, _PixelSurface(p_view, n_view, facing[rows][pixels], height)
 
 
 REFERENCE_CHUNK_PIXELS = 1 << 16
 """Pixels the per-pixel reference lights at once: shade's float64 temporaries (dozens of (K, 3)
 arrays, several per light) then take a few MB, instead of hundreds of bytes for every pixel of a
-large image (compare at 2048x2048 must fit in 2 GB)."""
+large image (compare at 2048x2048 must fit in 2 GB); the per-vertex weights are solved as many
+at once (:func:`pixel_triangles`)."""
 
 
 def _chunks(count: int) -> list[slice]:
@@ -225,47 +281,66 @@ def shade_gbuffer(
     A colour material (``lighting.color_material``) per pixel lights each pixel with the vertex
     colours interpolated as the rasterizer did: ``colour_triangles`` (H, W) are the triangles
     under the pixels, for their weights, as ``triangles`` per vertex (and a pixel without a valid
-    one is NaN); per vertex each vertex is lit with its own colour."""
+    one is NaN); per vertex each vertex is lit with its own colour.
+
+    Lit a band of rows at a time (metrics.row_bands), each object's vertices once."""
     lighting = scene.lighting
     if lighting.color_material != "off" and triangles is None and colour_triangles is None:
         colour_triangles = getattr(gbuffer, "triangle", None)  # the G-buffer's own, when it has them
         if colour_triangles is None:
             raise ValueError("a per-pixel colour material's reference needs each pixel's triangle (colour_triangles)")
-    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    eye = _eye_lights(scene, lights)
+    height = np.shape(gbuffer.covered)[0]
     out = np.empty(np.shape(gbuffer.covered) + (4,))
     out[...] = scene.background
     # per vertex: the triangles under the pixels; a per-pixel colour material: theirs, for the colours
     under_pixels = triangles if triangles is not None or lighting.color_material == "off" else colour_triangles
-    for index, pixels, p_view, n_view, facing in parts:
-        surface = _PixelSurface(scene.objects[index], p_view, n_view, facing, pixels.shape[0])
-        if under_pixels is None:
-            out[pixels] = _per_pixel_colour(surface, eye, lighting, clamp)
-            continue
-        under = pixel_triangles(
-            scene, surface.obj, p_view, n_view, np.asarray(under_pixels)[pixels], base_dir, surface.height, min_weight
-        )
-        if triangles is not None:
-            out[pixels] = _per_vertex_colour(surface, under, eye, lighting, clamp)
-        else:
-            out[pixels] = _per_pixel_colour(surface, eye, lighting, clamp, under)
+    for index in _objects_shown(scene, gbuffer):
+        obj = scene.objects[index]
+        mesh = None if under_pixels is None else mesh_in_view(scene, obj, base_dir)
+        lit = None if mesh is None or triangles is None else _lit_vertices(mesh, obj, eye, lighting, clamp)
+        for rows, pixels, surface in _object_bands(gbuffer, index, height):
+            band = out[rows]  # a view: what is written to it is written to out
+            if mesh is None:
+                band[pixels] = _per_pixel_colour(obj, surface, eye, lighting, clamp)
+                continue
+            under = _band_triangles(scene, obj, mesh, surface, np.asarray(under_pixels)[rows][pixels], min_weight)
+            if lit is not None:
+                band[pixels] = _per_vertex_colour(obj, surface, under, lit, lighting, clamp)
+            else:
+                band[pixels] = _per_pixel_colour(obj, surface, eye, lighting, clamp, under)
     return out
 
 
-class _PixelSurface(NamedTuple):
-    """One object's covered pixels as its G-buffer gave them (view space), for the reference."""
+def _band_triangles(
+    scene: Scene,
+    obj: SceneObject,
+    mesh: MeshInView,
+    surface: _PixelSurface,
+    triangles: np.ndarray,
+    min_weight: float | None,
+) -> _PixelTriangles:
+    """:func:`pixel_triangles` of one object's pixels in a band (``triangles``: theirs)."""
+    return pixel_triangles(
+        scene, obj, surface.p_view, surface.n_view, triangles, None, surface.height, min_weight, mesh
+    )
 
-    obj: SceneObject
+
+class _PixelSurface(NamedTuple):
+    """One object's covered pixels (of a band) as its G-buffer gave them (view space)."""
+
     p_view: np.ndarray
     n_view: np.ndarray
     facing: np.ndarray
-    height: int  # the image's, in which the pixels' triangles are solved on screen
+    height: int  # the whole image's, in which the pixels' triangles are solved on screen
 
 
-def _per_pixel_colour(surface: _PixelSurface, eye, lighting, clamp: bool, coloured: Any = None) -> np.ndarray:
+def _per_pixel_colour(
+    obj: SceneObject, surface: _PixelSurface, eye, lighting, clamp: bool, coloured: Any = None
+) -> np.ndarray:
     """:func:`shade` at each pixel's P and N, in chunks (REFERENCE_CHUNK_PIXELS); ``coloured``: the
     pixels' triangles when a colour material lights each pixel with its interpolated vertex colour
     (a pixel without a valid triangle is NaN)."""
-    obj = surface.obj
     colour = np.empty((len(surface.p_view), 4))
     colours = None if coloured is None else coloured.interpolate(coloured.colours)
     for part in _chunks(len(surface.p_view)):
@@ -285,26 +360,17 @@ def _per_pixel_colour(surface: _PixelSurface, eye, lighting, clamp: bool, colour
     return colour
 
 
-def _per_vertex_colour(surface: _PixelSurface, vertices: Any, eye, lighting, clamp: bool) -> np.ndarray:
-    """The per-vertex variants' colour: each triangle's vertices lit (toon: its intensity), then
+def _per_vertex_colour(
+    obj: SceneObject, surface: _PixelSurface, vertices: _PixelTriangles, lit: _LitVertices, lighting, clamp: bool
+) -> np.ndarray:
+    """The per-vertex variants' colour: each triangle's lit vertices (toon: its intensity)
     interpolated with the pixel's weights; a pixel without a valid triangle is NaN."""
-    obj = surface.obj
     lit_side = surface.facing | (not lighting.two_sided)  # where the front material and +N apply
     if lighting.model == "toon":
-        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, lighting.two_sided)
+        intensity = lit.interpolate(vertices, lit_side)
         colour = toon_colour(intensity, lighting, np.where(lit_side, obj.material.alpha, obj.back.alpha), clamp=clamp)
     else:
-        front, back = shade_vertices(
-            vertices.p_view,
-            vertices.n_view,
-            eye,
-            obj.material,
-            lighting,
-            obj.back_material,
-            clamp=clamp,
-            colours=vertices.colours if lighting.color_material != "off" else None,
-        )
-        colour = np.where(lit_side[:, None], vertices.interpolate(front), vertices.interpolate(back))
+        colour = lit.interpolate(vertices, lit_side)
     colour[~vertices.valid] = np.nan
     return colour
 
@@ -321,27 +387,24 @@ def toon_intensity_gbuffer(
     """(H, W): the intensity toon picks its band by at each pixel :func:`shade_gbuffer` shades
     (NaN where it is background or has no reference): :func:`toon_intensity` of the first light
     at P and the lit side's N, or per vertex (``triangles``) interpolated from the vertices'.
-    The same arguments as :func:`shade_gbuffer`."""
-    eye, parts = _gbuffer_objects(scene, gbuffer, lights)
+    The same arguments as :func:`shade_gbuffer`, and lit a band of rows at a time as it is."""
+    eye = _eye_lights(scene, lights)
     if not eye:
         raise ValueError("toon shading needs at least one light for its intensity")
     two_sided = scene.lighting.two_sided
+    height = np.shape(gbuffer.covered)[0]
     out = np.full(np.shape(gbuffer.covered), np.nan)
-    for index, pixels, p_view, n_view, facing in parts:
-        lit_side = facing | (not two_sided)
-        if triangles is None:
-            out[pixels] = toon_intensity(p_view, np.where(lit_side[:, None], n_view, -n_view), eye[0])
-            continue
-        vertices = pixel_triangles(
-            scene,
-            scene.objects[index],
-            p_view,
-            n_view,
-            np.asarray(triangles)[pixels],
-            base_dir,
-            pixels.shape[0],
-            min_weight,
-        )
-        intensity = _interpolated_toon_intensity(vertices, eye[0], lit_side, two_sided)
-        out[pixels] = np.where(vertices.valid, intensity, np.nan)
+    for index in _objects_shown(scene, gbuffer):
+        obj = scene.objects[index]
+        mesh = None if triangles is None else mesh_in_view(scene, obj, base_dir)
+        lit = None if mesh is None else _toon_vertices(mesh, eye[0], two_sided)
+        for rows, pixels, surface in _object_bands(gbuffer, index, height):
+            band = out[rows]  # a view: what is written to it is written to out
+            lit_side = surface.facing | (not two_sided)
+            if mesh is None or lit is None:  # per pixel
+                n_lit = np.where(lit_side[:, None], surface.n_view, -surface.n_view)
+                band[pixels] = toon_intensity(surface.p_view, n_lit, eye[0])
+                continue
+            under = _band_triangles(scene, obj, mesh, surface, np.asarray(triangles)[rows][pixels], min_weight)
+            band[pixels] = np.where(under.valid, lit.interpolate(under, lit_side), np.nan)
     return out
