@@ -1,7 +1,8 @@
-"""compare's memory at 2048x2048 (issue 25): in a fresh process, its maximum resident set stays
-under 2 GB (about 500 bytes a pixel with Python, numpy and the drivers loaded) and under what
-apps/memory_budget.py estimates before it draws, so the estimate never lets through a size that
-would not fit. benchmarks/memory_peaks.py measures every size; this keeps the largest honest."""
+"""compare's memory at 2048x2048 (issue 25), per pixel and per vertex: in a fresh process, its
+maximum resident set stays under 2 GB (about 500 bytes a pixel with Python, numpy and the drivers
+loaded) and under what apps/memory_budget.py estimates before it draws, so the estimate never
+lets through a size that would not fit. benchmarks/memory_peaks.py measures every size; this
+keeps the largest honest."""
 
 from __future__ import annotations
 
@@ -36,10 +37,11 @@ def peak_resident_bytes(argv: list[str]) -> tuple[int, str]:
     return usage.ru_maxrss * 1024, printed  # Linux reports kilobytes
 
 
-def test_compare_at_2048_fits_in_2_gb_and_under_its_estimate(tmp_path):
+@pytest.mark.parametrize("form", [[], ["--per-vertex"]], ids=["per_pixel", "per_vertex"])
+def test_compare_at_2048_fits_in_2_gb_and_under_its_estimate(form, tmp_path):
     width, height = SIZE
     peak, printed = peak_resident_bytes(
-        ["compare", "default", "--size", f"{width}x{height}", "--out", str(tmp_path / "report")]
+        ["compare", "default", *form, "--size", f"{width}x{height}", "--out", str(tmp_path / "report")]
     )
     assert "overall: PASS" in printed, printed[-3000:]
     estimate = memory_budget.estimate("compare", SIZE)
