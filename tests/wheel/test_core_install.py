@@ -213,13 +213,15 @@ EXTRA_STEPS = [
 def test_each_extra_brings_its_feature(core, tmp_path):
     """In a venv of its own, one extra after another: each step's feature refuses with its pip
     command before the extra is installed and works after."""
+    # a copy of the core venv (its interpreter a link to the same Python, its packages its own):
+    # the core install again without a second venv and pip run. Its scripts' #! lines name the
+    # core venv's Python, so the command line runs as a module of the copy's
     venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", str(venv)], tmp_path)
-    python, cli = venv / "bin" / "python", venv / "bin" / "wgpu-lighting"
-    _run([str(python), "-m", "pip", "install", "-q", str(core["wheel"])], tmp_path)
+    shutil.copytree(core["python"].parent.parent, venv, symlinks=True)
+    python = venv / "bin" / "python"
     for extra, feature in EXTRA_STEPS:
         if isinstance(feature, list):
-            command = [str(cli), *feature]
+            command = [str(python), "-m", "wgpu_lighting.apps.cli", *feature]
         else:
             command = [str(python), "-c", "import wgpu_lighting as wl\n" + feature]
         before = _run(command, tmp_path, check=False)

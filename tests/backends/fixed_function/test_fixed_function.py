@@ -388,5 +388,5 @@ def test_render_with_the_fixed_function(tmp_path, capsys):
 @pytest.mark.parametrize("name", drawable())
 def test_every_drawable_scene_passes_compare_at_the_default_size(name):
     """The same, at compare's default size (a test a scene: pytest-xdist's workers share them)."""
-    report = cc.crosscheck(per_vertex(name), backends=BACKENDS)
+    report = cc.crosscheck(per_vertex(name), backends=BACKENDS, flip=False)  # the verdicts only
     assert report.passed, f"{name}:\n{report.table()}"
