@@ -970,8 +970,7 @@ def _moved_bands(g_a: Any, g_b: Any, judged: np.ndarray, references: tuple[np.nd
     # In bands of rows: every step is per pixel, so the bands give the whole image's values, and
     # the float64 copies of two G-buffers and references (some 300 bytes a pixel), and the bounds
     # themselves (some 50), stay a band's size: the rule uses each band and lets it go
-    for top in range(0, judged.shape[0], MOVED_BAND_ROWS):
-        rows = slice(top, top + MOVED_BAND_ROWS)
+    for rows in metrics.row_bands(judged.shape[0], MOVED_BAND_ROWS):
         p_a, p_b = np.asarray(g_a.position[rows], np.float64), np.asarray(g_b.position[rows], np.float64)
         n_a, n_b = np.asarray(g_a.normal[rows], np.float64), np.asarray(g_b.normal[rows], np.float64)
         relative = np.linalg.norm(p_a - p_b, axis=-1) / np.maximum(np.linalg.norm(p_a, axis=-1), 1e-30)

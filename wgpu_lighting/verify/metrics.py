@@ -216,9 +216,10 @@ row order), so bands give the whole image's values bit for bit, and the float64 
 pixel for each side and for their difference, some 130 MB each at 2048x2048) stay a band's size."""
 
 
-def row_bands(height: int) -> Iterator[slice]:
-    """Consecutive slices of IMAGE_BAND_ROWS rows that cover ``height`` rows, top first."""
-    rows = IMAGE_BAND_ROWS
+def row_bands(height: int, rows: int | None = None) -> Iterator[slice]:
+    """Consecutive slices of ``rows`` rows (IMAGE_BAND_ROWS unless given) that cover ``height``
+    rows, top first."""
+    rows = IMAGE_BAND_ROWS if rows is None else rows  # read at the call: tests change it
     return (slice(top, min(top + rows, height)) for top in range(0, height, rows))
 
 
